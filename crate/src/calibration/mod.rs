@@ -1,0 +1,123 @@
+//! Applying an IMU calibration (Eqs. 2 and 4) and averaging two IMUs (§2.1).
+//!
+//! The solver that finds E and b from a calibration session belongs to the calibration issue; this module
+//! holds the file model and its application, which the tracker needs.
+use crate::error::{setting, Result};
+use crate::recording::Recording;
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Calibration file format version.
+pub const CALIBRATION_VERSION: u32 = 1;
+
+/// One IMU's calibration: a_c = E_a (a_r − b_a) (Eq. 2), ω_c = E_ω (ω_r − b_ω) (Eq. 4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ImuCalibration {
+    /// IMU index on the board (0 or 1).
+    pub imu: usize,
+    /// E_a, row-major 3x3, dimensionless.
+    pub accel_correction: [[f64; 3]; 3],
+    /// b_a, m/s^2.
+    pub accel_bias_mps2: [f64; 3],
+    /// E_ω, row-major 3x3, dimensionless.
+    pub gyro_correction: [[f64; 3]; 3],
+    /// b_ω, rad/s.
+    pub gyro_bias_radps: [f64; 3],
+}
+
+impl ImuCalibration {
+    /// The identity calibration for IMU `imu`.
+    pub fn identity(imu: usize) -> Self {
+        let eye = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        Self { imu, accel_correction: eye, accel_bias_mps2: [0.0; 3], gyro_correction: eye, gyro_bias_radps: [0.0; 3] }
+    }
+}
+
+/// A calibration file: units are fixed by the field names (m/s^2, rad/s).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationFile {
+    /// Format version; [`CALIBRATION_VERSION`].
+    pub version: u32,
+    /// Device or board id the calibration belongs to.
+    #[serde(default)]
+    pub device: String,
+    /// ISO 8601 date of the calibration session.
+    #[serde(default)]
+    pub date: String,
+    /// One entry per calibrated IMU.
+    pub imus: Vec<ImuCalibration>,
+}
+
+fn matrix(rows: &[[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::from_fn(|r, c| rows[r][c])
+}
+
+impl CalibrationFile {
+    /// Parse and check a calibration file.
+    pub fn from_json(file: &str, text: &str) -> Result<Self> {
+        let cal: CalibrationFile = serde_json::from_str(text).map_err(|e| crate::Error::Parse {
+            at: crate::error::Location { file: file.into(), line: e.line() as u64, column: Some(e.column()) },
+            message: format!("calibration file: {e}"),
+        })?;
+        if cal.version != CALIBRATION_VERSION {
+            return Err(setting("calibration.version", format!("version {} is not supported", cal.version)));
+        }
+        for c in &cal.imus {
+            let all = c.accel_correction.iter().chain(c.gyro_correction.iter()).flatten();
+            let biases = c.accel_bias_mps2.iter().chain(c.gyro_bias_radps.iter());
+            if !all.chain(biases).all(|v| v.is_finite()) {
+                return Err(setting(&format!("calibration.imus[{}]", c.imu), "contains a non-finite number"));
+            }
+            for (name, e) in [("accel_correction", &c.accel_correction), ("gyro_correction", &c.gyro_correction)] {
+                if matrix(e).determinant().abs() < 1e-6 {
+                    return Err(setting(&format!("calibration.imus[{}].{name}", c.imu), "matrix is singular"));
+                }
+            }
+        }
+        Ok(cal)
+    }
+}
+
+/// Calibrated, averaged IMU samples: the tracker's input.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ImuSamples {
+    /// Sample times, s.
+    pub time_s: Vec<f64>,
+    /// Specific force, m/s^2, body frame.
+    pub accel_in_body_mps2: Vec<[f64; 3]>,
+    /// Angular rate, rad/s, body frame.
+    pub gyro_in_body_radps: Vec<[f64; 3]>,
+}
+
+/// Apply each IMU's calibration (identity where none is given), then average the IMUs (§2.1).
+pub fn calibrate_and_average(rec: &Recording, cal: Option<&CalibrationFile>) -> Result<ImuSamples> {
+    if rec.imus.is_empty() {
+        return Err(setting("recording.imus", "the recording has no IMU"));
+    }
+    let n = rec.len();
+    let mut out = ImuSamples {
+        time_s: rec.time_s.clone(),
+        accel_in_body_mps2: vec![[0.0; 3]; n],
+        gyro_in_body_radps: vec![[0.0; 3]; n],
+    };
+    let weight = 1.0 / rec.imus.len() as f64;
+    for (k, imu) in rec.imus.iter().enumerate() {
+        let c = cal
+            .and_then(|c| c.imus.iter().find(|i| i.imu == k))
+            .cloned()
+            .unwrap_or_else(|| ImuCalibration::identity(k));
+        let (ea, ba) = (matrix(&c.accel_correction), Vector3::from(c.accel_bias_mps2));
+        let (eg, bg) = (matrix(&c.gyro_correction), Vector3::from(c.gyro_bias_radps));
+        for i in 0..n {
+            // Eq. (2): a_c = E_a (a_r − b_a)
+            let a = ea * (Vector3::from(imu.accel_in_body_mps2[i]) - ba);
+            // Eq. (4): ω_c = E_ω (ω_r − b_ω)
+            let w = eg * (Vector3::from(imu.gyro_in_body_radps[i]) - bg);
+            for axis in 0..3 {
+                out.accel_in_body_mps2[i][axis] += weight * a[axis];
+                out.gyro_in_body_radps[i][axis] += weight * w[axis];
+            }
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,223 @@
+//! The 15-state error-state EKF (Eq. 6) with ZUPT and HDR (Eq. 7), after Jiménez et al. 2010 (ref. [6]).
+//!
+//! The covariance is kept as 5x5 blocks of 3x3 ([`crate::ins::state`]) so that prediction touches only the
+//! blocks the sparse transition F changes. Updates use the symmetric form P⁺ = P − L S⁻¹ Lᵀ with
+//! L = P Hᵀ, computed on the upper triangle and mirrored, so P stays exactly symmetric; for the optimal gain this
+//! equals the Joseph form. Tests check P stays positive definite over long runs.
+use super::settings::EkfSettings;
+use super::state::{block, ACCEL_BIAS, ATT, B_ACCEL_BIAS, B_ATT, B_GYRO_BIAS, B_POS, B_VEL, GYRO_BIAS, N, POS, VEL};
+use super::strapdown::{quat_exp, skew, NavState, StepLinearisation};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+/// 15x15 covariance as blocks.
+pub type Blocks = [[Matrix3<f64>; 5]; 5];
+
+/// Error-state vector δx (Eq. 6).
+pub type ErrorState = SVector<f64, N>;
+
+/// Outcome of one measurement update, for diagnostics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UpdateReport {
+    /// Innovation y (first `dim` entries used).
+    pub innovation: [f64; 3],
+    /// Normalised innovation squared yᵀ S⁻¹ y.
+    pub nis: f64,
+}
+
+/// The filter: error covariance and its settings.
+#[derive(Debug, Clone)]
+pub struct ErrorStateEkf {
+    settings: EkfSettings,
+    p: Blocks,
+}
+
+fn diag(v: f64) -> Matrix3<f64> {
+    Matrix3::from_diagonal_element(v)
+}
+
+impl ErrorStateEkf {
+    /// A filter with the initial covariance from the settings.
+    pub fn new(settings: &EkfSettings) -> Self {
+        let s = settings;
+        let mut p: Blocks = [[Matrix3::zeros(); 5]; 5];
+        let tilt = s.init_tilt_std_deg.to_radians().powi(2);
+        p[B_ATT][B_ATT] = Matrix3::from_diagonal(&Vector3::new(tilt, tilt, s.init_yaw_std_deg.to_radians().powi(2)));
+        p[B_GYRO_BIAS][B_GYRO_BIAS] = diag(s.init_gyro_bias_std_dps.to_radians().powi(2));
+        // Position starts exactly at the origin; a tiny variance keeps P positive definite.
+        p[B_POS][B_POS] = diag(1e-12);
+        p[B_VEL][B_VEL] = diag(s.init_velocity_std_mps.powi(2));
+        p[B_ACCEL_BIAS][B_ACCEL_BIAS] = diag(s.init_accel_bias_std_mps2.powi(2));
+        Self { settings: s.clone(), p }
+    }
+
+    /// The covariance blocks.
+    pub fn blocks(&self) -> &Blocks {
+        &self.p
+    }
+
+    /// The covariance as a dense 15x15 matrix.
+    pub fn covariance(&self) -> SMatrix<f64, N, N> {
+        SMatrix::from_fn(|r, c| self.p[r / 3][c / 3][(r % 3, c % 3)])
+    }
+
+    /// 1-sigma of a named slice, e.g. `std_of(POS)`.
+    pub fn std_of(&self, slice: std::ops::Range<usize>) -> [f64; 3] {
+        let b = block(slice);
+        let m = &self.p[b][b];
+        [m[(0, 0)].sqrt(), m[(1, 1)].sqrt(), m[(2, 2)].sqrt()]
+    }
+
+    /// The blocks of F − I for one step (F is the error transition, δx_{k+1} = F δx_k):
+    /// δφ' = δφ − dt C_k J_l(θ) δω;  δr' = δr + dt δv;  δv' = δv − dt [C_k f]× δφ − dt C_k δa.
+    /// Returns (∂δφ'/∂δω, ∂δv'/∂δφ, ∂δv'/∂δa).
+    pub fn transition_blocks(lin: &StepLinearisation) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>) {
+        let dt = lin.dt_s;
+        let c = lin.nav_from_body_before;
+        let theta = lin.gyro_in_body_radps * dt;
+        // J_l(θ) ≈ I + ½[θ]× (|θ| < 0.05 rad per sample at walking rates; the next term is O(|θ|²/6)).
+        let jl = Matrix3::identity() + skew(&theta) * 0.5;
+        (-dt * c * jl, -dt * skew(&lin.accel_in_nav_mps2), -dt * c)
+    }
+
+    /// The dense 15x15 transition F, for tests and diagnostics.
+    pub fn transition(lin: &StepLinearisation) -> SMatrix<f64, N, N> {
+        let (a, b, d) = Self::transition_blocks(lin);
+        let mut f = SMatrix::<f64, N, N>::identity();
+        f.fixed_view_mut::<3, 3>(ATT.start, GYRO_BIAS.start).copy_from(&a);
+        f.fixed_view_mut::<3, 3>(POS.start, VEL.start).copy_from(&diag(lin.dt_s));
+        f.fixed_view_mut::<3, 3>(VEL.start, ATT.start).copy_from(&b);
+        f.fixed_view_mut::<3, 3>(VEL.start, ACCEL_BIAS.start).copy_from(&d);
+        f
+    }
+
+    /// Prediction: P⁺ = F P Fᵀ + Q, using only F's non-zero blocks.
+    pub fn predict(&mut self, lin: &StepLinearisation) {
+        let s = &self.settings;
+        let dt = lin.dt_s;
+        let (a, b, d) = Self::transition_blocks(lin);
+        let p = &self.p;
+        // G = F P: only the ATT, POS and VEL block rows change.
+        let mut g = *p;
+        for j in 0..5 {
+            g[B_ATT][j] = p[B_ATT][j] + a * p[B_GYRO_BIAS][j];
+            g[B_POS][j] = p[B_POS][j] + p[B_VEL][j] * dt;
+            g[B_VEL][j] = p[B_VEL][j] + b * p[B_ATT][j] + d * p[B_ACCEL_BIAS][j];
+        }
+        // P⁺ = G Fᵀ, upper triangle (block row i <= block column k); then mirror.
+        let mut n = g;
+        let (at, bt, dtr) = (a.transpose(), b.transpose(), d.transpose());
+        n[B_ATT][B_ATT] = g[B_ATT][B_ATT] + g[B_ATT][B_GYRO_BIAS] * at;
+        for i in 0..=B_POS {
+            n[i][B_POS] = g[i][B_POS] + g[i][B_VEL] * dt;
+        }
+        for i in 0..=B_VEL {
+            n[i][B_VEL] = g[i][B_VEL] + g[i][B_ATT] * bt + g[i][B_ACCEL_BIAS] * dtr;
+        }
+        // Q (§2.4): white noise plus the residual calibration error (a fraction of each measured axis),
+        // per sample in the body frame, rotated into nav: Q_φ = C diag(σ_ω² + (k_ω ω_i)²) Cᵀ dt², likewise Q_v.
+        let c = lin.nav_from_body_before;
+        let w = lin.gyro_in_body_radps;
+        let f = lin.accel_in_body_mps2;
+        let gyro_var = Vector3::from_fn(|i, _| s.gyro_noise_std_radps.powi(2) + (s.gyro_scale_error_std * w[i]).powi(2));
+        let accel_var =
+            Vector3::from_fn(|i, _| s.accel_noise_std_mps2.powi(2) + (s.accel_scale_error_std * f[i]).powi(2));
+        let dt2 = dt * dt;
+        n[B_ATT][B_ATT] += c * Matrix3::from_diagonal(&(gyro_var * dt2)) * c.transpose();
+        n[B_VEL][B_VEL] += c * Matrix3::from_diagonal(&(accel_var * dt2)) * c.transpose();
+        n[B_GYRO_BIAS][B_GYRO_BIAS] += diag(s.gyro_bias_walk_std.powi(2) * dt);
+        n[B_ACCEL_BIAS][B_ACCEL_BIAS] += diag(s.accel_bias_walk_std.powi(2) * dt);
+        mirror(&mut n);
+        self.p = n;
+    }
+
+    /// ZUPT (§2.2): the foot is still, so z = 0 = v + noise; H = [0 0 0 I 0], R = σ² I.
+    /// Corrects `nav` and resets δx.
+    pub fn zupt(&mut self, nav: &mut NavState) -> UpdateReport {
+        let r = self.settings.zupt_velocity_var_m2ps2;
+        // y = z − H x̂ = −v̂
+        let y = -nav.vel_in_nav_mps;
+        // S = H P Hᵀ + R
+        let s = self.p[B_VEL][B_VEL] + diag(r);
+        let s_inv = s.try_inverse().unwrap_or_else(|| diag(1.0 / r));
+        // L = P Hᵀ (block column VEL); K = L S⁻¹
+        let l: [Matrix3<f64>; 5] = std::array::from_fn(|i| self.p[i][B_VEL]);
+        let k: [Matrix3<f64>; 5] = std::array::from_fn(|i| l[i] * s_inv);
+        // P⁺ = P − K Lᵀ (upper triangle, mirrored)
+        for i in 0..5 {
+            for j in i..5 {
+                self.p[i][j] -= k[i] * l[j].transpose();
+            }
+        }
+        mirror(&mut self.p);
+        let dx: [Vector3<f64>; 5] = std::array::from_fn(|i| k[i] * y);
+        inject(nav, &dx);
+        UpdateReport { innovation: [y.x, y.y, y.z], nis: (y.transpose() * s_inv * y)[0] }
+    }
+
+    /// HDR (Eq. 7): yaw should equal the previous footstep's yaw `reference_yaw_rad`. Scalar update with
+    /// H = ∂ψ/∂δφ. Returns `None` (no update) when |Δψ| exceeds the threshold: a real turn.
+    pub fn hdr(&mut self, nav: &mut NavState, reference_yaw_rad: f64) -> Option<UpdateReport> {
+        let s = &self.settings;
+        let yaw = nav.yaw_rad();
+        let delta = wrap_angle(yaw - reference_yaw_rad);
+        // Eq. (7): m_HDR = Δψ if |Δψ| <= 5°, else 0 (no update)
+        if !s.hdr_enabled || delta.abs() > s.hdr_threshold_deg.to_radians() {
+            return None;
+        }
+        let y = -delta;
+        let h = yaw_jacobian(nav);
+        // L = P Hᵀ (5 blocks of 3x1), S = H P Hᵀ + R
+        let l: [Vector3<f64>; 5] = std::array::from_fn(|i| self.p[i][B_ATT] * h);
+        let sv = h.dot(&l[B_ATT]) + s.hdr_yaw_var_rad2;
+        for i in 0..5 {
+            for j in i..5 {
+                self.p[i][j] -= l[i] * l[j].transpose() / sv;
+            }
+        }
+        mirror(&mut self.p);
+        let dx: [Vector3<f64>; 5] = std::array::from_fn(|i| l[i] * (y / sv));
+        inject(nav, &dx);
+        Some(UpdateReport { innovation: [y, 0.0, 0.0], nis: y * y / sv })
+    }
+}
+
+/// ∂ψ/∂δφ for ψ = atan2(C_10, C_00) under C_true = exp([δφ]×) C:
+/// dψ = δφ_z − (C_00 C_20 δφ_x + C_10 C_20 δφ_y) / (C_00² + C_10²).
+pub fn yaw_jacobian(nav: &NavState) -> Vector3<f64> {
+    let c = nav.nav_from_body.to_rotation_matrix();
+    let (c00, c10, c20) = (c[(0, 0)], c[(1, 0)], c[(2, 0)]);
+    let n = (c00 * c00 + c10 * c10).max(1e-12);
+    Vector3::new(-c00 * c20 / n, -c10 * c20 / n, 1.0)
+}
+
+/// Feed the error estimate back into the nominal state (closed loop); δx is then zero.
+pub fn inject(nav: &mut NavState, dx: &[Vector3<f64>; 5]) {
+    // C⁺ = exp([δφ]×) C
+    nav.nav_from_body = quat_exp(&dx[B_ATT]) * nav.nav_from_body;
+    nav.gyro_bias_radps += dx[B_GYRO_BIAS];
+    nav.pos_in_nav_m += dx[B_POS];
+    nav.vel_in_nav_mps += dx[B_VEL];
+    nav.accel_bias_mps2 += dx[B_ACCEL_BIAS];
+}
+
+/// Copy the upper block triangle to the lower one and symmetrise the diagonal blocks.
+fn mirror(p: &mut Blocks) {
+    for i in 0..5 {
+        p[i][i] = (p[i][i] + p[i][i].transpose()) * 0.5;
+        for j in 0..i {
+            p[i][j] = p[j][i].transpose();
+        }
+    }
+}
+
+/// Wrap an angle to (−π, π].
+pub fn wrap_angle(a: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let mut x = a % two_pi;
+    if x > std::f64::consts::PI {
+        x -= two_pi;
+    } else if x <= -std::f64::consts::PI {
+        x += two_pi;
+    }
+    x
+}

@@ -1,0 +1,110 @@
+//! EKF settings. Paper values (§2.2–2.4) are the defaults; each field states its unit and sigma or variance.
+use serde::{Deserialize, Serialize};
+
+/// Error-state EKF settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EkfSettings {
+    /// §2.4: gyroscope white noise, 1-sigma per sample, rad/s.
+    pub gyro_noise_std_radps: f64,
+    /// §2.4: accelerometer white noise, 1-sigma per sample, m/s^2.
+    pub accel_noise_std_mps2: f64,
+    /// §2.4: residual accelerometer calibration error, 1-sigma, fraction of the measured value (0.265 %).
+    pub accel_scale_error_std: f64,
+    /// §2.4: residual gyroscope calibration error, 1-sigma, fraction of the measured value (1 %).
+    pub gyro_scale_error_std: f64,
+    /// Gyro bias random walk, 1-sigma per sqrt(s), rad/s/sqrt(s). Not in the paper.
+    pub gyro_bias_walk_std: f64,
+    /// Accelerometer bias random walk, 1-sigma per sqrt(s), m/s^2/sqrt(s). Not in the paper.
+    pub accel_bias_walk_std: f64,
+    /// §2.4: ZUPT measurement noise, variance per axis, (m/s)^2 (R = 0.01 I).
+    pub zupt_velocity_var_m2ps2: f64,
+    /// Eq. 7: HDR applies when |Δψ| between successive footsteps is at most this, deg.
+    pub hdr_threshold_deg: f64,
+    /// §2.4: HDR measurement noise, variance, rad^2 (the fourth diagonal of R = 0.01 I).
+    pub hdr_yaw_var_rad2: f64,
+    /// Apply HDR at all.
+    pub hdr_enabled: bool,
+    /// Initial roll and pitch uncertainty, 1-sigma, deg.
+    pub init_tilt_std_deg: f64,
+    /// Initial yaw uncertainty, 1-sigma, deg (heading is defined by the start, so small).
+    pub init_yaw_std_deg: f64,
+    /// Initial gyro bias uncertainty, 1-sigma, deg/s.
+    pub init_gyro_bias_std_dps: f64,
+    /// Initial accelerometer bias uncertainty, 1-sigma, m/s^2.
+    pub init_accel_bias_std_mps2: f64,
+    /// Initial velocity uncertainty, 1-sigma, m/s.
+    pub init_velocity_std_mps: f64,
+    /// Time at the start averaged for the initial attitude (from gravity) and gyro bias, s.
+    pub init_duration_s: f64,
+    /// Take the initial gyro bias from the rest at the start.
+    pub init_gyro_bias_from_rest: bool,
+    /// Integration steps longer than this are capped (gaps in the data), s.
+    pub max_dt_s: f64,
+    /// Local gravity magnitude, m/s^2.
+    pub gravity_mps2: f64,
+}
+
+impl Default for EkfSettings {
+    fn default() -> Self {
+        Self {
+            gyro_noise_std_radps: 8.15e-4,
+            accel_noise_std_mps2: 0.0381,
+            accel_scale_error_std: 0.00265,
+            gyro_scale_error_std: 0.01,
+            gyro_bias_walk_std: 1.0e-4,
+            accel_bias_walk_std: 1.0e-3,
+            zupt_velocity_var_m2ps2: 0.01,
+            hdr_threshold_deg: 5.0,
+            hdr_yaw_var_rad2: 0.01,
+            hdr_enabled: true,
+            init_tilt_std_deg: 1.0,
+            init_yaw_std_deg: 0.1,
+            init_gyro_bias_std_dps: 0.5,
+            init_accel_bias_std_mps2: 0.05,
+            init_velocity_std_mps: 0.01,
+            init_duration_s: 0.5,
+            init_gyro_bias_from_rest: true,
+            max_dt_s: 0.1,
+            gravity_mps2: 9.80665,
+        }
+    }
+}
+
+impl EkfSettings {
+    /// Check every number, naming the setting that is wrong.
+    pub fn validate(&self) -> crate::Result<()> {
+        let positive = [
+            ("ekf.gyro_noise_std_radps", self.gyro_noise_std_radps),
+            ("ekf.accel_noise_std_mps2", self.accel_noise_std_mps2),
+            ("ekf.zupt_velocity_var_m2ps2", self.zupt_velocity_var_m2ps2),
+            ("ekf.hdr_yaw_var_rad2", self.hdr_yaw_var_rad2),
+            ("ekf.init_tilt_std_deg", self.init_tilt_std_deg),
+            ("ekf.init_yaw_std_deg", self.init_yaw_std_deg),
+            ("ekf.init_gyro_bias_std_dps", self.init_gyro_bias_std_dps),
+            ("ekf.init_accel_bias_std_mps2", self.init_accel_bias_std_mps2),
+            ("ekf.init_velocity_std_mps", self.init_velocity_std_mps),
+            ("ekf.max_dt_s", self.max_dt_s),
+            ("ekf.gravity_mps2", self.gravity_mps2),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(crate::error::setting(name, format!("must be a positive number, got {v}")));
+            }
+        }
+        let non_negative = [
+            ("ekf.accel_scale_error_std", self.accel_scale_error_std),
+            ("ekf.gyro_scale_error_std", self.gyro_scale_error_std),
+            ("ekf.gyro_bias_walk_std", self.gyro_bias_walk_std),
+            ("ekf.accel_bias_walk_std", self.accel_bias_walk_std),
+            ("ekf.hdr_threshold_deg", self.hdr_threshold_deg),
+            ("ekf.init_duration_s", self.init_duration_s),
+        ];
+        for (name, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(crate::error::setting(name, format!("must be zero or positive, got {v}")));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,27 @@
+//! Footpath: foot-mounted inertial pedestrian tracking after Zizzo & Ren 2017.
+//!
+//! The pipeline, one module per stage:
+//! - [`recording`]: the sample model and the file formats (Footpath CSV, generic CSV with a column map);
+//! - [`calibration`]: applying E and b per IMU (Eqs. 2 and 4) and averaging two IMUs (§2.1);
+//! - [`stance`]: stance-phase detectors (§2.3, SHOE, adaptive);
+//! - [`ins`]: strapdown mechanisation and the 15-state error-state EKF with ZUPT and HDR (§2.2, §2.4);
+//! - [`tracker`]: the whole IMU pipeline, batch and streaming, producing samples and steps;
+//! - [`metrics`]: alignment, per-step error, loop misclosure (§3).
+//!
+//! Navigation frame: x and y horizontal, z up, origin and heading at the first sample.
+//! Body frame: the (averaged) IMU's axes. Time is seconds as `f64`. No I/O or clock in here.
+#![deny(missing_docs)]
+
+pub mod calibration;
+pub mod error;
+pub mod ins;
+pub mod metrics;
+pub mod output;
+pub mod recording;
+pub mod stance;
+pub mod tracker;
+
+#[cfg(target_arch = "wasm32")]
+mod wasm;
+
+pub use error::{Error, Result};

@@ -1,0 +1,136 @@
+//! Evaluation metrics (§3): alignment, per-step error, loop misclosure.
+use serde::Serialize;
+
+/// A 2-D similarity-free alignment: rotate by `rotation_rad` about the origin, then translate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Alignment2d {
+    /// Rotation, rad.
+    pub rotation_rad: f64,
+    /// Translation after the rotation, m.
+    pub translation_m: [f64; 2],
+}
+
+impl Alignment2d {
+    /// Apply to a point.
+    pub fn apply(&self, p: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.rotation_rad.sin_cos();
+        [c * p[0] - s * p[1] + self.translation_m[0], s * p[0] + c * p[1] + self.translation_m[1]]
+    }
+}
+
+/// §3.1: align on the first footstep: the estimate's start goes onto the truth's start, and the direction of the
+/// estimate's first step onto the truth's first step. `first` picks the step that fixes the heading.
+pub fn align_on_first_step(estimate: &[[f64; 2]], truth: &[[f64; 2]], first: usize) -> Option<Alignment2d> {
+    let (e0, t0) = (estimate.first()?, truth.first()?);
+    let (e1, t1) = (estimate.get(first)?, truth.get(first)?);
+    let he = (e1[1] - e0[1]).atan2(e1[0] - e0[0]);
+    let ht = (t1[1] - t0[1]).atan2(t1[0] - t0[0]);
+    Some(rigid_through(e0, t0, ht - he))
+}
+
+fn rigid_through(e0: &[f64; 2], t0: &[f64; 2], rotation_rad: f64) -> Alignment2d {
+    let (s, c) = rotation_rad.sin_cos();
+    let r0 = [c * e0[0] - s * e0[1], s * e0[0] + c * e0[1]];
+    Alignment2d { rotation_rad, translation_m: [t0[0] - r0[0], t0[1] - r0[1]] }
+}
+
+/// Best-fit 2-D rotation about the common start point (least squares over all pairs, Kabsch in 2-D), for data
+/// whose first step is unusable.
+pub fn align_best_fit_rotation(estimate: &[[f64; 2]], truth: &[[f64; 2]]) -> Option<Alignment2d> {
+    let (e0, t0) = (estimate.first()?, truth.first()?);
+    let (mut sxx, mut sxy) = (0.0, 0.0);
+    for (e, t) in estimate.iter().zip(truth) {
+        let (ex, ey) = (e[0] - e0[0], e[1] - e0[1]);
+        let (tx, ty) = (t[0] - t0[0], t[1] - t0[1]);
+        // θ = atan2(Σ e × t, Σ e · t)
+        sxx += ex * tx + ey * ty;
+        sxy += ex * ty - ey * tx;
+    }
+    Some(rigid_through(e0, t0, sxy.atan2(sxx)))
+}
+
+/// Per-step errors after alignment.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct StepErrors {
+    /// |estimate − truth| per step, m.
+    pub absolute_m: Vec<f64>,
+    /// Absolute error as a percentage of the distance travelled along the truth so far (NaN-free: 0 at start).
+    pub percent: Vec<f64>,
+    /// Distance travelled along the truth, m.
+    pub travelled_m: Vec<f64>,
+    /// Mean absolute error, m.
+    pub mean_m: f64,
+    /// Largest absolute error, m.
+    pub max_m: f64,
+    /// Final absolute error, m.
+    pub final_m: f64,
+    /// Final error as a percentage of the total truth distance.
+    pub final_percent: f64,
+    /// Cumulative absolute error: area under the absolute-error curve over step number, m·step (Table 1).
+    pub cumulative_m: f64,
+    /// Cumulative percentage error: area under the percentage curve, %·step (Table 1).
+    pub cumulative_percent: f64,
+}
+
+/// Per-step absolute and percentage error of aligned estimates against truth positions.
+pub fn step_errors(estimate: &[[f64; 2]], truth: &[[f64; 2]], alignment: &Alignment2d) -> StepErrors {
+    let n = estimate.len().min(truth.len());
+    let mut out = StepErrors::default();
+    let mut travelled = 0.0;
+    for i in 0..n {
+        if i > 0 {
+            travelled += dist(truth[i], truth[i - 1]);
+        }
+        let e = dist(alignment.apply(estimate[i]), truth[i]);
+        out.absolute_m.push(e);
+        out.travelled_m.push(travelled);
+        out.percent.push(if travelled > 0.0 { 100.0 * e / travelled } else { 0.0 });
+    }
+    if n > 0 {
+        out.mean_m = out.absolute_m.iter().sum::<f64>() / n as f64;
+        out.max_m = out.absolute_m.iter().copied().fold(0.0, f64::max);
+        out.final_m = out.absolute_m[n - 1];
+        out.final_percent = if travelled > 0.0 { 100.0 * out.final_m / travelled } else { 0.0 };
+        out.cumulative_m = trapezoid(&out.absolute_m);
+        out.cumulative_percent = trapezoid(&out.percent);
+    }
+    out
+}
+
+fn trapezoid(v: &[f64]) -> f64 {
+    v.windows(2).map(|w| 0.5 * (w[0] + w[1])).sum()
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+/// Loop misclosure: distance between the first and last position, and as a percentage of the path length.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Misclosure {
+    /// Horizontal misclosure, m.
+    pub horizontal_m: f64,
+    /// 3-D misclosure, m.
+    pub full_m: f64,
+    /// Path length used for the percentages, m.
+    pub path_length_m: f64,
+    /// Horizontal misclosure, % of path length.
+    pub horizontal_percent: f64,
+    /// 3-D misclosure, % of path length.
+    pub full_percent: f64,
+}
+
+/// Loop misclosure between `start` and `end` over a path of `path_length_m`.
+pub fn misclosure(start: [f64; 3], end: [f64; 3], path_length_m: f64) -> Misclosure {
+    let d = [end[0] - start[0], end[1] - start[1], end[2] - start[2]];
+    let horizontal_m = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    let full_m = (horizontal_m * horizontal_m + d[2] * d[2]).sqrt();
+    let pct = |v: f64| if path_length_m > 0.0 { 100.0 * v / path_length_m } else { 0.0 };
+    Misclosure {
+        horizontal_m,
+        full_m,
+        path_length_m,
+        horizontal_percent: pct(horizontal_m),
+        full_percent: pct(full_m),
+    }
+}

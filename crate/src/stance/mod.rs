@@ -1,0 +1,348 @@
+//! Stance-phase detection (§2.3), three selectable detectors behind one streaming interface.
+//!
+//! - [`StanceDetectorKind::Paper`]: the paper's three conditions on each sample: proximity (Eq. 8, when
+//!   present), 9.3 <= |a| <= 10.3 m/s^2 (Eq. 9) and |ω| < 20 °/s.
+//! - [`StanceDetectorKind::Shoe`]: the SHOE / GLRT statistic of Skog et al. 2010 with a fixed threshold.
+//! - [`StanceDetectorKind::Adaptive`] (default): the SHOE statistic with a threshold that follows the gait,
+//!   in the spirit of the paper's refs [8, 9]: between the recent stance floor and swing peak of log T,
+//!   so slow, fast and variable-pace walking all keep their stance phases.
+//!
+//! The detector is causal with a fixed look-ahead of half a window: [`StanceDetector::push`] returns the
+//! decision for the sample `lookahead()` samples back. Batch and streaming use the same code.
+mod shoe;
+
+use serde::{Deserialize, Serialize};
+pub use shoe::ShoeWindow;
+use std::collections::VecDeque;
+
+/// Which detector.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StanceDetectorKind {
+    /// The paper's fixed thresholds (§2.3).
+    Paper,
+    /// SHOE with a fixed threshold.
+    Shoe,
+    /// SHOE with a gait-adaptive threshold.
+    Adaptive,
+}
+
+/// Stance-detector settings. Defaults are the paper's values where it gives them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StanceSettings {
+    /// Which detector runs.
+    pub detector: StanceDetectorKind,
+    /// Paper, Eq. 9: lower bound of |a| in stance, m/s^2.
+    pub accel_min_mps2: f64,
+    /// Paper, Eq. 9: upper bound of |a| in stance, m/s^2.
+    pub accel_max_mps2: f64,
+    /// Paper, §2.3 C3: |ω| must be below this in stance, deg/s.
+    pub gyro_max_dps: f64,
+    /// Paper, Eq. 8: proximity range must be <= this factor times the initial range (dimensionless).
+    pub proximity_factor: f64,
+    /// Time over which the initial proximity range D_init is averaged, s.
+    pub proximity_init_s: f64,
+    /// SHOE window length, s (rounded to an odd number of samples, at least 3).
+    pub window_s: f64,
+    /// SHOE accelerometer noise, 1-sigma, m/s^2 (weights the specific-force term).
+    pub shoe_accel_std_mps2: f64,
+    /// SHOE gyroscope noise, 1-sigma, deg/s (weights the angular-rate term).
+    pub shoe_gyro_std_dps: f64,
+    /// Fixed SHOE threshold γ on T (dimensionless), used by `shoe`.
+    pub shoe_threshold: f64,
+    /// Adaptive: fraction of the way from the stance floor to the swing peak of log10 T (0..1).
+    pub adaptive_fraction: f64,
+    /// Adaptive: memory of the floor and peak trackers, s (about two strides).
+    pub adaptive_memory_s: f64,
+    /// Adaptive: the threshold never goes below this γ, so quiet standing stays stance.
+    pub adaptive_min_threshold: f64,
+    /// Adaptive: the threshold never goes above this γ, so a swing is never stance.
+    pub adaptive_max_threshold: f64,
+    /// Stance runs shorter than this are discarded as noise, s.
+    pub min_stance_s: f64,
+}
+
+impl Default for StanceSettings {
+    fn default() -> Self {
+        Self {
+            detector: StanceDetectorKind::Adaptive,
+            accel_min_mps2: 9.3,
+            accel_max_mps2: 10.3,
+            gyro_max_dps: 20.0,
+            proximity_factor: 1.05,
+            proximity_init_s: 0.5,
+            window_s: 0.05,
+            shoe_accel_std_mps2: 0.01,
+            shoe_gyro_std_dps: 0.1,
+            shoe_threshold: 3.0e5,
+            adaptive_fraction: 0.3,
+            adaptive_memory_s: 2.5,
+            adaptive_min_threshold: 3.0e4,
+            adaptive_max_threshold: 3.0e7,
+            min_stance_s: 0.04,
+        }
+    }
+}
+
+impl StanceSettings {
+    /// Check every number, naming the setting that is wrong.
+    pub fn validate(&self) -> crate::Result<()> {
+        let positive = [
+            ("stance.accel_max_mps2", self.accel_max_mps2),
+            ("stance.gyro_max_dps", self.gyro_max_dps),
+            ("stance.proximity_factor", self.proximity_factor),
+            ("stance.window_s", self.window_s),
+            ("stance.shoe_accel_std_mps2", self.shoe_accel_std_mps2),
+            ("stance.shoe_gyro_std_dps", self.shoe_gyro_std_dps),
+            ("stance.shoe_threshold", self.shoe_threshold),
+            ("stance.adaptive_memory_s", self.adaptive_memory_s),
+            ("stance.adaptive_min_threshold", self.adaptive_min_threshold),
+            ("stance.adaptive_max_threshold", self.adaptive_max_threshold),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(crate::error::setting(name, format!("must be a positive number, got {v}")));
+            }
+        }
+        for (name, v) in [
+            ("stance.accel_min_mps2", self.accel_min_mps2),
+            ("stance.min_stance_s", self.min_stance_s),
+            ("stance.proximity_init_s", self.proximity_init_s),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(crate::error::setting(name, format!("must be zero or positive, got {v}")));
+            }
+        }
+        if self.accel_min_mps2 >= self.accel_max_mps2 {
+            return Err(crate::error::setting("stance.accel_min_mps2", "must be below stance.accel_max_mps2"));
+        }
+        if !(self.adaptive_fraction > 0.0 && self.adaptive_fraction < 1.0) {
+            return Err(crate::error::setting("stance.adaptive_fraction", "must be between 0 and 1"));
+        }
+        if self.adaptive_min_threshold >= self.adaptive_max_threshold {
+            return Err(crate::error::setting(
+                "stance.adaptive_min_threshold",
+                "must be below stance.adaptive_max_threshold",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One input sample: calibrated, averaged IMU and optional proximity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DetectorInput {
+    /// Specific force, m/s^2, body frame.
+    pub accel_in_body_mps2: [f64; 3],
+    /// Angular rate, rad/s, body frame.
+    pub gyro_in_body_radps: [f64; 3],
+    /// Toe and heel range, m, when the board has proximity sensors.
+    pub toe_heel_m: Option<[f64; 2]>,
+}
+
+/// The decision for one sample, with the statistic that made it (for plotting).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StanceDecision {
+    /// Sample index.
+    pub index: usize,
+    /// In stance.
+    pub stance: bool,
+    /// Detector statistic: log10 T for SHOE/adaptive; |ω| in deg/s for the paper's detector.
+    pub statistic: f64,
+    /// The threshold the statistic was compared with, same units.
+    pub threshold: f64,
+}
+
+/// Sliding minimum or maximum over a trailing window (monotonic deque, O(1) amortised).
+#[derive(Debug, Clone)]
+struct SlidingExtreme {
+    keep_max: bool,
+    window: usize,
+    deque: VecDeque<(usize, f64)>,
+}
+
+impl SlidingExtreme {
+    fn new(window: usize, keep_max: bool) -> Self {
+        Self { keep_max, window: window.max(1), deque: VecDeque::new() }
+    }
+    fn push(&mut self, index: usize, v: f64) -> f64 {
+        while let Some(&(_, back)) = self.deque.back() {
+            let dominated = if self.keep_max { back <= v } else { back >= v };
+            if !dominated {
+                break;
+            }
+            self.deque.pop_back();
+        }
+        self.deque.push_back((index, v));
+        while let Some(&(i, _)) = self.deque.front() {
+            if i + self.window > index {
+                break;
+            }
+            self.deque.pop_front();
+        }
+        self.deque.front().map_or(v, |f| f.1)
+    }
+}
+
+/// Streaming stance detector.
+#[derive(Debug, Clone)]
+pub struct StanceDetector {
+    settings: StanceSettings,
+    shoe: ShoeWindow,
+    floor: SlidingExtreme,
+    peak: SlidingExtreme,
+    prox_init: Option<[f64; 2]>,
+    prox_sum: [f64; 2],
+    prox_count: usize,
+    prox_init_samples: usize,
+    pushed: usize,
+    min_run: usize,
+    run: Vec<StanceDecision>,
+    run_confirmed: bool,
+    ready: VecDeque<StanceDecision>,
+}
+
+impl StanceDetector {
+    /// A detector for samples at `sample_rate_hz`.
+    pub fn new(settings: &StanceSettings, sample_rate_hz: f64) -> crate::Result<Self> {
+        settings.validate()?;
+        if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
+            return Err(crate::error::setting("sample_rate_hz", format!("must be positive, got {sample_rate_hz}")));
+        }
+        let half = ((settings.window_s * sample_rate_hz / 2.0).round() as usize).max(1);
+        let memory = (settings.adaptive_memory_s * sample_rate_hz).round() as usize;
+        Ok(Self {
+            settings: settings.clone(),
+            shoe: ShoeWindow::new(half, settings.shoe_accel_std_mps2, settings.shoe_gyro_std_dps.to_radians()),
+            floor: SlidingExtreme::new(memory, false),
+            peak: SlidingExtreme::new(memory, true),
+            prox_init: None,
+            prox_sum: [0.0; 2],
+            prox_count: 0,
+            prox_init_samples: ((settings.proximity_init_s * sample_rate_hz).round() as usize).max(1),
+            pushed: 0,
+            min_run: (settings.min_stance_s * sample_rate_hz).round() as usize,
+            run: Vec::new(),
+            run_confirmed: false,
+            ready: VecDeque::new(),
+        })
+    }
+
+    /// Samples between a push and the decision it releases (the SHOE half-window; 0 for the paper's detector).
+    /// Short-stance filtering can hold decisions longer; [`StanceDetector::pop`] returns them when final.
+    pub fn lookahead(&self) -> usize {
+        match self.settings.detector {
+            StanceDetectorKind::Paper => 0,
+            _ => self.shoe.half(),
+        }
+    }
+
+    /// Add one sample. Final decisions become available from [`StanceDetector::pop`].
+    pub fn push(&mut self, s: &DetectorInput) {
+        let index = self.pushed;
+        self.pushed += 1;
+        if let Some(p) = s.toe_heel_m {
+            if self.prox_count < self.prox_init_samples {
+                self.prox_sum[0] += p[0];
+                self.prox_sum[1] += p[1];
+                self.prox_count += 1;
+                let n = self.prox_count as f64;
+                self.prox_init = Some([self.prox_sum[0] / n, self.prox_sum[1] / n]);
+            }
+        }
+        match self.settings.detector {
+            StanceDetectorKind::Paper => {
+                let d = self.paper_decision(index, s);
+                self.filter(d);
+            }
+            _ => {
+                if let Some((i, t)) = self.shoe.push(s) {
+                    let d = self.shoe_decision(i, t);
+                    self.filter(d);
+                }
+            }
+        }
+    }
+
+    /// Flush at the end of the data: decide the samples still inside the window.
+    pub fn finish(&mut self) {
+        while let Some((i, t)) = self.shoe.flush_one() {
+            let d = self.shoe_decision(i, t);
+            self.filter(d);
+        }
+        let run = std::mem::take(&mut self.run);
+        self.release_run(run);
+    }
+
+    /// Next final decision, in sample order.
+    pub fn pop(&mut self) -> Option<StanceDecision> {
+        self.ready.pop_front()
+    }
+
+    fn paper_decision(&self, index: usize, s: &DetectorInput) -> StanceDecision {
+        let st = &self.settings;
+        let a = norm(s.accel_in_body_mps2);
+        let w_dps = norm(s.gyro_in_body_radps).to_degrees();
+        // Eq. (8): C1 = D_k <= 1.05 D_init, for toe and heel
+        let c1 = match (s.toe_heel_m, self.prox_init) {
+            (Some(d), Some(d0)) => d[0] <= st.proximity_factor * d0[0] && d[1] <= st.proximity_factor * d0[1],
+            _ => true,
+        };
+        // Eq. (9): C2 = 9.3 <= |a_c| <= 10.3 m/s^2
+        let c2 = a >= st.accel_min_mps2 && a <= st.accel_max_mps2;
+        // §2.3 C3: |ω_c| < 20 °/s
+        let c3 = w_dps < st.gyro_max_dps;
+        StanceDecision { index, stance: c1 && c2 && c3, statistic: w_dps, threshold: st.gyro_max_dps }
+    }
+
+    fn shoe_decision(&mut self, index: usize, t: f64) -> StanceDecision {
+        let st = &self.settings;
+        let log_t = t.max(1e-12).log10();
+        let threshold = match st.detector {
+            StanceDetectorKind::Adaptive => {
+                let floor = self.floor.push(index, log_t);
+                let peak = self.peak.push(index, log_t);
+                // log γ_k = floor + α (peak − floor), clamped to [γ_min, γ_max]
+                let adaptive = floor + st.adaptive_fraction * (peak - floor);
+                adaptive.clamp(st.adaptive_min_threshold.log10(), st.adaptive_max_threshold.log10())
+            }
+            _ => st.shoe_threshold.log10(),
+        };
+        StanceDecision { index, stance: log_t < threshold, statistic: log_t, threshold }
+    }
+
+    /// Drop stance runs shorter than `min_stance_s`: hold a run until it is long enough or ends.
+    fn filter(&mut self, d: StanceDecision) {
+        if d.stance {
+            if self.run_confirmed {
+                self.ready.push_back(d);
+            } else {
+                self.run.push(d);
+                if self.run.len() >= self.min_run {
+                    self.run_confirmed = true;
+                    let run = std::mem::take(&mut self.run);
+                    self.ready.extend(run);
+                }
+            }
+            return;
+        }
+        self.run_confirmed = false;
+        let run = std::mem::take(&mut self.run);
+        self.release_run(run);
+        self.ready.push_back(d);
+    }
+
+    /// Release a held run; it is stance only when long enough.
+    fn release_run(&mut self, run: Vec<StanceDecision>) {
+        let keep = run.len() >= self.min_run;
+        self.ready.extend(run.into_iter().map(|mut d| {
+            d.stance = keep;
+            d
+        }));
+    }
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}

@@ -1,0 +1,437 @@
+//! The IMU pipeline end to end (§2.2–2.4): stance detection, strapdown INS, EKF with ZUPT and HDR, steps.
+//!
+//! [`Tracker`] is the streaming API (push samples, drain outputs and steps); [`track`] is the batch API and
+//! runs the same `Tracker`, so the two give bit-identical results.
+use crate::calibration::ImuSamples;
+use crate::error::{setting, Error, Result};
+use crate::ins::ekf::wrap_angle;
+use crate::ins::state::POS;
+use crate::ins::strapdown::attitude_from_gravity;
+use crate::ins::{EkfSettings, ErrorStateEkf, NavState};
+use crate::recording::Proximity;
+use crate::stance::{DetectorInput, StanceDecision, StanceDetector, StanceSettings};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+
+/// All tracker settings; JSON-serialisable with the paper's defaults.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrackerSettings {
+    /// Stance detection.
+    pub stance: StanceSettings,
+    /// INS / EKF.
+    pub ekf: EkfSettings,
+}
+
+impl TrackerSettings {
+    /// Check every setting.
+    pub fn validate(&self) -> Result<()> {
+        self.stance.validate()?;
+        self.ekf.validate()
+    }
+}
+
+/// One footstep: a stance phase of the tracked foot. Consumed by the ultrasound and particle-filter stages.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Step {
+    /// Step number, 0 = the stance at the start.
+    pub number: usize,
+    /// Sample index of mid-stance.
+    pub index: usize,
+    /// First and last stance sample.
+    pub stance_first: usize,
+    /// Last stance sample.
+    pub stance_last: usize,
+    /// Time of mid-stance, s.
+    pub time_s: f64,
+    /// Foot position at the end of stance, m, nav frame.
+    pub pos_in_nav_m: [f64; 3],
+    /// Heading (yaw) at the end of stance, rad.
+    pub heading_rad: f64,
+    /// Horizontal distance from the previous step, m.
+    pub length_m: f64,
+    /// Heading change from the previous step, rad.
+    pub heading_change_rad: f64,
+    /// Whether HDR corrected the heading at this step.
+    pub hdr_applied: bool,
+}
+
+/// One output sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackSample {
+    /// Sample index.
+    pub index: usize,
+    /// Time, s.
+    pub time_s: f64,
+    /// Position, m, nav frame.
+    pub pos_in_nav_m: [f64; 3],
+    /// Velocity, m/s, nav frame.
+    pub vel_in_nav_mps: [f64; 3],
+    /// Roll, pitch, yaw, rad.
+    pub roll_pitch_yaw_rad: [f64; 3],
+    /// Stance decision and detector statistic.
+    pub stance: StanceDecision,
+}
+
+/// Counters and final uncertainties.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Diagnostics {
+    /// Samples processed.
+    pub samples: usize,
+    /// Samples in stance.
+    pub stance_samples: usize,
+    /// ZUPT updates applied.
+    pub zupt_updates: usize,
+    /// HDR updates applied.
+    pub hdr_updates: usize,
+    /// Integration steps capped at `ekf.max_dt_s`.
+    pub capped_steps: usize,
+    /// Whether the initial window was at rest (the initial attitude and gyro bias assume it).
+    pub init_at_rest: bool,
+    /// Mean normalised innovation squared of the ZUPTs (about 3 when R fits).
+    pub zupt_mean_nis: f64,
+    /// Final position 1-sigma, m, nav x/y/z.
+    pub final_position_std_m: [f64; 3],
+    /// Final gyro bias estimate, rad/s.
+    pub final_gyro_bias_radps: [f64; 3],
+    /// Final accelerometer bias estimate, m/s^2.
+    pub final_accel_bias_mps2: [f64; 3],
+}
+
+/// Batch output, struct-of-arrays.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trajectory {
+    /// Times, s.
+    pub time_s: Vec<f64>,
+    /// Positions, m, nav frame.
+    pub pos_in_nav_m: Vec<[f64; 3]>,
+    /// Velocities, m/s, nav frame.
+    pub vel_in_nav_mps: Vec<[f64; 3]>,
+    /// Roll, pitch, yaw, rad.
+    pub roll_pitch_yaw_rad: Vec<[f64; 3]>,
+    /// Stance decisions.
+    pub stance: Vec<bool>,
+    /// Detector statistic per sample (see [`StanceDecision::statistic`]).
+    pub stance_statistic: Vec<f64>,
+    /// Detector threshold per sample.
+    pub stance_threshold: Vec<f64>,
+    /// Footsteps.
+    pub steps: Vec<Step>,
+    /// Diagnostics.
+    pub diagnostics: Diagnostics,
+}
+
+impl Trajectory {
+    fn push(&mut self, s: &TrackSample) {
+        self.time_s.push(s.time_s);
+        self.pos_in_nav_m.push(s.pos_in_nav_m);
+        self.vel_in_nav_mps.push(s.vel_in_nav_mps);
+        self.roll_pitch_yaw_rad.push(s.roll_pitch_yaw_rad);
+        self.stance.push(s.stance.stance);
+        self.stance_statistic.push(s.stance.statistic);
+        self.stance_threshold.push(s.stance.threshold);
+    }
+
+    /// Horizontal path length along the steps, m.
+    pub fn path_length_m(&self) -> f64 {
+        self.steps.iter().map(|s| s.length_m).sum()
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Input {
+    time_s: f64,
+    detector: DetectorInput,
+}
+
+#[derive(Debug, Clone)]
+struct Filter {
+    nav: NavState,
+    ekf: ErrorStateEkf,
+}
+
+/// Streaming tracker: push samples in time order, drain samples and steps as they become final.
+#[derive(Debug, Clone)]
+pub struct Tracker {
+    settings: TrackerSettings,
+    detector: StanceDetector,
+    init_samples: usize,
+    pending: VecDeque<Input>,
+    /// Index of `pending[0]`.
+    pending_start: usize,
+    pushed: usize,
+    last_time_s: Option<f64>,
+    filter: Option<Filter>,
+    decisions: VecDeque<StanceDecision>,
+    prev_time_s: Option<f64>,
+    stance_first: Option<usize>,
+    stance_times_s: Vec<f64>,
+    last_step: Option<Step>,
+    out_samples: Vec<TrackSample>,
+    out_steps: Vec<Step>,
+    diagnostics: Diagnostics,
+    nis_sum: f64,
+    finished: bool,
+}
+
+impl Tracker {
+    /// A tracker for samples at about `sample_rate_hz`.
+    pub fn new(settings: &TrackerSettings, sample_rate_hz: f64) -> Result<Self> {
+        settings.validate()?;
+        let detector = StanceDetector::new(&settings.stance, sample_rate_hz)?;
+        Ok(Self {
+            settings: settings.clone(),
+            detector,
+            init_samples: ((settings.ekf.init_duration_s * sample_rate_hz).round() as usize).max(1),
+            pending: VecDeque::new(),
+            pending_start: 0,
+            pushed: 0,
+            last_time_s: None,
+            filter: None,
+            decisions: VecDeque::new(),
+            prev_time_s: None,
+            stance_first: None,
+            stance_times_s: Vec::new(),
+            last_step: None,
+            out_samples: Vec::new(),
+            out_steps: Vec::new(),
+            diagnostics: Diagnostics::default(),
+            nis_sum: 0.0,
+            finished: false,
+        })
+    }
+
+    /// Add one calibrated sample. Times must increase; every value must be finite.
+    pub fn push(
+        &mut self,
+        time_s: f64,
+        accel_in_body_mps2: [f64; 3],
+        gyro_in_body_radps: [f64; 3],
+        toe_heel_m: Option<[f64; 2]>,
+    ) -> Result<()> {
+        let index = self.pushed;
+        if self.finished {
+            return Err(setting("tracker", "push after finish"));
+        }
+        let values = accel_in_body_mps2.iter().chain(&gyro_in_body_radps).chain(toe_heel_m.iter().flatten());
+        if !time_s.is_finite() || values.clone().any(|v| !v.is_finite()) {
+            return Err(Error::Setting {
+                name: format!("samples[{index}]"),
+                message: "sample has a NaN or infinite value".into(),
+            });
+        }
+        if let Some(prev) = self.last_time_s {
+            if time_s <= prev {
+                return Err(Error::Setting {
+                    name: format!("samples[{index}].time_s"),
+                    message: format!("time {time_s} s does not increase (previous {prev} s)"),
+                });
+            }
+        }
+        self.last_time_s = Some(time_s);
+        self.pushed += 1;
+        let detector = DetectorInput { accel_in_body_mps2, gyro_in_body_radps, toe_heel_m };
+        self.detector.push(&detector);
+        self.pending.push_back(Input { time_s, detector });
+        self.advance(false);
+        Ok(())
+    }
+
+    /// End of data: decide and process what is still buffered.
+    pub fn finish(&mut self) {
+        if self.finished {
+            return;
+        }
+        self.finished = true;
+        self.detector.finish();
+        self.advance(true);
+        if self.stance_first.is_some() {
+            if let Some(last) = self.pending_start.checked_sub(1) {
+                self.end_stance(last);
+            }
+        }
+        if let Some(f) = &self.filter {
+            let d = &mut self.diagnostics;
+            d.final_position_std_m = f.ekf.std_of(POS);
+            d.final_gyro_bias_radps = f.nav.gyro_bias_radps.into();
+            d.final_accel_bias_mps2 = f.nav.accel_bias_mps2.into();
+        }
+    }
+
+    /// Take the samples finalised since the last call.
+    pub fn drain_samples(&mut self) -> Vec<TrackSample> {
+        std::mem::take(&mut self.out_samples)
+    }
+
+    /// Take the steps finalised since the last call.
+    pub fn drain_steps(&mut self) -> Vec<Step> {
+        std::mem::take(&mut self.out_steps)
+    }
+
+    /// Counters so far.
+    pub fn diagnostics(&self) -> Diagnostics {
+        let mut d = self.diagnostics.clone();
+        d.zupt_mean_nis = if d.zupt_updates > 0 { self.nis_sum / d.zupt_updates as f64 } else { 0.0 };
+        d
+    }
+
+    fn advance(&mut self, at_end: bool) {
+        while let Some(d) = self.detector.pop() {
+            self.decisions.push_back(d);
+        }
+        if self.filter.is_none() {
+            if self.pending.len() < self.init_samples && !at_end {
+                return;
+            }
+            self.initialise();
+        }
+        while let Some(decision) = self.decisions.pop_front() {
+            let Some(input) = self.pending.pop_front() else { break };
+            let index = self.pending_start;
+            self.pending_start += 1;
+            debug_assert_eq!(decision.index, index);
+            self.process(index, &input, decision);
+        }
+    }
+
+    fn initialise(&mut self) {
+        let n = self.pending.len().min(self.init_samples).max(1);
+        let mut accel = Vector3::zeros();
+        let mut gyro = Vector3::zeros();
+        let mut gyro_max = 0.0f64;
+        for s in self.pending.iter().take(n) {
+            accel += Vector3::from(s.detector.accel_in_body_mps2);
+            let w = Vector3::from(s.detector.gyro_in_body_radps);
+            gyro += w;
+            gyro_max = gyro_max.max(w.norm());
+        }
+        accel /= n as f64;
+        gyro /= n as f64;
+        let g = self.settings.ekf.gravity_mps2;
+        // At rest: |ω| stays under the paper's 20 °/s and the mean |a| is within 5 % of g.
+        let at_rest = gyro_max < 20f64.to_radians() && (accel.norm() - g).abs() < 0.05 * g;
+        self.diagnostics.init_at_rest = at_rest;
+        let bias = if at_rest && self.settings.ekf.init_gyro_bias_from_rest { gyro } else { Vector3::zeros() };
+        let nav = NavState::at_rest(attitude_from_gravity(&accel), bias);
+        self.filter = Some(Filter { nav, ekf: ErrorStateEkf::new(&self.settings.ekf) });
+    }
+
+    fn process(&mut self, index: usize, input: &Input, decision: StanceDecision) {
+        if self.stance_first.is_some() && !decision.stance {
+            self.end_stance(index - 1);
+        }
+        let ekf_settings = &self.settings.ekf;
+        let Some(f) = self.filter.as_mut() else { return };
+        if let Some(prev) = self.prev_time_s {
+            let mut dt = input.time_s - prev;
+            if dt > ekf_settings.max_dt_s {
+                dt = ekf_settings.max_dt_s;
+                self.diagnostics.capped_steps += 1;
+            }
+            let lin = f.nav.propagate(
+                &Vector3::from(input.detector.accel_in_body_mps2),
+                &Vector3::from(input.detector.gyro_in_body_radps),
+                dt,
+                ekf_settings.gravity_mps2,
+            );
+            f.ekf.predict(&lin);
+        }
+        self.prev_time_s = Some(input.time_s);
+        if decision.stance {
+            let report = f.ekf.zupt(&mut f.nav);
+            self.nis_sum += report.nis;
+            self.diagnostics.zupt_updates += 1;
+            self.diagnostics.stance_samples += 1;
+            if self.stance_first.is_none() {
+                self.stance_first = Some(index);
+            }
+            self.stance_times_s.push(input.time_s);
+        }
+        self.diagnostics.samples += 1;
+        self.out_samples.push(TrackSample {
+            index,
+            time_s: input.time_s,
+            pos_in_nav_m: f.nav.pos_in_nav_m.into(),
+            vel_in_nav_mps: f.nav.vel_in_nav_mps.into(),
+            roll_pitch_yaw_rad: f.nav.roll_pitch_yaw_rad(),
+            stance: decision,
+        });
+    }
+
+    /// Close a stance phase that ended at sample `last`: HDR, then the step event.
+    fn end_stance(&mut self, last: usize) {
+        let Some(first) = self.stance_first.take() else { return };
+        let Some(f) = self.filter.as_mut() else { return };
+        let mut hdr_applied = false;
+        if let Some(prev) = &self.last_step {
+            if f.ekf.hdr(&mut f.nav, prev.heading_rad).is_some() {
+                hdr_applied = true;
+                self.diagnostics.hdr_updates += 1;
+            }
+        }
+        let pos = f.nav.pos_in_nav_m;
+        let heading = f.nav.yaw_rad();
+        let (length_m, heading_change_rad, number) = match &self.last_step {
+            Some(p) => (
+                ((pos.x - p.pos_in_nav_m[0]).powi(2) + (pos.y - p.pos_in_nav_m[1]).powi(2)).sqrt(),
+                wrap_angle(heading - p.heading_rad),
+                p.number + 1,
+            ),
+            None => ((pos.x.powi(2) + pos.y.powi(2)).sqrt(), 0.0, 0),
+        };
+        let mid = (first + last) / 2;
+        let time_s = self.stance_times_s.get(mid - first).copied().unwrap_or(self.prev_time_s.unwrap_or(0.0));
+        self.stance_times_s.clear();
+        let step = Step {
+            number,
+            index: mid,
+            stance_first: first,
+            stance_last: last,
+            time_s,
+            pos_in_nav_m: pos.into(),
+            heading_rad: heading,
+            length_m,
+            heading_change_rad,
+            hdr_applied,
+        };
+        self.last_step = Some(step);
+        self.out_steps.push(step);
+    }
+}
+
+/// Batch API: run the streaming tracker over all samples.
+pub fn track(samples: &ImuSamples, proximity: Option<&Proximity>, settings: &TrackerSettings) -> Result<Trajectory> {
+    let n = samples.time_s.len();
+    if n < 2 {
+        return Err(setting("samples", format!("need at least 2 samples, got {n}")));
+    }
+    let dt = crate::recording::median_dt_s(&samples.time_s);
+    if !(dt > 0.0) {
+        return Err(setting("samples.time_s", "times do not increase"));
+    }
+    let mut tracker = Tracker::new(settings, 1.0 / dt)?;
+    let mut out = Trajectory::default();
+    for i in 0..n {
+        let prox = proximity.map(|p| [p.toe_m[i], p.heel_m[i]]);
+        tracker.push(samples.time_s[i], samples.accel_in_body_mps2[i], samples.gyro_in_body_radps[i], prox)?;
+        if tracker.out_samples.len() >= 4096 {
+            for s in tracker.drain_samples() {
+                out.push(&s);
+            }
+        }
+    }
+    tracker.finish();
+    for s in tracker.drain_samples() {
+        out.push(&s);
+    }
+    out.steps = tracker.drain_steps();
+    out.diagnostics = tracker.diagnostics();
+    if let Some(i) = out.pos_in_nav_m.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
+        return Err(Error::Setting {
+            name: "ekf".into(),
+            message: format!("the filter diverged at sample {i} (t = {} s); check the units of the data", out.time_s[i]),
+        });
+    }
+    Ok(out)
+}
