@@ -64,5 +64,8 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 /// Shorthand for a setting error.
 pub(crate) fn setting(name: &str, message: impl Into<String>) -> Error {
-    Error::Setting { name: name.to_string(), message: message.into() }
+    Error::Setting {
+        name: name.to_string(),
+        message: message.into(),
+    }
 }

@@ -10,7 +10,11 @@ pub fn trajectory_csv(t: &Trajectory) -> String {
          stance statistic,stance threshold\n",
     );
     for i in 0..t.time_s.len() {
-        let (p, v, a) = (t.pos_in_nav_m[i], t.vel_in_nav_mps[i], t.roll_pitch_yaw_rad[i]);
+        let (p, v, a) = (
+            t.pos_in_nav_m[i],
+            t.vel_in_nav_mps[i],
+            t.roll_pitch_yaw_rad[i],
+        );
         let _ = writeln!(
             out,
             "{},{},{},{},{},{},{},{},{},{},{},{},{}",

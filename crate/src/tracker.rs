@@ -214,7 +214,10 @@ impl Tracker {
         if self.finished {
             return Err(setting("tracker", "push after finish"));
         }
-        let values = accel_in_body_mps2.iter().chain(&gyro_in_body_radps).chain(toe_heel_m.iter().flatten());
+        let values = accel_in_body_mps2
+            .iter()
+            .chain(&gyro_in_body_radps)
+            .chain(toe_heel_m.iter().flatten());
         if !time_s.is_finite() || values.clone().any(|v| !v.is_finite()) {
             return Err(Error::Setting {
                 name: format!("samples[{index}]"),
@@ -231,7 +234,11 @@ impl Tracker {
         }
         self.last_time_s = Some(time_s);
         self.pushed += 1;
-        let detector = DetectorInput { accel_in_body_mps2, gyro_in_body_radps, toe_heel_m };
+        let detector = DetectorInput {
+            accel_in_body_mps2,
+            gyro_in_body_radps,
+            toe_heel_m,
+        };
         self.detector.push(&detector);
         self.pending.push_back(Input { time_s, detector });
         self.advance(false);
@@ -272,7 +279,11 @@ impl Tracker {
     /// Counters so far.
     pub fn diagnostics(&self) -> Diagnostics {
         let mut d = self.diagnostics.clone();
-        d.zupt_mean_nis = if d.zupt_updates > 0 { self.nis_sum / d.zupt_updates as f64 } else { 0.0 };
+        d.zupt_mean_nis = if d.zupt_updates > 0 {
+            self.nis_sum / d.zupt_updates as f64
+        } else {
+            0.0
+        };
         d
     }
 
@@ -287,7 +298,9 @@ impl Tracker {
             self.initialise();
         }
         while let Some(decision) = self.decisions.pop_front() {
-            let Some(input) = self.pending.pop_front() else { break };
+            let Some(input) = self.pending.pop_front() else {
+                break;
+            };
             let index = self.pending_start;
             self.pending_start += 1;
             debug_assert_eq!(decision.index, index);
@@ -312,9 +325,16 @@ impl Tracker {
         // At rest: |ω| stays under the paper's 20 °/s and the mean |a| is within 5 % of g.
         let at_rest = gyro_max < 20f64.to_radians() && (accel.norm() - g).abs() < 0.05 * g;
         self.diagnostics.init_at_rest = at_rest;
-        let bias = if at_rest && self.settings.ekf.init_gyro_bias_from_rest { gyro } else { Vector3::zeros() };
+        let bias = if at_rest && self.settings.ekf.init_gyro_bias_from_rest {
+            gyro
+        } else {
+            Vector3::zeros()
+        };
         let nav = NavState::at_rest(attitude_from_gravity(&accel), bias);
-        self.filter = Some(Filter { nav, ekf: ErrorStateEkf::new(&self.settings.ekf) });
+        self.filter = Some(Filter {
+            nav,
+            ekf: ErrorStateEkf::new(&self.settings.ekf),
+        });
     }
 
     fn process(&mut self, index: usize, input: &Input, decision: StanceDecision) {
@@ -322,7 +342,9 @@ impl Tracker {
             self.end_stance(index - 1);
         }
         let ekf_settings = &self.settings.ekf;
-        let Some(f) = self.filter.as_mut() else { return };
+        let Some(f) = self.filter.as_mut() else {
+            return;
+        };
         if let Some(prev) = self.prev_time_s {
             let mut dt = input.time_s - prev;
             if dt > ekf_settings.max_dt_s {
@@ -361,8 +383,12 @@ impl Tracker {
 
     /// Close a stance phase that ended at sample `last`: HDR, then the step event.
     fn end_stance(&mut self, last: usize) {
-        let Some(first) = self.stance_first.take() else { return };
-        let Some(f) = self.filter.as_mut() else { return };
+        let Some(first) = self.stance_first.take() else {
+            return;
+        };
+        let Some(f) = self.filter.as_mut() else {
+            return;
+        };
         let mut hdr_applied = false;
         if let Some(prev) = &self.last_step {
             if f.ekf.hdr(&mut f.nav, prev.heading_rad).is_some() {
@@ -381,7 +407,11 @@ impl Tracker {
             None => ((pos.x.powi(2) + pos.y.powi(2)).sqrt(), 0.0, 0),
         };
         let mid = (first + last) / 2;
-        let time_s = self.stance_times_s.get(mid - first).copied().unwrap_or(self.prev_time_s.unwrap_or(0.0));
+        let time_s = self
+            .stance_times_s
+            .get(mid - first)
+            .copied()
+            .unwrap_or(self.prev_time_s.unwrap_or(0.0));
         self.stance_times_s.clear();
         let step = Step {
             number,
@@ -401,10 +431,17 @@ impl Tracker {
 }
 
 /// Batch API: run the streaming tracker over all samples.
-pub fn track(samples: &ImuSamples, proximity: Option<&Proximity>, settings: &TrackerSettings) -> Result<Trajectory> {
+pub fn track(
+    samples: &ImuSamples,
+    proximity: Option<&Proximity>,
+    settings: &TrackerSettings,
+) -> Result<Trajectory> {
     let n = samples.time_s.len();
     if n < 2 {
-        return Err(setting("samples", format!("need at least 2 samples, got {n}")));
+        return Err(setting(
+            "samples",
+            format!("need at least 2 samples, got {n}"),
+        ));
     }
     let dt = crate::recording::median_dt_s(&samples.time_s);
     if !(dt > 0.0) {
@@ -414,7 +451,12 @@ pub fn track(samples: &ImuSamples, proximity: Option<&Proximity>, settings: &Tra
     let mut out = Trajectory::default();
     for i in 0..n {
         let prox = proximity.map(|p| [p.toe_m[i], p.heel_m[i]]);
-        tracker.push(samples.time_s[i], samples.accel_in_body_mps2[i], samples.gyro_in_body_radps[i], prox)?;
+        tracker.push(
+            samples.time_s[i],
+            samples.accel_in_body_mps2[i],
+            samples.gyro_in_body_radps[i],
+            prox,
+        )?;
         if tracker.out_samples.len() >= 4096 {
             for s in tracker.drain_samples() {
                 out.push(&s);
@@ -427,10 +469,17 @@ pub fn track(samples: &ImuSamples, proximity: Option<&Proximity>, settings: &Tra
     }
     out.steps = tracker.drain_steps();
     out.diagnostics = tracker.diagnostics();
-    if let Some(i) = out.pos_in_nav_m.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
+    if let Some(i) = out
+        .pos_in_nav_m
+        .iter()
+        .position(|p| !p.iter().all(|v| v.is_finite()))
+    {
         return Err(Error::Setting {
             name: "ekf".into(),
-            message: format!("the filter diverged at sample {i} (t = {} s); check the units of the data", out.time_s[i]),
+            message: format!(
+                "the filter diverged at sample {i} (t = {} s); check the units of the data",
+                out.time_s[i]
+            ),
         });
     }
     Ok(out)

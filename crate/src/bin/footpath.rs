@@ -8,7 +8,11 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "footpath", version, about = "Foot-mounted inertial pedestrian tracking (Zizzo & Ren 2017)")]
+#[command(
+    name = "footpath",
+    version,
+    about = "Foot-mounted inertial pedestrian tracking (Zizzo & Ren 2017)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -63,24 +67,33 @@ fn load_columns(arg: &Option<String>) -> Result<Option<ColumnMap>, String> {
     let (label, text) = if arg.trim_start().starts_with('{') {
         ("--columns".to_string(), arg.clone())
     } else {
-        (arg.clone(), String::from_utf8_lossy(&read(Path::new(arg))?).into_owned())
+        (
+            arg.clone(),
+            String::from_utf8_lossy(&read(Path::new(arg))?).into_owned(),
+        )
     };
     serde_json::from_str(&text)
         .map(Some)
         .map_err(|e| format!("{label}:{}:{}: column map: {e}", e.line(), e.column()))
 }
 
-fn load_input(input: &InputArgs) -> Result<(footpath::recording::Recording, Option<CalibrationFile>), String> {
+fn load_input(
+    input: &InputArgs,
+) -> Result<(footpath::recording::Recording, Option<CalibrationFile>), String> {
     let columns = load_columns(&input.columns)?;
     let name = input.file.display().to_string();
-    let (rec, report) = import_csv(&name, &read(&input.file)?, columns.as_ref()).map_err(|e| e.to_string())?;
+    let (rec, report) =
+        import_csv(&name, &read(&input.file)?, columns.as_ref()).map_err(|e| e.to_string())?;
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
     let calibration = match &input.calibration {
         Some(p) => Some(
-            CalibrationFile::from_json(&p.display().to_string(), &String::from_utf8_lossy(&read(p)?))
-                .map_err(|e| e.to_string())?,
+            CalibrationFile::from_json(
+                &p.display().to_string(),
+                &String::from_utf8_lossy(&read(p)?),
+            )
+            .map_err(|e| e.to_string())?,
         ),
         None => None,
     };
@@ -90,43 +103,72 @@ fn load_input(input: &InputArgs) -> Result<(footpath::recording::Recording, Opti
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Settings => {
-            println!("{}", serde_json::to_string_pretty(&TrackerSettings::default()).expect("serialisable"));
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&TrackerSettings::default()).expect("serialisable")
+            );
         }
         Command::Convert { input, out } => {
             let (rec, _) = load_input(&input)?;
-            std::fs::write(&out, write_footpath_csv(&rec)).map_err(|e| format!("{}: {e}", out.display()))?;
+            std::fs::write(&out, write_footpath_csv(&rec))
+                .map_err(|e| format!("{}: {e}", out.display()))?;
             println!("wrote {} samples to {}", rec.len(), out.display());
         }
-        Command::Track { input, config, out, steps } => {
+        Command::Track {
+            input,
+            config,
+            out,
+            steps,
+        } => {
             let settings: TrackerSettings = match &config {
-                Some(p) => serde_json::from_slice(&read(p)?)
-                    .map_err(|e| format!("{}:{}:{}: settings: {e}", p.display(), e.line(), e.column()))?,
+                Some(p) => serde_json::from_slice(&read(p)?).map_err(|e| {
+                    format!("{}:{}:{}: settings: {e}", p.display(), e.line(), e.column())
+                })?,
                 None => TrackerSettings::default(),
             };
             let (rec, calibration) = load_input(&input)?;
-            let samples = calibrate_and_average(&rec, calibration.as_ref()).map_err(|e| e.to_string())?;
-            let t = track(&samples, rec.proximity.as_ref(), &settings).map_err(|e| e.to_string())?;
+            let samples =
+                calibrate_and_average(&rec, calibration.as_ref()).map_err(|e| e.to_string())?;
+            let t =
+                track(&samples, rec.proximity.as_ref(), &settings).map_err(|e| e.to_string())?;
             let path_m = t.path_length_m();
             let first = t.pos_in_nav_m.first().copied().unwrap_or_default();
             let last = t.pos_in_nav_m.last().copied().unwrap_or_default();
             let m = misclosure(first, last, path_m);
             let d = &t.diagnostics;
             println!("file          {}", input.file.display());
-            println!("samples       {} over {:.1} s ({:.1} Hz)", rec.len(), rec.duration_s(), 1.0 / rec.median_dt_s());
+            println!(
+                "samples       {} over {:.1} s ({:.1} Hz)",
+                rec.len(),
+                rec.duration_s(),
+                1.0 / rec.median_dt_s()
+            );
             println!("steps         {}", t.steps.len().saturating_sub(1));
             println!("distance      {path_m:.3} m");
-            println!("misclosure    {:.3} m horizontal ({:.2} %), {:.3} m 3-D ({:.2} %)",
-                m.horizontal_m, m.horizontal_percent, m.full_m, m.full_percent);
-            println!("stance        {:.1} % of samples; {} ZUPTs, {} HDR updates; mean ZUPT NIS {:.2}",
-                100.0 * d.stance_samples as f64 / d.samples.max(1) as f64, d.zupt_updates, d.hdr_updates, d.zupt_mean_nis);
+            println!(
+                "misclosure    {:.3} m horizontal ({:.2} %), {:.3} m 3-D ({:.2} %)",
+                m.horizontal_m, m.horizontal_percent, m.full_m, m.full_percent
+            );
+            println!(
+                "stance        {:.1} % of samples; {} ZUPTs, {} HDR updates; mean ZUPT NIS {:.2}",
+                100.0 * d.stance_samples as f64 / d.samples.max(1) as f64,
+                d.zupt_updates,
+                d.hdr_updates,
+                d.zupt_mean_nis
+            );
             if !d.init_at_rest {
-                eprintln!("warning: the first {} s are not at rest; the initial attitude may be off", settings.ekf.init_duration_s);
+                eprintln!(
+                    "warning: the first {} s are not at rest; the initial attitude may be off",
+                    settings.ekf.init_duration_s
+                );
             }
             if let Some(p) = out {
-                std::fs::write(&p, footpath::output::trajectory_csv(&t)).map_err(|e| format!("{}: {e}", p.display()))?;
+                std::fs::write(&p, footpath::output::trajectory_csv(&t))
+                    .map_err(|e| format!("{}: {e}", p.display()))?;
             }
             if let Some(p) = steps {
-                std::fs::write(&p, footpath::output::steps_csv(&t)).map_err(|e| format!("{}: {e}", p.display()))?;
+                std::fs::write(&p, footpath::output::steps_csv(&t))
+                    .map_err(|e| format!("{}: {e}", p.display()))?;
             }
         }
     }

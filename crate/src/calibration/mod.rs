@@ -29,7 +29,13 @@ impl ImuCalibration {
     /// The identity calibration for IMU `imu`.
     pub fn identity(imu: usize) -> Self {
         let eye = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        Self { imu, accel_correction: eye, accel_bias_mps2: [0.0; 3], gyro_correction: eye, gyro_bias_radps: [0.0; 3] }
+        Self {
+            imu,
+            accel_correction: eye,
+            accel_bias_mps2: [0.0; 3],
+            gyro_correction: eye,
+            gyro_bias_radps: [0.0; 3],
+        }
     }
 }
 
@@ -56,21 +62,41 @@ impl CalibrationFile {
     /// Parse and check a calibration file.
     pub fn from_json(file: &str, text: &str) -> Result<Self> {
         let cal: CalibrationFile = serde_json::from_str(text).map_err(|e| crate::Error::Parse {
-            at: crate::error::Location { file: file.into(), line: e.line() as u64, column: Some(e.column()) },
+            at: crate::error::Location {
+                file: file.into(),
+                line: e.line() as u64,
+                column: Some(e.column()),
+            },
             message: format!("calibration file: {e}"),
         })?;
         if cal.version != CALIBRATION_VERSION {
-            return Err(setting("calibration.version", format!("version {} is not supported", cal.version)));
+            return Err(setting(
+                "calibration.version",
+                format!("version {} is not supported", cal.version),
+            ));
         }
         for c in &cal.imus {
-            let all = c.accel_correction.iter().chain(c.gyro_correction.iter()).flatten();
+            let all = c
+                .accel_correction
+                .iter()
+                .chain(c.gyro_correction.iter())
+                .flatten();
             let biases = c.accel_bias_mps2.iter().chain(c.gyro_bias_radps.iter());
             if !all.chain(biases).all(|v| v.is_finite()) {
-                return Err(setting(&format!("calibration.imus[{}]", c.imu), "contains a non-finite number"));
+                return Err(setting(
+                    &format!("calibration.imus[{}]", c.imu),
+                    "contains a non-finite number",
+                ));
             }
-            for (name, e) in [("accel_correction", &c.accel_correction), ("gyro_correction", &c.gyro_correction)] {
+            for (name, e) in [
+                ("accel_correction", &c.accel_correction),
+                ("gyro_correction", &c.gyro_correction),
+            ] {
                 if matrix(e).determinant().abs() < 1e-6 {
-                    return Err(setting(&format!("calibration.imus[{}].{name}", c.imu), "matrix is singular"));
+                    return Err(setting(
+                        &format!("calibration.imus[{}].{name}", c.imu),
+                        "matrix is singular",
+                    ));
                 }
             }
         }
@@ -106,7 +132,10 @@ pub fn calibrate_and_average(rec: &Recording, cal: Option<&CalibrationFile>) -> 
             .and_then(|c| c.imus.iter().find(|i| i.imu == k))
             .cloned()
             .unwrap_or_else(|| ImuCalibration::identity(k));
-        let (ea, ba) = (matrix(&c.accel_correction), Vector3::from(c.accel_bias_mps2));
+        let (ea, ba) = (
+            matrix(&c.accel_correction),
+            Vector3::from(c.accel_bias_mps2),
+        );
         let (eg, bg) = (matrix(&c.gyro_correction), Vector3::from(c.gyro_bias_radps));
         for i in 0..n {
             // Eq. (2): a_c = E_a (a_r − b_a)

@@ -5,7 +5,9 @@
 //! L = P Hᵀ, computed on the upper triangle and mirrored, so P stays exactly symmetric; for the optimal gain this
 //! equals the Joseph form. Tests check P stays positive definite over long runs.
 use super::settings::EkfSettings;
-use super::state::{block, ACCEL_BIAS, ATT, B_ACCEL_BIAS, B_ATT, B_GYRO_BIAS, B_POS, B_VEL, GYRO_BIAS, N, POS, VEL};
+use super::state::{
+    block, ACCEL_BIAS, ATT, B_ACCEL_BIAS, B_ATT, B_GYRO_BIAS, B_POS, B_VEL, GYRO_BIAS, N, POS, VEL,
+};
 use super::strapdown::{quat_exp, skew, NavState, StepLinearisation};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
@@ -41,13 +43,20 @@ impl ErrorStateEkf {
         let s = settings;
         let mut p: Blocks = [[Matrix3::zeros(); 5]; 5];
         let tilt = s.init_tilt_std_deg.to_radians().powi(2);
-        p[B_ATT][B_ATT] = Matrix3::from_diagonal(&Vector3::new(tilt, tilt, s.init_yaw_std_deg.to_radians().powi(2)));
+        p[B_ATT][B_ATT] = Matrix3::from_diagonal(&Vector3::new(
+            tilt,
+            tilt,
+            s.init_yaw_std_deg.to_radians().powi(2),
+        ));
         p[B_GYRO_BIAS][B_GYRO_BIAS] = diag(s.init_gyro_bias_std_dps.to_radians().powi(2));
         // Position starts exactly at the origin; a tiny variance keeps P positive definite.
         p[B_POS][B_POS] = diag(1e-12);
         p[B_VEL][B_VEL] = diag(s.init_velocity_std_mps.powi(2));
         p[B_ACCEL_BIAS][B_ACCEL_BIAS] = diag(s.init_accel_bias_std_mps2.powi(2));
-        Self { settings: s.clone(), p }
+        Self {
+            settings: s.clone(),
+            p,
+        }
     }
 
     /// The covariance blocks.
@@ -70,7 +79,9 @@ impl ErrorStateEkf {
     /// The blocks of F − I for one step (F is the error transition, δx_{k+1} = F δx_k):
     /// δφ' = δφ − dt C_k J_l(θ) δω;  δr' = δr + dt δv;  δv' = δv − dt [C_k f]× δφ − dt C_k δa.
     /// Returns (∂δφ'/∂δω, ∂δv'/∂δφ, ∂δv'/∂δa).
-    pub fn transition_blocks(lin: &StepLinearisation) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>) {
+    pub fn transition_blocks(
+        lin: &StepLinearisation,
+    ) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>) {
         let dt = lin.dt_s;
         let c = lin.nav_from_body_before;
         let theta = lin.gyro_in_body_radps * dt;
@@ -83,10 +94,13 @@ impl ErrorStateEkf {
     pub fn transition(lin: &StepLinearisation) -> SMatrix<f64, N, N> {
         let (a, b, d) = Self::transition_blocks(lin);
         let mut f = SMatrix::<f64, N, N>::identity();
-        f.fixed_view_mut::<3, 3>(ATT.start, GYRO_BIAS.start).copy_from(&a);
-        f.fixed_view_mut::<3, 3>(POS.start, VEL.start).copy_from(&diag(lin.dt_s));
+        f.fixed_view_mut::<3, 3>(ATT.start, GYRO_BIAS.start)
+            .copy_from(&a);
+        f.fixed_view_mut::<3, 3>(POS.start, VEL.start)
+            .copy_from(&diag(lin.dt_s));
         f.fixed_view_mut::<3, 3>(VEL.start, ATT.start).copy_from(&b);
-        f.fixed_view_mut::<3, 3>(VEL.start, ACCEL_BIAS.start).copy_from(&d);
+        f.fixed_view_mut::<3, 3>(VEL.start, ACCEL_BIAS.start)
+            .copy_from(&d);
         f
     }
 
@@ -118,9 +132,12 @@ impl ErrorStateEkf {
         let c = lin.nav_from_body_before;
         let w = lin.gyro_in_body_radps;
         let f = lin.accel_in_body_mps2;
-        let gyro_var = Vector3::from_fn(|i, _| s.gyro_noise_std_radps.powi(2) + (s.gyro_scale_error_std * w[i]).powi(2));
-        let accel_var =
-            Vector3::from_fn(|i, _| s.accel_noise_std_mps2.powi(2) + (s.accel_scale_error_std * f[i]).powi(2));
+        let gyro_var = Vector3::from_fn(|i, _| {
+            s.gyro_noise_std_radps.powi(2) + (s.gyro_scale_error_std * w[i]).powi(2)
+        });
+        let accel_var = Vector3::from_fn(|i, _| {
+            s.accel_noise_std_mps2.powi(2) + (s.accel_scale_error_std * f[i]).powi(2)
+        });
         let dt2 = dt * dt;
         n[B_ATT][B_ATT] += c * Matrix3::from_diagonal(&(gyro_var * dt2)) * c.transpose();
         n[B_VEL][B_VEL] += c * Matrix3::from_diagonal(&(accel_var * dt2)) * c.transpose();
@@ -151,7 +168,10 @@ impl ErrorStateEkf {
         mirror(&mut self.p);
         let dx: [Vector3<f64>; 5] = std::array::from_fn(|i| k[i] * y);
         inject(nav, &dx);
-        UpdateReport { innovation: [y.x, y.y, y.z], nis: (y.transpose() * s_inv * y)[0] }
+        UpdateReport {
+            innovation: [y.x, y.y, y.z],
+            nis: (y.transpose() * s_inv * y)[0],
+        }
     }
 
     /// HDR (Eq. 7): yaw should equal the previous footstep's yaw `reference_yaw_rad`. Scalar update with
@@ -177,7 +197,10 @@ impl ErrorStateEkf {
         mirror(&mut self.p);
         let dx: [Vector3<f64>; 5] = std::array::from_fn(|i| l[i] * (y / sv));
         inject(nav, &dx);
-        Some(UpdateReport { innovation: [y, 0.0, 0.0], nis: y * y / sv })
+        Some(UpdateReport {
+            innovation: [y, 0.0, 0.0],
+            nis: y * y / sv,
+        })
     }
 }
 
@@ -220,4 +243,154 @@ pub fn wrap_angle(a: f64) -> f64 {
         x += two_pi;
     }
     x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::UnitQuaternion;
+
+    fn nav() -> NavState {
+        NavState {
+            nav_from_body: UnitQuaternion::from_euler_angles(0.3, -0.2, 1.1),
+            pos_in_nav_m: Vector3::new(1.0, -2.0, 0.1),
+            vel_in_nav_mps: Vector3::new(0.8, 0.3, -0.1),
+            gyro_bias_radps: Vector3::new(0.01, -0.02, 0.005),
+            accel_bias_mps2: Vector3::new(0.05, -0.03, 0.02),
+        }
+    }
+
+    fn split(dx: &ErrorState) -> [Vector3<f64>; 5] {
+        std::array::from_fn(|b| Vector3::new(dx[3 * b], dx[3 * b + 1], dx[3 * b + 2]))
+    }
+
+    /// δx between a perturbed state and the estimate, inverting `inject`.
+    fn difference(truth: &NavState, est: &NavState) -> ErrorState {
+        let dq = truth.nav_from_body * est.nav_from_body.inverse();
+        let parts = [
+            dq.scaled_axis(),
+            truth.gyro_bias_radps - est.gyro_bias_radps,
+            truth.pos_in_nav_m - est.pos_in_nav_m,
+            truth.vel_in_nav_mps - est.vel_in_nav_mps,
+            truth.accel_bias_mps2 - est.accel_bias_mps2,
+        ];
+        ErrorState::from_fn(|i, _| parts[i / 3][i % 3])
+    }
+
+    #[test]
+    fn transition_matches_finite_differences() {
+        let accel = Vector3::new(2.0, -1.0, 11.0);
+        let gyro = Vector3::new(3.0, -1.5, 0.7);
+        let dt = 0.005;
+        let est0 = nav();
+        let mut est1 = est0;
+        let lin = est1.propagate(&accel, &gyro, dt, 9.81);
+        let f = ErrorStateEkf::transition(&lin);
+        let eps = 1e-6;
+        for j in 0..N {
+            let mut dx = ErrorState::zeros();
+            dx[j] = eps;
+            let mut truth0 = est0;
+            inject(&mut truth0, &split(&dx));
+            let mut truth1 = truth0;
+            truth1.propagate(&accel, &gyro, dt, 9.81);
+            let numeric = difference(&truth1, &est1) / eps;
+            let analytic = f.column(j);
+            for i in 0..N {
+                let tol = 1e-5 + 2e-3 * analytic[i].abs();
+                assert!(
+                    (numeric[i] - analytic[i]).abs() < tol,
+                    "F[{i},{j}]: analytic {} numeric {}",
+                    analytic[i],
+                    numeric[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn yaw_jacobian_matches_finite_differences() {
+        let est = nav();
+        let h = yaw_jacobian(&est);
+        let eps = 1e-7;
+        for j in 0..3 {
+            let mut dx = [Vector3::zeros(); 5];
+            dx[B_ATT][j] = eps;
+            let mut t = est;
+            inject(&mut t, &dx);
+            let numeric = wrap_angle(t.yaw_rad() - est.yaw_rad()) / eps;
+            assert!(
+                (numeric - h[j]).abs() < 1e-5,
+                "H[{j}]: analytic {} numeric {numeric}",
+                h[j]
+            );
+        }
+    }
+
+    fn random_spd(seed: u64) -> SMatrix<f64, N, N> {
+        let mut x = seed;
+        let a = SMatrix::<f64, N, N>::from_fn(|_, _| {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((x >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        });
+        a * a.transpose() * 0.01 + SMatrix::<f64, N, N>::identity() * 1e-3
+    }
+
+    fn with_covariance(p: &SMatrix<f64, N, N>) -> ErrorStateEkf {
+        let mut ekf = ErrorStateEkf::new(&EkfSettings::default());
+        for (bi, row) in ekf.p.iter_mut().enumerate() {
+            for (bj, blk) in row.iter_mut().enumerate() {
+                *blk = p.fixed_view::<3, 3>(3 * bi, 3 * bj).into_owned();
+            }
+        }
+        ekf
+    }
+
+    #[test]
+    fn block_prediction_equals_dense_f_p_ft() {
+        let p0 = random_spd(7);
+        let mut ekf = with_covariance(&p0);
+        let mut est = nav();
+        let lin = est.propagate(
+            &Vector3::new(1.0, 2.0, 9.0),
+            &Vector3::new(0.5, -2.0, 1.0),
+            0.005,
+            9.81,
+        );
+        ekf.predict(&lin);
+        let f = ErrorStateEkf::transition(&lin);
+        let mut zero_q = with_covariance(&SMatrix::zeros());
+        zero_q.predict(&lin); // Q alone
+        let dense = f * p0 * f.transpose() + zero_q.covariance();
+        let got = ekf.covariance();
+        assert!(
+            (got - dense).abs().max() < 1e-12,
+            "max diff {}",
+            (got - dense).abs().max()
+        );
+    }
+
+    #[test]
+    fn zupt_equals_dense_kalman_update() {
+        let p0 = random_spd(11);
+        let mut ekf = with_covariance(&p0);
+        let mut est = nav();
+        let before = est;
+        ekf.zupt(&mut est);
+        let mut h = SMatrix::<f64, 3, N>::zeros();
+        h.fixed_view_mut::<3, 3>(0, VEL.start)
+            .copy_from(&Matrix3::identity());
+        let r = Matrix3::identity() * EkfSettings::default().zupt_velocity_var_m2ps2;
+        let s = h * p0 * h.transpose() + r;
+        let k = p0 * h.transpose() * s.try_inverse().unwrap();
+        let ikh = SMatrix::<f64, N, N>::identity() - k * h;
+        // Joseph form
+        let joseph = ikh * p0 * ikh.transpose() + k * r * k.transpose();
+        assert!((ekf.covariance() - joseph).abs().max() < 1e-12);
+        let dx = k * (-before.vel_in_nav_mps);
+        let moved = est.pos_in_nav_m - before.pos_in_nav_m;
+        assert!((moved - dx.fixed_rows::<3>(POS.start)).norm() < 1e-12);
+    }
 }

@@ -29,7 +29,8 @@ pub struct EkfSettings {
     pub init_tilt_std_deg: f64,
     /// Initial yaw uncertainty, 1-sigma, deg (heading is defined by the start, so small).
     pub init_yaw_std_deg: f64,
-    /// Initial gyro bias uncertainty, 1-sigma, deg/s.
+    /// Initial gyro bias uncertainty, 1-sigma, deg/s. Tight by default: on the real walks in `../shared/data`
+    /// looser bias priors let stance-phase motion leak into the bias and the heading drifts (docs/ALGORITHMS.md).
     pub init_gyro_bias_std_dps: f64,
     /// Initial accelerometer bias uncertainty, 1-sigma, m/s^2.
     pub init_accel_bias_std_mps2: f64,
@@ -52,19 +53,19 @@ impl Default for EkfSettings {
             accel_noise_std_mps2: 0.0381,
             accel_scale_error_std: 0.00265,
             gyro_scale_error_std: 0.01,
-            gyro_bias_walk_std: 1.0e-4,
-            accel_bias_walk_std: 1.0e-3,
+            gyro_bias_walk_std: 1.0e-6,
+            accel_bias_walk_std: 1.0e-6,
             zupt_velocity_var_m2ps2: 0.01,
             hdr_threshold_deg: 5.0,
             hdr_yaw_var_rad2: 0.01,
             hdr_enabled: true,
             init_tilt_std_deg: 1.0,
             init_yaw_std_deg: 0.1,
-            init_gyro_bias_std_dps: 0.5,
-            init_accel_bias_std_mps2: 0.05,
+            init_gyro_bias_std_dps: 0.001,
+            init_accel_bias_std_mps2: 0.001,
             init_velocity_std_mps: 0.01,
             init_duration_s: 0.5,
-            init_gyro_bias_from_rest: true,
+            init_gyro_bias_from_rest: false,
             max_dt_s: 0.1,
             gravity_mps2: 9.80665,
         }
@@ -82,14 +83,20 @@ impl EkfSettings {
             ("ekf.init_tilt_std_deg", self.init_tilt_std_deg),
             ("ekf.init_yaw_std_deg", self.init_yaw_std_deg),
             ("ekf.init_gyro_bias_std_dps", self.init_gyro_bias_std_dps),
-            ("ekf.init_accel_bias_std_mps2", self.init_accel_bias_std_mps2),
+            (
+                "ekf.init_accel_bias_std_mps2",
+                self.init_accel_bias_std_mps2,
+            ),
             ("ekf.init_velocity_std_mps", self.init_velocity_std_mps),
             ("ekf.max_dt_s", self.max_dt_s),
             ("ekf.gravity_mps2", self.gravity_mps2),
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(crate::error::setting(name, format!("must be a positive number, got {v}")));
+                return Err(crate::error::setting(
+                    name,
+                    format!("must be a positive number, got {v}"),
+                ));
             }
         }
         let non_negative = [
@@ -102,7 +109,10 @@ impl EkfSettings {
         ];
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(crate::error::setting(name, format!("must be zero or positive, got {v}")));
+                return Err(crate::error::setting(
+                    name,
+                    format!("must be zero or positive, got {v}"),
+                ));
             }
         }
         Ok(())

@@ -1,4 +1,6 @@
 //! Evaluation metrics (§3): alignment, per-step error, loop misclosure.
+pub mod truth;
+
 use serde::Serialize;
 
 /// A 2-D similarity-free alignment: rotate by `rotation_rad` about the origin, then translate.
@@ -14,13 +16,20 @@ impl Alignment2d {
     /// Apply to a point.
     pub fn apply(&self, p: [f64; 2]) -> [f64; 2] {
         let (s, c) = self.rotation_rad.sin_cos();
-        [c * p[0] - s * p[1] + self.translation_m[0], s * p[0] + c * p[1] + self.translation_m[1]]
+        [
+            c * p[0] - s * p[1] + self.translation_m[0],
+            s * p[0] + c * p[1] + self.translation_m[1],
+        ]
     }
 }
 
 /// §3.1: align on the first footstep: the estimate's start goes onto the truth's start, and the direction of the
 /// estimate's first step onto the truth's first step. `first` picks the step that fixes the heading.
-pub fn align_on_first_step(estimate: &[[f64; 2]], truth: &[[f64; 2]], first: usize) -> Option<Alignment2d> {
+pub fn align_on_first_step(
+    estimate: &[[f64; 2]],
+    truth: &[[f64; 2]],
+    first: usize,
+) -> Option<Alignment2d> {
     let (e0, t0) = (estimate.first()?, truth.first()?);
     let (e1, t1) = (estimate.get(first)?, truth.get(first)?);
     let he = (e1[1] - e0[1]).atan2(e1[0] - e0[0]);
@@ -31,7 +40,10 @@ pub fn align_on_first_step(estimate: &[[f64; 2]], truth: &[[f64; 2]], first: usi
 fn rigid_through(e0: &[f64; 2], t0: &[f64; 2], rotation_rad: f64) -> Alignment2d {
     let (s, c) = rotation_rad.sin_cos();
     let r0 = [c * e0[0] - s * e0[1], s * e0[0] + c * e0[1]];
-    Alignment2d { rotation_rad, translation_m: [t0[0] - r0[0], t0[1] - r0[1]] }
+    Alignment2d {
+        rotation_rad,
+        translation_m: [t0[0] - r0[0], t0[1] - r0[1]],
+    }
 }
 
 /// Best-fit 2-D rotation about the common start point (least squares over all pairs, Kabsch in 2-D), for data
@@ -73,7 +85,11 @@ pub struct StepErrors {
 }
 
 /// Per-step absolute and percentage error of aligned estimates against truth positions.
-pub fn step_errors(estimate: &[[f64; 2]], truth: &[[f64; 2]], alignment: &Alignment2d) -> StepErrors {
+pub fn step_errors(
+    estimate: &[[f64; 2]],
+    truth: &[[f64; 2]],
+    alignment: &Alignment2d,
+) -> StepErrors {
     let n = estimate.len().min(truth.len());
     let mut out = StepErrors::default();
     let mut travelled = 0.0;
@@ -84,13 +100,21 @@ pub fn step_errors(estimate: &[[f64; 2]], truth: &[[f64; 2]], alignment: &Alignm
         let e = dist(alignment.apply(estimate[i]), truth[i]);
         out.absolute_m.push(e);
         out.travelled_m.push(travelled);
-        out.percent.push(if travelled > 0.0 { 100.0 * e / travelled } else { 0.0 });
+        out.percent.push(if travelled > 0.0 {
+            100.0 * e / travelled
+        } else {
+            0.0
+        });
     }
     if n > 0 {
         out.mean_m = out.absolute_m.iter().sum::<f64>() / n as f64;
         out.max_m = out.absolute_m.iter().copied().fold(0.0, f64::max);
         out.final_m = out.absolute_m[n - 1];
-        out.final_percent = if travelled > 0.0 { 100.0 * out.final_m / travelled } else { 0.0 };
+        out.final_percent = if travelled > 0.0 {
+            100.0 * out.final_m / travelled
+        } else {
+            0.0
+        };
         out.cumulative_m = trapezoid(&out.absolute_m);
         out.cumulative_percent = trapezoid(&out.percent);
     }
@@ -125,7 +149,13 @@ pub fn misclosure(start: [f64; 3], end: [f64; 3], path_length_m: f64) -> Misclos
     let d = [end[0] - start[0], end[1] - start[1], end[2] - start[2]];
     let horizontal_m = (d[0] * d[0] + d[1] * d[1]).sqrt();
     let full_m = (horizontal_m * horizontal_m + d[2] * d[2]).sqrt();
-    let pct = |v: f64| if path_length_m > 0.0 { 100.0 * v / path_length_m } else { 0.0 };
+    let pct = |v: f64| {
+        if path_length_m > 0.0 {
+            100.0 * v / path_length_m
+        } else {
+            0.0
+        }
+    };
     Misclosure {
         horizontal_m,
         full_m,

@@ -137,7 +137,9 @@ struct Resolved {
 
 impl Resolved {
     fn imu_columns(&self) -> impl Iterator<Item = usize> + '_ {
-        self.imus.iter().flat_map(|(a, _, g, _)| a.iter().chain(g.iter()).copied())
+        self.imus
+            .iter()
+            .flat_map(|(a, _, g, _)| a.iter().chain(g.iter()).copied())
     }
 }
 
@@ -162,7 +164,11 @@ type Records<'a> = csv::ByteRecordsIter<'a, &'a [u8]>;
 fn csv_error(file: &str, e: csv::Error) -> Error {
     let line = e.position().map(|p| p.line()).unwrap_or(0);
     Error::Parse {
-        at: Location { file: file.to_string(), line, column: None },
+        at: Location {
+            file: file.to_string(),
+            line,
+            column: None,
+        },
         message: format!("unreadable CSV: {e}"),
     }
 }
@@ -184,7 +190,10 @@ fn header_names(
     let first = loop {
         match records.next() {
             None => {
-                return Err(Error::File { file: file.to_string(), message: "no header line: the file is empty".into() })
+                return Err(Error::File {
+                    file: file.to_string(),
+                    message: "no header line: the file is empty".into(),
+                })
             }
             Some(Err(e)) => return Err(csv_error(file, e)),
             Some(Ok(r)) if r.iter().all(|f| f.is_empty()) => continue,
@@ -207,11 +216,18 @@ fn header_names(
         Some(2) => true,
         Some(1) => false,
         Some(n) => {
-            return Err(crate::error::setting("columns.header_rows", format!("must be 1 or 2, got {n}")));
+            return Err(crate::error::setting(
+                "columns.header_rows",
+                format!("must be 1 or 2, got {n}"),
+            ));
         }
         None => second.as_ref().is_some_and(|r| {
             let texts: Vec<String> = (0..r.len()).map(|i| field_text(r, i)).collect();
-            texts.iter().filter(|t| !t.is_empty()).any(|t| !is_number(t)) && texts.iter().all(|t| !is_number(t))
+            texts
+                .iter()
+                .filter(|t| !t.is_empty())
+                .any(|t| !is_number(t))
+                && texts.iter().all(|t| !is_number(t))
         }),
     };
     if two_rows {
@@ -222,7 +238,11 @@ fn header_names(
         for (i, name) in names.iter_mut().enumerate() {
             let sub = field_text(&second, i);
             if !sub.is_empty() {
-                *name = if name.is_empty() { sub } else { format!("{name}/{sub}") };
+                *name = if name.is_empty() {
+                    sub
+                } else {
+                    format!("{name}/{sub}")
+                };
             }
         }
         Ok((names, None))
@@ -252,15 +272,26 @@ enum Kind {
 /// Recognise `group`, kind and axis from a header name such as `imu0 accel x`, `Accelerometer X`, `gyr_z`.
 fn classify(name: &str) -> Option<(String, Kind, usize)> {
     let lower = name.to_lowercase();
-    let tokens: Vec<&str> =
-        lower.split(|c: char| !c.is_alphanumeric()).filter(|t| !t.is_empty()).collect();
-    let kind_at = tokens.iter().position(|t| t.starts_with("acc") || t.starts_with("gyr"))?;
-    let kind = if tokens[kind_at].starts_with("acc") { Kind::Accel } else { Kind::Gyro };
+    let tokens: Vec<&str> = lower
+        .split(|c: char| !c.is_alphanumeric())
+        .filter(|t| !t.is_empty())
+        .collect();
+    let kind_at = tokens
+        .iter()
+        .position(|t| t.starts_with("acc") || t.starts_with("gyr"))?;
+    let kind = if tokens[kind_at].starts_with("acc") {
+        Kind::Accel
+    } else {
+        Kind::Gyro
+    };
     let token = tokens[kind_at];
     let axis_char = match tokens.get(kind_at + 1) {
         Some(&t) if t.len() == 1 => t.chars().next(),
         // `accelx`, `gyroz`: axis glued on
-        _ => token.chars().last().filter(|c| matches!(c, 'x' | 'y' | 'z') && token.len() > 4),
+        _ => token
+            .chars()
+            .last()
+            .filter(|c| matches!(c, 'x' | 'y' | 'z') && token.len() > 4),
     }?;
     let axis = match axis_char {
         'x' => 0,
@@ -293,9 +324,16 @@ pub fn detect_column_map(file: &str, names: &[String]) -> Result<ColumnMap> {
         let lower = name.to_lowercase();
         if time.is_none() && (lower == "time" || lower == "timestamp" || lower == "t") {
             let unit = unit.ok_or_else(|| missing_unit(header, Quantity::Time))?;
-            time = Some(TimeSource::Column { column: ColumnRef::Name(header.clone()), unit: unit.to_string() });
+            time = Some(TimeSource::Column {
+                column: ColumnRef::Name(header.clone()),
+                unit: unit.to_string(),
+            });
         } else if let Some((group, kind, axis)) = classify(name) {
-            let q = if kind == Kind::Accel { Quantity::Acceleration } else { Quantity::AngularRate };
+            let q = if kind == Kind::Accel {
+                Quantity::Acceleration
+            } else {
+                Quantity::AngularRate
+            };
             let unit = unit.ok_or_else(|| missing_unit(header, q))?;
             let slot = &mut groups.entry(group).or_default()[kind as usize][axis];
             if slot.is_none() {
@@ -303,7 +341,10 @@ pub fn detect_column_map(file: &str, names: &[String]) -> Result<ColumnMap> {
             }
         } else if lower == "toe" || lower == "heel" {
             let unit = unit.ok_or_else(|| missing_unit(header, Quantity::Length))?;
-            let v = Some(ValueColumn { column: ColumnRef::Name(header.clone()), unit: unit.to_string() });
+            let v = Some(ValueColumn {
+                column: ColumnRef::Name(header.clone()),
+                unit: unit.to_string(),
+            });
             if lower == "toe" {
                 toe = v
             } else {
@@ -311,19 +352,27 @@ pub fn detect_column_map(file: &str, names: &[String]) -> Result<ColumnMap> {
             }
         } else if lower == "us tx" {
             us_tx = Some(i);
-        } else if let Some(r) = lower.strip_prefix("us tof ").and_then(|r| r.trim().parse::<usize>().ok()) {
+        } else if let Some(r) = lower
+            .strip_prefix("us tof ")
+            .and_then(|r| r.trim().parse::<usize>().ok())
+        {
             us_tof.push((r, i));
         }
     }
     let time = time.ok_or_else(|| Error::File {
         file: file.to_string(),
-        message: "no time column (a header `Time (s)`, `Time (ms)` or `Time (us)`): pass a column map \
+        message:
+            "no time column (a header `Time (s)`, `Time (ms)` or `Time (us)`): pass a column map \
                   with a time column or a sample rate"
-            .into(),
+                .into(),
     })?;
     let mut imus = Vec::new();
     for (group, kinds) in groups {
-        let label = if group.is_empty() { String::new() } else { format!("{group} ") };
+        let label = if group.is_empty() {
+            String::new()
+        } else {
+            format!("{group} ")
+        };
         let mut cols: Vec<([ColumnRef; 3], String)> = Vec::new();
         for (k, axes) in kinds.iter().enumerate() {
             let kind_name = if k == 0 { "accelerometer" } else { "gyroscope" };
@@ -332,12 +381,17 @@ pub fn detect_column_map(file: &str, names: &[String]) -> Result<ColumnMap> {
             for (a, slot) in axes.iter().enumerate() {
                 let (i, u) = slot.as_ref().ok_or_else(|| Error::File {
                     file: file.to_string(),
-                    message: format!("{label}{kind_name} axis {} not found in the header", ["x", "y", "z"][a]),
+                    message: format!(
+                        "{label}{kind_name} axis {} not found in the header",
+                        ["x", "y", "z"][a]
+                    ),
                 })?;
                 if !unit.is_empty() && &unit != u {
                     return Err(Error::File {
                         file: file.to_string(),
-                        message: format!("{label}{kind_name} axes have different units ({unit} and {u})"),
+                        message: format!(
+                            "{label}{kind_name} axes have different units ({unit} and {u})"
+                        ),
                     });
                 }
                 unit = u.clone();
@@ -348,7 +402,12 @@ pub fn detect_column_map(file: &str, names: &[String]) -> Result<ColumnMap> {
         }
         let (gyro, gyro_unit) = cols.pop().expect("gyro");
         let (accel, accel_unit) = cols.pop().expect("accel");
-        imus.push(ImuColumns { accel, accel_unit, gyro, gyro_unit });
+        imus.push(ImuColumns {
+            accel,
+            accel_unit,
+            gyro,
+            gyro_unit,
+        });
     }
     if imus.is_empty() {
         return Err(Error::File {
@@ -361,9 +420,19 @@ pub fn detect_column_map(file: &str, names: &[String]) -> Result<ColumnMap> {
     us_tof.sort();
     let ultrasound = us_tx.map(|tx| UltrasoundColumns {
         transmitter: ColumnRef::Index(tx + 1),
-        tof_us: us_tof.iter().map(|&(_, i)| ColumnRef::Index(i + 1)).collect(),
+        tof_us: us_tof
+            .iter()
+            .map(|&(_, i)| ColumnRef::Index(i + 1))
+            .collect(),
     });
-    Ok(ColumnMap { time, imus, toe, heel, ultrasound, header_rows: None })
+    Ok(ColumnMap {
+        time,
+        imus,
+        toe,
+        heel,
+        ultrasound,
+        header_rows: None,
+    })
 }
 
 fn resolve_column(file: &str, names: &[String], c: &ColumnRef, role: &str) -> Result<usize> {
@@ -371,16 +440,26 @@ fn resolve_column(file: &str, names: &[String], c: &ColumnRef, role: &str) -> Re
         ColumnRef::Index(i) if *i >= 1 && *i <= names.len() => Ok(i - 1),
         ColumnRef::Index(i) => Err(Error::File {
             file: file.to_string(),
-            message: format!("{role}: column {i} does not exist (the file has {} columns)", names.len()),
+            message: format!(
+                "{role}: column {i} does not exist (the file has {} columns)",
+                names.len()
+            ),
         }),
         ColumnRef::Name(n) => names
             .iter()
             .position(|h| h == n)
             .or_else(|| names.iter().position(|h| h.eq_ignore_ascii_case(n)))
-            .or_else(|| names.iter().position(|h| split_unit(h).0.eq_ignore_ascii_case(n)))
+            .or_else(|| {
+                names
+                    .iter()
+                    .position(|h| split_unit(h).0.eq_ignore_ascii_case(n))
+            })
             .ok_or_else(|| Error::File {
                 file: file.to_string(),
-                message: format!("{role}: no column named `{n}`; the columns are: {}", names.join(", ")),
+                message: format!(
+                    "{role}: no column named `{n}`; the columns are: {}",
+                    names.join(", ")
+                ),
             }),
     }
 }
@@ -397,7 +476,10 @@ fn resolve_unit(q: Quantity, text: &str, role: &str) -> Result<f64> {
 fn resolve(file: &str, names: &[String], map: &ColumnMap) -> Result<Resolved> {
     let (time, rate_hz) = match &map.time {
         TimeSource::Column { column, unit } => (
-            Some((resolve_column(file, names, column, "time")?, resolve_unit(Quantity::Time, unit, "time.unit")?)),
+            Some((
+                resolve_column(file, names, column, "time")?,
+                resolve_unit(Quantity::Time, unit, "time.unit")?,
+            )),
             None,
         ),
         TimeSource::Rate { sample_rate_hz } => {
@@ -411,7 +493,10 @@ fn resolve(file: &str, names: &[String], map: &ColumnMap) -> Result<Resolved> {
         }
     };
     if map.imus.is_empty() || map.imus.len() > 2 {
-        return Err(crate::error::setting("columns.imus", format!("need one or two IMUs, got {}", map.imus.len())));
+        return Err(crate::error::setting(
+            "columns.imus",
+            format!("need one or two IMUs, got {}", map.imus.len()),
+        ));
     }
     let mut imus = Vec::new();
     for (k, imu) in map.imus.iter().enumerate() {
@@ -419,11 +504,24 @@ fn resolve(file: &str, names: &[String], map: &ColumnMap) -> Result<Resolved> {
         let mut g = [0; 3];
         for axis in 0..3 {
             let xyz = ["x", "y", "z"][axis];
-            a[axis] = resolve_column(file, names, &imu.accel[axis], &format!("imu {k} accel {xyz}"))?;
+            a[axis] = resolve_column(
+                file,
+                names,
+                &imu.accel[axis],
+                &format!("imu {k} accel {xyz}"),
+            )?;
             g[axis] = resolve_column(file, names, &imu.gyro[axis], &format!("imu {k} gyro {xyz}"))?;
         }
-        let au = resolve_unit(Quantity::Acceleration, &imu.accel_unit, &format!("imus[{k}].accel_unit"))?;
-        let gu = resolve_unit(Quantity::AngularRate, &imu.gyro_unit, &format!("imus[{k}].gyro_unit"))?;
+        let au = resolve_unit(
+            Quantity::Acceleration,
+            &imu.accel_unit,
+            &format!("imus[{k}].accel_unit"),
+        )?;
+        let gu = resolve_unit(
+            Quantity::AngularRate,
+            &imu.gyro_unit,
+            &format!("imus[{k}].gyro_unit"),
+        )?;
         imus.push((a, au, g, gu));
     }
     let value = |v: &Option<ValueColumn>, role: &str| -> Result<Option<(usize, f64)>> {
@@ -439,7 +537,10 @@ fn resolve(file: &str, names: &[String], map: &ColumnMap) -> Result<Resolved> {
     let toe = value(&map.toe, "toe")?;
     let heel = value(&map.heel, "heel")?;
     if toe.is_some() != heel.is_some() {
-        return Err(crate::error::setting("columns.toe", "give both toe and heel proximity columns, or neither"));
+        return Err(crate::error::setting(
+            "columns.toe",
+            "give both toe and heel proximity columns, or neither",
+        ));
     }
     let us = match &map.ultrasound {
         None => None,
@@ -452,7 +553,14 @@ fn resolve(file: &str, names: &[String], map: &ColumnMap) -> Result<Resolved> {
                 .collect::<Result<Vec<_>>>()?,
         )),
     };
-    Ok(Resolved { time, rate_hz, imus, toe, heel, us })
+    Ok(Resolved {
+        time,
+        rate_hz,
+        imus,
+        toe,
+        heel,
+        us,
+    })
 }
 
 /// Parse `# key: value` lines at the top of the file.
@@ -475,7 +583,11 @@ fn read_metadata(bytes: &[u8]) -> BTreeMap<String, String> {
 }
 
 /// Import a CSV file. `map = None` detects the columns from `Name (unit)` headers.
-pub fn import_csv(file: &str, bytes: &[u8], map: Option<&ColumnMap>) -> Result<(Recording, ImportReport)> {
+pub fn import_csv(
+    file: &str,
+    bytes: &[u8],
+    map: Option<&ColumnMap>,
+) -> Result<(Recording, ImportReport)> {
     let mut rdr = reader(bytes);
     let mut records = rdr.byte_records();
     let (names, pending) = header_names(file, &mut records, map.and_then(|m| m.header_rows))?;
@@ -499,10 +611,17 @@ pub fn import_csv(file: &str, bytes: &[u8], map: Option<&ColumnMap>) -> Result<(
         .unwrap_or(0)
         + 1;
 
-    let mut rec = Recording { metadata: read_metadata(bytes), ..Default::default() };
+    let mut rec = Recording {
+        metadata: read_metadata(bytes),
+        ..Default::default()
+    };
     rec.imus = vec![ImuStream::default(); cols.imus.len()];
     let mut proximity = cols.toe.map(|_| Proximity::default());
-    let mut report = ImportReport { file: file.to_string(), header: names.clone(), ..Default::default() };
+    let mut report = ImportReport {
+        file: file.to_string(),
+        header: names.clone(),
+        ..Default::default()
+    };
     let mut lines: Vec<u64> = Vec::new();
     let mut last_line_of_prev = 0u64;
     let mut row_index = 0usize;
@@ -530,8 +649,16 @@ pub fn import_csv(file: &str, bytes: &[u8], map: Option<&ColumnMap>) -> Result<(
                 break;
             }
             return Err(Error::Parse {
-                at: Location { file: file.into(), line, column: Some(record.len() + 1) },
-                message: format!("line has {} fields, the header has {}", record.len(), names.len()),
+                at: Location {
+                    file: file.into(),
+                    line,
+                    column: Some(record.len() + 1),
+                },
+                message: format!(
+                    "line has {} fields, the header has {}",
+                    record.len(),
+                    names.len()
+                ),
             });
         }
         let parse = |i: usize, values: &mut [f64]| -> Result<Option<f64>> {
@@ -546,12 +673,24 @@ pub fn import_csv(file: &str, bytes: &[u8], map: Option<&ColumnMap>) -> Result<(
                     Ok(Some(v))
                 }
                 Ok(_) => Err(Error::Parse {
-                    at: Location { file: file.into(), line, column: Some(i + 1) },
+                    at: Location {
+                        file: file.into(),
+                        line,
+                        column: Some(i + 1),
+                    },
                     message: format!("`{}` is {text}, not a finite number", names[i]),
                 }),
                 Err(_) => Err(Error::Parse {
-                    at: Location { file: file.into(), line, column: Some(i + 1) },
-                    message: format!("`{}`: expected a number, found `{}`", names[i], String::from_utf8_lossy(raw)),
+                    at: Location {
+                        file: file.into(),
+                        line,
+                        column: Some(i + 1),
+                    },
+                    message: format!(
+                        "`{}`: expected a number, found `{}`",
+                        names[i],
+                        String::from_utf8_lossy(raw)
+                    ),
                 }),
             }
         };
@@ -560,7 +699,11 @@ pub fn import_csv(file: &str, bytes: &[u8], map: Option<&ColumnMap>) -> Result<(
                 Some(v) => v * to_s,
                 None => {
                     return Err(Error::Parse {
-                        at: Location { file: file.into(), line, column: Some(i + 1) },
+                        at: Location {
+                            file: file.into(),
+                            line,
+                            column: Some(i + 1),
+                        },
                         message: format!("`{}` is empty", names[i]),
                     })
                 }
@@ -576,7 +719,11 @@ pub fn import_csv(file: &str, bytes: &[u8], map: Option<&ColumnMap>) -> Result<(
                 for &c in tof_cols {
                     tof_us.push(parse(c, &mut values)?.filter(|v| *v > 0.0));
                 }
-                rec.ultrasound.push(UltrasoundFrame { time_s, transmitter: tx.clamp(0.0, 255.0) as u8, tof_us });
+                rec.ultrasound.push(UltrasoundFrame {
+                    time_s,
+                    transmitter: tx.clamp(0.0, 255.0) as u8,
+                    tof_us,
+                });
             }
         }
         let mut present = 0;
@@ -589,9 +736,17 @@ pub fn import_csv(file: &str, bytes: &[u8], map: Option<&ColumnMap>) -> Result<(
             continue; // an ultrasound-only row
         }
         if present < imu_cols.len() {
-            let c = imu_cols.iter().copied().find(|&c| record.get(c).unwrap_or(b"").is_empty()).unwrap_or(0);
+            let c = imu_cols
+                .iter()
+                .copied()
+                .find(|&c| record.get(c).unwrap_or(b"").is_empty())
+                .unwrap_or(0);
             return Err(Error::Parse {
-                at: Location { file: file.into(), line, column: Some(c + 1) },
+                at: Location {
+                    file: file.into(),
+                    line,
+                    column: Some(c + 1),
+                },
                 message: format!("`{}` is empty", names[c]),
             });
         }
@@ -602,7 +757,11 @@ pub fn import_csv(file: &str, bytes: &[u8], map: Option<&ColumnMap>) -> Result<(
             }
             if time_s < prev {
                 return Err(Error::Parse {
-                    at: Location { file: file.into(), line, column: cols.time.map(|t| t.0 + 1) },
+                    at: Location {
+                        file: file.into(),
+                        line,
+                        column: cols.time.map(|t| t.0 + 1),
+                    },
                     message: format!(
                         "time goes backwards: {time_s} s after {prev} s on line {last_line_of_prev}"
                     ),
@@ -613,7 +772,11 @@ pub fn import_csv(file: &str, bytes: &[u8], map: Option<&ColumnMap>) -> Result<(
         for (k, c) in [cols.toe, cols.heel].iter().enumerate() {
             if let Some((i, to_m)) = c {
                 prox[k] = parse(*i, &mut values)?.ok_or_else(|| Error::Parse {
-                    at: Location { file: file.into(), line, column: Some(i + 1) },
+                    at: Location {
+                        file: file.into(),
+                        line,
+                        column: Some(i + 1),
+                    },
                     message: format!("`{}` is empty", names[*i]),
                 })? * to_m;
             }
@@ -623,8 +786,16 @@ pub fn import_csv(file: &str, bytes: &[u8], map: Option<&ColumnMap>) -> Result<(
             p.heel_m.push(prox[1]);
         }
         for (stream, (a, au, g, gu)) in rec.imus.iter_mut().zip(&cols.imus) {
-            stream.accel_in_body_mps2.push([values[a[0]] * au, values[a[1]] * au, values[a[2]] * au]);
-            stream.gyro_in_body_radps.push([values[g[0]] * gu, values[g[1]] * gu, values[g[2]] * gu]);
+            stream.accel_in_body_mps2.push([
+                values[a[0]] * au,
+                values[a[1]] * au,
+                values[a[2]] * au,
+            ]);
+            stream.gyro_in_body_radps.push([
+                values[g[0]] * gu,
+                values[g[1]] * gu,
+                values[g[2]] * gu,
+            ]);
         }
         rec.time_s.push(time_s);
         lines.push(line);
@@ -641,7 +812,11 @@ pub fn import_csv(file: &str, bytes: &[u8], map: Option<&ColumnMap>) -> Result<(
     let dt = median_dt_s(&rec.time_s);
     for (k, w) in rec.time_s.windows(2).enumerate() {
         if w[1] - w[0] > 3.0 * dt {
-            report.gaps.push(Gap { line: lines[k + 1], from_s: w[0], to_s: w[1] });
+            report.gaps.push(Gap {
+                line: lines[k + 1],
+                from_s: w[0],
+                to_s: w[1],
+            });
         }
     }
     if report.duplicate_rows_dropped > 0 {
@@ -651,7 +826,10 @@ pub fn import_csv(file: &str, bytes: &[u8], map: Option<&ColumnMap>) -> Result<(
         ));
     }
     if report.blank_lines > 0 {
-        report.warnings.push(format!("{file}: {} blank lines skipped", report.blank_lines));
+        report.warnings.push(format!(
+            "{file}: {} blank lines skipped",
+            report.blank_lines
+        ));
     }
     if let Some(g) = report.gaps.first() {
         report.warnings.push(format!(

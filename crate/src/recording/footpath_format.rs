@@ -19,7 +19,12 @@ pub fn write_footpath_csv(rec: &Recording) -> String {
             let _ = writeln!(out, "# {}: {}", k.replace(':', "_"), v.replace('\n', " "));
         }
     }
-    let receivers = rec.ultrasound.iter().map(|f| f.tof_us.len()).max().unwrap_or(0);
+    let receivers = rec
+        .ultrasound
+        .iter()
+        .map(|f| f.tof_us.len())
+        .max()
+        .unwrap_or(0);
     let mut header = vec!["time (s)".to_string()];
     for i in 0..rec.imus.len() {
         for axis in ["x", "y", "z"] {
@@ -65,7 +70,11 @@ pub fn write_footpath_csv(rec: &Recording) -> String {
         for imu in &rec.imus {
             let a = imu.accel_in_body_mps2[i];
             let g = imu.gyro_in_body_radps[i];
-            let _ = write!(out, ",{},{},{},{},{},{}", a[0], a[1], a[2], g[0], g[1], g[2]);
+            let _ = write!(
+                out,
+                ",{},{},{},{},{},{}",
+                a[0], a[1], a[2], g[0], g[1], g[2]
+            );
         }
         if let Some(p) = &rec.proximity {
             let _ = write!(out, ",{},{}", p.toe_m[i], p.heel_m[i]);

@@ -27,7 +27,12 @@ pub struct Unit {
 /// Parse a unit string for a quantity. Accepts the common spellings (`g`, `m/s^2`, `m/s²`, `deg/s`, `°/s`,
 /// `dps`, `rad/s`, `s`, `ms`, `us`, `µs`, `m`, `cm`, `mm`).
 pub fn parse_unit(quantity: Quantity, text: &str) -> Option<Unit> {
-    let t: String = text.trim().to_lowercase().chars().filter(|c| !c.is_whitespace()).collect();
+    let t: String = text
+        .trim()
+        .to_lowercase()
+        .chars()
+        .filter(|c| !c.is_whitespace())
+        .collect();
     let to_si = match quantity {
         Quantity::Time => match t.as_str() {
             "s" | "sec" | "seconds" => 1.0,

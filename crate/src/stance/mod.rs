@@ -102,7 +102,10 @@ impl StanceSettings {
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(crate::error::setting(name, format!("must be a positive number, got {v}")));
+                return Err(crate::error::setting(
+                    name,
+                    format!("must be a positive number, got {v}"),
+                ));
             }
         }
         for (name, v) in [
@@ -111,14 +114,23 @@ impl StanceSettings {
             ("stance.proximity_init_s", self.proximity_init_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(crate::error::setting(name, format!("must be zero or positive, got {v}")));
+                return Err(crate::error::setting(
+                    name,
+                    format!("must be zero or positive, got {v}"),
+                ));
             }
         }
         if self.accel_min_mps2 >= self.accel_max_mps2 {
-            return Err(crate::error::setting("stance.accel_min_mps2", "must be below stance.accel_max_mps2"));
+            return Err(crate::error::setting(
+                "stance.accel_min_mps2",
+                "must be below stance.accel_max_mps2",
+            ));
         }
         if !(self.adaptive_fraction > 0.0 && self.adaptive_fraction < 1.0) {
-            return Err(crate::error::setting("stance.adaptive_fraction", "must be between 0 and 1"));
+            return Err(crate::error::setting(
+                "stance.adaptive_fraction",
+                "must be between 0 and 1",
+            ));
         }
         if self.adaptive_min_threshold >= self.adaptive_max_threshold {
             return Err(crate::error::setting(
@@ -164,7 +176,11 @@ struct SlidingExtreme {
 
 impl SlidingExtreme {
     fn new(window: usize, keep_max: bool) -> Self {
-        Self { keep_max, window: window.max(1), deque: VecDeque::new() }
+        Self {
+            keep_max,
+            window: window.max(1),
+            deque: VecDeque::new(),
+        }
     }
     fn push(&mut self, index: usize, v: f64) -> f64 {
         while let Some(&(_, back)) = self.deque.back() {
@@ -208,19 +224,27 @@ impl StanceDetector {
     pub fn new(settings: &StanceSettings, sample_rate_hz: f64) -> crate::Result<Self> {
         settings.validate()?;
         if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
-            return Err(crate::error::setting("sample_rate_hz", format!("must be positive, got {sample_rate_hz}")));
+            return Err(crate::error::setting(
+                "sample_rate_hz",
+                format!("must be positive, got {sample_rate_hz}"),
+            ));
         }
         let half = ((settings.window_s * sample_rate_hz / 2.0).round() as usize).max(1);
         let memory = (settings.adaptive_memory_s * sample_rate_hz).round() as usize;
         Ok(Self {
             settings: settings.clone(),
-            shoe: ShoeWindow::new(half, settings.shoe_accel_std_mps2, settings.shoe_gyro_std_dps.to_radians()),
+            shoe: ShoeWindow::new(
+                half,
+                settings.shoe_accel_std_mps2,
+                settings.shoe_gyro_std_dps.to_radians(),
+            ),
             floor: SlidingExtreme::new(memory, false),
             peak: SlidingExtreme::new(memory, true),
             prox_init: None,
             prox_sum: [0.0; 2],
             prox_count: 0,
-            prox_init_samples: ((settings.proximity_init_s * sample_rate_hz).round() as usize).max(1),
+            prox_init_samples: ((settings.proximity_init_s * sample_rate_hz).round() as usize)
+                .max(1),
             pushed: 0,
             min_run: (settings.min_stance_s * sample_rate_hz).round() as usize,
             run: Vec::new(),
@@ -286,14 +310,21 @@ impl StanceDetector {
         let w_dps = norm(s.gyro_in_body_radps).to_degrees();
         // Eq. (8): C1 = D_k <= 1.05 D_init, for toe and heel
         let c1 = match (s.toe_heel_m, self.prox_init) {
-            (Some(d), Some(d0)) => d[0] <= st.proximity_factor * d0[0] && d[1] <= st.proximity_factor * d0[1],
+            (Some(d), Some(d0)) => {
+                d[0] <= st.proximity_factor * d0[0] && d[1] <= st.proximity_factor * d0[1]
+            }
             _ => true,
         };
         // Eq. (9): C2 = 9.3 <= |a_c| <= 10.3 m/s^2
         let c2 = a >= st.accel_min_mps2 && a <= st.accel_max_mps2;
         // §2.3 C3: |ω_c| < 20 °/s
         let c3 = w_dps < st.gyro_max_dps;
-        StanceDecision { index, stance: c1 && c2 && c3, statistic: w_dps, threshold: st.gyro_max_dps }
+        StanceDecision {
+            index,
+            stance: c1 && c2 && c3,
+            statistic: w_dps,
+            threshold: st.gyro_max_dps,
+        }
     }
 
     fn shoe_decision(&mut self, index: usize, t: f64) -> StanceDecision {
@@ -305,11 +336,19 @@ impl StanceDetector {
                 let peak = self.peak.push(index, log_t);
                 // log γ_k = floor + α (peak − floor), clamped to [γ_min, γ_max]
                 let adaptive = floor + st.adaptive_fraction * (peak - floor);
-                adaptive.clamp(st.adaptive_min_threshold.log10(), st.adaptive_max_threshold.log10())
+                adaptive.clamp(
+                    st.adaptive_min_threshold.log10(),
+                    st.adaptive_max_threshold.log10(),
+                )
             }
             _ => st.shoe_threshold.log10(),
         };
-        StanceDecision { index, stance: log_t < threshold, statistic: log_t, threshold }
+        StanceDecision {
+            index,
+            stance: log_t < threshold,
+            statistic: log_t,
+            threshold,
+        }
     }
 
     /// Drop stance runs shorter than `min_stance_s`: hold a run until it is long enough or ends.

@@ -95,8 +95,9 @@ impl ShoeWindow {
         let s = self.sum_accel;
         let sum_norm = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
         // Σ|a_j − g u|² = Σ|a_j|² − 2 g |Σ a_j| + W g²  (clamped: rounding can make it slightly negative)
-        let accel_term =
-            (self.sum_accel_sq - 2.0 * GRAVITY_MPS2 * sum_norm + n * GRAVITY_MPS2 * GRAVITY_MPS2).max(0.0);
+        let accel_term = (self.sum_accel_sq - 2.0 * GRAVITY_MPS2 * sum_norm
+            + n * GRAVITY_MPS2 * GRAVITY_MPS2)
+            .max(0.0);
         let t = (accel_term * self.inv_var_accel + self.sum_gyro_sq * self.inv_var_gyro) / n;
         (index, t)
     }

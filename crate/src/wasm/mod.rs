@@ -1,0 +1,354 @@
+//! The wasm edge: thin wrappers that convert at the boundary. Bulk data crosses as flat typed arrays
+//! (layouts in docs/API.md); settings and reports as plain JS objects; errors as JS `Error`.
+use crate::calibration::{calibrate_and_average, CalibrationFile, ImuSamples};
+use crate::metrics::misclosure;
+use crate::recording::{csv_import, import_csv, write_footpath_csv, ColumnMap, Recording};
+use crate::tracker::{track, Step, TrackSample, Tracker, TrackerSettings, Trajectory};
+use js_sys::{Float64Array, Uint8Array};
+use serde::Serialize;
+use wasm_bindgen::prelude::*;
+
+fn js_err(e: impl std::fmt::Display) -> JsError {
+    JsError::new(&e.to_string())
+}
+
+fn to_js<T: Serialize>(v: &T) -> Result<JsValue, JsError> {
+    v.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
+        .map_err(js_err)
+}
+
+fn settings_from(v: JsValue) -> Result<TrackerSettings, JsError> {
+    if v.is_undefined() || v.is_null() {
+        return Ok(TrackerSettings::default());
+    }
+    let s: TrackerSettings =
+        serde_wasm_bindgen::from_value(v).map_err(|e| js_err(format!("settings: {e}")))?;
+    s.validate().map_err(js_err)?;
+    Ok(s)
+}
+
+fn flat3(v: &[[f64; 3]]) -> Float64Array {
+    // Safe copy: `as_flattened` gives the [x0, y0, z0, x1, ...] layout documented in docs/API.md.
+    Float64Array::from(v.as_flattened())
+}
+
+/// The paper's default settings as a plain object.
+#[wasm_bindgen(js_name = defaultSettings)]
+pub fn default_settings() -> Result<JsValue, JsError> {
+    to_js(&TrackerSettings::default())
+}
+
+/// Column names of a CSV file (two header rows joined by `/`), for the column-map dialog.
+#[wasm_bindgen(js_name = readHeader)]
+pub fn read_header(file: &str, bytes: &[u8]) -> Result<Vec<String>, JsError> {
+    csv_import::read_header(file, bytes, None).map_err(js_err)
+}
+
+/// The column map detected from `Name (unit)` headers; throws, naming the column, when it cannot.
+#[wasm_bindgen(js_name = detectColumnMap)]
+pub fn detect_column_map(file: &str, bytes: &[u8]) -> Result<JsValue, JsError> {
+    let names = csv_import::read_header(file, bytes, None).map_err(js_err)?;
+    to_js(&csv_import::detect_column_map(file, &names).map_err(js_err)?)
+}
+
+/// An imported recording.
+#[wasm_bindgen]
+pub struct RawRecording {
+    rec: Recording,
+    report: csv_import::ImportReport,
+}
+
+/// Import a CSV (Footpath format or generic); `columnMap` is optional (detected from headers when absent).
+#[wasm_bindgen(js_name = importCsv)]
+pub fn import(file: &str, bytes: &[u8], column_map: JsValue) -> Result<RawRecording, JsError> {
+    let map: Option<ColumnMap> = if column_map.is_undefined() || column_map.is_null() {
+        None
+    } else {
+        Some(
+            serde_wasm_bindgen::from_value(column_map)
+                .map_err(|e| js_err(format!("column map: {e}")))?,
+        )
+    };
+    let (rec, report) = import_csv(file, bytes, map.as_ref()).map_err(js_err)?;
+    Ok(RawRecording { rec, report })
+}
+
+/// Recording from flat arrays: `time_s` (n), `accel_mps2` and `gyro_radps` (3n, x y z per sample).
+#[wasm_bindgen(js_name = recordingFromArrays)]
+pub fn recording_from_arrays(
+    time_s: &[f64],
+    accel_mps2: &[f64],
+    gyro_radps: &[f64],
+) -> Result<RawRecording, JsError> {
+    let n = time_s.len();
+    if accel_mps2.len() != 3 * n || gyro_radps.len() != 3 * n {
+        return Err(js_err(format!(
+            "arrays: accel ({}) and gyro ({}) need 3 x {n} values",
+            accel_mps2.len(),
+            gyro_radps.len()
+        )));
+    }
+    let triples = |v: &[f64]| {
+        v.chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect::<Vec<_>>()
+    };
+    let rec = Recording {
+        time_s: time_s.to_vec(),
+        imus: vec![crate::recording::ImuStream {
+            accel_in_body_mps2: triples(accel_mps2),
+            gyro_in_body_radps: triples(gyro_radps),
+        }],
+        ..Default::default()
+    };
+    Ok(RawRecording {
+        rec,
+        report: csv_import::ImportReport {
+            samples: n,
+            ..Default::default()
+        },
+    })
+}
+
+#[wasm_bindgen]
+impl RawRecording {
+    /// Number of IMU samples.
+    #[wasm_bindgen(getter)]
+    pub fn length(&self) -> usize {
+        self.rec.len()
+    }
+    /// Number of IMUs.
+    #[wasm_bindgen(getter, js_name = imuCount)]
+    pub fn imu_count(&self) -> usize {
+        self.rec.imus.len()
+    }
+    /// Sample times, s.
+    #[wasm_bindgen(js_name = timeS)]
+    pub fn time_s(&self) -> Float64Array {
+        Float64Array::from(&self.rec.time_s[..])
+    }
+    /// IMU `imu`'s specific force, m/s^2, flat x y z per sample.
+    #[wasm_bindgen(js_name = accelMps2)]
+    pub fn accel_mps2(&self, imu: usize) -> Result<Float64Array, JsError> {
+        let s = self
+            .rec
+            .imus
+            .get(imu)
+            .ok_or_else(|| js_err(format!("no IMU {imu}")))?;
+        Ok(flat3(&s.accel_in_body_mps2))
+    }
+    /// IMU `imu`'s angular rate, rad/s, flat x y z per sample.
+    #[wasm_bindgen(js_name = gyroRadps)]
+    pub fn gyro_radps(&self, imu: usize) -> Result<Float64Array, JsError> {
+        let s = self
+            .rec
+            .imus
+            .get(imu)
+            .ok_or_else(|| js_err(format!("no IMU {imu}")))?;
+        Ok(flat3(&s.gyro_in_body_radps))
+    }
+    /// The import report: warnings, dropped rows, gaps, the column map used.
+    pub fn report(&self) -> Result<JsValue, JsError> {
+        to_js(&self.report)
+    }
+    /// Metadata lines.
+    pub fn metadata(&self) -> Result<JsValue, JsError> {
+        to_js(&self.rec.metadata)
+    }
+    /// The recording in the Footpath format.
+    #[wasm_bindgen(js_name = toFootpathCsv)]
+    pub fn to_footpath_csv(&self) -> String {
+        write_footpath_csv(&self.rec)
+    }
+    /// Run the IMU system. `settings` and `calibration` (a calibration file's JSON text) are optional.
+    pub fn track(
+        &self,
+        settings: JsValue,
+        calibration: Option<String>,
+    ) -> Result<RawTrajectory, JsError> {
+        let settings = settings_from(settings)?;
+        let cal = match calibration {
+            Some(text) => Some(CalibrationFile::from_json("calibration", &text).map_err(js_err)?),
+            None => None,
+        };
+        let samples: ImuSamples = calibrate_and_average(&self.rec, cal.as_ref()).map_err(js_err)?;
+        let t = track(&samples, self.rec.proximity.as_ref(), &settings).map_err(js_err)?;
+        Ok(RawTrajectory { t })
+    }
+}
+
+/// Values per step in [`RawTrajectory::steps`].
+pub const STEP_FIELDS: usize = 8;
+
+fn steps_flat(steps: &[Step]) -> Float64Array {
+    let mut v = Vec::with_capacity(steps.len() * STEP_FIELDS);
+    for s in steps {
+        v.extend_from_slice(&[
+            s.index as f64,
+            s.time_s,
+            s.pos_in_nav_m[0],
+            s.pos_in_nav_m[1],
+            s.pos_in_nav_m[2],
+            s.heading_rad,
+            s.length_m,
+            s.heading_change_rad,
+        ]);
+    }
+    Float64Array::from(&v[..])
+}
+
+/// A tracked trajectory.
+#[wasm_bindgen]
+pub struct RawTrajectory {
+    t: Trajectory,
+}
+
+#[wasm_bindgen]
+impl RawTrajectory {
+    /// Number of samples.
+    #[wasm_bindgen(getter)]
+    pub fn length(&self) -> usize {
+        self.t.time_s.len()
+    }
+    /// Times, s.
+    #[wasm_bindgen(js_name = timeS)]
+    pub fn time_s(&self) -> Float64Array {
+        Float64Array::from(&self.t.time_s[..])
+    }
+    /// Positions, m, nav frame, flat x y z per sample.
+    #[wasm_bindgen(js_name = positionsM)]
+    pub fn positions_m(&self) -> Float64Array {
+        flat3(&self.t.pos_in_nav_m)
+    }
+    /// Velocities, m/s, nav frame, flat x y z per sample.
+    #[wasm_bindgen(js_name = velocitiesMps)]
+    pub fn velocities_mps(&self) -> Float64Array {
+        flat3(&self.t.vel_in_nav_mps)
+    }
+    /// Roll, pitch, yaw, rad, flat per sample.
+    #[wasm_bindgen(js_name = attitudeRad)]
+    pub fn attitude_rad(&self) -> Float64Array {
+        flat3(&self.t.roll_pitch_yaw_rad)
+    }
+    /// Stance flags, 1 = stance.
+    pub fn stance(&self) -> Uint8Array {
+        let v: Vec<u8> = self.t.stance.iter().map(|&b| u8::from(b)).collect();
+        Uint8Array::from(&v[..])
+    }
+    /// Detector statistic per sample (log10 T, or |ω| in deg/s for the paper's detector).
+    #[wasm_bindgen(js_name = stanceStatistic)]
+    pub fn stance_statistic(&self) -> Float64Array {
+        Float64Array::from(&self.t.stance_statistic[..])
+    }
+    /// Detector threshold per sample, same units.
+    #[wasm_bindgen(js_name = stanceThreshold)]
+    pub fn stance_threshold(&self) -> Float64Array {
+        Float64Array::from(&self.t.stance_threshold[..])
+    }
+    /// Steps, flat, [`STEP_FIELDS`] per step: index, time s, x, y, z m, heading rad, length m, heading change rad.
+    pub fn steps(&self) -> Float64Array {
+        steps_flat(&self.t.steps)
+    }
+    /// Steps as objects (for display; use `steps()` for bulk work).
+    #[wasm_bindgen(js_name = stepList)]
+    pub fn step_list(&self) -> Result<JsValue, JsError> {
+        to_js(&self.t.steps)
+    }
+    /// Diagnostics and a summary: distance, steps, loop misclosure.
+    pub fn summary(&self) -> Result<JsValue, JsError> {
+        #[derive(Serialize)]
+        struct Summary<'a> {
+            distance_m: f64,
+            steps: usize,
+            duration_s: f64,
+            misclosure: crate::metrics::Misclosure,
+            diagnostics: &'a crate::tracker::Diagnostics,
+        }
+        let first = self.t.pos_in_nav_m.first().copied().unwrap_or_default();
+        let last = self.t.pos_in_nav_m.last().copied().unwrap_or_default();
+        let duration_s = match (self.t.time_s.first(), self.t.time_s.last()) {
+            (Some(a), Some(b)) => b - a,
+            _ => 0.0,
+        };
+        to_js(&Summary {
+            distance_m: self.t.path_length_m(),
+            steps: self.t.steps.len().saturating_sub(1),
+            duration_s,
+            misclosure: misclosure(first, last, self.t.path_length_m()),
+            diagnostics: &self.t.diagnostics,
+        })
+    }
+    /// Trajectory CSV with units in the header.
+    #[wasm_bindgen(js_name = toCsv)]
+    pub fn to_csv(&self) -> String {
+        crate::output::trajectory_csv(&self.t)
+    }
+    /// Steps CSV.
+    #[wasm_bindgen(js_name = stepsCsv)]
+    pub fn steps_csv(&self) -> String {
+        crate::output::steps_csv(&self.t)
+    }
+}
+
+/// Streaming tracker: push chunks of calibrated samples, drain what is final.
+#[wasm_bindgen]
+pub struct StreamTracker {
+    inner: Tracker,
+    samples: Vec<TrackSample>,
+}
+
+#[wasm_bindgen]
+impl StreamTracker {
+    /// A tracker for samples at about `sampleRateHz`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(settings: JsValue, sample_rate_hz: f64) -> Result<StreamTracker, JsError> {
+        let s = settings_from(settings)?;
+        Ok(Self {
+            inner: Tracker::new(&s, sample_rate_hz).map_err(js_err)?,
+            samples: Vec::new(),
+        })
+    }
+    /// Push a chunk: `time_s` (k), `accel_mps2` and `gyro_radps` (3k).
+    pub fn push(
+        &mut self,
+        time_s: &[f64],
+        accel_mps2: &[f64],
+        gyro_radps: &[f64],
+    ) -> Result<(), JsError> {
+        let k = time_s.len();
+        if accel_mps2.len() != 3 * k || gyro_radps.len() != 3 * k {
+            return Err(js_err(format!("push: accel and gyro need 3 x {k} values")));
+        }
+        for i in 0..k {
+            let a = [
+                accel_mps2[3 * i],
+                accel_mps2[3 * i + 1],
+                accel_mps2[3 * i + 2],
+            ];
+            let g = [
+                gyro_radps[3 * i],
+                gyro_radps[3 * i + 1],
+                gyro_radps[3 * i + 2],
+            ];
+            self.inner.push(time_s[i], a, g, None).map_err(js_err)?;
+        }
+        self.samples.extend(self.inner.drain_samples());
+        Ok(())
+    }
+    /// End of data.
+    pub fn finish(&mut self) {
+        self.inner.finish();
+        self.samples.extend(self.inner.drain_samples());
+    }
+    /// Positions finalised since the last drain, flat x y z, m.
+    #[wasm_bindgen(js_name = drainPositionsM)]
+    pub fn drain_positions_m(&mut self) -> Float64Array {
+        let v: Vec<[f64; 3]> = self.samples.drain(..).map(|s| s.pos_in_nav_m).collect();
+        flat3(&v)
+    }
+    /// Steps finalised since the last drain, flat as [`RawTrajectory::steps`].
+    #[wasm_bindgen(js_name = drainSteps)]
+    pub fn drain_steps(&mut self) -> Float64Array {
+        steps_flat(&self.inner.drain_steps())
+    }
+}

@@ -1,0 +1,114 @@
+//! Readers for ground-truth files, from bytes (no file system): footprints, footprint sample indices,
+//! gaitmap stride borders and motion-capture markers.
+use crate::error::{Error, Location, Result};
+
+/// Read a numeric CSV with one header line; returns the header and rows. Blank lines are skipped;
+/// `NaN` cells are kept as NaN (motion capture loses markers), other bad cells are errors.
+pub fn numeric_table(
+    file: &str,
+    bytes: &[u8],
+    header_rows: usize,
+) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
+    let text = String::from_utf8_lossy(bytes);
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let mut header = Vec::new();
+    for _ in 0..header_rows {
+        let (_, l) = lines.next().ok_or_else(|| Error::File {
+            file: file.into(),
+            message: "no header".into(),
+        })?;
+        header = l.split(',').map(|s| s.trim().to_string()).collect();
+    }
+    let mut rows = Vec::new();
+    for (i, line) in lines {
+        let mut row = Vec::new();
+        for (c, cell) in line.split(',').enumerate() {
+            let cell = cell.trim();
+            let v = if cell.is_empty() || cell.eq_ignore_ascii_case("nan") {
+                f64::NAN
+            } else {
+                cell.parse::<f64>().map_err(|_| Error::Parse {
+                    at: Location {
+                        file: file.into(),
+                        line: i as u64 + 1,
+                        column: Some(c + 1),
+                    },
+                    message: format!("expected a number, found `{cell}`"),
+                })?
+            };
+            row.push(v);
+        }
+        rows.push(row);
+    }
+    Ok((header, rows))
+}
+
+fn column(file: &str, header: &[String], name: &str) -> Result<usize> {
+    header
+        .iter()
+        .position(|h| h == name)
+        .ok_or_else(|| Error::File {
+            file: file.into(),
+            message: format!("no column `{name}`; the columns are: {}", header.join(", ")),
+        })
+}
+
+/// Footprints: `stride_no, gcp_x_m, gcp_y_m` (gdins `_gcp.csv`), in metres.
+pub fn footprints(file: &str, bytes: &[u8]) -> Result<Vec<[f64; 2]>> {
+    let (h, rows) = numeric_table(file, bytes, 1)?;
+    let (x, y) = (column(file, &h, "gcp_x_m")?, column(file, &h, "gcp_y_m")?);
+    Ok(rows.iter().map(|r| [r[x], r[y]]).collect())
+}
+
+/// Sample index of each footprint's stance (gdins `strideIndex` column), 0-based data rows.
+pub fn footprint_indices(file: &str, bytes: &[u8]) -> Result<Vec<usize>> {
+    let (h, rows) = numeric_table(file, bytes, 1)?;
+    let i = column(file, &h, "strideIndex")?;
+    Ok(rows.iter().map(|r| r[i].max(0.0) as usize).collect())
+}
+
+/// gaitmap stride borders for one foot: (start, end) IMU sample indices.
+pub fn stride_borders(file: &str, bytes: &[u8], foot: &str) -> Result<Vec<(usize, usize)>> {
+    let text = String::from_utf8_lossy(bytes);
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() < 4 || cells[1] != foot {
+            continue;
+        }
+        let parse = |c: usize| {
+            cells[c].parse::<usize>().map_err(|_| Error::Parse {
+                at: Location {
+                    file: file.into(),
+                    line: i as u64 + 1,
+                    column: Some(c + 1),
+                },
+                message: format!("expected a sample index, found `{}`", cells[c]),
+            })
+        };
+        out.push((parse(2)?, parse(3)?));
+    }
+    Ok(out)
+}
+
+/// One marker's horizontal track (x, y in metres) from a gaitmap motion-capture file (mm, two header rows).
+pub fn mocap_marker_xy(file: &str, bytes: &[u8], marker: &str) -> Result<Vec<[f64; 2]>> {
+    let text = String::from_utf8_lossy(bytes);
+    let first = text.lines().next().unwrap_or("");
+    let names: Vec<&str> = first.split(',').map(str::trim).collect();
+    let x = names
+        .iter()
+        .position(|n| *n == marker)
+        .ok_or_else(|| Error::File {
+            file: file.into(),
+            message: format!("no marker `{marker}`"),
+        })?;
+    let (_, rows) = numeric_table(file, bytes, 2)?;
+    Ok(rows
+        .iter()
+        .map(|r| [r[x] * 1e-3, r[x + 1] * 1e-3])
+        .collect())
+}

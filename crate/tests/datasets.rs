@@ -1,0 +1,165 @@
+//! Accuracy on the real recordings in ../shared/data, one configuration for all walks.
+//! Skips with a message when ../shared/data is absent.
+#![cfg(not(target_arch = "wasm32"))]
+use footpath::calibration::calibrate_and_average;
+use footpath::metrics::{align_on_first_step, misclosure, step_errors, truth};
+use footpath::recording::{import_csv, ColumnMap};
+use footpath::tracker::{track, TrackerSettings, Trajectory};
+use std::path::PathBuf;
+
+fn data_dir() -> Option<PathBuf> {
+    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data");
+    if d.is_dir() {
+        Some(d)
+    } else {
+        eprintln!(
+            "SKIPPED: {} is absent; the dataset accuracy tests need ../shared/data",
+            d.display()
+        );
+        None
+    }
+}
+
+fn column_map(name: &str) -> ColumnMap {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../docs/column-maps")
+        .join(name);
+    serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap()
+}
+
+fn run(path: &PathBuf, map: Option<&ColumnMap>) -> Trajectory {
+    let bytes = std::fs::read(path).unwrap();
+    let (rec, _) = import_csv(&path.display().to_string(), &bytes, map).unwrap();
+    let samples = calibrate_and_average(&rec, None).unwrap();
+    track(&samples, None, &settings()).unwrap()
+}
+
+/// The one configuration: the defaults, or the JSON file in `FOOTPATH_TEST_CONFIG` (for experiments).
+fn settings() -> TrackerSettings {
+    match std::env::var("FOOTPATH_TEST_CONFIG") {
+        Ok(p) => serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap(),
+        Err(_) => TrackerSettings::default(),
+    }
+}
+
+/// Print every figure first, then fail with all the misses at once.
+fn check(failures: Vec<String>) {
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn xio_loops_close_within_0_3_percent() {
+    let Some(d) = data_dir() else { return };
+    let mut failures = Vec::new();
+    for (name, _) in [("short_walk.csv", 25.0), ("long_walk.csv", 60.0)] {
+        let t = run(&d.join("xio-gait-tracking").join(name), None);
+        let m = misclosure(
+            t.pos_in_nav_m[0],
+            *t.pos_in_nav_m.last().unwrap(),
+            t.path_length_m(),
+        );
+        println!(
+            "x-io {name}: path {:.2} m, steps {}, misclosure 3-D {:.3} m = {:.3} %, horizontal {:.3} m",
+            m.path_length_m,
+            t.steps.len() - 1,
+            m.full_m,
+            m.full_percent,
+            m.horizontal_m
+        );
+        if m.full_percent > 0.3 {
+            failures.push(format!(
+                "{name}: 3-D misclosure {:.3} % > 0.3 %",
+                m.full_percent
+            ));
+        }
+    }
+    check(failures);
+}
+
+#[test]
+fn gdins_footprints_mean_error_and_final_error() {
+    let Some(d) = data_dir() else { return };
+    let mut failures = Vec::new();
+    let map = column_map("gdins-sensorconnect.json");
+    for n in [31, 32, 33] {
+        let dir = d.join("gdins-footprints");
+        let t = run(&dir.join(format!("SensorConnectData_{n}.csv")), Some(&map));
+        let f = |s: &str| std::fs::read(dir.join(format!("SensorConnectData_{n}{s}"))).unwrap();
+        let truth_xy = truth::footprints("gcp", &f("_gcp.csv")).unwrap();
+        let idx =
+            truth::footprint_indices("idx", &f("_strideIndex_timestamp_gcpX_gcpY.csv")).unwrap();
+        let est: Vec<[f64; 2]> = idx
+            .iter()
+            .map(|&i| [t.pos_in_nav_m[i][0], t.pos_in_nav_m[i][1]])
+            .collect();
+        let align = align_on_first_step(&est, &truth_xy, 1).unwrap();
+        let e = step_errors(&est, &truth_xy, &align);
+        let best = footpath::metrics::align_best_fit_rotation(&est, &truth_xy).unwrap();
+        let eb = step_errors(&est, &truth_xy, &best);
+        println!(
+            "gdins {n}: {} footprints, {:.1} m; first-step alignment: mean {:.3} m, final {:.3} m = {:.2} %; \
+             best-fit rotation: mean {:.3} m, final {:.2} %; detected steps {}",
+            truth_xy.len(),
+            e.travelled_m.last().unwrap(),
+            e.mean_m,
+            e.final_m,
+            e.final_percent,
+            eb.mean_m,
+            eb.final_percent,
+            t.steps.len() - 1
+        );
+        if e.mean_m > 0.25 {
+            failures.push(format!(
+                "gdins {n}: mean per-step error {:.3} m > 0.25 m",
+                e.mean_m
+            ));
+        }
+        if e.final_percent > 1.0 {
+            failures.push(format!(
+                "gdins {n}: final error {:.2} % > 1 %",
+                e.final_percent
+            ));
+        }
+    }
+    check(failures);
+}
+
+#[test]
+fn gaitmap_stride_length_error_per_foot() {
+    let Some(d) = data_dir() else { return };
+    let mut failures = Vec::new();
+    let dir = d.join("gaitmap-example");
+    let borders = std::fs::read(dir.join("stride_borders_sample.csv")).unwrap();
+    let mocap = std::fs::read(dir.join("mocap_sample.csv")).unwrap();
+    for (foot, marker) in [("left", "L_FCC"), ("right", "R_FCC")] {
+        let t = run(
+            &dir.join("imu_sample.csv"),
+            Some(&column_map(&format!("gaitmap-{foot}.json"))),
+        );
+        let strides = truth::stride_borders("borders", &borders, foot).unwrap();
+        let heel = truth::mocap_marker_xy("mocap", &mocap, marker).unwrap();
+        let at = |i: usize| heel[((i as f64) / 204.8 * 100.0).round() as usize];
+        let mut errors = Vec::new();
+        for &(s, e) in &strides {
+            let (a, b) = (at(s), at(e));
+            let truth_m = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+            let (p, q) = (t.pos_in_nav_m[s], t.pos_in_nav_m[e]);
+            let est_m = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt();
+            if truth_m.is_finite() {
+                errors.push((est_m - truth_m).abs());
+            }
+        }
+        let mae = errors.iter().sum::<f64>() / errors.len() as f64;
+        println!(
+            "gaitmap {foot}: {} strides, stride-length MAE {:.3} m",
+            errors.len(),
+            mae
+        );
+        if mae > 0.04 {
+            failures.push(format!(
+                "gaitmap {foot}: stride-length MAE {mae:.3} m > 0.04 m"
+            ));
+        }
+    }
+    check(failures);
+}

@@ -1,0 +1,84 @@
+// What a person does on the page: see the demo, open files, fix the column map, meet bad input.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { start, openPage, OUTPUT } from './helpers.mjs';
+
+let env;
+before(async () => { env = await start(); });
+after(async () => { await env.browser.close(); env.server.close(); });
+
+const processed = (page) => page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
+
+test('the page opens with the demo walk processed and drawn', async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  await processed(page);
+  const summary = await page.textContent('#summary');
+  const steps = Number(/Steps\s*(\d+)/.exec(summary)[1]);
+  assert.ok(steps >= 20 && steps <= 30, `demo steps ${steps}`);
+  assert.match(summary, /Loop misclosure/);
+  // The trajectory canvas is not blank: count non-background pixels.
+  const inked = await page.evaluate(() => {
+    const c = document.getElementById('trajectory');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - d[0]) + Math.abs(d[i + 1] - d[1]) + Math.abs(d[i + 2] - d[2]) > 60) n++;
+    return n;
+  });
+  assert.ok(inked > 2000, `trajectory canvas has ${inked} drawn pixels`);
+  await page.screenshot({ path: `${OUTPUT}demo.png`, fullPage: true });
+  assert.deepEqual(problems, []);
+  await context.close();
+});
+
+test('dark mode renders the demo too', async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url, { colorScheme: 'dark' });
+  await processed(page);
+  await page.screenshot({ path: `${OUTPUT}demo-dark.png`, fullPage: true });
+  assert.deepEqual(problems, []);
+  await context.close();
+});
+
+function syntheticCsv(header) {
+  // 4 s at 100 Hz at rest, then the rows stop: enough to track (a stationary foot).
+  const rows = [header];
+  for (let i = 0; i < 400; i++) rows.push(`${i * 0.01},0.01,0.02,0.03,0,0,1`);
+  return rows.join('\n') + '\n';
+}
+
+test('a file without units asks for the column map, then processes', async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  await processed(page);
+  await page.evaluate(() => { document.body.dataset.state = ''; });
+  await page.setInputFiles('#file-input', {
+    name: 'no-units.csv', mimeType: 'text/csv', buffer: Buffer.from(syntheticCsv('t_s,gx,gy,gz,ax,ay,az')),
+  });
+  await page.waitForSelector('#columns-dialog[open]');
+  assert.match(await page.textContent('#columns-reason'), /time column|no unit/);
+  await page.selectOption('#time-column', 't_s');
+  await page.selectOption('#ax', 'ax'); await page.selectOption('#ay', 'ay'); await page.selectOption('#az', 'az');
+  await page.selectOption('#gx', 'gx'); await page.selectOption('#gy', 'gy'); await page.selectOption('#gz', 'gz');
+  await page.selectOption('#accel-unit', 'g'); await page.selectOption('#gyro-unit', 'deg/s');
+  await page.screenshot({ path: `${OUTPUT}columns-dialog.png` });
+  await page.click('#columns-ok');
+  await processed(page);
+  assert.match(await page.textContent('#status'), /no-units\.csv: 400 samples/);
+  assert.deepEqual(problems, []);
+  await context.close();
+});
+
+test('a broken file gives an error naming the line and column, and the page keeps working', async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  await processed(page);
+  const bad = syntheticCsv('Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g)')
+    .replace('\n0.05,0.01', '\n0.05,abc');
+  await page.setInputFiles('#file-input', { name: 'broken.csv', mimeType: 'text/csv', buffer: Buffer.from(bad) });
+  await page.waitForSelector('#status.error');
+  assert.match(await page.textContent('#status'), /broken\.csv:7:2: .*expected a number, found `abc`/);
+  await page.screenshot({ path: `${OUTPUT}error.png` });
+  // Still usable: the demo button works afterwards.
+  await page.evaluate(() => { document.body.dataset.state = ''; });
+  await page.click('#demo-button');
+  await processed(page);
+  assert.deepEqual(problems, []);
+  await context.close();
+});

@@ -1,0 +1,252 @@
+// The page: file loading, the column-map dialog, and drawing. All computation happens in worker.js.
+const $ = (id) => document.getElementById(id);
+const STEP_FIELDS = 8; // index, time, x, y, z, heading, length, heading change (docs/API.md)
+
+const worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+let nextId = 1;
+const pending = new Map();
+let current = null; // last result
+let lastInput = null; // { name, bytes } for re-processing with another column map
+
+function process(name, bytes, columnMap) {
+  const id = nextId++;
+  lastInput = { name, bytes };
+  setStatus(`Processing ${name}…`);
+  return new Promise((resolve) => {
+    pending.set(id, resolve);
+    worker.postMessage({ id, name, bytes: bytes.slice(0), columnMap });
+  });
+}
+
+worker.onmessage = (event) => {
+  const msg = event.data;
+  pending.get(msg.id)?.(msg);
+  pending.delete(msg.id);
+  if (msg.type === 'result') show(msg);
+  else if (msg.type === 'needs-columns') openColumns(msg.header, msg.reason, null);
+  else if (msg.type === 'error') setStatus(`Could not process ${msg.name}: ${msg.message}`, true);
+};
+worker.onerror = (e) => setStatus(`The processing worker failed: ${e.message}`, true);
+
+function setStatus(text, isError = false) {
+  const s = $('status');
+  s.textContent = text;
+  s.classList.toggle('error', isError);
+}
+
+function fmt(v, digits = 2) { return Number.isFinite(v) ? v.toFixed(digits) : '–'; }
+
+function show(r) {
+  current = r;
+  const s = r.summary;
+  setStatus(`${r.name}: ${r.report.samples.toLocaleString()} samples processed.`);
+  const warnings = $('warnings');
+  warnings.replaceChildren(...r.report.warnings.map((w) => Object.assign(document.createElement('li'), { textContent: w })));
+  const d = s.diagnostics;
+  const rows = [
+    ['Distance', `${fmt(s.distance_m)} m`],
+    ['Steps', `${s.steps}`],
+    ['Duration', `${fmt(s.duration_s, 1)} s`],
+    ['Loop misclosure', `${fmt(s.misclosure.horizontal_m, 3)} m (${fmt(s.misclosure.horizontal_percent)} %) horizontal`],
+    ['3-D misclosure', `${fmt(s.misclosure.full_m, 3)} m (${fmt(s.misclosure.full_percent)} %)`],
+    ['Stance', `${fmt((100 * d.stance_samples) / Math.max(1, d.samples), 1)} % of samples`],
+    ['Updates', `${d.zupt_updates.toLocaleString()} ZUPT, ${d.hdr_updates} HDR`],
+  ];
+  $('summary').replaceChildren(...rows.flatMap(([k, v]) => [
+    Object.assign(document.createElement('dt'), { textContent: k }),
+    Object.assign(document.createElement('dd'), { textContent: v }),
+  ]));
+  for (const id of ['columns-button', 'download-trajectory', 'download-steps']) $(id).disabled = false;
+  drawTrajectory();
+  drawTrace();
+  document.body.dataset.state = 'processed';
+}
+
+function cssVar(name) { return getComputedStyle(document.documentElement).getPropertyValue(name).trim(); }
+
+function niceStep(span) {
+  const raw = span / 6;
+  const p = 10 ** Math.floor(Math.log10(raw));
+  return [1, 2, 5, 10].map((m) => m * p).find((v) => v >= raw) ?? raw;
+}
+
+let view = null; // world-to-canvas mapping of the trajectory
+function drawTrajectory() {
+  const c = $('trajectory');
+  const ctx = c.getContext('2d');
+  const { positions, steps } = current;
+  const n = positions.length / 3;
+  let [minX, maxX, minY, maxY] = [Infinity, -Infinity, Infinity, -Infinity];
+  for (let i = 0; i < n; i++) {
+    const x = positions[3 * i], y = positions[3 * i + 1];
+    minX = Math.min(minX, x); maxX = Math.max(maxX, x); minY = Math.min(minY, y); maxY = Math.max(maxY, y);
+  }
+  const pad = 36;
+  const span = Math.max(maxX - minX, maxY - minY, 1);
+  const scale = Math.min((c.width - 2 * pad) / Math.max(maxX - minX, 1e-3), (c.height - 2 * pad) / Math.max(maxY - minY, 1e-3));
+  const cx = (minX + maxX) / 2, cy = (minY + maxY) / 2;
+  const px = (x) => c.width / 2 + (x - cx) * scale;
+  const py = (y) => c.height / 2 - (y - cy) * scale; // y up
+  view = { px, py, scale };
+  ctx.fillStyle = cssVar('--panel'); ctx.fillRect(0, 0, c.width, c.height);
+  // grid
+  const g = niceStep(span);
+  ctx.strokeStyle = cssVar('--grid'); ctx.lineWidth = 1; ctx.beginPath();
+  for (let x = Math.floor((cx - c.width / 2 / scale) / g) * g; px(x) < c.width; x += g) { ctx.moveTo(px(x), 0); ctx.lineTo(px(x), c.height); }
+  for (let y = Math.floor((cy - c.height / 2 / scale) / g) * g; py(y) > 0; y += g) { ctx.moveTo(0, py(y)); ctx.lineTo(c.width, py(y)); }
+  ctx.stroke();
+  // scale bar
+  ctx.strokeStyle = cssVar('--fg'); ctx.fillStyle = cssVar('--fg'); ctx.lineWidth = 2; ctx.beginPath();
+  ctx.moveTo(16, c.height - 16); ctx.lineTo(16 + g * scale, c.height - 16); ctx.stroke();
+  ctx.font = '13px system-ui'; ctx.fillText(`${g} m`, 16, c.height - 22);
+  // path
+  ctx.strokeStyle = cssVar('--path'); ctx.lineWidth = 2; ctx.beginPath();
+  const stride = Math.max(1, Math.floor(n / 20000));
+  for (let i = 0; i < n; i += stride) {
+    const X = px(positions[3 * i]), Y = py(positions[3 * i + 1]);
+    if (i === 0) ctx.moveTo(X, Y); else ctx.lineTo(X, Y);
+  }
+  ctx.stroke();
+  // steps
+  ctx.fillStyle = cssVar('--fg');
+  for (let k = 0; k < steps.length / STEP_FIELDS; k++) {
+    ctx.beginPath(); ctx.arc(px(steps[k * STEP_FIELDS + 2]), py(steps[k * STEP_FIELDS + 3]), 3, 0, 2 * Math.PI); ctx.fill();
+  }
+  // start and end
+  ctx.fillStyle = cssVar('--start'); ctx.beginPath(); ctx.arc(px(positions[0]), py(positions[1]), 7, 0, 2 * Math.PI); ctx.fill();
+  ctx.fillStyle = cssVar('--end');
+  ctx.fillRect(px(positions[3 * (n - 1)]) - 5, py(positions[3 * (n - 1) + 1]) - 5, 10, 10);
+  ctx.fillStyle = cssVar('--muted'); ctx.textAlign = 'right'; ctx.fillText('start ●   end ■   axes in m; x points along the starting heading', c.width - 10, 18); ctx.textAlign = 'left';
+}
+
+function drawTrace() {
+  const c = $('trace');
+  const ctx = c.getContext('2d');
+  const { time, statistic, threshold, stance } = current;
+  const n = time.length;
+  let lo = Infinity, hi = -Infinity;
+  for (let i = 0; i < n; i++) { lo = Math.min(lo, statistic[i]); hi = Math.max(hi, statistic[i]); }
+  const pad = { l: 44, r: 8, t: 8, b: 22 };
+  const t0 = time[0], t1 = time[n - 1];
+  const X = (t) => pad.l + ((t - t0) / (t1 - t0 || 1)) * (c.width - pad.l - pad.r);
+  const Y = (v) => c.height - pad.b - ((v - lo) / (hi - lo || 1)) * (c.height - pad.t - pad.b);
+  ctx.fillStyle = cssVar('--panel'); ctx.fillRect(0, 0, c.width, c.height);
+  ctx.fillStyle = cssVar('--stance');
+  for (let i = 0; i < n;) {
+    if (!stance[i]) { i++; continue; }
+    let j = i; while (j < n && stance[j]) j++;
+    ctx.fillRect(X(time[i]), pad.t, Math.max(1, X(time[j - 1]) - X(time[i])), c.height - pad.t - pad.b);
+    i = j;
+  }
+  const stride = Math.max(1, Math.floor(n / 4000));
+  ctx.lineWidth = 1; ctx.strokeStyle = cssVar('--path'); ctx.beginPath();
+  for (let i = 0; i < n; i += stride) { if (i === 0) ctx.moveTo(X(time[i]), Y(statistic[i])); else ctx.lineTo(X(time[i]), Y(statistic[i])); }
+  ctx.stroke();
+  ctx.setLineDash([5, 4]); ctx.strokeStyle = cssVar('--end'); ctx.beginPath();
+  for (let i = 0; i < n; i += stride) { if (i === 0) ctx.moveTo(X(time[i]), Y(threshold[i])); else ctx.lineTo(X(time[i]), Y(threshold[i])); }
+  ctx.stroke(); ctx.setLineDash([]);
+  ctx.fillStyle = cssVar('--muted'); ctx.font = '12px system-ui';
+  ctx.fillText(`${fmt(hi, 1)}`, 4, pad.t + 10); ctx.fillText(`${fmt(lo, 1)}`, 4, c.height - pad.b);
+  for (let k = 0; k <= 5; k++) { const t = t0 + ((t1 - t0) * k) / 5; ctx.fillText(`${fmt(t - t0, 1)} s`, X(t) - (k === 5 ? 34 : 0), c.height - 6); }
+  ctx.fillText('log10 T', 4, pad.t + 24);
+}
+
+$('trajectory').addEventListener('mousemove', (e) => {
+  const tip = $('tooltip');
+  if (!current || !view) return;
+  const c = e.currentTarget, rect = c.getBoundingClientRect();
+  const mx = ((e.clientX - rect.left) / rect.width) * c.width, my = ((e.clientY - rect.top) / rect.height) * c.height;
+  const { steps } = current;
+  let best = -1, bestD = 12 * 12;
+  for (let k = 0; k < steps.length / STEP_FIELDS; k++) {
+    const dx = view.px(steps[k * STEP_FIELDS + 2]) - mx, dy = view.py(steps[k * STEP_FIELDS + 3]) - my;
+    if (dx * dx + dy * dy < bestD) { bestD = dx * dx + dy * dy; best = k; }
+  }
+  tip.hidden = best < 0;
+  if (best >= 0) {
+    tip.textContent = `step ${best}: ${fmt(steps[best * STEP_FIELDS + 6])} m at ${fmt(steps[best * STEP_FIELDS + 1], 1)} s`;
+    tip.style.left = `${(mx / c.width) * rect.width + 10}px`; tip.style.top = `${(my / c.height) * rect.height - 24}px`;
+  }
+});
+$('trajectory').addEventListener('mouseleave', () => { $('tooltip').hidden = true; });
+
+// Column-map dialog
+function fillSelect(select, header, preferred) {
+  select.replaceChildren(...header.map((h, i) => Object.assign(document.createElement('option'), { value: h, textContent: h || `column ${i + 1}` })));
+  if (preferred !== undefined && header.includes(preferred)) select.value = preferred;
+}
+function guess(header, kind, axis) {
+  const re = new RegExp(`${kind}.*${axis}\\b|${kind}.*${axis}$`, 'i');
+  return header.find((h) => re.test(h.replace(/\(.*\)/, '').trim()));
+}
+function openColumns(header, reason, map) {
+  $('columns-reason').textContent = reason || 'Confirm or change which column holds what.';
+  const imu = map?.imus?.[0];
+  fillSelect($('time-column'), header, map?.time?.column ?? header.find((h) => /time|stamp/i.test(h)));
+  ['x', 'y', 'z'].forEach((a, i) => {
+    fillSelect($(`a${a}`), header, imu?.accel?.[i] ?? guess(header, 'acc', a));
+    fillSelect($(`g${a}`), header, imu?.gyro?.[i] ?? guess(header, 'gyr', a));
+  });
+  if (imu) { $('accel-unit').value = imu.accel_unit; $('gyro-unit').value = imu.gyro_unit; }
+  const rate = map?.time?.sample_rate_hz;
+  $('time-source').value = rate ? 'rate' : 'column';
+  if (rate) $('rate').value = rate;
+  syncTimeSource();
+  $('columns-dialog').showModal();
+}
+function syncTimeSource() {
+  const rate = $('time-source').value === 'rate';
+  $('rate-label').hidden = !rate; $('time-column-label').hidden = rate; $('time-unit-label').hidden = rate;
+}
+$('time-source').addEventListener('change', syncTimeSource);
+$('columns-dialog').addEventListener('close', () => {
+  if ($('columns-dialog').returnValue !== 'ok' || !lastInput) return;
+  const time = $('time-source').value === 'rate'
+    ? { sample_rate_hz: Number($('rate').value) }
+    : { column: $('time-column').value, unit: $('time-unit').value };
+  const map = {
+    time,
+    imus: [{
+      accel: ['ax', 'ay', 'az'].map((id) => $(id).value), accel_unit: $('accel-unit').value,
+      gyro: ['gx', 'gy', 'gz'].map((id) => $(id).value), gyro_unit: $('gyro-unit').value,
+    }],
+  };
+  process(lastInput.name, lastInput.bytes, map);
+});
+$('columns-button').addEventListener('click', () => current && openColumns(current.header, null, current.columnMap));
+
+// Files
+async function openFile(file) {
+  const bytes = new Uint8Array(await file.arrayBuffer());
+  process(file.name, bytes, null);
+}
+$('file-input').addEventListener('change', (e) => { const f = e.target.files?.[0]; if (f) openFile(f); e.target.value = ''; });
+const zone = document.body;
+zone.addEventListener('dragover', (e) => { e.preventDefault(); $('drop-zone').classList.add('dragging'); });
+zone.addEventListener('dragleave', () => $('drop-zone').classList.remove('dragging'));
+zone.addEventListener('drop', (e) => {
+  e.preventDefault();
+  $('drop-zone').classList.remove('dragging');
+  const f = e.dataTransfer?.files?.[0];
+  if (f) openFile(f);
+});
+
+function download(name, text) {
+  const url = URL.createObjectURL(new Blob([text], { type: 'text/csv' }));
+  const a = Object.assign(document.createElement('a'), { href: url, download: name });
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+const base = () => (current?.name ?? 'walk').replace(/\.[^.]*$/, '');
+$('download-trajectory').addEventListener('click', () => current && download(`${base()}-trajectory.csv`, current.trajectoryCsv));
+$('download-steps').addEventListener('click', () => current && download(`${base()}-steps.csv`, current.stepsCsv));
+
+async function loadDemo() {
+  const res = await fetch('demo/short_walk.csv');
+  if (!res.ok) { setStatus('The demo walk could not be loaded.', true); return; }
+  process('short_walk.csv (demo: x-io, MIT)', new Uint8Array(await res.arrayBuffer()), null);
+}
+$('demo-button').addEventListener('click', loadDemo);
+window.addEventListener('resize', () => { if (current) { drawTrajectory(); drawTrace(); } });
+matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => { if (current) { drawTrajectory(); drawTrace(); } });
+loadDemo();
