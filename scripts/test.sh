@@ -11,11 +11,11 @@ cargo fmt --all --check
 step "clippy (native)"
 cargo clippy --quiet --all-targets -- -D warnings
 step "clippy (wasm32)"
-cargo clippy --quiet --target wasm32-unknown-unknown --lib --tests -- -D warnings
+cargo clippy --quiet --target wasm32-unknown-unknown --lib --test '*' -- -D warnings
 step "native tests"
 cargo test --quiet --release
 step "wasm tests in Node and headless Chromium"
-cargo test --quiet --target wasm32-unknown-unknown --lib --tests
+cargo test --target wasm32-unknown-unknown --lib --test '*'
 step "release wasm"
 bash scripts/build-wasm.sh
 step "JS tests (Node)"

@@ -22,6 +22,6 @@ pub mod stance;
 pub mod tracker;
 
 #[cfg(target_arch = "wasm32")]
-mod wasm;
+pub mod wasm;
 
 pub use error::{Error, Result};

@@ -4,6 +4,8 @@
 //! blocks the sparse transition F changes. Updates use the symmetric form P⁺ = P − L S⁻¹ Lᵀ with
 //! L = P Hᵀ, computed on the upper triangle and mirrored, so P stays exactly symmetric; for the optimal gain this
 //! equals the Joseph form. Tests check P stays positive definite over long runs.
+// Block indices read like the equations (P[i][j]); iterator forms would hide them.
+#![allow(clippy::needless_range_loop)]
 use super::settings::EkfSettings;
 use super::state::{
     block, ACCEL_BIAS, ATT, B_ACCEL_BIAS, B_ATT, B_GYRO_BIAS, B_POS, B_VEL, GYRO_BIAS, N, POS, VEL,

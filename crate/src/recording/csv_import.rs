@@ -314,7 +314,9 @@ pub fn detect_column_map(file: &str, names: &[String]) -> Result<ColumnMap> {
         ),
     };
     let mut time = None;
-    let mut groups: BTreeMap<String, [[Option<(usize, String)>; 3]; 2]> = BTreeMap::new();
+    // group name -> [accel, gyro] -> axis -> (column, unit)
+    type AxisSlots = [[Option<(usize, String)>; 3]; 2];
+    let mut groups: BTreeMap<String, AxisSlots> = BTreeMap::new();
     let mut toe = None;
     let mut heel = None;
     let mut us_tx = None;

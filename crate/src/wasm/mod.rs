@@ -21,10 +21,17 @@ fn settings_from(v: JsValue) -> Result<TrackerSettings, JsError> {
     if v.is_undefined() || v.is_null() {
         return Ok(TrackerSettings::default());
     }
-    let s: TrackerSettings =
-        serde_wasm_bindgen::from_value(v).map_err(|e| js_err(format!("settings: {e}")))?;
+    let s: TrackerSettings = from_json_value(&v, "settings")?;
     s.validate().map_err(js_err)?;
     Ok(s)
+}
+
+/// Through JSON text, so unknown fields are rejected (serde-wasm-bindgen skips them) and messages say where.
+fn from_json_value<T: serde::de::DeserializeOwned>(v: &JsValue, what: &str) -> Result<T, JsError> {
+    let text: String = js_sys::JSON::stringify(v)
+        .map_err(|_| js_err(format!("{what}: not JSON-serialisable")))?
+        .into();
+    serde_json::from_str(&text).map_err(|e| js_err(format!("{what}: {e}")))
 }
 
 fn flat3(v: &[[f64; 3]]) -> Float64Array {
@@ -64,10 +71,7 @@ pub fn import(file: &str, bytes: &[u8], column_map: JsValue) -> Result<RawRecord
     let map: Option<ColumnMap> = if column_map.is_undefined() || column_map.is_null() {
         None
     } else {
-        Some(
-            serde_wasm_bindgen::from_value(column_map)
-                .map_err(|e| js_err(format!("column map: {e}")))?,
-        )
+        Some(from_json_value(&column_map, "column map")?)
     };
     let (rec, report) = import_csv(file, bytes, map.as_ref()).map_err(js_err)?;
     Ok(RawRecording { rec, report })
@@ -350,5 +354,36 @@ impl StreamTracker {
     #[wasm_bindgen(js_name = drainSteps)]
     pub fn drain_steps(&mut self) -> Float64Array {
         steps_flat(&self.inner.drain_steps())
+    }
+}
+
+/// Benchmark helpers: an hour of 200 Hz samples from the demo, and the strapdown-only baseline.
+#[wasm_bindgen]
+pub struct BenchInput {
+    samples: ImuSamples,
+}
+
+#[wasm_bindgen]
+impl BenchInput {
+    /// `n` samples at `rate_hz`, tiled from an imported recording's (calibrated, averaged) samples.
+    #[wasm_bindgen(constructor)]
+    pub fn new(rec: &RawRecording, n: usize, rate_hz: f64) -> Result<BenchInput, JsError> {
+        let s = calibrate_and_average(&rec.rec, None).map_err(js_err)?;
+        Ok(Self {
+            samples: crate::tracker::tiled(&s, n, rate_hz),
+        })
+    }
+    /// Run the full IMU pipeline; returns the number of steps.
+    #[wasm_bindgen(js_name = runPipeline)]
+    pub fn run_pipeline(&self) -> Result<usize, JsError> {
+        Ok(track(&self.samples, None, &TrackerSettings::default())
+            .map_err(js_err)?
+            .steps
+            .len())
+    }
+    /// Baseline: strapdown integration only; returns the final x, m.
+    #[wasm_bindgen(js_name = runStrapdownOnly)]
+    pub fn run_strapdown_only(&self) -> f64 {
+        crate::tracker::strapdown_only(&self.samples, 9.80665)[0]
     }
 }

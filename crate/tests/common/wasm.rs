@@ -1,0 +1,67 @@
+// Shared by the Node and Chromium wasm tests (included with `include!`).
+use footpath::wasm::{default_settings, import, recording_from_arrays, StreamTracker};
+use wasm_bindgen::{JsCast, JsValue};
+use wasm_bindgen_test::wasm_bindgen_test;
+
+const DEMO: &[u8] = include_bytes!("../../../www/demo/short_walk.csv");
+const REFERENCE: &str = include_str!("../reference/short_walk_steps.csv");
+
+fn message(e: wasm_bindgen::JsError) -> String {
+    let v: JsValue = e.into();
+    v.dyn_into::<js_sys::Error>()
+        .expect("a JS Error")
+        .message()
+        .into()
+}
+
+#[wasm_bindgen_test]
+fn demo_walk_matches_the_native_reference() {
+    let rec = import("demo.csv", DEMO, JsValue::UNDEFINED).unwrap();
+    let t = rec.track(JsValue::UNDEFINED, None).unwrap();
+    let steps = t.steps().to_vec();
+    let reference: Vec<Vec<f64>> = REFERENCE
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(steps.len(), reference.len() * 8);
+    for (k, r) in reference.iter().enumerate() {
+        assert_eq!(steps[8 * k], r[1], "stance index of step {k}");
+        for (c, rc) in [(2, 3), (3, 4), (4, 5)] {
+            assert!(
+                (steps[8 * k + c] - r[rc]).abs() < 1e-3,
+                "step {k}: {} vs {}",
+                steps[8 * k + c],
+                r[rc]
+            );
+        }
+    }
+    assert_eq!(t.positions_m().length() as usize, 3 * t.length());
+}
+
+#[wasm_bindgen_test]
+fn errors_arrive_as_js_errors_with_position() {
+    let bad = b"Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g)\n0,1,2,3,0,0,1\n0.01,1,2,3,zz,0,1\n";
+    let e = import("bad.csv", bad, JsValue::NULL)
+        .err()
+        .expect("an error");
+    assert_eq!(
+        message(e),
+        "bad.csv:3:5: `Accelerometer X (g)`: expected a number, found `zz`"
+    );
+    let nan = recording_from_arrays(
+        &[0.0, 0.01, 0.02],
+        &[0.0, 0.0, 9.8, f64::NAN, 0.0, 9.8, 0.0, 0.0, 9.8],
+        &[0.0; 9],
+    )
+    .unwrap();
+    let e = nan.track(JsValue::UNDEFINED, None).err().expect("an error");
+    assert_eq!(
+        message(e),
+        "setting `samples[1]`: sample has a NaN or infinite value"
+    );
+    let settings = default_settings().unwrap();
+    js_sys::Reflect::set(&settings, &"bogus".into(), &1.into()).unwrap();
+    let e = StreamTracker::new(settings, 100.0).err().expect("an error");
+    assert!(message(e).contains("unknown field `bogus`"));
+}

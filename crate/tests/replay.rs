@@ -1,0 +1,109 @@
+//! Replay the bundled real walk and compare with the committed reference output; check streaming == batch.
+//! Regenerate the reference with `FOOTPATH_BLESS=1 cargo test --release --test replay` after an intended change.
+#![cfg(not(target_arch = "wasm32"))]
+use footpath::calibration::calibrate_and_average;
+use footpath::recording::import_csv;
+use footpath::tracker::{track, Tracker, TrackerSettings};
+
+const DEMO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../www/demo/short_walk.csv");
+const REFERENCE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/reference/short_walk_steps.csv"
+);
+
+fn demo() -> footpath::calibration::ImuSamples {
+    let (rec, _) = import_csv("demo", &std::fs::read(DEMO).unwrap(), None).unwrap();
+    calibrate_and_average(&rec, None).unwrap()
+}
+
+#[test]
+fn demo_walk_matches_committed_reference() {
+    let t = track(&demo(), None, &TrackerSettings::default()).unwrap();
+    let csv = footpath::output::steps_csv(&t);
+    if std::env::var_os("FOOTPATH_BLESS").is_some() {
+        std::fs::create_dir_all(std::path::Path::new(REFERENCE).parent().unwrap()).unwrap();
+        std::fs::write(REFERENCE, &csv).unwrap();
+    }
+    let reference =
+        std::fs::read_to_string(REFERENCE).expect("reference missing: run with FOOTPATH_BLESS=1");
+    let parse = |s: &str| -> Vec<Vec<f64>> {
+        s.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect()
+    };
+    let (got, want) = (parse(&csv), parse(&reference));
+    assert_eq!(got.len(), want.len(), "step count changed");
+    for (g, w) in got.iter().zip(&want) {
+        assert_eq!(g[1], w[1], "stance index changed at step {}", w[0]);
+        // Positions and angles within 1 mm / 1 mrad: native and wasm differ only in the last bits.
+        for c in 3..9 {
+            assert!(
+                (g[c] - w[c]).abs() < 1e-3,
+                "step {} column {c}: {} vs reference {}",
+                w[0],
+                g[c],
+                w[c]
+            );
+        }
+    }
+}
+
+#[test]
+fn streaming_in_odd_chunks_equals_batch() {
+    let s = demo();
+    let settings = TrackerSettings::default();
+    let batch = track(&s, None, &settings).unwrap();
+    let dt = footpath::recording::median_dt_s(&s.time_s);
+    let mut tracker = Tracker::new(&settings, 1.0 / dt).unwrap();
+    let (mut positions, mut steps) = (Vec::new(), Vec::new());
+    let mut i = 0;
+    let mut chunk = 1;
+    while i < s.time_s.len() {
+        let end = (i + chunk).min(s.time_s.len());
+        for k in i..end {
+            tracker
+                .push(
+                    s.time_s[k],
+                    s.accel_in_body_mps2[k],
+                    s.gyro_in_body_radps[k],
+                    None,
+                )
+                .unwrap();
+        }
+        positions.extend(tracker.drain_samples().into_iter().map(|x| x.pos_in_nav_m));
+        steps.extend(tracker.drain_steps());
+        i = end;
+        chunk = chunk * 7 % 97 + 1;
+    }
+    tracker.finish();
+    positions.extend(tracker.drain_samples().into_iter().map(|x| x.pos_in_nav_m));
+    steps.extend(tracker.drain_steps());
+    assert_eq!(positions, batch.pos_in_nav_m);
+    assert_eq!(steps, batch.steps);
+}
+
+#[test]
+fn bad_samples_and_settings_are_errors_not_panics() {
+    let mut s = demo();
+    s.accel_in_body_mps2[100][1] = f64::NAN;
+    let e = track(&s, None, &TrackerSettings::default())
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "setting `samples[100]`: sample has a NaN or infinite value"
+    );
+    let mut settings = TrackerSettings::default();
+    settings.ekf.zupt_velocity_var_m2ps2 = -1.0;
+    let e = track(&demo(), None, &settings).unwrap_err().to_string();
+    assert!(
+        e.starts_with("setting `ekf.zupt_velocity_var_m2ps2`: must be a positive number"),
+        "{e}"
+    );
+    let e: Result<TrackerSettings, _> = serde_json::from_str(r#"{"ekf":{"zupt_var":1}}"#);
+    assert!(e
+        .unwrap_err()
+        .to_string()
+        .contains("unknown field `zupt_var`"));
+}

@@ -1,0 +1,3 @@
+//! wasm API tests run in Node by wasm-bindgen-test-runner.
+#![cfg(target_arch = "wasm32")]
+include!("common/wasm.rs");

@@ -1,0 +1,73 @@
+// The wasm API as a Node script uses it: flat typed arrays in and out, JSON settings, JS errors.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import footpath, { demoBytes } from './wasm-package.mjs';
+
+const STEP_FIELDS = 8;
+
+test('the demo walk tracks into flat typed arrays with documented layouts', () => {
+  const rec = footpath.importCsv('short_walk.csv', demoBytes(), null);
+  assert.equal(rec.imuCount, 1);
+  const t = rec.track(null, undefined);
+  const n = t.length;
+  const pos = t.positionsM();
+  assert.ok(pos instanceof Float64Array);
+  assert.equal(pos.length, 3 * n);
+  assert.ok(pos.every(Number.isFinite));
+  assert.equal(t.stance().length, n);
+  const steps = t.steps();
+  assert.equal(steps.length % STEP_FIELDS, 0);
+  const summary = t.summary();
+  assert.equal(summary.steps, steps.length / STEP_FIELDS - 1);
+  assert.ok(summary.distance_m > 20 && summary.distance_m < 27, `distance ${summary.distance_m}`);
+  assert.ok(summary.misclosure.horizontal_m < 0.3, `misclosure ${summary.misclosure.horizontal_m}`);
+  assert.match(rec.report().warnings[0], /205 rows repeated the previous timestamp/);
+  assert.match(t.toCsv().split('\n')[0], /^time \(s\),x \(m\),y \(m\),z \(m\)/);
+});
+
+test('defaults carry the paper values and round-trip as JSON', () => {
+  const s = footpath.defaultSettings();
+  assert.equal(s.ekf.zupt_velocity_var_m2ps2, 0.01);
+  assert.equal(s.ekf.hdr_threshold_deg, 5);
+  assert.equal(s.ekf.gyro_noise_std_radps, 8.15e-4);
+  assert.equal(s.stance.accel_min_mps2, 9.3);
+  assert.equal(s.stance.gyro_max_dps, 20);
+  const rec = footpath.importCsv('demo', demoBytes(), null);
+  const a = rec.track(JSON.parse(JSON.stringify(s)), undefined).positionsM();
+  const b = rec.track(null, undefined).positionsM();
+  assert.deepEqual(a, b);
+  s.stance.detector = 'paper';
+  const c = rec.track(s, undefined).summary();
+  assert.ok(c.steps > 10);
+});
+
+test('streaming in chunks gives the batch result', () => {
+  const rec = footpath.importCsv('demo', demoBytes(), null);
+  const batch = rec.track(null, undefined);
+  const time = rec.timeS(), accel = rec.accelMps2(0), gyro = rec.gyroRadps(0);
+  const dt = (time[time.length - 1] - time[0]) / (time.length - 1);
+  const stream = new footpath.StreamTracker(null, 1 / 0.00251);
+  const parts = [];
+  for (let i = 0; i < time.length; i += 333) {
+    const j = Math.min(time.length, i + 333);
+    stream.push(time.subarray(i, j), accel.subarray(3 * i, 3 * j), gyro.subarray(3 * i, 3 * j));
+    parts.push(stream.drainPositionsM());
+  }
+  stream.finish();
+  parts.push(stream.drainPositionsM());
+  const streamed = Float64Array.from(parts.flatMap((p) => Array.from(p)));
+  assert.ok(dt > 0);
+  assert.deepEqual(streamed, batch.positionsM());
+});
+
+test('bad input throws a JS Error whose message names the place', () => {
+  const header = 'Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g)';
+  const bad = new TextEncoder().encode(`${header}\n0,1,2,3,0,0,1\n-1,1,2,3,0,0,1\n`);
+  assert.throws(() => footpath.importCsv('walk.csv', bad, null), (e) => e instanceof Error && /walk\.csv:3:1: time goes backwards/.test(e.message));
+  assert.throws(() => footpath.importCsv('x.csv', new TextEncoder().encode('a,b\n1,2\n'), null), /no time column/);
+  assert.throws(() => footpath.importCsv('demo', demoBytes(), { time: { sample_rate_hz: -5 }, imus: [] }), /sample_rate_hz/);
+  const rec = footpath.importCsv('demo', demoBytes(), null);
+  assert.throws(() => rec.track({ ekf: { hdr_threshold_deg: 'five' } }, undefined), /settings: invalid type/);
+  assert.throws(() => rec.track(null, '{"version": 1, "imus": [{"imu": 0}]}'), /calibration file: missing field/);
+  assert.throws(() => footpath.recordingFromArrays(new Float64Array(3), new Float64Array(3), new Float64Array(9)), /need 3 x 3 values/);
+});

@@ -1,0 +1,7 @@
+// Load the release wasm package (www/pkg, ES-module "web" target) in Node without a browser.
+import { readFileSync } from 'node:fs';
+import * as footpath from '../../www/pkg/footpath.js';
+
+footpath.initSync({ module: readFileSync(new URL('../../www/pkg/footpath_bg.wasm', import.meta.url)) });
+export default footpath;
+export const demoBytes = () => new Uint8Array(readFileSync(new URL('../../www/demo/short_walk.csv', import.meta.url)));
