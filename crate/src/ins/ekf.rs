@@ -111,24 +111,28 @@ impl ErrorStateEkf {
         let s = &self.settings;
         let dt = lin.dt_s;
         let (a, b, d) = Self::transition_blocks(lin);
-        let p = &self.p;
-        // G = F P: only the ATT, POS and VEL block rows change.
-        let mut g = *p;
+        let p = &mut self.p;
+        // G = F P, in place: only the ATT, POS and VEL block rows change.
         for j in 0..5 {
-            g[B_ATT][j] = p[B_ATT][j] + a * p[B_GYRO_BIAS][j];
-            g[B_POS][j] = p[B_POS][j] + p[B_VEL][j] * dt;
-            g[B_VEL][j] = p[B_VEL][j] + b * p[B_ATT][j] + d * p[B_ACCEL_BIAS][j];
+            let att = p[B_ATT][j];
+            p[B_ATT][j] = att + a * p[B_GYRO_BIAS][j];
+            p[B_POS][j] += p[B_VEL][j] * dt;
+            p[B_VEL][j] += b * att + d * p[B_ACCEL_BIAS][j];
         }
-        // P⁺ = G Fᵀ, upper triangle (block row i <= block column k); then mirror.
-        let mut n = g;
+        // P⁺ = G Fᵀ, in place on the upper triangle (block row i <= block column k); mirrored below.
         let (at, bt, dtr) = (a.transpose(), b.transpose(), d.transpose());
-        n[B_ATT][B_ATT] = g[B_ATT][B_ATT] + g[B_ATT][B_GYRO_BIAS] * at;
-        for i in 0..=B_POS {
-            n[i][B_POS] = g[i][B_POS] + g[i][B_VEL] * dt;
-        }
         for i in 0..=B_VEL {
-            n[i][B_VEL] = g[i][B_VEL] + g[i][B_ATT] * bt + g[i][B_ACCEL_BIAS] * dtr;
+            let att = p[i][B_ATT];
+            if i <= B_POS {
+                let vel = p[i][B_VEL];
+                p[i][B_POS] += vel * dt;
+            }
+            p[i][B_VEL] += att * bt + p[i][B_ACCEL_BIAS] * dtr;
+            if i == B_ATT {
+                p[i][B_ATT] = att + p[i][B_GYRO_BIAS] * at;
+            }
         }
+        let n = p;
         // Q (§2.4): white noise plus the residual calibration error (a fraction of each measured axis),
         // per sample in the body frame, rotated into nav: Q_φ = C diag(σ_ω² + (k_ω ω_i)²) Cᵀ dt², likewise Q_v.
         let c = lin.nav_from_body_before;
@@ -145,8 +149,7 @@ impl ErrorStateEkf {
         n[B_VEL][B_VEL] += c * Matrix3::from_diagonal(&(accel_var * dt2)) * c.transpose();
         n[B_GYRO_BIAS][B_GYRO_BIAS] += diag(s.gyro_bias_walk_std.powi(2) * dt);
         n[B_ACCEL_BIAS][B_ACCEL_BIAS] += diag(s.accel_bias_walk_std.powi(2) * dt);
-        mirror(&mut n);
-        self.p = n;
+        mirror(n);
     }
 
     /// ZUPT (§2.2): the foot is still, so z = 0 = v + noise; H = [0 0 0 I 0], R = σ² I.
