@@ -54,7 +54,7 @@ fn grade(what: &str, value: f64, target: f64, guard: f64, failures: &mut Vec<Str
         "TARGET MISSED"
     };
     println!("  {what}: {value:.3} (target <= {target}, guard <= {guard}): {verdict}");
-    if !(value <= guard) {
+    if value.is_nan() || value > guard {
         failures.push(format!(
             "{what}: {value:.3} exceeds the regression guard {guard}"
         ));
