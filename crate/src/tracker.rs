@@ -137,6 +137,26 @@ impl Trajectory {
     pub fn path_length_m(&self) -> f64 {
         self.steps.iter().map(|s| s.length_m).sum()
     }
+
+    /// Footsteps taken: the steps after the stance at the start.
+    pub fn step_count(&self) -> usize {
+        self.steps.len().saturating_sub(1)
+    }
+
+    /// First to last sample, s.
+    pub fn duration_s(&self) -> f64 {
+        match (self.time_s.first(), self.time_s.last()) {
+            (Some(a), Some(b)) => b - a,
+            _ => 0.0,
+        }
+    }
+
+    /// Loop misclosure between the first and last sample, against the step path length.
+    pub fn loop_misclosure(&self) -> crate::metrics::Misclosure {
+        let first = self.pos_in_nav_m.first().copied().unwrap_or_default();
+        let last = self.pos_in_nav_m.last().copied().unwrap_or_default();
+        crate::metrics::misclosure(first, last, self.path_length_m())
+    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -163,7 +183,6 @@ pub struct Tracker {
     pushed: usize,
     last_time_s: Option<f64>,
     filter: Option<Filter>,
-    decisions: VecDeque<StanceDecision>,
     prev_time_s: Option<f64>,
     stance_first: Option<usize>,
     stance_times_s: Vec<f64>,
@@ -189,7 +208,6 @@ impl Tracker {
             pushed: 0,
             last_time_s: None,
             filter: None,
-            decisions: VecDeque::new(),
             prev_time_s: None,
             stance_first: None,
             stance_times_s: Vec::new(),
@@ -288,16 +306,14 @@ impl Tracker {
     }
 
     fn advance(&mut self, at_end: bool) {
-        while let Some(d) = self.detector.pop() {
-            self.decisions.push_back(d);
-        }
         if self.filter.is_none() {
             if self.pending.len() < self.init_samples && !at_end {
                 return;
             }
             self.initialise();
         }
-        while let Some(decision) = self.decisions.pop_front() {
+        // Decisions wait in the detector until the filter is initialised.
+        while let Some(decision) = self.detector.pop() {
             let Some(input) = self.pending.pop_front() else {
                 break;
             };

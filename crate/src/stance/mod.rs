@@ -7,8 +7,8 @@
 //!   in the spirit of the paper's refs [8, 9]: between the recent stance floor and swing peak of log T,
 //!   so slow, fast and variable-pace walking all keep their stance phases.
 //!
-//! The detector is causal with a fixed look-ahead of half a window: [`StanceDetector::push`] returns the
-//! decision for the sample `lookahead()` samples back. Batch and streaming use the same code.
+//! The detector is causal with a look-ahead of half a SHOE window (plus the short-stance filter's hold):
+//! [`StanceDetector::pop`] returns decisions once final. Batch and streaming use the same code.
 mod shoe;
 
 use serde::{Deserialize, Serialize};
@@ -251,15 +251,6 @@ impl StanceDetector {
             run_confirmed: false,
             ready: VecDeque::new(),
         })
-    }
-
-    /// Samples between a push and the decision it releases (the SHOE half-window; 0 for the paper's detector).
-    /// Short-stance filtering can hold decisions longer; [`StanceDetector::pop`] returns them when final.
-    pub fn lookahead(&self) -> usize {
-        match self.settings.detector {
-            StanceDetectorKind::Paper => 0,
-            _ => self.shoe.half(),
-        }
     }
 
     /// Add one sample. Final decisions become available from [`StanceDetector::pop`].

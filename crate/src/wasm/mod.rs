@@ -1,7 +1,6 @@
 //! The wasm edge: thin wrappers that convert at the boundary. Bulk data crosses as flat typed arrays
 //! (layouts in docs/API.md); settings and reports as plain JS objects; errors as JS `Error`.
 use crate::calibration::{calibrate_and_average, CalibrationFile, ImuSamples};
-use crate::metrics::misclosure;
 use crate::recording::{csv_import, import_csv, write_footpath_csv, ColumnMap, Recording};
 use crate::tracker::{track, Step, TrackSample, Tracker, TrackerSettings, Trajectory};
 use js_sys::{Float64Array, Uint8Array};
@@ -268,17 +267,11 @@ impl RawTrajectory {
             misclosure: crate::metrics::Misclosure,
             diagnostics: &'a crate::tracker::Diagnostics,
         }
-        let first = self.t.pos_in_nav_m.first().copied().unwrap_or_default();
-        let last = self.t.pos_in_nav_m.last().copied().unwrap_or_default();
-        let duration_s = match (self.t.time_s.first(), self.t.time_s.last()) {
-            (Some(a), Some(b)) => b - a,
-            _ => 0.0,
-        };
         to_js(&Summary {
             distance_m: self.t.path_length_m(),
-            steps: self.t.steps.len().saturating_sub(1),
-            duration_s,
-            misclosure: misclosure(first, last, self.t.path_length_m()),
+            steps: self.t.step_count(),
+            duration_s: self.t.duration_s(),
+            misclosure: self.t.loop_misclosure(),
             diagnostics: &self.t.diagnostics,
         })
     }

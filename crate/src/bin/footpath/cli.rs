@@ -1,7 +1,6 @@
 //! The native command-line face of Footpath: a thin edge around the core (file I/O and printing only).
 use clap::{Parser, Subcommand};
 use footpath::calibration::{calibrate_and_average, CalibrationFile};
-use footpath::metrics::misclosure;
 use footpath::recording::{import_csv, write_footpath_csv, ColumnMap};
 use footpath::tracker::{track, TrackerSettings};
 use std::path::{Path, PathBuf};
@@ -132,9 +131,7 @@ fn run(cli: Cli) -> Result<(), String> {
             let t =
                 track(&samples, rec.proximity.as_ref(), &settings).map_err(|e| e.to_string())?;
             let path_m = t.path_length_m();
-            let first = t.pos_in_nav_m.first().copied().unwrap_or_default();
-            let last = t.pos_in_nav_m.last().copied().unwrap_or_default();
-            let m = misclosure(first, last, path_m);
+            let m = t.loop_misclosure();
             let d = &t.diagnostics;
             println!("file          {}", input.file.display());
             println!(
@@ -143,7 +140,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 rec.duration_s(),
                 1.0 / rec.median_dt_s()
             );
-            println!("steps         {}", t.steps.len().saturating_sub(1));
+            println!("steps         {}", t.step_count());
             println!("distance      {path_m:.3} m");
             println!(
                 "misclosure    {:.3} m horizontal ({:.2} %), {:.3} m 3-D ({:.2} %)",
