@@ -7,6 +7,6 @@ rm -rf www/pkg
 wasm-bindgen --target web --no-typescript --out-dir www/pkg target/wasm32-unknown-unknown/release/footpath.wasm
 # Optimise with binaryen from npm (Debian's wasm-opt 108 corrupts the externref table: TOOLCHAIN.md).
 node_modules/.bin/wasm-opt -O3 --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
-  --enable-reference-types --enable-multivalue --enable-mutable-globals \
+  --enable-reference-types --enable-multivalue --enable-mutable-globals --enable-simd \
   www/pkg/footpath_bg.wasm -o www/pkg/footpath_bg.wasm
 printf '[build] www/pkg/footpath_bg.wasm: %s bytes\n' "$(stat -c %s www/pkg/footpath_bg.wasm)"
