@@ -110,46 +110,49 @@ impl ErrorStateEkf {
     pub fn predict(&mut self, lin: &StepLinearisation) {
         let s = &self.settings;
         let dt = lin.dt_s;
-        let (a, b, d) = Self::transition_blocks(lin);
+        let (a, _, d) = Self::transition_blocks(lin);
+        // B = −dt [f]× is applied as cross products: B X = [v]× X and X Bᵀ = −X [v]× with v = −dt f_nav.
+        let v = lin.accel_in_nav_mps2 * -dt;
         let p = &mut self.p;
         // G = F P, in place: only the ATT, POS and VEL block rows change.
         for j in 0..5 {
             let att = p[B_ATT][j];
             p[B_ATT][j] = att + a * p[B_GYRO_BIAS][j];
             p[B_POS][j] += p[B_VEL][j] * dt;
-            p[B_VEL][j] += b * att + d * p[B_ACCEL_BIAS][j];
+            p[B_VEL][j] += skew_mul(&v, &att) + d * p[B_ACCEL_BIAS][j];
         }
         // P⁺ = G Fᵀ, in place on the upper triangle (block row i <= block column k); mirrored below.
-        let (at, bt, dtr) = (a.transpose(), b.transpose(), d.transpose());
+        let (at, dtr) = (a.transpose(), d.transpose());
         for i in 0..=B_VEL {
             let att = p[i][B_ATT];
             if i <= B_POS {
                 let vel = p[i][B_VEL];
                 p[i][B_POS] += vel * dt;
             }
-            p[i][B_VEL] += att * bt + p[i][B_ACCEL_BIAS] * dtr;
+            p[i][B_VEL] += p[i][B_ACCEL_BIAS] * dtr - mul_skew(&att, &v);
             if i == B_ATT {
                 p[i][B_ATT] = att + p[i][B_GYRO_BIAS] * at;
             }
         }
-        let n = p;
         // Q (§2.4): white noise plus the residual calibration error (a fraction of each measured axis),
-        // per sample in the body frame, rotated into nav: Q_φ = C diag(σ_ω² + (k_ω ω_i)²) Cᵀ dt², likewise Q_v.
+        // per sample in the body frame, rotated into nav: Q_φ = C diag(σ_ω² + (k_ω ω_i)²) Cᵀ dt², likewise
+        // Q_v; C diag(q) Cᵀ = Σ_i q_i c_i c_iᵀ over the columns c_i of C.
         let c = lin.nav_from_body_before;
-        let w = lin.gyro_in_body_radps;
-        let f = lin.accel_in_body_mps2;
-        let gyro_var = Vector3::from_fn(|i, _| {
-            s.gyro_noise_std_radps.powi(2) + (s.gyro_scale_error_std * w[i]).powi(2)
-        });
-        let accel_var = Vector3::from_fn(|i, _| {
-            s.accel_noise_std_mps2.powi(2) + (s.accel_scale_error_std * f[i]).powi(2)
-        });
+        let (om, f) = (lin.gyro_in_body_radps, lin.accel_in_body_mps2);
         let dt2 = dt * dt;
-        n[B_ATT][B_ATT] += c * Matrix3::from_diagonal(&(gyro_var * dt2)) * c.transpose();
-        n[B_VEL][B_VEL] += c * Matrix3::from_diagonal(&(accel_var * dt2)) * c.transpose();
-        n[B_GYRO_BIAS][B_GYRO_BIAS] += diag(s.gyro_bias_walk_std.powi(2) * dt);
-        n[B_ACCEL_BIAS][B_ACCEL_BIAS] += diag(s.accel_bias_walk_std.powi(2) * dt);
-        mirror(n);
+        for i in 0..3 {
+            let col = c.column(i);
+            let outer = col * col.transpose();
+            let gyro_var =
+                s.gyro_noise_std_radps.powi(2) + (s.gyro_scale_error_std * om[i]).powi(2);
+            let accel_var =
+                s.accel_noise_std_mps2.powi(2) + (s.accel_scale_error_std * f[i]).powi(2);
+            p[B_ATT][B_ATT] += outer * (gyro_var * dt2);
+            p[B_VEL][B_VEL] += outer * (accel_var * dt2);
+        }
+        p[B_GYRO_BIAS][B_GYRO_BIAS] += diag(s.gyro_bias_walk_std.powi(2) * dt);
+        p[B_ACCEL_BIAS][B_ACCEL_BIAS] += diag(s.accel_bias_walk_std.powi(2) * dt);
+        mirror(p);
     }
 
     /// ZUPT (§2.2): the foot is still, so z = 0 = v + noise; H = [0 0 0 I 0], R = σ² I.
@@ -226,6 +229,21 @@ pub fn inject(nav: &mut NavState, dx: &[Vector3<f64>; 5]) {
     nav.pos_in_nav_m += dx[B_POS];
     nav.vel_in_nav_mps += dx[B_VEL];
     nav.accel_bias_mps2 += dx[B_ACCEL_BIAS];
+}
+
+/// [v]× X, column by column: v × x_j.
+fn skew_mul(v: &Vector3<f64>, x: &Matrix3<f64>) -> Matrix3<f64> {
+    Matrix3::from_columns(&[
+        v.cross(&x.column(0)),
+        v.cross(&x.column(1)),
+        v.cross(&x.column(2)),
+    ])
+}
+
+/// X [v]×, row by row: x_iᵀ [v]× = (x_i × v)ᵀ.
+fn mul_skew(x: &Matrix3<f64>, v: &Vector3<f64>) -> Matrix3<f64> {
+    let row = |i: usize| x.row(i).transpose().cross(v).transpose();
+    Matrix3::from_rows(&[row(0), row(1), row(2)])
 }
 
 /// Copy the upper block triangle to the lower one and symmetrise the diagonal blocks.
