@@ -61,6 +61,9 @@ pub struct StanceSettings {
     pub adaptive_max_threshold: f64,
     /// Stance runs shorter than this are discarded as noise, s.
     pub min_stance_s: f64,
+    /// Swings shorter than this between two stance phases are detector flicker and become stance, s
+    /// (a real swing lasts about 0.3 s or more, even running).
+    pub min_swing_s: f64,
 }
 
 impl Default for StanceSettings {
@@ -81,6 +84,7 @@ impl Default for StanceSettings {
             adaptive_min_threshold: 3.0e4,
             adaptive_max_threshold: 3.0e7,
             min_stance_s: 0.04,
+            min_swing_s: 0.1,
         }
     }
 }
@@ -111,6 +115,7 @@ impl StanceSettings {
         for (name, v) in [
             ("stance.accel_min_mps2", self.accel_min_mps2),
             ("stance.min_stance_s", self.min_stance_s),
+            ("stance.min_swing_s", self.min_swing_s),
             ("stance.proximity_init_s", self.proximity_init_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
@@ -213,9 +218,9 @@ pub struct StanceDetector {
     prox_count: usize,
     prox_init_samples: usize,
     pushed: usize,
-    min_run: usize,
-    run: Vec<StanceDecision>,
-    run_confirmed: bool,
+    short_stance: ShortRunFilter,
+    short_swing: ShortRunFilter,
+    staged: VecDeque<StanceDecision>,
     ready: VecDeque<StanceDecision>,
 }
 
@@ -246,9 +251,17 @@ impl StanceDetector {
             prox_init_samples: ((settings.proximity_init_s * sample_rate_hz).round() as usize)
                 .max(1),
             pushed: 0,
-            min_run: (settings.min_stance_s * sample_rate_hz).round() as usize,
-            run: Vec::new(),
-            run_confirmed: false,
+            short_stance: ShortRunFilter::new(
+                true,
+                (settings.min_stance_s * sample_rate_hz).round() as usize,
+                false,
+            ),
+            short_swing: ShortRunFilter::new(
+                false,
+                (settings.min_swing_s * sample_rate_hz).round() as usize,
+                true,
+            ),
+            staged: VecDeque::new(),
             ready: VecDeque::new(),
         })
     }
@@ -286,8 +299,7 @@ impl StanceDetector {
             let d = self.shoe_decision(i, t);
             self.filter(d);
         }
-        let run = std::mem::take(&mut self.run);
-        self.release_run(run);
+        self.flush_filters();
     }
 
     /// Next final decision, in sample order.
@@ -342,32 +354,79 @@ impl StanceDetector {
         }
     }
 
-    /// Drop stance runs shorter than `min_stance_s`: hold a run until it is long enough or ends.
+    /// Drop stance runs shorter than `min_stance_s`, then fill swings shorter than `min_swing_s`.
     fn filter(&mut self, d: StanceDecision) {
-        if d.stance {
-            if self.run_confirmed {
-                self.ready.push_back(d);
+        self.short_stance.push(d, &mut self.staged);
+        while let Some(d) = self.staged.pop_front() {
+            self.short_swing.push(d, &mut self.ready);
+        }
+    }
+
+    fn flush_filters(&mut self) {
+        self.short_stance.finish(&mut self.staged);
+        while let Some(d) = self.staged.pop_front() {
+            self.short_swing.push(d, &mut self.ready);
+        }
+        self.short_swing.finish(&mut self.ready);
+    }
+}
+
+/// Flips runs of one decision value shorter than `min_len`. A run is held until it is long enough (then it is
+/// final) or ends (then it is flipped). With `bounded_only`, only runs with the other value on both sides flip:
+/// a short swing inside a stance is filled, a short swing at the start or end of the data is not.
+#[derive(Debug, Clone)]
+struct ShortRunFilter {
+    value: bool,
+    min_len: usize,
+    bounded_only: bool,
+    held: Vec<StanceDecision>,
+    confirmed: bool,
+    other_seen: bool,
+}
+
+impl ShortRunFilter {
+    fn new(value: bool, min_len: usize, bounded_only: bool) -> Self {
+        Self {
+            value,
+            min_len,
+            bounded_only,
+            held: Vec::new(),
+            confirmed: false,
+            other_seen: false,
+        }
+    }
+
+    fn push(&mut self, d: StanceDecision, out: &mut VecDeque<StanceDecision>) {
+        if d.stance == self.value {
+            if self.confirmed {
+                out.push_back(d);
             } else {
-                self.run.push(d);
-                if self.run.len() >= self.min_run {
-                    self.run_confirmed = true;
-                    let run = std::mem::take(&mut self.run);
-                    self.ready.extend(run);
+                self.held.push(d);
+                if self.held.len() >= self.min_len {
+                    self.confirmed = true;
+                    out.extend(self.held.drain(..));
                 }
             }
             return;
         }
-        self.run_confirmed = false;
-        let run = std::mem::take(&mut self.run);
-        self.release_run(run);
-        self.ready.push_back(d);
+        self.release(true, out);
+        self.confirmed = false;
+        self.other_seen = true;
+        out.push_back(d);
     }
 
-    /// Release a held run; it is stance only when long enough.
-    fn release_run(&mut self, run: Vec<StanceDecision>) {
-        let keep = run.len() >= self.min_run;
-        self.ready.extend(run.into_iter().map(|mut d| {
-            d.stance = keep;
+    fn finish(&mut self, out: &mut VecDeque<StanceDecision>) {
+        self.release(false, out);
+    }
+
+    /// Release a held (short) run that ended; `bounded_right` when the other value follows it.
+    fn release(&mut self, bounded_right: bool, out: &mut VecDeque<StanceDecision>) {
+        let flip =
+            !self.held.is_empty() && (!self.bounded_only || (self.other_seen && bounded_right));
+        out.extend(self.held.drain(..).map(|mut d| {
+            if flip {
+                d.stance = !d.stance;
+            }
             d
         }));
     }
@@ -375,4 +434,123 @@ impl StanceDetector {
 
 fn norm(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(pattern: &str, filter: &mut ShortRunFilter) -> String {
+        let mut out = VecDeque::new();
+        for (index, c) in pattern.chars().enumerate() {
+            let d = StanceDecision {
+                index,
+                stance: c == 'S',
+                statistic: 0.0,
+                threshold: 0.0,
+            };
+            filter.push(d, &mut out);
+        }
+        filter.finish(&mut out);
+        assert!(
+            out.iter().enumerate().all(|(i, d)| d.index == i),
+            "order kept"
+        );
+        out.iter()
+            .map(|d| if d.stance { 'S' } else { '.' })
+            .collect()
+    }
+
+    #[test]
+    fn short_stances_are_dropped_and_short_swings_inside_a_stance_filled() {
+        assert_eq!(
+            run("..SS...SSSS..S", &mut ShortRunFilter::new(true, 3, false)),
+            ".......SSSS..."
+        );
+        // A 2-sample swing between stances is filled; the ones at the start and end are not.
+        assert_eq!(
+            run("..SSS..SSS.", &mut ShortRunFilter::new(false, 3, true)),
+            "..SSSSSSSS."
+        );
+        assert_eq!(
+            run("SSS...SSS", &mut ShortRunFilter::new(false, 3, true)),
+            "SSS...SSS"
+        );
+    }
+
+    #[test]
+    fn shoe_running_sums_equal_the_direct_formula() {
+        let samples: Vec<DetectorInput> = (0..40)
+            .map(|k| {
+                let t = k as f64 * 0.01;
+                DetectorInput {
+                    accel_in_body_mps2: [(3.0 * t).sin(), 0.5 * t, 9.8 + (7.0 * t).cos()],
+                    gyro_in_body_radps: [0.1 * t, (5.0 * t).sin(), 0.02],
+                    toe_heel_m: None,
+                }
+            })
+            .collect();
+        let (half, sa, sg) = (2usize, 0.01, 0.1f64.to_radians());
+        let mut w = ShoeWindow::new(half, sa, sg);
+        let mut got: Vec<(usize, f64)> = samples.iter().filter_map(|s| w.push(s)).collect();
+        while let Some(x) = w.flush_one() {
+            got.push(x);
+        }
+        assert_eq!(got.len(), samples.len());
+        for (k, t) in got {
+            let win = &samples[k.saturating_sub(half)..(k + half + 1).min(samples.len())];
+            let mean: Vec<f64> = (0..3)
+                .map(|i| {
+                    win.iter().map(|s| s.accel_in_body_mps2[i]).sum::<f64>() / win.len() as f64
+                })
+                .collect();
+            let n = (mean[0] * mean[0] + mean[1] * mean[1] + mean[2] * mean[2]).sqrt();
+            let direct: f64 = win
+                .iter()
+                .map(|s| {
+                    let a = s.accel_in_body_mps2;
+                    let da: f64 = (0..3).map(|i| (a[i] - 9.80665 * mean[i] / n).powi(2)).sum();
+                    let w2: f64 = s.gyro_in_body_radps.iter().map(|v| v * v).sum();
+                    da / (sa * sa) + w2 / (sg * sg)
+                })
+                .sum::<f64>()
+                / win.len() as f64;
+            assert!(
+                (t - direct).abs() < 1e-6 * direct.max(1.0),
+                "sample {k}: {t} vs {direct}"
+            );
+        }
+    }
+
+    #[test]
+    fn paper_detector_applies_the_three_conditions() {
+        let mut s = StanceSettings {
+            detector: StanceDetectorKind::Paper,
+            min_stance_s: 0.0,
+            min_swing_s: 0.0,
+            ..Default::default()
+        };
+        s.proximity_init_s = 0.02;
+        let mut d = StanceDetector::new(&s, 100.0).unwrap();
+        let at = |a: f64, w_dps: f64, prox: f64| DetectorInput {
+            accel_in_body_mps2: [0.0, 0.0, a],
+            gyro_in_body_radps: [w_dps.to_radians(), 0.0, 0.0],
+            toe_heel_m: Some([prox, prox]),
+        };
+        let inputs = [
+            at(9.8, 1.0, 0.02),
+            at(9.8, 1.0, 0.02),
+            at(9.8, 25.0, 0.02),
+            at(10.5, 1.0, 0.02),
+            at(9.8, 1.0, 0.0215),
+            at(9.8, 1.0, 0.0205),
+        ];
+        for i in &inputs {
+            d.push(i);
+        }
+        d.finish();
+        let got: Vec<bool> = std::iter::from_fn(|| d.pop()).map(|x| x.stance).collect();
+        // gyro 25 °/s fails C3; |a| 10.5 fails C2; a proximity range 7.5 % above D_init fails C1 (Eq. 8).
+        assert_eq!(got, vec![true, true, false, false, false, true]);
+    }
 }
