@@ -17,11 +17,17 @@ function median(f) {
   times.sort((a, b) => a - b);
   return times[Math.floor(times.length / 2)];
 }
-const full = median(() => input.runPipeline());
+const full = median(() => input.runPipeline(null));
+// The paper's schedule: a ZUPT at every stance sample and P propagated at every sample.
+const exact = footpath.defaultSettings();
+exact.ekf.zupt_max_rate_hz = 0;
+exact.ekf.covariance_window_samples = 1;
+const paper = median(() => input.runPipeline(exact));
 const base = median(() => input.runStrapdownOnly());
 const fmt = (s) => `${(N / s / 1e6).toFixed(2)} M samples/s (median of ${runs}: ${(s * 1000).toFixed(0)} ms per hour of data)`;
 console.log(`wasm in Node ${process.version}, ${N} samples (1 h at 200 Hz)`);
 console.log(`  full pipeline:           ${fmt(full)}`);
+console.log(`  paper schedule (ZUPT and P every sample): ${fmt(paper)}`);
 console.log(`  baseline strapdown only: ${fmt(base)}`);
 console.log(`  ratio full / baseline time: ${(full / base).toFixed(2)}`);
 console.log(`  vs the paper's ~3,000 samples/s: ${Math.round(N / full / 3000)}x`);

@@ -34,6 +34,12 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
+    let mut exact = settings.clone();
+    exact.ekf.zupt_max_rate_hz = 0.0;
+    exact.ekf.covariance_window_samples = 1;
+    g.bench_function("paper schedule (ZUPT and P every sample)", |b| {
+        b.iter(|| black_box(track(black_box(&hour), None, &exact).unwrap().steps.len()))
+    });
     g.bench_function("baseline: strapdown only", |b| {
         b.iter(|| black_box(strapdown_only(black_box(&hour), 9.80665)))
     });

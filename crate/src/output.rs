@@ -13,7 +13,7 @@ pub fn trajectory_csv(t: &Trajectory) -> String {
         let (p, v, a) = (
             t.pos_in_nav_m[i],
             t.vel_in_nav_mps[i],
-            t.roll_pitch_yaw_rad[i],
+            t.roll_pitch_yaw_rad(i),
         );
         let _ = writeln!(
             out,

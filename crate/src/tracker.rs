@@ -68,8 +68,8 @@ pub struct TrackSample {
     pub pos_in_nav_m: [f64; 3],
     /// Velocity, m/s, nav frame.
     pub vel_in_nav_mps: [f64; 3],
-    /// Roll, pitch, yaw, rad.
-    pub roll_pitch_yaw_rad: [f64; 3],
+    /// Attitude `nav_from_body` as a unit quaternion (w, x, y, z).
+    pub nav_from_body_wxyz: [f64; 4],
     /// Stance decision and detector statistic.
     pub stance: StanceDecision,
 }
@@ -108,8 +108,9 @@ pub struct Trajectory {
     pub pos_in_nav_m: Vec<[f64; 3]>,
     /// Velocities, m/s, nav frame.
     pub vel_in_nav_mps: Vec<[f64; 3]>,
-    /// Roll, pitch, yaw, rad.
-    pub roll_pitch_yaw_rad: Vec<[f64; 3]>,
+    /// Attitude `nav_from_body` per sample, unit quaternion (w, x, y, z); Euler angles from
+    /// [`Trajectory::roll_pitch_yaw_rad`] (computed on demand: three transcendental calls a sample).
+    pub nav_from_body_wxyz: Vec<[f64; 4]>,
     /// Stance decisions.
     pub stance: Vec<bool>,
     /// Detector statistic per sample (see [`StanceDecision::statistic`]).
@@ -123,11 +124,24 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    fn with_capacity(n: usize) -> Self {
+        Self {
+            time_s: Vec::with_capacity(n),
+            pos_in_nav_m: Vec::with_capacity(n),
+            vel_in_nav_mps: Vec::with_capacity(n),
+            nav_from_body_wxyz: Vec::with_capacity(n),
+            stance: Vec::with_capacity(n),
+            stance_statistic: Vec::with_capacity(n),
+            stance_threshold: Vec::with_capacity(n),
+            ..Default::default()
+        }
+    }
+
     fn push(&mut self, s: &TrackSample) {
         self.time_s.push(s.time_s);
         self.pos_in_nav_m.push(s.pos_in_nav_m);
         self.vel_in_nav_mps.push(s.vel_in_nav_mps);
-        self.roll_pitch_yaw_rad.push(s.roll_pitch_yaw_rad);
+        self.nav_from_body_wxyz.push(s.nav_from_body_wxyz);
         self.stance.push(s.stance.stance);
         self.stance_statistic.push(s.stance.statistic);
         self.stance_threshold.push(s.stance.threshold);
@@ -136,6 +150,14 @@ impl Trajectory {
     /// Horizontal path length along the steps, m.
     pub fn path_length_m(&self) -> f64 {
         self.steps.iter().map(|s| s.length_m).sum()
+    }
+
+    /// Roll, pitch, yaw (ZYX Euler angles) of sample `i`, rad.
+    pub fn roll_pitch_yaw_rad(&self, i: usize) -> [f64; 3] {
+        let [w, x, y, z] = self.nav_from_body_wxyz[i];
+        let q = nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z));
+        let (r, p, yaw) = q.euler_angles();
+        [r, p, yaw]
     }
 
     /// Footsteps taken: the steps after the stance at the start.
@@ -186,6 +208,10 @@ pub struct Tracker {
     prev_time_s: Option<f64>,
     stance_first: Option<usize>,
     stance_times_s: Vec<f64>,
+    /// Every n-th stance sample carries the ZUPT (`ekf.zupt_max_rate_hz`).
+    zupt_every: usize,
+    /// Stance samples since the last ZUPT.
+    zupt_pending: usize,
     last_step: Option<Step>,
     out_samples: Vec<TrackSample>,
     out_steps: Vec<Step>,
@@ -211,6 +237,12 @@ impl Tracker {
             prev_time_s: None,
             stance_first: None,
             stance_times_s: Vec::new(),
+            zupt_every: if settings.ekf.zupt_max_rate_hz > 0.0 {
+                ((sample_rate_hz / settings.ekf.zupt_max_rate_hz).floor() as usize).max(1)
+            } else {
+                1
+            },
+            zupt_pending: 0,
             last_step: None,
             out_samples: Vec::new(),
             out_steps: Vec::new(),
@@ -276,7 +308,7 @@ impl Tracker {
                 self.end_stance(last);
             }
         }
-        if let Some(f) = &self.filter {
+        if let Some(f) = self.filter.as_mut() {
             let d = &mut self.diagnostics;
             d.final_position_std_m = f.ekf.std_of(POS);
             d.final_gyro_bias_radps = f.nav.gyro_bias_radps.into();
@@ -377,9 +409,13 @@ impl Tracker {
         }
         self.prev_time_s = Some(input.time_s);
         if decision.stance {
-            let report = f.ekf.zupt(&mut f.nav);
-            self.nis_sum += report.nis;
-            self.diagnostics.zupt_updates += 1;
+            self.zupt_pending += 1;
+            if self.zupt_pending >= self.zupt_every {
+                let report = f.ekf.zupt_for(&mut f.nav, self.zupt_pending);
+                self.zupt_pending = 0;
+                self.nis_sum += report.nis;
+                self.diagnostics.zupt_updates += 1;
+            }
             self.diagnostics.stance_samples += 1;
             if self.stance_first.is_none() {
                 self.stance_first = Some(index);
@@ -392,7 +428,10 @@ impl Tracker {
             time_s: input.time_s,
             pos_in_nav_m: f.nav.pos_in_nav_m.into(),
             vel_in_nav_mps: f.nav.vel_in_nav_mps.into(),
-            roll_pitch_yaw_rad: f.nav.roll_pitch_yaw_rad(),
+            nav_from_body_wxyz: {
+                let q = f.nav.nav_from_body.quaternion();
+                [q.w, q.i, q.j, q.k]
+            },
             stance: decision,
         });
     }
@@ -405,6 +444,13 @@ impl Tracker {
         let Some(f) = self.filter.as_mut() else {
             return;
         };
+        // The stance samples since the last ZUPT still carry theirs.
+        if self.zupt_pending > 0 {
+            let report = f.ekf.zupt_for(&mut f.nav, self.zupt_pending);
+            self.zupt_pending = 0;
+            self.nis_sum += report.nis;
+            self.diagnostics.zupt_updates += 1;
+        }
         let mut hdr_applied = false;
         if let Some(prev) = &self.last_step {
             if f.ekf.hdr(&mut f.nav, prev.heading_rad).is_some() {
@@ -464,7 +510,7 @@ pub fn track(
         return Err(setting("samples.time_s", "times do not increase"));
     }
     let mut tracker = Tracker::new(settings, 1.0 / dt)?;
-    let mut out = Trajectory::default();
+    let mut out = Trajectory::with_capacity(n);
     for i in 0..n {
         let prox = proximity.map(|p| [p.toe_m[i], p.heel_m[i]]);
         tracker.push(

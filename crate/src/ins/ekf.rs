@@ -1,7 +1,8 @@
 //! The 15-state error-state EKF (Eq. 6) with ZUPT and HDR (Eq. 7), after Jiménez et al. 2010 (ref. [6]).
 //!
 //! The covariance is kept as 5x5 blocks of 3x3 ([`crate::ins::state`]) so that prediction touches only the
-//! blocks the sparse transition F changes. Updates use the symmetric form P⁺ = P − L S⁻¹ Lᵀ with
+//! blocks the sparse transition F changes; between measurements the transitions are multiplied into one Φ
+//! and P is propagated once (see [`ErrorStateEkf::predict`]). Updates use the symmetric form P⁺ = P − L S⁻¹ Lᵀ with
 //! L = P Hᵀ, computed on the upper triangle and mirrored, so P stays exactly symmetric; for the optimal gain this
 //! equals the Joseph form. Tests check P stays positive definite over long runs.
 // Block indices read like the equations (P[i][j]); iterator forms would hide them.
@@ -28,11 +29,33 @@ pub struct UpdateReport {
     pub nis: f64,
 }
 
+/// Transitions and noise of the steps since P was last propagated (see [`ErrorStateEkf::predict`]).
+#[derive(Debug, Clone, Copy, Default)]
+struct Deferred {
+    steps: usize,
+    /// The last step's A = ∂δφ/∂δω, −dt f_nav, D = ∂δv/∂δa and dt, for the one-step path.
+    single: (Matrix3<f64>, Vector3<f64>, Matrix3<f64>, f64),
+    att_gb: Matrix3<f64>,
+    pos_att: Matrix3<f64>,
+    pos_gb: Matrix3<f64>,
+    /// The POS·VEL block of Φ is this scalar times I.
+    pos_vel: f64,
+    pos_ab: Matrix3<f64>,
+    vel_att: Matrix3<f64>,
+    vel_gb: Matrix3<f64>,
+    vel_ab: Matrix3<f64>,
+    q_att: Matrix3<f64>,
+    q_vel: Matrix3<f64>,
+    q_gyro_bias: f64,
+    q_accel_bias: f64,
+}
+
 /// The filter: error covariance and its settings.
 #[derive(Debug, Clone)]
 pub struct ErrorStateEkf {
     settings: EkfSettings,
     p: Blocks,
+    deferred: Deferred,
 }
 
 fn diag(v: f64) -> Matrix3<f64> {
@@ -58,21 +81,19 @@ impl ErrorStateEkf {
         Self {
             settings: s.clone(),
             p,
+            deferred: Deferred::default(),
         }
     }
 
-    /// The covariance blocks.
-    pub fn blocks(&self) -> &Blocks {
-        &self.p
-    }
-
-    /// The covariance as a dense 15x15 matrix.
-    pub fn covariance(&self) -> SMatrix<f64, N, N> {
+    /// The covariance as a dense 15x15 matrix (propagates any deferred steps first).
+    pub fn covariance(&mut self) -> SMatrix<f64, N, N> {
+        self.flush();
         SMatrix::from_fn(|r, c| self.p[r / 3][c / 3][(r % 3, c % 3)])
     }
 
     /// 1-sigma of a named slice, e.g. `std_of(POS)`.
-    pub fn std_of(&self, slice: std::ops::Range<usize>) -> [f64; 3] {
+    pub fn std_of(&mut self, slice: std::ops::Range<usize>) -> [f64; 3] {
+        self.flush();
         let b = block(slice);
         let m = &self.p[b][b];
         [m[(0, 0)].sqrt(), m[(1, 1)].sqrt(), m[(2, 2)].sqrt()]
@@ -106,59 +127,146 @@ impl ErrorStateEkf {
         f
     }
 
-    /// Prediction: P⁺ = F P Fᵀ + Q, using only F's non-zero blocks.
+    /// Prediction: P⁺ = F P Fᵀ + Q. Transitions of samples without a measurement are multiplied into a
+    /// deferred Φ = F_k ⋯ F_1 (cheap: F's pattern is kept) and P is propagated once, by Φ P Φᵀ + Σ Q, before
+    /// the next update or after `ekf.covariance_window_samples` steps. Summing Q ignores how the noise of early
+    /// steps in the window is mixed by the later ones; with a window of 40 ms at 200 Hz that is below 10 % of the
+    /// window's own velocity noise. A window of 1 propagates P at every sample.
     pub fn predict(&mut self, lin: &StepLinearisation) {
         let s = &self.settings;
         let dt = lin.dt_s;
-        let (a, _, d) = Self::transition_blocks(lin);
-        // B = −dt [f]× is applied as cross products: B X = [v]× X and X Bᵀ = −X [v]× with v = −dt f_nav.
-        let v = lin.accel_in_nav_mps2 * -dt;
-        let p = &mut self.p;
-        // G = F P, in place: only the ATT, POS and VEL block rows change.
-        for j in 0..5 {
-            let att = p[B_ATT][j];
-            p[B_ATT][j] = att + a * p[B_GYRO_BIAS][j];
-            p[B_POS][j] += p[B_VEL][j] * dt;
-            p[B_VEL][j] += skew_mul(&v, &att) + d * p[B_ACCEL_BIAS][j];
-        }
-        // P⁺ = G Fᵀ, in place on the upper triangle (block row i <= block column k); mirrored below.
-        let (at, dtr) = (a.transpose(), d.transpose());
-        for i in 0..=B_VEL {
-            let att = p[i][B_ATT];
-            if i <= B_POS {
-                let vel = p[i][B_VEL];
-                p[i][B_POS] += vel * dt;
-            }
-            p[i][B_VEL] += p[i][B_ACCEL_BIAS] * dtr - mul_skew(&att, &v);
-            if i == B_ATT {
-                p[i][B_ATT] = att + p[i][B_GYRO_BIAS] * at;
-            }
-        }
+        let (a, b, d) = Self::transition_blocks(lin);
+        let w = &mut self.deferred;
+        // Φ ← F Φ. Rows of Φ − I: ATT [·, att_gb, ·, ·, ·]; POS [pos_att, pos_gb, ·, s I, pos_ab];
+        // VEL [vel_att, vel_gb, ·, ·, vel_ab]. POS uses the old VEL row, VEL the old att_gb.
+        w.pos_att += w.vel_att * dt;
+        w.pos_gb += w.vel_gb * dt;
+        w.pos_vel += dt;
+        w.pos_ab += w.vel_ab * dt;
+        w.vel_att += b;
+        w.vel_gb += b * w.att_gb;
+        w.vel_ab += d;
+        w.att_gb += a;
+        w.single = (a, lin.accel_in_nav_mps2 * -dt, d, dt);
+        w.steps += 1;
         // Q (§2.4): white noise plus the residual calibration error (a fraction of each measured axis),
-        // per sample in the body frame, rotated into nav: Q_φ = C diag(σ_ω² + (k_ω ω_i)²) Cᵀ dt², likewise
-        // Q_v; C diag(q) Cᵀ = Σ_i q_i c_i c_iᵀ over the columns c_i of C.
+        // per sample in the body frame, rotated into nav: Q_φ = C diag(σ_ω² + (k_ω ω_i)²) Cᵀ dt², likewise Q_v.
+        // C diag(v) Cᵀ = Σ_i v_i c_i c_iᵀ over the columns c_i of C.
         let c = lin.nav_from_body_before;
-        let (om, f) = (lin.gyro_in_body_radps, lin.accel_in_body_mps2);
+        let om = lin.gyro_in_body_radps;
+        let f = lin.accel_in_body_mps2;
         let dt2 = dt * dt;
         for i in 0..3 {
             let col = c.column(i);
-            let outer = col * col.transpose();
             let gyro_var =
                 s.gyro_noise_std_radps.powi(2) + (s.gyro_scale_error_std * om[i]).powi(2);
             let accel_var =
                 s.accel_noise_std_mps2.powi(2) + (s.accel_scale_error_std * f[i]).powi(2);
-            p[B_ATT][B_ATT] += outer * (gyro_var * dt2);
-            p[B_VEL][B_VEL] += outer * (accel_var * dt2);
+            let outer = col * col.transpose();
+            w.q_att += outer * (gyro_var * dt2);
+            w.q_vel += outer * (accel_var * dt2);
         }
-        p[B_GYRO_BIAS][B_GYRO_BIAS] += diag(s.gyro_bias_walk_std.powi(2) * dt);
-        p[B_ACCEL_BIAS][B_ACCEL_BIAS] += diag(s.accel_bias_walk_std.powi(2) * dt);
+        w.q_gyro_bias += s.gyro_bias_walk_std.powi(2) * dt;
+        w.q_accel_bias += s.accel_bias_walk_std.powi(2) * dt;
+        if w.steps >= s.covariance_window_samples.max(1) {
+            self.flush();
+        }
+    }
+
+    /// Propagate P through the deferred transitions: P⁺ = Φ P Φᵀ + Σ Q, on F's or Φ's non-zero blocks only.
+    fn flush(&mut self) {
+        let w = std::mem::take(&mut self.deferred);
+        if w.steps == 0 {
+            return;
+        }
+        let p = &mut self.p;
+        if w.steps == 1 {
+            // One step: Φ = F, whose ∂δv/∂δφ = −dt [f]× is applied as cross products.
+            let (a, neg_f_dt, d, dt) = w.single;
+            for j in 0..5 {
+                let att = p[B_ATT][j];
+                p[B_ATT][j] = att + a * p[B_GYRO_BIAS][j];
+                p[B_POS][j] += p[B_VEL][j] * dt;
+                p[B_VEL][j] += skew_mul(&neg_f_dt, &att) + d * p[B_ACCEL_BIAS][j];
+            }
+            let dtr = d.transpose();
+            for i in 0..=B_VEL {
+                let att = p[i][B_ATT];
+                if i <= B_POS {
+                    let vel = p[i][B_VEL];
+                    p[i][B_POS] += vel * dt;
+                }
+                // G Bᵀ with Bᵀ = dt [f]× = −[−dt f]×
+                p[i][B_VEL] += p[i][B_ACCEL_BIAS] * dtr - mul_skew(&att, &neg_f_dt);
+                if i == B_ATT {
+                    p[i][B_ATT] = att + p[i][B_GYRO_BIAS] * a.transpose();
+                }
+            }
+        } else {
+            // G = Φ P (rows ATT, POS, VEL change), from the old P.
+            let mut g_att = [Matrix3::zeros(); 5];
+            let mut g_pos = [Matrix3::zeros(); 5];
+            let mut g_vel = [Matrix3::zeros(); 5];
+            for j in 0..5 {
+                let (pa, pg, pp, pv, pb) = (
+                    p[B_ATT][j],
+                    p[B_GYRO_BIAS][j],
+                    p[B_POS][j],
+                    p[B_VEL][j],
+                    p[B_ACCEL_BIAS][j],
+                );
+                g_att[j] = pa + w.att_gb * pg;
+                g_pos[j] = pp + w.pos_att * pa + w.pos_gb * pg + pv * w.pos_vel + w.pos_ab * pb;
+                g_vel[j] = pv + w.vel_att * pa + w.vel_gb * pg + w.vel_ab * pb;
+            }
+            p[B_ATT] = g_att;
+            p[B_POS] = g_pos;
+            p[B_VEL] = g_vel;
+            // P⁺ = G Φᵀ on the upper triangle; the ATT column last, as the others read it.
+            let (pos_att, pos_gb, pos_ab) = (
+                w.pos_att.transpose(),
+                w.pos_gb.transpose(),
+                w.pos_ab.transpose(),
+            );
+            let (vel_att, vel_gb, vel_ab) = (
+                w.vel_att.transpose(),
+                w.vel_gb.transpose(),
+                w.vel_ab.transpose(),
+            );
+            for i in 0..=B_VEL {
+                let (ga, gg, gv, gb) = (
+                    p[i][B_ATT],
+                    p[i][B_GYRO_BIAS],
+                    p[i][B_VEL],
+                    p[i][B_ACCEL_BIAS],
+                );
+                if i <= B_POS {
+                    p[i][B_POS] += ga * pos_att + gg * pos_gb + gv * w.pos_vel + gb * pos_ab;
+                }
+                p[i][B_VEL] += ga * vel_att + gg * vel_gb + gb * vel_ab;
+                if i == B_ATT {
+                    p[i][B_ATT] = ga + gg * w.att_gb.transpose();
+                }
+            }
+        }
+        p[B_ATT][B_ATT] += w.q_att;
+        p[B_VEL][B_VEL] += w.q_vel;
+        p[B_GYRO_BIAS][B_GYRO_BIAS] += diag(w.q_gyro_bias);
+        p[B_ACCEL_BIAS][B_ACCEL_BIAS] += diag(w.q_accel_bias);
         mirror(p);
     }
 
     /// ZUPT (§2.2): the foot is still, so z = 0 = v + noise; H = [0 0 0 I 0], R = σ² I.
     /// Corrects `nav` and resets δx.
     pub fn zupt(&mut self, nav: &mut NavState) -> UpdateReport {
-        let r = self.settings.zupt_velocity_var_m2ps2;
+        self.zupt_for(nav, 1)
+    }
+
+    /// ZUPT standing for `samples` consecutive still samples: R / samples (n independent zero-velocity
+    /// measurements of a foot that does not move carry n times the information of one).
+    pub fn zupt_for(&mut self, nav: &mut NavState, samples: usize) -> UpdateReport {
+        self.flush();
+        let r = self.settings.zupt_velocity_var_m2ps2 / samples.max(1) as f64;
         // y = z − H x̂ = −v̂
         let y = -nav.vel_in_nav_mps;
         // S = H P Hᵀ + R
@@ -185,13 +293,15 @@ impl ErrorStateEkf {
     /// HDR (Eq. 7): yaw should equal the previous footstep's yaw `reference_yaw_rad`. Scalar update with
     /// H = ∂ψ/∂δφ. Returns `None` (no update) when |Δψ| exceeds the threshold: a real turn.
     pub fn hdr(&mut self, nav: &mut NavState, reference_yaw_rad: f64) -> Option<UpdateReport> {
-        let s = &self.settings;
         let yaw = nav.yaw_rad();
         let delta = wrap_angle(yaw - reference_yaw_rad);
         // Eq. (7): m_HDR = Δψ if |Δψ| <= 5°, else 0 (no update)
+        let s = &self.settings;
         if !s.hdr_enabled || delta.abs() > s.hdr_threshold_deg.to_radians() {
             return None;
         }
+        self.flush();
+        let s = &self.settings;
         let y = -delta;
         let h = yaw_jacobian(nav);
         // L = P Hᵀ (5 blocks of 3x1), S = H P Hᵀ + R
@@ -242,8 +352,8 @@ fn skew_mul(v: &Vector3<f64>, x: &Matrix3<f64>) -> Matrix3<f64> {
 
 /// X [v]×, row by row: x_iᵀ [v]× = (x_i × v)ᵀ.
 fn mul_skew(x: &Matrix3<f64>, v: &Vector3<f64>) -> Matrix3<f64> {
-    let row = |i: usize| x.row(i).transpose().cross(v).transpose();
-    Matrix3::from_rows(&[row(0), row(1), row(2)])
+    let row = |i: usize| -> Vector3<f64> { x.row(i).transpose().cross(v) };
+    Matrix3::from_rows(&[row(0).transpose(), row(1).transpose(), row(2).transpose()])
 }
 
 /// Copy the upper block triangle to the lower one and symmetrise the diagonal blocks.
@@ -415,5 +525,69 @@ mod tests {
         let dx = k * (-before.vel_in_nav_mps);
         let moved = est.pos_in_nav_m - before.pos_in_nav_m;
         assert!((moved - dx.fixed_rows::<3>(POS.start)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn deferred_window_equals_dense_product_with_summed_q() {
+        let p0 = random_spd(5);
+        let settings = EkfSettings {
+            covariance_window_samples: 100,
+            ..Default::default()
+        };
+        let mut ekf = with_covariance(&p0);
+        ekf.settings = settings.clone();
+        let mut est = nav();
+        let mut phi = SMatrix::<f64, N, N>::identity();
+        let mut q_sum = SMatrix::<f64, N, N>::zeros();
+        for k in 0..6 {
+            let x = k as f64;
+            let accel = Vector3::new(1.0 + x, 2.0 - x, 9.0 + 0.5 * x);
+            let gyro = Vector3::new(0.5 * x, -2.0, 1.0 + x);
+            let lin = est.propagate(&accel, &gyro, 0.005 + 0.001 * x, 9.81);
+            ekf.predict(&lin);
+            phi = ErrorStateEkf::transition(&lin) * phi;
+            let mut q_only = with_covariance(&SMatrix::zeros());
+            q_only.predict(&lin);
+            q_sum += q_only.covariance();
+        }
+        let dense = phi * p0 * phi.transpose() + q_sum;
+        let got = ekf.covariance();
+        assert!(
+            (got - dense).abs().max() < 1e-12,
+            "max diff {}",
+            (got - dense).abs().max()
+        );
+    }
+
+    #[test]
+    fn covariance_stays_symmetric_positive_definite_over_a_long_run() {
+        let mut ekf = ErrorStateEkf::new(&EkfSettings::default());
+        let mut est = nav();
+        for k in 0..200_000 {
+            let t = k as f64 * 0.005;
+            let accel = Vector3::new(
+                3.0 * (7.0 * t).sin(),
+                2.0 * (5.0 * t).cos(),
+                9.8 + 4.0 * (9.0 * t).sin(),
+            );
+            let gyro = Vector3::new(
+                2.0 * (3.0 * t).sin(),
+                4.0 * (6.0 * t).cos(),
+                0.5 * (2.0 * t).sin(),
+            );
+            let lin = est.propagate(&accel, &gyro, 0.005, 9.81);
+            ekf.predict(&lin);
+            if (k / 100) % 2 == 0 {
+                ekf.zupt(&mut est);
+            }
+            if k % 200 == 199 {
+                let reference = est.yaw_rad() + 0.01;
+                let _ = ekf.hdr(&mut est, reference);
+            }
+        }
+        let p = ekf.covariance();
+        assert_eq!(p, p.transpose());
+        let eig = p.symmetric_eigenvalues();
+        assert!(eig.iter().all(|&e| e > 0.0), "eigenvalues {eig}");
     }
 }

@@ -40,6 +40,13 @@ pub struct EkfSettings {
     pub init_duration_s: f64,
     /// Take the initial gyro bias from the rest at the start.
     pub init_gyro_bias_from_rest: bool,
+    /// Samples without a measurement whose transitions are multiplied before P is propagated once
+    /// (1 = propagate at every sample). Not in the paper: a speed setting, see `ErrorStateEkf::predict`.
+    pub covariance_window_samples: usize,
+    /// Highest rate of ZUPT updates, Hz. At higher sample rates every n-th stance sample carries the ZUPT, with
+    /// R / n, which is what n per-sample ZUPTs of a still foot amount to; 0 = a ZUPT at every stance sample, as
+    /// in the paper. Not in the paper: a speed setting (docs/ALGORITHMS.md).
+    pub zupt_max_rate_hz: f64,
     /// Integration steps longer than this are capped (gaps in the data), s.
     pub max_dt_s: f64,
     /// Local gravity magnitude, m/s^2.
@@ -66,6 +73,8 @@ impl Default for EkfSettings {
             init_velocity_std_mps: 0.01,
             init_duration_s: 0.5,
             init_gyro_bias_from_rest: false,
+            covariance_window_samples: 8,
+            zupt_max_rate_hz: 25.0,
             max_dt_s: 0.1,
             gravity_mps2: 9.80665,
         }
@@ -105,6 +114,7 @@ impl EkfSettings {
             ("ekf.gyro_bias_walk_std", self.gyro_bias_walk_std),
             ("ekf.accel_bias_walk_std", self.accel_bias_walk_std),
             ("ekf.hdr_threshold_deg", self.hdr_threshold_deg),
+            ("ekf.zupt_max_rate_hz", self.zupt_max_rate_hz),
             ("ekf.init_duration_s", self.init_duration_s),
         ];
         for (name, v) in non_negative {

@@ -218,6 +218,8 @@ pub struct StanceDetector {
     prox_count: usize,
     prox_init_samples: usize,
     pushed: usize,
+    /// log10 of the adaptive minimum, maximum and the fixed SHOE threshold.
+    log10_thresholds: [f64; 3],
     short_stance: ShortRunFilter,
     short_swing: ShortRunFilter,
     staged: VecDeque<StanceDecision>,
@@ -251,6 +253,11 @@ impl StanceDetector {
             prox_init_samples: ((settings.proximity_init_s * sample_rate_hz).round() as usize)
                 .max(1),
             pushed: 0,
+            log10_thresholds: [
+                settings.adaptive_min_threshold.log10(),
+                settings.adaptive_max_threshold.log10(),
+                settings.shoe_threshold.log10(),
+            ],
             short_stance: ShortRunFilter::new(
                 true,
                 (settings.min_stance_s * sample_rate_hz).round() as usize,
@@ -339,12 +346,9 @@ impl StanceDetector {
                 let peak = self.peak.push(index, log_t);
                 // log γ_k = floor + α (peak − floor), clamped to [γ_min, γ_max]
                 let adaptive = floor + st.adaptive_fraction * (peak - floor);
-                adaptive.clamp(
-                    st.adaptive_min_threshold.log10(),
-                    st.adaptive_max_threshold.log10(),
-                )
+                adaptive.clamp(self.log10_thresholds[0], self.log10_thresholds[1])
             }
-            _ => st.shoe_threshold.log10(),
+            _ => self.log10_thresholds[2],
         };
         StanceDecision {
             index,

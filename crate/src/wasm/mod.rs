@@ -228,10 +228,18 @@ impl RawTrajectory {
     pub fn velocities_mps(&self) -> Float64Array {
         flat3(&self.t.vel_in_nav_mps)
     }
+    /// Attitude quaternions `nav_from_body`, flat w x y z per sample.
+    #[wasm_bindgen(js_name = attitudeWxyz)]
+    pub fn attitude_wxyz(&self) -> Float64Array {
+        Float64Array::from(self.t.nav_from_body_wxyz.as_flattened())
+    }
     /// Roll, pitch, yaw, rad, flat per sample.
     #[wasm_bindgen(js_name = attitudeRad)]
     pub fn attitude_rad(&self) -> Float64Array {
-        flat3(&self.t.roll_pitch_yaw_rad)
+        let v: Vec<[f64; 3]> = (0..self.t.time_s.len())
+            .map(|i| self.t.roll_pitch_yaw_rad(i))
+            .collect();
+        flat3(&v)
     }
     /// Stance flags, 1 = stance.
     pub fn stance(&self) -> Uint8Array {
@@ -366,10 +374,11 @@ impl BenchInput {
             samples: crate::tracker::tiled(&s, n, rate_hz),
         })
     }
-    /// Run the full IMU pipeline; returns the number of steps.
+    /// Run the full IMU pipeline with `settings` (defaults when null); returns the number of steps.
     #[wasm_bindgen(js_name = runPipeline)]
-    pub fn run_pipeline(&self) -> Result<usize, JsError> {
-        Ok(track(&self.samples, None, &TrackerSettings::default())
+    pub fn run_pipeline(&self, settings: JsValue) -> Result<usize, JsError> {
+        let settings = settings_from(settings)?;
+        Ok(track(&self.samples, None, &settings)
             .map_err(js_err)?
             .steps
             .len())
