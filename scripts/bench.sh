@@ -1,7 +1,14 @@
 #!/usr/bin/env bash
-# Benchmarks: native (criterion) and wasm in Node, on the same hour of 200 Hz samples.
+# Benchmarks: native (criterion) and wasm in Node, on the same hour of 200 Hz samples. Prints medians.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo bench -p footpath --bench pipeline -- --noplot
+node -e '
+  const fs = require("fs"), dir = "target/criterion/imu_pipeline_hour_200hz";
+  console.log("native medians (criterion), 720000 samples:");
+  for (const b of fs.readdirSync(dir).filter((d) => d !== "report")) {
+    const ms = JSON.parse(fs.readFileSync(`${dir}/${b}/new/estimates.json`)).median.point_estimate / 1e6;
+    console.log(`  ${b.padEnd(45)} ${ms.toFixed(1)} ms = ${(720000 / ms / 1e3).toFixed(2)} M samples/s`);
+  }'
 bash scripts/build-wasm.sh
 node scripts/bench.mjs
