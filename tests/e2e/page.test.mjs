@@ -14,7 +14,8 @@ test('the page opens with the demo walk processed and drawn', async () => {
   await processed(page);
   const summary = await page.textContent('#summary');
   const steps = Number(/Steps\s*(\d+)/.exec(summary)[1]);
-  assert.ok(steps >= 20 && steps <= 30, `demo steps ${steps}`);
+  // About 16 strides round a 23 m loop, plus the partial first and last ones.
+  assert.ok(steps >= 15 && steps <= 22, `demo steps ${steps}`);
   assert.match(summary, /Loop misclosure/);
   // The trajectory canvas is not blank: count non-background pixels.
   const inked = await page.evaluate(() => {
