@@ -2,7 +2,7 @@
 //! Skips with a message when ../shared/data is absent.
 #![cfg(not(target_arch = "wasm32"))]
 use footpath::calibration::calibrate_and_average;
-use footpath::metrics::{align_on_first_step, misclosure, step_errors, truth};
+use footpath::metrics::{misclosure, truth};
 use footpath::recording::{import_csv, ColumnMap};
 use footpath::tracker::{track, TrackerSettings, Trajectory};
 use std::path::PathBuf;
@@ -109,14 +109,8 @@ fn gdins_footprints_mean_error_and_final_error() {
         let truth_xy = truth::footprints("gcp", &f("_gcp.csv")).unwrap();
         let idx =
             truth::footprint_indices("idx", &f("_strideIndex_timestamp_gcpX_gcpY.csv")).unwrap();
-        let est: Vec<[f64; 2]> = idx
-            .iter()
-            .map(|&i| [t.pos_in_nav_m[i][0], t.pos_in_nav_m[i][1]])
-            .collect();
-        let align = align_on_first_step(&est, &truth_xy, 1).unwrap();
-        let e = step_errors(&est, &truth_xy, &align);
-        let best = footpath::metrics::align_best_fit_rotation(&est, &truth_xy).unwrap();
-        let eb = step_errors(&est, &truth_xy, &best);
+        let errors = footpath::metrics::footprint_errors(&t.pos_in_nav_m, &truth_xy, &idx).unwrap();
+        let (e, eb) = (errors.first_step, errors.best_fit);
         println!(
             "gdins {n}: {} footprints, {:.1} m; first-step alignment: mean {:.3} m, final {:.3} m = {:.2} %; \
              best-fit rotation: mean {:.3} m, final {:.2} %; detected steps {}",

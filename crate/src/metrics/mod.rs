@@ -164,3 +164,57 @@ pub fn misclosure(start: [f64; 3], end: [f64; 3], path_length_m: f64) -> Misclos
         full_percent: pct(full_m),
     }
 }
+
+/// Per-step errors against measured footprints under both alignments.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FootprintErrors {
+    /// §3.1: aligned on the start and the first footstep.
+    pub first_step: StepErrors,
+    /// Aligned on the start with the best-fit rotation.
+    pub best_fit: StepErrors,
+}
+
+/// Compare the estimated positions at each footprint's stance sample with the measured footprints
+/// (footprint 0 is the start). `positions` are per sample, nav frame.
+pub fn footprint_errors(
+    positions: &[[f64; 3]],
+    footprints: &[[f64; 2]],
+    sample_indices: &[usize],
+) -> crate::Result<FootprintErrors> {
+    use crate::error::setting;
+    if footprints.len() != sample_indices.len() {
+        return Err(setting(
+            "footprints",
+            format!(
+                "{} footprints but {} stance sample indices",
+                footprints.len(),
+                sample_indices.len()
+            ),
+        ));
+    }
+    if footprints.len() < 2 {
+        return Err(setting(
+            "footprints",
+            "need the start and at least one footstep",
+        ));
+    }
+    let mut estimate = Vec::with_capacity(sample_indices.len());
+    for (k, &i) in sample_indices.iter().enumerate() {
+        let p = positions.get(i).ok_or_else(|| {
+            setting(
+                "footprints",
+                format!(
+                    "footprint {k} is at sample {i}, but the walk has {} samples",
+                    positions.len()
+                ),
+            )
+        })?;
+        estimate.push([p[0], p[1]]);
+    }
+    let first = align_on_first_step(&estimate, footprints, 1).expect("two points");
+    let best = align_best_fit_rotation(&estimate, footprints).expect("two points");
+    Ok(FootprintErrors {
+        first_step: step_errors(&estimate, footprints, &first),
+        best_fit: step_errors(&estimate, footprints, &best),
+    })
+}

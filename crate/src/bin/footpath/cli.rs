@@ -1,6 +1,7 @@
 //! The native command-line face of Footpath: a thin edge around the core (file I/O and printing only).
 use clap::{Parser, Subcommand};
 use footpath::calibration::{calibrate_and_average, CalibrationFile};
+use footpath::metrics;
 use footpath::recording::{import_csv, write_footpath_csv, ColumnMap};
 use footpath::tracker::{track, TrackerSettings};
 use std::path::{Path, PathBuf};
@@ -44,6 +45,12 @@ enum Command {
         /// Write the per-step CSV here.
         #[arg(long)]
         steps: Option<PathBuf>,
+        /// Measured footprints (`stride_no, gcp_x_m, gcp_y_m`, as gdins `_gcp.csv`): print per-step errors.
+        #[arg(long, requires = "footprint_samples")]
+        footprints: Option<PathBuf>,
+        /// The sample index of each footprint's stance (`strideIndex` column, as gdins `_strideIndex_...csv`).
+        #[arg(long, requires = "footprints")]
+        footprint_samples: Option<PathBuf>,
     },
     /// Convert any supported CSV into the Footpath recording format.
     Convert {
@@ -118,6 +125,8 @@ fn run(cli: Cli) -> Result<(), String> {
             config,
             out,
             steps,
+            footprints,
+            footprint_samples,
         } => {
             let settings: TrackerSettings = match &config {
                 Some(p) => serde_json::from_slice(&read(p)?).map_err(|e| {
@@ -158,6 +167,28 @@ fn run(cli: Cli) -> Result<(), String> {
                     "warning: the first {} s are not at rest; the initial attitude may be off",
                     settings.ekf.init_duration_s
                 );
+            }
+            if let (Some(fp), Some(fs)) = (&footprints, &footprint_samples) {
+                let truth = metrics::truth::footprints(&fp.display().to_string(), &read(fp)?)
+                    .map_err(|e| e.to_string())?;
+                let idx = metrics::truth::footprint_indices(&fs.display().to_string(), &read(fs)?)
+                    .map_err(|e| e.to_string())?;
+                let e = metrics::footprint_errors(&t.pos_in_nav_m, &truth, &idx)
+                    .map_err(|e| e.to_string())?;
+                for (name, s) in [
+                    ("first-step alignment", &e.first_step),
+                    ("best-fit rotation", &e.best_fit),
+                ] {
+                    println!(
+                        "footprints    {name}: mean {:.3} m, max {:.3} m, final {:.3} m ({:.2} % of {:.1} m), cumulative {:.2} m·step",
+                        s.mean_m,
+                        s.max_m,
+                        s.final_m,
+                        s.final_percent,
+                        s.travelled_m.last().copied().unwrap_or(0.0),
+                        s.cumulative_m
+                    );
+                }
             }
             if let Some(p) = out {
                 std::fs::write(&p, footpath::output::trajectory_csv(&t))
