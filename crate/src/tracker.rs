@@ -570,9 +570,12 @@ pub fn strapdown_only(samples: &ImuSamples, gravity_mps2: f64) -> [f64; 3] {
 }
 
 /// An hour-long (or any length) 200 Hz benchmark input: the bundled demo walk's samples, relabelled at
-/// `rate_hz` and repeated until `n` samples. Deterministic.
+/// `rate_hz` and repeated until `n` samples (none when `samples` is empty). Deterministic.
 pub fn tiled(samples: &ImuSamples, n: usize, rate_hz: f64) -> ImuSamples {
-    let m = samples.time_s.len().max(1);
+    let m = samples.time_s.len();
+    if m == 0 {
+        return ImuSamples::default();
+    }
     ImuSamples {
         time_s: (0..n).map(|i| i as f64 / rate_hz).collect(),
         accel_in_body_mps2: (0..n).map(|i| samples.accel_in_body_mps2[i % m]).collect(),

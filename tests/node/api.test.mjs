@@ -70,4 +70,9 @@ test('bad input throws a JS Error whose message names the place', () => {
   assert.throws(() => rec.track({ ekf: { hdr_threshold_deg: 'five' } }, undefined), /settings: invalid type/);
   assert.throws(() => rec.track(null, '{"version": 1, "imus": [{"imu": 0}]}'), /calibration file: missing field/);
   assert.throws(() => footpath.recordingFromArrays(new Float64Array(3), new Float64Array(3), new Float64Array(9)), /need 3 x 3 values/);
+  const empty = footpath.recordingFromArrays(new Float64Array(0), new Float64Array(0), new Float64Array(0));
+  assert.throws(() => empty.track(null, undefined), /need at least 2 samples/);
+  assert.throws(() => new footpath.BenchInput(empty, 1000, 200).runPipeline(null), /need at least 2 samples/);
+  const backwards = footpath.recordingFromArrays(Float64Array.of(0, 0.01, 0.005), new Float64Array(9).fill(3.3), new Float64Array(9));
+  assert.throws(() => backwards.track(null, undefined), /does not increase/);
 });
