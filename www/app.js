@@ -119,13 +119,20 @@ function drawTrajectory() {
   ctx.fillStyle = cssVar('--muted'); ctx.textAlign = 'right'; ctx.fillText('start ●   end ■   axes in m; x points along the starting heading', c.width - 10, 18); ctx.textAlign = 'left';
 }
 
+const SIGNALS = {
+  statistic: (r) => ({ values: r.statistic, threshold: r.threshold, unit: r.detector === 'paper' ? '|ω| deg/s' : 'log10 T' }),
+  gyro: (r) => ({ values: r.gyroDps, threshold: null, unit: 'deg/s' }),
+  accel: (r) => ({ values: r.accelMps2, threshold: null, unit: 'm/s²' }),
+};
+
 function drawTrace() {
   const c = $('trace');
   const ctx = c.getContext('2d');
-  const { time, statistic, threshold, stance } = current;
+  const { time, stance } = current;
+  const { values, threshold, unit } = SIGNALS[$('trace-signal').value](current);
   const n = time.length;
   let lo = Infinity, hi = -Infinity;
-  for (let i = 0; i < n; i++) { lo = Math.min(lo, statistic[i]); hi = Math.max(hi, statistic[i]); }
+  for (let i = 0; i < n; i++) { lo = Math.min(lo, values[i]); hi = Math.max(hi, values[i]); }
   const pad = { l: 44, r: 8, t: 8, b: 22 };
   const t0 = time[0], t1 = time[n - 1];
   const X = (t) => pad.l + ((t - t0) / (t1 - t0 || 1)) * (c.width - pad.l - pad.r);
@@ -138,18 +145,39 @@ function drawTrace() {
     ctx.fillRect(X(time[i]), pad.t, Math.max(1, X(time[j - 1]) - X(time[i])), c.height - pad.t - pad.b);
     i = j;
   }
-  const stride = Math.max(1, Math.floor(n / 4000));
-  ctx.lineWidth = 1; ctx.strokeStyle = cssVar('--path'); ctx.beginPath();
-  for (let i = 0; i < n; i += stride) { if (i === 0) ctx.moveTo(X(time[i]), Y(statistic[i])); else ctx.lineTo(X(time[i]), Y(statistic[i])); }
-  ctx.stroke();
-  ctx.setLineDash([5, 4]); ctx.strokeStyle = cssVar('--end'); ctx.beginPath();
-  for (let i = 0; i < n; i += stride) { if (i === 0) ctx.moveTo(X(time[i]), Y(threshold[i])); else ctx.lineTo(X(time[i]), Y(threshold[i])); }
-  ctx.stroke(); ctx.setLineDash([]);
+  // One vertical min-max segment per pixel column, so no peak is lost however long the recording.
+  const series = (v) => {
+    ctx.beginPath();
+    let col = -1, mn = 0, mx = 0;
+    const flush = () => { if (col >= 0) { ctx.moveTo(col + 0.5, Y(mn)); ctx.lineTo(col + 0.5, Y(mx) - 0.5); } };
+    for (let i = 0; i < n; i++) {
+      const x = Math.floor(X(time[i]));
+      if (x !== col) { flush(); if (col >= 0) ctx.lineTo(x + 0.5, Y(v[i])); col = x; mn = mx = v[i]; }
+      else { mn = Math.min(mn, v[i]); mx = Math.max(mx, v[i]); }
+    }
+    flush();
+    ctx.stroke();
+  };
+  ctx.lineWidth = 1; ctx.strokeStyle = cssVar('--path');
+  series(values);
+  if (threshold) {
+    // The threshold changes slowly: one point per pixel column keeps the dashes visible.
+    ctx.setLineDash([5, 4]); ctx.strokeStyle = cssVar('--end'); ctx.beginPath();
+    let col = -1;
+    for (let i = 0; i < n; i++) {
+      const x = Math.floor(X(time[i]));
+      if (x === col) continue;
+      if (col < 0) ctx.moveTo(x, Y(threshold[i])); else ctx.lineTo(x, Y(threshold[i]));
+      col = x;
+    }
+    ctx.stroke(); ctx.setLineDash([]);
+  }
   ctx.fillStyle = cssVar('--muted'); ctx.font = '12px system-ui';
   ctx.fillText(`${fmt(hi, 1)}`, 4, pad.t + 10); ctx.fillText(`${fmt(lo, 1)}`, 4, c.height - pad.b);
   for (let k = 0; k <= 5; k++) { const t = t0 + ((t1 - t0) * k) / 5; ctx.fillText(`${fmt(t - t0, 1)} s`, X(t) - (k === 5 ? 34 : 0), c.height - 6); }
-  ctx.fillText('log10 T', 4, pad.t + 24);
+  ctx.fillText(unit, 4, pad.t + 24);
 }
+$('trace-signal').addEventListener('change', () => current && drawTrace());
 
 $('trajectory').addEventListener('mousemove', (e) => {
   const tip = $('tooltip');

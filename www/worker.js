@@ -20,16 +20,26 @@ self.onmessage = async (event) => {
     const rec = importCsv(name, data, map);
     const report = rec.report();
     const t = rec.track(settings ?? null, undefined);
+    // Magnitudes of IMU 0 for the trace, per sample.
+    const norms = (flat, scale) => {
+      const out = new Float64Array(flat.length / 3);
+      for (let i = 0; i < out.length; i++) out[i] = scale * Math.hypot(flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]);
+      return out;
+    };
+    const gyroDps = norms(rec.gyroRadps(0), 180 / Math.PI);
+    const accelMps2 = norms(rec.accelMps2(0), 1);
     const result = {
       id, type: 'result', name, header, columnMap: map, report,
       summary: t.summary(),
       time: t.timeS(), positions: t.positionsM(), stance: t.stance(),
-      statistic: t.stanceStatistic(), threshold: t.stanceThreshold(), steps: t.steps(),
+      statistic: t.stanceStatistic(), threshold: t.stanceThreshold(), steps: t.steps(), gyroDps, accelMps2,
+      detector: (settings ?? {}).stance?.detector ?? 'adaptive',
       trajectoryCsv: t.toCsv(), stepsCsv: t.stepsCsv(),
     };
     rec.free();
     t.free();
-    const transfer = [result.time, result.positions, result.stance, result.statistic, result.threshold, result.steps]
+    const transfer = [result.time, result.positions, result.stance, result.statistic, result.threshold, result.steps,
+      result.gyroDps, result.accelMps2]
       .map((a) => a.buffer);
     self.postMessage(result, transfer);
   } catch (e) {

@@ -27,6 +27,12 @@ test('the page opens with the demo walk processed and drawn', async () => {
   });
   assert.ok(inked > 2000, `trajectory canvas has ${inked} drawn pixels`);
   await page.screenshot({ path: `${OUTPUT}demo.png`, fullPage: true });
+  // The trace can show the angular rate instead of the detector statistic.
+  const before = await page.evaluate(() => document.getElementById('trace').toDataURL());
+  await page.selectOption('#trace-signal', 'gyro');
+  const after = await page.evaluate(() => document.getElementById('trace').toDataURL());
+  assert.notEqual(after, before);
+  await page.locator('#trace').screenshot({ path: `${OUTPUT}trace-gyro.png` });
   assert.deepEqual(problems, []);
   await context.close();
 });
