@@ -471,6 +471,11 @@ mod tests {
         a * a.transpose() * 0.01 + SMatrix::<f64, N, N>::identity() * 1e-3
     }
 
+    fn assert_close(got: &SMatrix<f64, N, N>, want: &SMatrix<f64, N, N>) {
+        let diff = (got - want).abs().max();
+        assert!(diff < 1e-12, "max diff {diff}");
+    }
+
     fn with_covariance(p: &SMatrix<f64, N, N>) -> ErrorStateEkf {
         let mut ekf = ErrorStateEkf::new(&EkfSettings::default());
         for (bi, row) in ekf.p.iter_mut().enumerate() {
@@ -497,12 +502,7 @@ mod tests {
         let mut zero_q = with_covariance(&SMatrix::zeros());
         zero_q.predict(&lin); // Q alone
         let dense = f * p0 * f.transpose() + zero_q.covariance();
-        let got = ekf.covariance();
-        assert!(
-            (got - dense).abs().max() < 1e-12,
-            "max diff {}",
-            (got - dense).abs().max()
-        );
+        assert_close(&ekf.covariance(), &dense);
     }
 
     #[test]
@@ -551,12 +551,7 @@ mod tests {
             q_sum += q_only.covariance();
         }
         let dense = phi * p0 * phi.transpose() + q_sum;
-        let got = ekf.covariance();
-        assert!(
-            (got - dense).abs().max() < 1e-12,
-            "max diff {}",
-            (got - dense).abs().max()
-        );
+        assert_close(&ekf.covariance(), &dense);
     }
 
     #[test]
