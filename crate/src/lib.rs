@@ -6,7 +6,10 @@
 //! - [`stance`]: stance-phase detectors (§2.3, SHOE, adaptive);
 //! - [`ins`]: strapdown mechanisation and the 15-state error-state EKF with ZUPT and HDR (§2.2, §2.4);
 //! - [`tracker`]: the whole IMU pipeline, batch and streaming, producing samples and steps;
-//! - [`metrics`]: alignment, per-step error, loop misclosure (§3).
+//! - [`ultrasound`]: the transducer geometry between the feet (§2.5);
+//! - [`map`]: floor plans with walls and landmarks (§2.6);
+//! - [`metrics`]: alignment, per-step error, loop misclosure (§3);
+//! - [`simulator`]: walks with every sensor of the seed hardware, and their truth.
 //!
 //! Navigation frame: x and y horizontal, z up, origin and heading at the first sample.
 //! Body frame: the (averaged) IMU's axes. Time is seconds as `f64`. No I/O or clock in here.
@@ -15,11 +18,14 @@
 pub mod calibration;
 pub mod error;
 pub mod ins;
+pub mod map;
 pub mod metrics;
 pub mod output;
 pub mod recording;
+pub mod simulator;
 pub mod stance;
 pub mod tracker;
+pub mod ultrasound;
 
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;

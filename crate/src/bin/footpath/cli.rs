@@ -3,6 +3,7 @@ use clap::{Parser, Subcommand};
 use footpath::calibration::{calibrate_and_average, CalibrationFile};
 use footpath::metrics;
 use footpath::recording::{import_csv, write_footpath_csv, ColumnMap};
+use footpath::simulator::{simulate, Scene};
 use footpath::tracker::{track, TrackerSettings};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -62,6 +63,18 @@ enum Command {
     },
     /// Print the default settings as JSON, with the paper's values.
     Settings,
+    /// Simulate a scene: writes the recording (Footpath format) and its truth beside it.
+    Simulate {
+        /// Scene file (JSON, docs/SCENES.md), e.g. www/scenes/type1-gait-lab.json.
+        scene: PathBuf,
+        /// Random seed; the same seed gives the same walk and noise.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Recording to write (Footpath format). The truth goes to `<stem>.truth.csv` and
+        /// `<stem>.truth-steps.csv`, the floor plan to `<stem>.map.json`.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 fn read(path: &Path) -> Result<Vec<u8>, String> {
@@ -113,6 +126,37 @@ fn run(cli: Cli) -> Result<(), String> {
                 "{}",
                 serde_json::to_string_pretty(&TrackerSettings::default()).expect("serialisable")
             );
+        }
+        Command::Simulate { scene, seed, out } => {
+            let name = scene.display().to_string();
+            let scene = Scene::from_json(&name, &String::from_utf8_lossy(&read(&scene)?))
+                .map_err(|e| e.to_string())?;
+            let sim = simulate(&scene, seed).map_err(|e| e.to_string())?;
+            let sibling = |suffix: &str| {
+                let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned());
+                out.with_file_name(format!("{}{suffix}", stem.unwrap_or_default()))
+            };
+            let write = |p: &Path, text: String| {
+                std::fs::write(p, text).map_err(|e| format!("{}: {e}", p.display()))
+            };
+            write(&out, write_footpath_csv(&sim.recording))?;
+            write(&sibling(".truth.csv"), sim.truth.samples_csv())?;
+            write(&sibling(".truth-steps.csv"), sim.truth.steps_csv())?;
+            write(
+                &sibling(".map.json"),
+                serde_json::to_string_pretty(&scene.map).expect("serialisable"),
+            )?;
+            let rec = &sim.recording;
+            println!(
+                "scene {} seed {seed}: {:.1} s, {} samples, {} left steps, {:.1} m walked, {} ultrasound frames",
+                scene.name,
+                rec.duration_s(),
+                rec.len(),
+                sim.truth.left_steps.len().saturating_sub(1),
+                sim.truth.left_path_length_m(),
+                rec.ultrasound.len()
+            );
+            println!("wrote {} and its truth", out.display());
         }
         Command::Convert { input, out } => {
             let (rec, _) = load_input(&input)?;

@@ -1,0 +1,251 @@
+//! The IMU model: two ADXL345 accelerometers and two ITG-3200 gyroscopes on the left foot.
+//!
+//! The ideal specific force and angular rate come from the true poses by inverting the tracker's own
+//! discretisation (`NavState::propagate`), so that noise-free samples integrate back to the true path exactly:
+//!   C_{k-1} f_k = (r_{k+1} − 2 r_k + r_{k−1}) / dt² − g,   ω_k = log(C_{k−1}ᵀ C_k) / dt.
+//! Each IMU sits at a lever arm from the body origin and sees f + α × r + ω × (ω × r); the two arms are
+//! opposite, so their average is the origin's specific force.
+use crate::error::setting;
+use crate::Result;
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use rand::Rng;
+use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
+
+/// Error model of one accelerometer + gyroscope pair, as calibrated (§2.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ImuModel {
+    /// Sample rate, Hz (ADXL345 ODR and ITG-3200 rate divider both allow 100 and 200 Hz).
+    pub sample_rate_hz: f64,
+    /// ADXL345 full-resolution scale factor, m/s^2 per count (datasheet: 3.9 mg/LSB typ).
+    pub accel_lsb_mps2: f64,
+    /// ADXL345 range, m/s^2 (±16 g in full resolution).
+    pub accel_range_mps2: f64,
+    /// ADXL345 noise, 1-sigma per sample, counts, x/y/z at 100 Hz ODR (datasheet: 0.75, 0.75, 1.1 LSB rms);
+    /// scaled by sqrt(rate / 100 Hz).
+    pub accel_noise_counts_at_100hz: [f64; 3],
+    /// Residual scale and misalignment after calibration, 1-sigma per element of E − I (paper §2.4: 0.265 %).
+    pub accel_scale_error_std: f64,
+    /// Residual accelerometer bias after calibration, 1-sigma per axis, m/s^2 (0.265 % of g).
+    pub accel_bias_std_mps2: f64,
+    /// ITG-3200 scale factor, rad/s per count (datasheet: 14.375 LSB per °/s).
+    pub gyro_lsb_radps: f64,
+    /// ITG-3200 range, rad/s (±2000 °/s).
+    pub gyro_range_radps: f64,
+    /// ITG-3200 total noise, 1-sigma per sample, rad/s (datasheet: 0.38 °/s rms at 100 Hz bandwidth).
+    pub gyro_noise_std_radps: f64,
+    /// Residual gyro scale and misalignment after calibration, 1-sigma per element (paper §2.4: 1 %).
+    pub gyro_scale_error_std: f64,
+    /// Residual gyro bias after the rest calibration, 1-sigma per axis, rad/s.
+    pub gyro_bias_std_radps: f64,
+    /// Gyro bias random walk, 1-sigma per sqrt(s), rad/s/sqrt(s).
+    pub gyro_bias_walk_std: f64,
+    /// Lever arm of IMU 0 from the body origin, m, body frame (IMU 1 sits at the opposite arm).
+    pub lever_arm_m: [f64; 3],
+}
+
+impl Default for ImuModel {
+    fn default() -> Self {
+        let g = 9.80665;
+        Self {
+            sample_rate_hz: 200.0,
+            accel_lsb_mps2: 0.0039 * g,
+            accel_range_mps2: 16.0 * g,
+            accel_noise_counts_at_100hz: [0.75, 0.75, 1.1],
+            accel_scale_error_std: 0.00265,
+            accel_bias_std_mps2: 0.00265 * g,
+            gyro_lsb_radps: (1.0f64 / 14.375).to_radians(),
+            gyro_range_radps: 2000f64.to_radians(),
+            gyro_noise_std_radps: 0.38f64.to_radians(),
+            gyro_scale_error_std: 0.01,
+            gyro_bias_std_radps: 0.02f64.to_radians(),
+            gyro_bias_walk_std: 0.002f64.to_radians(),
+            lever_arm_m: [0.0, 0.015, 0.0],
+        }
+    }
+}
+
+impl ImuModel {
+    /// Check ranges.
+    pub fn validate(&self) -> Result<()> {
+        let pos = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(setting(&format!("sensors.imu.{name}"), "must be positive"))
+            }
+        };
+        let nonneg = |name: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(setting(
+                    &format!("sensors.imu.{name}"),
+                    "must be zero or positive",
+                ))
+            }
+        };
+        if !(10.0..=2000.0).contains(&self.sample_rate_hz) {
+            return Err(setting(
+                "sensors.imu.sample_rate_hz",
+                "must be 10 to 2000 Hz",
+            ));
+        }
+        pos("accel_lsb_mps2", self.accel_lsb_mps2)?;
+        pos("accel_range_mps2", self.accel_range_mps2)?;
+        pos("gyro_lsb_radps", self.gyro_lsb_radps)?;
+        pos("gyro_range_radps", self.gyro_range_radps)?;
+        for v in self.accel_noise_counts_at_100hz {
+            nonneg("accel_noise_counts_at_100hz", v)?;
+        }
+        nonneg("accel_scale_error_std", self.accel_scale_error_std)?;
+        nonneg("accel_bias_std_mps2", self.accel_bias_std_mps2)?;
+        nonneg("gyro_noise_std_radps", self.gyro_noise_std_radps)?;
+        nonneg("gyro_scale_error_std", self.gyro_scale_error_std)?;
+        nonneg("gyro_bias_std_radps", self.gyro_bias_std_radps)?;
+        nonneg("gyro_bias_walk_std", self.gyro_bias_walk_std)?;
+        if self
+            .lever_arm_m
+            .iter()
+            .any(|v| !v.is_finite() || v.abs() > 0.2)
+        {
+            return Err(setting(
+                "sensors.imu.lever_arm_m",
+                "must be finite and under 0.2 m",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The drawn errors of one IMU for one trial (truth for the calibration stage).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImuErrors {
+    /// Accelerometer: measured = (I + scale) f + bias.
+    pub accel_scale: Matrix3<f64>,
+    /// Accelerometer bias, m/s^2.
+    pub accel_bias_mps2: Vector3<f64>,
+    /// Gyroscope: measured = (I + scale) ω + bias.
+    pub gyro_scale: Matrix3<f64>,
+    /// Gyro bias at the start, rad/s.
+    pub gyro_bias_radps: Vector3<f64>,
+}
+
+fn normal(rng: &mut impl Rng) -> f64 {
+    rng.sample(StandardNormal)
+}
+
+fn normal3(rng: &mut impl Rng, std: f64) -> Vector3<f64> {
+    Vector3::new(normal(rng), normal(rng), normal(rng)) * std
+}
+
+fn matrix(rng: &mut impl Rng, std: f64) -> Matrix3<f64> {
+    Matrix3::from_fn(|_, _| normal(rng) * std)
+}
+
+impl ImuErrors {
+    /// Draw one IMU's errors; all zero when `ideal`.
+    pub fn draw(model: &ImuModel, ideal: bool, rng: &mut impl Rng) -> Self {
+        if ideal {
+            return Self {
+                accel_scale: Matrix3::zeros(),
+                accel_bias_mps2: Vector3::zeros(),
+                gyro_scale: Matrix3::zeros(),
+                gyro_bias_radps: Vector3::zeros(),
+            };
+        }
+        Self {
+            accel_scale: matrix(rng, model.accel_scale_error_std),
+            accel_bias_mps2: normal3(rng, model.accel_bias_std_mps2),
+            gyro_scale: matrix(rng, model.gyro_scale_error_std),
+            gyro_bias_radps: normal3(rng, model.gyro_bias_std_radps),
+        }
+    }
+}
+
+/// Ideal specific force and angular rate at the body origin per sample (inverse strapdown), body frame.
+pub fn ideal_body_motion(
+    pos_in_nav_m: &[Vector3<f64>],
+    nav_from_body: &[UnitQuaternion<f64>],
+    dt_s: f64,
+    gravity_mps2: f64,
+) -> (Vec<Vector3<f64>>, Vec<Vector3<f64>>) {
+    let n = pos_in_nav_m.len();
+    let g = Vector3::new(0.0, 0.0, -gravity_mps2);
+    let mut accel = Vec::with_capacity(n);
+    let mut gyro = Vec::with_capacity(n);
+    for k in 0..n {
+        let c_prev = nav_from_body[k.saturating_sub(1)];
+        // At the ends, the foot is at rest (the walk starts and ends standing).
+        let second_difference = if k == 0 || k + 1 == n {
+            Vector3::zeros()
+        } else {
+            (pos_in_nav_m[k + 1] - 2.0 * pos_in_nav_m[k] + pos_in_nav_m[k - 1]) / (dt_s * dt_s)
+        };
+        accel.push(c_prev.inverse_transform_vector(&(second_difference - g)));
+        gyro.push(if k == 0 {
+            Vector3::zeros()
+        } else {
+            (c_prev.inverse() * nav_from_body[k]).scaled_axis() / dt_s
+        });
+    }
+    (accel, gyro)
+}
+
+fn quantise(v: f64, lsb: f64, range: f64) -> f64 {
+    (v.clamp(-range, range) / lsb).round() * lsb
+}
+
+/// One IMU's measured samples from the ideal body motion: lever arm (sign ±1), errors, noise, quantisation to
+/// counts and saturation. With `ideal`, only the lever arm applies.
+pub fn measure(
+    model: &ImuModel,
+    errors: &ImuErrors,
+    arm_sign: f64,
+    accel_at_origin: &[Vector3<f64>],
+    gyro: &[Vector3<f64>],
+    ideal: bool,
+    rng: &mut impl Rng,
+) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let n = gyro.len();
+    let dt = 1.0 / model.sample_rate_hz;
+    let arm = Vector3::from(model.lever_arm_m) * arm_sign;
+    let noise_scale = (model.sample_rate_hz / 100.0).sqrt();
+    let accel_noise =
+        Vector3::from(model.accel_noise_counts_at_100hz) * noise_scale * model.accel_lsb_mps2;
+    let mut bias = errors.gyro_bias_radps;
+    let mut accel_out = Vec::with_capacity(n);
+    let mut gyro_out = Vec::with_capacity(n);
+    for k in 0..n {
+        let w = gyro[k];
+        let alpha = if k == 0 || k + 1 == n {
+            Vector3::zeros()
+        } else {
+            (gyro[k + 1] - gyro[k - 1]) / (2.0 * dt)
+        };
+        let f = accel_at_origin[k] + alpha.cross(&arm) + w.cross(&w.cross(&arm));
+        if ideal {
+            accel_out.push(f.into());
+            gyro_out.push(w.into());
+            continue;
+        }
+        let f_meas = f
+            + errors.accel_scale * f
+            + errors.accel_bias_mps2
+            + accel_noise.component_mul(&normal3(rng, 1.0));
+        bias += normal3(rng, model.gyro_bias_walk_std * dt.sqrt());
+        let w_meas = w + errors.gyro_scale * w + bias + normal3(rng, model.gyro_noise_std_radps);
+        accel_out.push(
+            f_meas
+                .map(|v| quantise(v, model.accel_lsb_mps2, model.accel_range_mps2))
+                .into(),
+        );
+        gyro_out.push(
+            w_meas
+                .map(|v| quantise(v, model.gyro_lsb_radps, model.gyro_range_radps))
+                .into(),
+        );
+    }
+    (accel_out, gyro_out)
+}

@@ -1,0 +1,175 @@
+//! The walk simulator: both feet walking a scene's path, and the seed hardware's sensors on them
+//! (two ADXL345 + ITG-3200 IMUs, toe/heel proximity, HC-SR04 ultrasound), with the truth. Deterministic for a
+//! given seed: each sensor draws from its own ChaCha8 stream.
+pub mod imu;
+pub mod path;
+pub mod proximity;
+pub mod scene;
+pub mod truth;
+pub mod ultrasound;
+pub mod walker;
+
+pub use scene::Scene;
+pub use truth::{FootTrack, Truth, TruthStep};
+pub use walker::{Foot, GaitPhase, WalkerSettings};
+
+use crate::error::setting;
+use crate::recording::{ImuStream, Proximity, Recording};
+use crate::Result;
+use imu::ImuErrors;
+use nalgebra::{UnitQuaternion, Vector3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// A simulated walk.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulation {
+    /// The recording, as the left foot's hardware would give it (calibrated IMUs).
+    pub recording: Recording,
+    /// What really happened.
+    pub truth: Truth,
+    /// The errors drawn for each IMU.
+    pub imu_errors: Vec<ImuErrors>,
+}
+
+/// Longest walk simulated, s (a guard against runaway scenes).
+pub const MAX_DURATION_S: f64 = 4.0 * 3600.0;
+
+fn rng(seed: u64, stream: u64) -> ChaCha8Rng {
+    let mut r = ChaCha8Rng::seed_from_u64(seed);
+    r.set_stream(stream);
+    r
+}
+
+/// Simulate `scene` with `seed`.
+pub fn simulate(scene: &Scene, seed: u64) -> Result<Simulation> {
+    scene.validate()?;
+    let waypoints = scene.unrolled_waypoints();
+    let points: Vec<[f64; 2]> = waypoints.iter().map(|w| w.0).collect();
+    let line = path::CentreLine::new(&points, scene.walker.turn_radius_m)
+        .ok_or_else(|| setting("path.waypoints", "all waypoints are the same point"))?;
+    let stops: Vec<(f64, f64)> = line
+        .waypoint_s_m
+        .iter()
+        .zip(&waypoints)
+        .filter(|(_, w)| w.1 > 0.0)
+        .map(|(s, w)| (*s, w.1))
+        .collect();
+    let gait = walker::Gait::plan(&line, &stops, &scene.walker, &mut rng(seed, 1));
+    if gait.end_s > MAX_DURATION_S {
+        return Err(setting(
+            "path",
+            format!(
+                "the walk would last {:.0} s; the simulator stops at {MAX_DURATION_S:.0} s",
+                gait.end_s
+            ),
+        ));
+    }
+    let sensors = &scene.sensors;
+    let rate = sensors.imu.sample_rate_hz;
+    let dt = 1.0 / rate;
+    let n = (gait.end_s * rate).ceil() as usize + 1;
+    let time_s: Vec<f64> = (0..n).map(|i| i as f64 * dt).collect();
+
+    let track = |foot| {
+        let mut cursor = 0;
+        time_s
+            .iter()
+            .map(|&t| gait.pose(foot, t, &mut cursor))
+            .collect::<Vec<_>>()
+    };
+    let left = track(Foot::Left);
+    let right = track(Foot::Right);
+
+    let pos: Vec<Vector3<f64>> = left.iter().map(|p| p.pos_in_nav_m).collect();
+    let att: Vec<UnitQuaternion<f64>> = left.iter().map(|p| p.nav_from_body).collect();
+    let (accel, gyro) = imu::ideal_body_motion(&pos, &att, dt, sensors.gravity_mps2);
+    let mut imus = Vec::new();
+    let mut imu_errors = Vec::new();
+    for k in 0..sensors.imu_count {
+        let mut r = rng(seed, 10 + k as u64);
+        let errors = ImuErrors::draw(&sensors.imu, sensors.ideal, &mut r);
+        // With one IMU it sits at the body origin; two sit at opposite lever arms.
+        let arm_sign = match (sensors.imu_count, k) {
+            (1, _) => 0.0,
+            (_, 0) => 1.0,
+            _ => -1.0,
+        };
+        let (a, g) = imu::measure(
+            &sensors.imu,
+            &errors,
+            arm_sign,
+            &accel,
+            &gyro,
+            sensors.ideal,
+            &mut r,
+        );
+        imus.push(ImuStream {
+            accel_in_body_mps2: a,
+            gyro_in_body_radps: g,
+        });
+        imu_errors.push(errors);
+    }
+
+    let proximity = sensors.proximity.enabled.then(|| {
+        let mut r = rng(seed, 20);
+        let (toe_m, heel_m) = left
+            .iter()
+            .map(|p| sensors.proximity.measure(p, sensors.ideal, &mut r))
+            .unzip();
+        Proximity { toe_m, heel_m }
+    });
+
+    let mut frames = Vec::new();
+    if sensors.ultrasound.enabled {
+        let us = &sensors.ultrasound;
+        let mut r = rng(seed, 30);
+        let (mut cl, mut cr) = (0, 0);
+        let mut k = 0u64;
+        loop {
+            let t = us.frame_interval_s * (k as f64 + 0.5);
+            if t > gait.end_s {
+                break;
+            }
+            let l = gait.pose(Foot::Left, t, &mut cl);
+            let rt = gait.pose(Foot::Right, t, &mut cr);
+            frames.push(ultrasound::measure(
+                us,
+                t,
+                &l,
+                &rt,
+                (k % 2) as u8,
+                sensors.ideal,
+                &mut r,
+            ));
+            k += 1;
+        }
+    }
+
+    let mut recording = Recording {
+        time_s,
+        imus,
+        proximity,
+        ultrasound: frames,
+        ..Default::default()
+    };
+    let md = &mut recording.metadata;
+    md.insert("device".into(), "footpath simulator".into());
+    md.insert("scene".into(), scene.name.clone());
+    md.insert("seed".into(), seed.to_string());
+    md.insert("foot".into(), "left".into());
+    md.insert("sample_rate_hz".into(), rate.to_string());
+    md.insert(
+        "imu".into(),
+        format!("{} x ADXL345 + ITG-3200 (calibrated)", sensors.imu_count),
+    );
+    if sensors.ideal {
+        md.insert("sensors".into(), "ideal".into());
+    }
+    let truth = Truth::from_poses(&recording.time_s, &left, &right, &gait);
+    Ok(Simulation {
+        recording,
+        truth,
+        imu_errors,
+    })
+}
