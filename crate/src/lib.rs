@@ -9,7 +9,8 @@
 //! - [`ultrasound`]: the transducer geometry between the feet (§2.5);
 //! - [`map`]: floor plans with walls and landmarks (§2.6);
 //! - [`metrics`]: alignment, per-step error, loop misclosure (§3);
-//! - [`simulator`]: walks with every sensor of the seed hardware, and their truth.
+//! - [`simulator`]: walks with every sensor of the seed hardware, and their truth;
+//! - [`experiments`]: the paper's Type 1 and Type 2 trials on simulated walks (Tables 1–3).
 //!
 //! Navigation frame: x and y horizontal, z up, origin and heading at the first sample.
 //! Body frame: the (averaged) IMU's axes. Time is seconds as `f64`. No I/O or clock in here.
@@ -17,6 +18,7 @@
 
 pub mod calibration;
 pub mod error;
+pub mod experiments;
 pub mod ins;
 pub mod map;
 pub mod metrics;

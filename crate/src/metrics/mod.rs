@@ -1,5 +1,8 @@
 //! Evaluation metrics (§3): alignment, per-step error, loop misclosure.
+pub mod matching;
 pub mod truth;
+
+pub use matching::{landmark_visits, match_stances, LandmarkVisit};
 
 use serde::Serialize;
 

@@ -125,9 +125,9 @@ pub fn simulate(scene: &Scene, seed: u64) -> Result<Simulation> {
         let us = &sensors.ultrasound;
         let mut r = rng(seed, 30);
         let (mut cl, mut cr) = (0, 0);
-        let mut k = 0u64;
+        let mut k = 1u64;
         loop {
-            let t = us.frame_interval_s * (k as f64 + 0.5);
+            let t = us.frame_interval_s * k as f64;
             if t > gait.end_s {
                 break;
             }

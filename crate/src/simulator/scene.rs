@@ -125,10 +125,7 @@ impl Scene {
             return Err(setting("path.waypoints", "need at least two waypoints"));
         }
         for (i, w) in wp.iter().enumerate() {
-            if !w.x_m.is_finite()
-                || !w.y_m.is_finite()
-                || !(w.pause_s >= 0.0 && w.pause_s <= 3600.0)
-            {
+            if !w.x_m.is_finite() || !w.y_m.is_finite() || !(0.0..=3600.0).contains(&w.pause_s) {
                 return Err(setting(
                     &format!("path.waypoints[{i}]"),
                     "coordinates must be finite and pause_s between 0 and 3600 s",

@@ -1,0 +1,239 @@
+//! The paper's experiments (§3) on simulated walks: per trial, the per-step errors after first-step alignment
+//! (Fig. 4b, c), their areas (Table 1), the loop misclosure (Table 2) and the landmark errors (Table 3). Only
+//! systems that exist are evaluated; the IMU/US and IUP columns join as those stages land.
+use crate::calibration::calibrate_and_average;
+use crate::metrics::{self, LandmarkVisit, Misclosure, StepErrors};
+use crate::simulator::{simulate, Scene, Simulation};
+use crate::tracker::{track, TrackerSettings, Trajectory};
+use crate::{error::setting, Result};
+use serde::Serialize;
+use std::fmt::Write;
+
+/// A step within this distance of a landmark counts as passing it, m.
+pub const LANDMARK_RADIUS_M: f64 = 0.8;
+
+/// One system on one trial.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrialReport {
+    /// Scene name.
+    pub scene: String,
+    /// Seed.
+    pub seed: u64,
+    /// System name ("IMU").
+    pub system: String,
+    /// True left-foot steps, the standing start included.
+    pub true_steps: usize,
+    /// True steps paired with an estimated one.
+    pub matched_steps: usize,
+    /// Estimated steps.
+    pub estimated_steps: usize,
+    /// Distance walked by the left foot according to the truth, m.
+    pub path_length_m: f64,
+    /// Per-step errors after §3.1 alignment (first footstep).
+    pub errors: StepErrors,
+    /// Loop misclosure of the estimate (start to end), percentages of the true path length.
+    pub misclosure: Misclosure,
+    /// Distance between the true start and end, m (0 for a closed scene).
+    pub truth_misclosure_m: f64,
+    /// Each pass by a landmark.
+    pub landmark_visits: Vec<LandmarkVisit>,
+    /// Largest landmark error, m (Table 3), when the scene has landmarks.
+    pub max_landmark_error_m: Option<f64>,
+    /// Matched true step positions, m.
+    pub truth_xy: Vec<[f64; 2]>,
+    /// Matched estimated step positions after alignment, m.
+    pub estimate_xy: Vec<[f64; 2]>,
+}
+
+/// Evaluate an IMU-system trajectory against a simulation's truth.
+pub fn evaluate(
+    scene: &Scene,
+    seed: u64,
+    system: &str,
+    sim: &Simulation,
+    trajectory: &Trajectory,
+) -> Result<TrialReport> {
+    let truth = &sim.truth;
+    let t_int: Vec<(usize, usize)> = truth
+        .left_steps
+        .iter()
+        .map(|s| (s.stance_first, s.stance_last))
+        .collect();
+    let e_int: Vec<(usize, usize)> = trajectory
+        .steps
+        .iter()
+        .map(|s| (s.stance_first, s.stance_last))
+        .collect();
+    let pairs = metrics::match_stances(&t_int, &e_int);
+    if pairs.len() < 2 || pairs[0].0 != 0 {
+        return Err(setting(
+            "tracker",
+            format!(
+                "{}: only {} of {} true steps were detected (the standing start among them: {})",
+                scene.name,
+                pairs.len(),
+                t_int.len(),
+                pairs.first().is_some_and(|p| p.0 == 0)
+            ),
+        ));
+    }
+    let xy = |p: [f64; 3]| [p[0], p[1]];
+    let truth_xy: Vec<[f64; 2]> = pairs
+        .iter()
+        .map(|&(i, _)| xy(truth.left_steps[i].pos_in_nav_m))
+        .collect();
+    let est_xy: Vec<[f64; 2]> = pairs
+        .iter()
+        .map(|&(_, j)| xy(trajectory.steps[j].pos_in_nav_m))
+        .collect();
+    let alignment = metrics::align_on_first_step(&est_xy, &truth_xy, 1).expect("two pairs");
+    let errors = metrics::step_errors(&est_xy, &truth_xy, &alignment);
+    let aligned: Vec<[f64; 2]> = est_xy.iter().map(|p| alignment.apply(*p)).collect();
+    let visits =
+        metrics::landmark_visits(&truth_xy, &aligned, &scene.map.landmarks, LANDMARK_RADIUS_M);
+    let path_length_m = truth.left_path_length_m();
+    let first = trajectory.pos_in_nav_m.first().copied().unwrap_or_default();
+    let last = trajectory.pos_in_nav_m.last().copied().unwrap_or_default();
+    let (t0, t1) = (
+        truth.left.pos_in_nav_m.first().copied().unwrap_or_default(),
+        truth.left.pos_in_nav_m.last().copied().unwrap_or_default(),
+    );
+    Ok(TrialReport {
+        scene: scene.name.clone(),
+        seed,
+        system: system.into(),
+        true_steps: t_int.len(),
+        matched_steps: pairs.len(),
+        estimated_steps: e_int.len(),
+        path_length_m,
+        errors,
+        misclosure: metrics::misclosure(first, last, path_length_m),
+        truth_misclosure_m: (t1[0] - t0[0]).hypot(t1[1] - t0[1]),
+        max_landmark_error_m: visits.iter().map(|v| v.error_m).reduce(f64::max),
+        landmark_visits: visits,
+        truth_xy,
+        estimate_xy: aligned,
+    })
+}
+
+/// Simulate `scene` with `seed` and evaluate the IMU system on it.
+pub fn run_imu_trial(scene: &Scene, seed: u64, settings: &TrackerSettings) -> Result<TrialReport> {
+    let sim = simulate(scene, seed)?;
+    let samples = calibrate_and_average(&sim.recording, None)?;
+    let t = track(&samples, sim.recording.proximity.as_ref(), settings)?;
+    evaluate(scene, seed, "IMU", &sim, &t)
+}
+
+/// The paper's Table 1 (Type 1): cumulative absolute error (m) and percentage error, IMU / IMU-US / IUP.
+pub const PAPER_TABLE1: [([f64; 3], [f64; 3]); 3] = [
+    ([14.80, 12.42, 6.956], [108.5, 84.35, 56.65]),
+    ([19.84, 16.45, 7.323], [140.6, 104.2, 52.05]),
+    ([14.65, 13.15, 6.068], [100.7, 97.53, 53.90]),
+];
+/// The paper's Table 2 (Type 2): loop misclosure (m) and percentage, IMU / IMU-US / IUP.
+pub const PAPER_TABLE2: [([f64; 3], [f64; 3]); 3] = [
+    ([0.176, 0.143, 0.592], [0.319, 0.26, 1.07]),
+    ([0.319, 0.551, 0.423], [0.579, 1.00, 0.77]),
+    ([0.553, 0.439, 0.326], [1.005, 0.79, 0.59]),
+];
+/// The paper's Table 3 (Type 2): estimated maximum error (m), IMU / IMU-US.
+pub const PAPER_TABLE3_MAX_M: [[f64; 2]; 3] = [[0.47, 0.48], [1.19, 0.92], [1.80, 1.74]];
+
+/// Type 1 and Type 2 trials.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Evaluation {
+    /// Type 1 trials, one per seed.
+    pub type1: Vec<TrialReport>,
+    /// Type 2 trials, one per seed.
+    pub type2: Vec<TrialReport>,
+}
+
+/// Run the trials of both scenes for each seed with the IMU system.
+pub fn evaluate_all(
+    type1: &Scene,
+    type2: &Scene,
+    seeds: &[u64],
+    settings: &TrackerSettings,
+) -> Result<Evaluation> {
+    let run = |scene: &Scene| -> Result<Vec<TrialReport>> {
+        seeds
+            .iter()
+            .map(|&s| run_imu_trial(scene, s, settings))
+            .collect()
+    };
+    Ok(Evaluation {
+        type1: run(type1)?,
+        type2: run(type2)?,
+    })
+}
+
+fn paper(i: usize, v: f64) -> String {
+    if i < 3 {
+        format!("{v}")
+    } else {
+        "–".into()
+    }
+}
+
+/// The analogues of Tables 1–3 as Markdown, the paper's values beside ours.
+pub fn markdown_tables(eval: &Evaluation) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "**Table 1 analogue (Type 1, IMU system).** Area under the per-step absolute and percentage error \
+         curves after first-step alignment (§3.1). Paper: IMU column of Table 1.\n"
+    );
+    s.push_str("| trial | seed | steps matched | path (m) | cumulative abs. error (m) | paper | cumulative % error | paper | mean error (m) | max error (m) | misclosure (m) |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (i, r) in eval.type1.iter().enumerate() {
+        let p = PAPER_TABLE1.get(i);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {}/{} | {:.1} | {:.2} | {} | {:.1} | {} | {:.3} | {:.3} | {:.3} |",
+            i + 1,
+            r.seed,
+            r.matched_steps,
+            r.true_steps,
+            r.path_length_m,
+            r.errors.cumulative_m,
+            p.map_or("–".into(), |p| paper(i, p.0[0])),
+            r.errors.cumulative_percent,
+            p.map_or("–".into(), |p| paper(i, p.1[0])),
+            r.errors.mean_m,
+            r.errors.max_m,
+            r.misclosure.horizontal_m
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n**Tables 2 and 3 analogue (Type 2, IMU system).** Loop misclosure (horizontal, start to end of the \
+         estimate) and the largest error at a landmark pass (within {LANDMARK_RADIUS_M} m). Paper: IMU columns.\n"
+    );
+    s.push_str("| trial | seed | path (m) | misclosure (m) | paper | misclosure % | paper | max landmark error (m) | paper | worst landmark |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    for (i, r) in eval.type2.iter().enumerate() {
+        let p2 = PAPER_TABLE2.get(i);
+        let p3 = PAPER_TABLE3_MAX_M.get(i);
+        let worst = r
+            .landmark_visits
+            .iter()
+            .max_by(|a, b| a.error_m.total_cmp(&b.error_m))
+            .map_or("–".to_string(), |v| v.name.clone());
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.1} | {:.3} | {} | {:.2} | {} | {} | {} | {} |",
+            i + 1,
+            r.seed,
+            r.path_length_m,
+            r.misclosure.horizontal_m,
+            p2.map_or("–".into(), |p| paper(i, p.0[0])),
+            r.misclosure.horizontal_percent,
+            p2.map_or("–".into(), |p| paper(i, p.1[0])),
+            r.max_landmark_error_m
+                .map_or("–".into(), |v| format!("{v:.3}")),
+            p3.map_or("–".into(), |p| paper(i, p[0])),
+            worst
+        );
+    }
+    s
+}

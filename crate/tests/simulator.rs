@@ -1,0 +1,318 @@
+//! Tests of the simulator itself: exactness, gait realism, stance truth, noise statistics, ultrasound.
+use footpath::calibration::calibrate_and_average;
+use footpath::ins::strapdown::NavState;
+use footpath::simulator::imu::{measure, ImuErrors, ImuModel};
+use footpath::simulator::ultrasound::{geometric_ranges, transducer_in_nav, UltrasoundModel};
+use footpath::simulator::walker::FootPose;
+use footpath::simulator::{simulate, GaitPhase, Scene};
+use footpath::tracker::{track, TrackerSettings};
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use rand::SeedableRng;
+
+fn scene(name: &str) -> Scene {
+    let p = format!("{}/../www/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    Scene::from_json(&p, &std::fs::read_to_string(&p).unwrap()).unwrap()
+}
+
+fn ideal(name: &str) -> Scene {
+    let mut s = scene(name);
+    s.sensors.ideal = true;
+    s
+}
+
+fn quat(q: [f64; 4]) -> UnitQuaternion<f64> {
+    UnitQuaternion::new_normalize(Quaternion::new(q[0], q[1], q[2], q[3]))
+}
+
+#[test]
+fn noise_free_samples_integrate_back_to_the_true_path_within_millimetres() {
+    for name in ["type1-gait-lab", "type2-rooms"] {
+        let sim = simulate(&ideal(name), 1).unwrap();
+        let samples = calibrate_and_average(&sim.recording, None).unwrap();
+        let truth = &sim.truth.left;
+        let mut nav = NavState::at_rest(quat(truth.nav_from_body_wxyz[0]), Vector3::zeros());
+        nav.pos_in_nav_m = Vector3::from(truth.pos_in_nav_m[0]);
+        let mut worst: f64 = 0.0;
+        for i in 1..samples.time_s.len() {
+            let dt = samples.time_s[i] - samples.time_s[i - 1];
+            nav.propagate(
+                &Vector3::from(samples.accel_in_body_mps2[i]),
+                &Vector3::from(samples.gyro_in_body_radps[i]),
+                dt,
+                9.80665,
+            );
+            worst = worst.max((nav.pos_in_nav_m - Vector3::from(truth.pos_in_nav_m[i])).norm());
+        }
+        assert!(
+            worst < 1e-3,
+            "{name}: free strapdown is {worst} m off the truth"
+        );
+    }
+}
+
+#[test]
+fn noise_free_walk_through_the_whole_tracker_stays_within_a_centimetre() {
+    let mut settings = TrackerSettings::default();
+    settings.ekf.hdr_enabled = false;
+    let sc = ideal("type1-gait-lab");
+    let sim = simulate(&sc, 1).unwrap();
+    let samples = calibrate_and_average(&sim.recording, None).unwrap();
+    let t = track(&samples, sim.recording.proximity.as_ref(), &settings).unwrap();
+    let r = footpath::experiments::evaluate(&sc, 1, "IMU", &sim, &t).unwrap();
+    assert_eq!(r.matched_steps, r.true_steps);
+    assert!(
+        r.errors.max_m < 0.01,
+        "max per-step error {}",
+        r.errors.max_m
+    );
+}
+
+#[test]
+fn the_same_seed_gives_the_same_walk_and_another_seed_a_different_one() {
+    let sc = scene("type1-gait-lab");
+    let a = simulate(&sc, 7).unwrap();
+    let b = simulate(&sc, 7).unwrap();
+    let c = simulate(&sc, 8).unwrap();
+    assert_eq!(a, b);
+    assert_ne!(
+        a.recording.imus[0].gyro_in_body_radps,
+        c.recording.imus[0].gyro_in_body_radps
+    );
+}
+
+#[test]
+fn gait_looks_like_walking() {
+    let sc = scene("type2-rooms");
+    let sim = simulate(&sc, 2).unwrap();
+    let t = &sim.truth;
+    let dt = sim.recording.median_dt_s();
+    let p = &t.left.pos_in_nav_m;
+    let mut peak_speed: f64 = 0.0;
+    let mut peak_pitch_rate: f64 = 0.0;
+    for i in 1..p.len() {
+        let v = Vector3::from(p[i]) - Vector3::from(p[i - 1]);
+        peak_speed = peak_speed.max(v.norm() / dt);
+        let q0 = quat(t.left.nav_from_body_wxyz[i - 1]);
+        let q1 = quat(t.left.nav_from_body_wxyz[i]);
+        peak_pitch_rate = peak_pitch_rate.max((q0.inverse() * q1).angle() / dt);
+    }
+    // Foot speed peaks at 2–4 times walking speed (about 1.3 m/s here); the foot turns at several hundred °/s.
+    assert!(
+        (3.0..7.0).contains(&peak_speed),
+        "peak swing speed {peak_speed} m/s"
+    );
+    let peak_dps = peak_pitch_rate.to_degrees();
+    assert!(
+        (250.0..900.0).contains(&peak_dps),
+        "peak angular rate {peak_dps} °/s"
+    );
+    // Stance (foot flat) durations of steady walking: 0.2–0.45 s.
+    let flats: Vec<f64> = t.left_steps[1..t.left_steps.len() - 1]
+        .iter()
+        .map(|s| (s.stance_last - s.stance_first) as f64 * dt)
+        .collect();
+    let mut sorted = flats.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    assert!((0.2..0.45).contains(&median), "median foot-flat {median} s");
+    // Heel and toe never go through the floor; the toe clears it in mid-swing; the heel rises 15–35 cm.
+    let walker = footpath::simulator::walker::Gait::plan(
+        &footpath::simulator::path::CentreLine::new(&[[0.0, 0.0], [10.0, 0.0]], 0.5).unwrap(),
+        &[],
+        &sc.walker,
+        &mut rand_chacha::ChaCha8Rng::seed_from_u64(1),
+    );
+    let mut cursor = 0;
+    let (mut lowest, mut heel_max, mut toe_mid_swing_min) = (f64::MAX, 0.0f64, f64::MAX);
+    let mut time = 0.0;
+    let mut swing_toe: Vec<f64> = Vec::new();
+    while time < walker.end_s {
+        let pose: FootPose = walker.pose(footpath::simulator::Foot::Left, time, &mut cursor);
+        let (heel, toe) = walker.heel_and_toe_height_m(&pose);
+        lowest = lowest.min(heel).min(toe);
+        heel_max = heel_max.max(heel);
+        if pose.phase == GaitPhase::Swing {
+            swing_toe.push(toe);
+        } else if !swing_toe.is_empty() {
+            // The middle third of each swing.
+            let n = swing_toe.len();
+            for &t in &swing_toe[n / 3..2 * n / 3] {
+                toe_mid_swing_min = toe_mid_swing_min.min(t);
+            }
+            swing_toe.clear();
+        }
+        time += 0.002;
+    }
+    assert!(lowest > -0.003, "heel or toe {lowest} m below the floor");
+    assert!((0.15..0.35).contains(&heel_max), "heel rises {heel_max} m");
+    assert!(
+        toe_mid_swing_min > 0.01,
+        "toe clearance {toe_mid_swing_min} m"
+    );
+}
+
+#[test]
+fn detected_stances_match_the_walkers_truth() {
+    let sc = scene("type1-gait-lab");
+    let sim = simulate(&sc, 3).unwrap();
+    let samples = calibrate_and_average(&sim.recording, None).unwrap();
+    let t = track(
+        &samples,
+        sim.recording.proximity.as_ref(),
+        &TrackerSettings::default(),
+    )
+    .unwrap();
+    let truth: Vec<(usize, usize)> = sim
+        .truth
+        .left_steps
+        .iter()
+        .map(|s| (s.stance_first, s.stance_last))
+        .collect();
+    let est: Vec<(usize, usize)> = t
+        .steps
+        .iter()
+        .map(|s| (s.stance_first, s.stance_last))
+        .collect();
+    let pairs = footpath::metrics::match_stances(&truth, &est);
+    assert_eq!(pairs.len(), truth.len(), "every true stance is found");
+    assert_eq!(est.len(), truth.len(), "and no extra ones");
+    // Walking stances (not the standing start and end): the detected interval lies inside the foot-flat
+    // interval or overlaps it by at least 60 %.
+    for &(i, j) in &pairs[1..pairs.len() - 1] {
+        let (a, b) = truth[i];
+        let (c, d) = est[j];
+        let overlap = b.min(d) as f64 - a.max(c) as f64;
+        assert!(
+            overlap / (b - a) as f64 > 0.6,
+            "step {i}: truth {a}..{b}, detected {c}..{d}"
+        );
+    }
+}
+
+#[test]
+fn static_noise_statistics_match_the_configured_model() {
+    let model = ImuModel::default();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let errors = ImuErrors::draw(&model, false, &mut rng);
+    let n = 200_000;
+    let f = vec![Vector3::new(0.0, 0.0, 9.80665); n];
+    let w = vec![Vector3::zeros(); n];
+    let mut m = model.clone();
+    m.gyro_bias_walk_std = 0.0;
+    let (a, g) = measure(&m, &errors, 0.0, &f, &w, false, &mut rng);
+    let stats = |v: &[[f64; 3]], k: usize| {
+        let mean = v.iter().map(|x| x[k]).sum::<f64>() / v.len() as f64;
+        let var = v.iter().map(|x| (x[k] - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64;
+        (mean, var.sqrt())
+    };
+    let scale = (m.sample_rate_hz / 100.0).sqrt();
+    for k in 0..3 {
+        let (mean, std) = stats(&a, k);
+        let expected_std = m.accel_noise_counts_at_100hz[k] * scale * m.accel_lsb_mps2;
+        // Quantisation adds lsb²/12 of variance.
+        let with_q = (expected_std.powi(2) + m.accel_lsb_mps2.powi(2) / 12.0).sqrt();
+        assert!(
+            (std / with_q - 1.0).abs() < 0.02,
+            "accel {k}: std {std}, expected {with_q}"
+        );
+        let expected_mean = (errors.accel_scale * f[0] + errors.accel_bias_mps2)[k] + f[0][k];
+        assert!(
+            (mean - expected_mean).abs() < 5e-4,
+            "accel {k}: mean {mean}, expected {expected_mean}"
+        );
+        let (gmean, gstd) = stats(&g, k);
+        let gq = (m.gyro_noise_std_radps.powi(2) + m.gyro_lsb_radps.powi(2) / 12.0).sqrt();
+        assert!(
+            (gstd / gq - 1.0).abs() < 0.02,
+            "gyro {k}: std {gstd}, expected {gq}"
+        );
+        assert!((gmean - errors.gyro_bias_radps[k]).abs() < 1e-4);
+    }
+    // Quantised to whole counts.
+    let counts = a[10][0] / m.accel_lsb_mps2;
+    assert!((counts - counts.round()).abs() < 1e-9);
+}
+
+#[test]
+fn ultrasound_ranges_are_geometric_without_noise_and_drop_out_without_line_of_sight() {
+    let sc = ideal("type1-gait-lab");
+    let sim = simulate(&sc, 1).unwrap();
+    let geo = &sc.sensors.ultrasound.geometry;
+    let c = geo.speed_of_sound_mps();
+    let truth = &sim.truth;
+    let dt = sim.recording.median_dt_s();
+    let pose = |foot: &footpath::simulator::FootTrack, t: f64| {
+        // Frames sit between samples; use the exact walker pose instead of interpolating the truth.
+        let i = (t / dt).round() as usize;
+        FootPose {
+            pos_in_nav_m: Vector3::from(foot.pos_in_nav_m[i]),
+            nav_from_body: quat(foot.nav_from_body_wxyz[i]),
+            phase: foot.phase[i],
+        }
+    };
+    let mut both_flat_frames = 0;
+    let mut checked = 0;
+    for f in &sim.recording.ultrasound {
+        let i = (f.time_s / dt).round() as usize;
+        // Frames on a sample instant: the truth poses are the walker's poses then.
+        if (i as f64 * dt - f.time_s).abs() < 1e-9 && i < truth.time_s.len() {
+            both_flat_frames += 1;
+            let l = pose(&truth.left, f.time_s);
+            let r = pose(&truth.right, f.time_s);
+            let (tx, _) = transducer_in_nav(&r, geo.transmitter(f.transmitter));
+            for (k, (tof, rx)) in f.tof_us.iter().zip(geo.receivers()).enumerate() {
+                if let Some(tof) = tof {
+                    let (rx_pos, _) = transducer_in_nav(&l, rx);
+                    let range = (rx_pos - tx).norm();
+                    assert!((tof * 1e-6 * c - range).abs() < 1e-9, "receiver {k}");
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(
+        both_flat_frames > 10 && checked > 30,
+        "{both_flat_frames} frames, {checked} ranges"
+    );
+
+    // Line of sight: feet side by side facing forward see nothing through the forward cones; turning the
+    // right foot 90° away hides everything; the right foot one step ahead is seen by all forward receivers.
+    let model = UltrasoundModel::default();
+    let at = |x: f64, y: f64, yaw_deg: f64| FootPose {
+        pos_in_nav_m: Vector3::new(x, y, 0.05),
+        nav_from_body: UnitQuaternion::from_euler_angles(0.0, 0.0, yaw_deg.to_radians()),
+        phase: GaitPhase::FootFlat,
+    };
+    let left = at(0.0, 0.09, 0.0);
+    let ahead = geometric_ranges(&model, &left, &at(0.7, -0.09, 0.0), 1);
+    assert!(ahead[..5].iter().all(|r| r.is_some()), "{ahead:?}");
+    assert!(ahead[5..].iter().all(|r| r.is_none()));
+    let turned = geometric_ranges(&model, &left, &at(0.7, -0.09, -90.0), 1);
+    assert!(turned.iter().all(|r| r.is_none()), "{turned:?}");
+    let behind = geometric_ranges(&model, &left, &at(-0.7, -0.09, 0.0), 0);
+    assert!(
+        behind[5..].iter().filter(|r| r.is_some()).count() >= 3,
+        "{behind:?}"
+    );
+}
+
+#[test]
+fn bad_scenes_are_errors_naming_the_place() {
+    let e = Scene::from_json("bad.json", "{\n  \"version\": 1,\n  \"name\": 3\n}").unwrap_err();
+    assert!(e.to_string().starts_with("bad.json:3:"), "{e}");
+    let mut sc = scene("type1-gait-lab");
+    sc.walker.cadence_steps_per_min = f64::NAN;
+    assert!(simulate(&sc, 1)
+        .unwrap_err()
+        .to_string()
+        .contains("walker.cadence_steps_per_min"));
+    let mut sc = scene("type2-rooms");
+    sc.path.laps = 2;
+    sc.path.waypoints.last_mut().unwrap().x_m += 1.0;
+    assert!(sc.validate().unwrap_err().to_string().contains("path.laps"));
+    let text = r#"{"version":1,"name":"x","path":{"waypoints":[{"x_m":0,"y_m":0},{"x_m":5,"y_m":0}]},"colour":1}"#;
+    assert!(Scene::from_json("x.json", text)
+        .unwrap_err()
+        .to_string()
+        .contains("colour"));
+}
