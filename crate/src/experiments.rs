@@ -39,6 +39,8 @@ pub struct TrialReport {
     pub landmark_visits: Vec<LandmarkVisit>,
     /// Largest landmark error, m (Table 3), when the scene has landmarks.
     pub max_landmark_error_m: Option<f64>,
+    /// The §3.1 alignment applied to the estimate.
+    pub alignment: metrics::Alignment2d,
     /// Matched true step positions, m.
     pub truth_xy: Vec<[f64; 2]>,
     /// Matched estimated step positions after alignment, m.
@@ -111,9 +113,25 @@ pub fn evaluate(
         truth_misclosure_m: (t1[0] - t0[0]).hypot(t1[1] - t0[1]),
         max_landmark_error_m: visits.iter().map(|v| v.error_m).reduce(f64::max),
         landmark_visits: visits,
+        alignment,
         truth_xy,
         estimate_xy: aligned,
     })
+}
+
+/// Per-step errors as CSV: step, true x y, aligned estimate x y, absolute error, percentage error.
+pub fn step_errors_csv(r: &TrialReport) -> String {
+    let mut s = String::from(
+        "step,truth x (m),truth y (m),estimate x (m),estimate y (m),error (m),error (%)\n",
+    );
+    for (k, (t, e)) in r.truth_xy.iter().zip(&r.estimate_xy).enumerate() {
+        let _ = writeln!(
+            s,
+            "{k},{},{},{},{},{},{}",
+            t[0], t[1], e[0], e[1], r.errors.absolute_m[k], r.errors.percent[k]
+        );
+    }
+    s
 }
 
 /// Simulate `scene` with `seed` and evaluate the IMU system on it.

@@ -107,3 +107,46 @@ fn bad_samples_and_settings_are_errors_not_panics() {
         .to_string()
         .contains("unknown field `zupt_var`"));
 }
+
+const SIM_REFERENCE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/reference/type1_seed1_step_errors.csv"
+);
+
+/// The simulated Type 1 trial, seed 1, through the IMU system: per-step errors against the committed reference
+/// (the wasm tests compare with the same file).
+#[test]
+fn simulated_type1_trial_matches_committed_reference() {
+    let p = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../www/scenes/type1-gait-lab.json"
+    );
+    let scene =
+        footpath::simulator::Scene::from_json(p, &std::fs::read_to_string(p).unwrap()).unwrap();
+    let r = footpath::experiments::run_imu_trial(&scene, 1, &TrackerSettings::default()).unwrap();
+    let csv = footpath::experiments::step_errors_csv(&r);
+    if std::env::var_os("FOOTPATH_BLESS").is_some() {
+        std::fs::write(SIM_REFERENCE, &csv).unwrap();
+    }
+    let want = std::fs::read_to_string(SIM_REFERENCE)
+        .expect("reference missing: run with FOOTPATH_BLESS=1");
+    let rows = |s: &str| -> Vec<Vec<f64>> {
+        s.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect()
+    };
+    let (got, want) = (rows(&csv), rows(&want));
+    assert_eq!(got.len(), want.len(), "matched step count changed");
+    for (g, w) in got.iter().zip(&want) {
+        for c in 1..6 {
+            assert!(
+                (g[c] - w[c]).abs() < 1e-4,
+                "step {} column {c}: {} vs {}",
+                w[0],
+                g[c],
+                w[c]
+            );
+        }
+    }
+}

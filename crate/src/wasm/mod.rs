@@ -389,3 +389,91 @@ impl BenchInput {
         crate::tracker::strapdown_only(&self.samples, 9.80665)[0]
     }
 }
+
+/// A simulated trial: the scene's walk, its truth, the IMU system's estimate and the §3 evaluation.
+#[wasm_bindgen]
+pub struct SimTrial {
+    scene: crate::simulator::Scene,
+    sim: crate::simulator::Simulation,
+    t: Trajectory,
+    report: crate::experiments::TrialReport,
+}
+
+/// Simulate a scene file (JSON text) with `seed`, track it with the IMU system and evaluate it.
+#[wasm_bindgen(js_name = simulateTrial)]
+pub fn simulate_trial(
+    file: &str,
+    scene_json: &str,
+    seed: u32,
+    settings: JsValue,
+) -> Result<SimTrial, JsError> {
+    let settings = settings_from(settings)?;
+    let scene = crate::simulator::Scene::from_json(file, scene_json).map_err(js_err)?;
+    let sim = crate::simulator::simulate(&scene, seed.into()).map_err(js_err)?;
+    let samples = calibrate_and_average(&sim.recording, None).map_err(js_err)?;
+    let t = track(&samples, sim.recording.proximity.as_ref(), &settings).map_err(js_err)?;
+    let report =
+        crate::experiments::evaluate(&scene, seed.into(), "IMU", &sim, &t).map_err(js_err)?;
+    Ok(SimTrial {
+        scene,
+        sim,
+        t,
+        report,
+    })
+}
+
+#[wasm_bindgen]
+impl SimTrial {
+    /// The evaluation (per-step errors, misclosure, landmark passes) as a plain object.
+    pub fn report(&self) -> Result<JsValue, JsError> {
+        to_js(&self.report)
+    }
+    /// True left-foot IMU positions per sample, [x0, y0, z0, x1, ...], m.
+    #[wasm_bindgen(js_name = truthPositionsM)]
+    pub fn truth_positions_m(&self) -> Float64Array {
+        flat3(&self.sim.truth.left.pos_in_nav_m)
+    }
+    /// Estimated positions per sample after the §3.1 alignment, [x0, y0, z0, ...], m, map frame.
+    #[wasm_bindgen(js_name = estimatePositionsM)]
+    pub fn estimate_positions_m(&self) -> Float64Array {
+        let a = &self.report.alignment;
+        let v: Vec<[f64; 3]> = self
+            .t
+            .pos_in_nav_m
+            .iter()
+            .map(|p| {
+                let q = a.apply([p[0], p[1]]);
+                [q[0], q[1], p[2]]
+            })
+            .collect();
+        flat3(&v)
+    }
+    /// Walls, [x1, y1, x2, y2, ...], m.
+    pub fn walls(&self) -> Float64Array {
+        Float64Array::from(self.scene.map.walls.as_flattened())
+    }
+    /// Landmarks as `{name, x_m, y_m}` objects.
+    pub fn landmarks(&self) -> Result<JsValue, JsError> {
+        to_js(&self.scene.map.landmarks)
+    }
+    /// The simulated recording.
+    pub fn recording(&self) -> RawRecording {
+        RawRecording {
+            rec: self.sim.recording.clone(),
+            report: csv_import::ImportReport {
+                samples: self.sim.recording.len(),
+                ..Default::default()
+            },
+        }
+    }
+    /// The recording in the Footpath format.
+    #[wasm_bindgen(js_name = recordingCsv)]
+    pub fn recording_csv(&self) -> String {
+        write_footpath_csv(&self.sim.recording)
+    }
+    /// Per-sample truth CSV.
+    #[wasm_bindgen(js_name = truthCsv)]
+    pub fn truth_csv(&self) -> String {
+        self.sim.truth.samples_csv()
+    }
+}

@@ -65,3 +65,35 @@ fn errors_arrive_as_js_errors_with_position() {
     let e = StreamTracker::new(settings, 100.0).err().expect("an error");
     assert!(message(e).contains("unknown field `bogus`"));
 }
+
+const TYPE1: &str = include_str!("../../../www/scenes/type1-gait-lab.json");
+const TYPE1_REFERENCE: &str = include_str!("../reference/type1_seed1_step_errors.csv");
+
+#[wasm_bindgen_test]
+fn simulated_trial_matches_the_native_reference() {
+    let trial = footpath::wasm::simulate_trial("type1.json", TYPE1, 1, JsValue::UNDEFINED).unwrap();
+    let truth = trial.truth_positions_m().to_vec();
+    let est = trial.estimate_positions_m().to_vec();
+    assert_eq!(truth.len(), est.len());
+    assert_eq!(trial.walls().length(), 16);
+    let rows: Vec<Vec<f64>> = TYPE1_REFERENCE
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let report = trial.report().unwrap();
+    let errors = js_sys::Reflect::get(&report, &"errors".into()).unwrap();
+    let abs: Vec<f64> = serde_wasm_bindgen::from_value(js_sys::Reflect::get(&errors, &"absolute_m".into()).unwrap()).unwrap();
+    assert_eq!(abs.len(), rows.len());
+    for (k, r) in rows.iter().enumerate() {
+        assert!((abs[k] - r[5]).abs() < 1e-4, "step {k}: {} vs {}", abs[k], r[5]);
+    }
+}
+
+#[wasm_bindgen_test]
+fn a_bad_scene_is_a_js_error_with_its_position() {
+    let Err(e) = footpath::wasm::simulate_trial("s.json", "{\n \"version\": 1,\n oops }", 1, JsValue::UNDEFINED) else {
+        panic!("accepted a broken scene");
+    };
+    assert!(message(e).starts_with("s.json:3:"));
+}
