@@ -1,4 +1,6 @@
 // The page: file loading, the column-map dialog, and drawing. All computation happens in worker.js.
+import { initSimulate } from './simulate.js';
+
 const $ = (id) => document.getElementById(id);
 const STEP_FIELDS = 8; // index, time, x, y, z, heading, length, heading change (docs/API.md)
 
@@ -277,4 +279,9 @@ async function loadDemo() {
 $('demo-button').addEventListener('click', loadDemo);
 window.addEventListener('resize', () => { if (current) { drawTrajectory(); drawTrace(); } });
 matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => { if (current) { drawTrajectory(); drawTrace(); } });
+function request(message) {
+  const id = nextId++;
+  return new Promise((resolve) => { pending.set(id, resolve); worker.postMessage({ ...message, id }); });
+}
+initSimulate(request, download);
 loadDemo();

@@ -1,9 +1,26 @@
 // Processing runs here, off the main thread: import, track, and hand back flat typed arrays.
-import init, { importCsv, readHeader, detectColumnMap } from './pkg/footpath.js';
+import init, { importCsv, readHeader, detectColumnMap, simulateTrial } from './pkg/footpath.js';
 
 const ready = init({ module_or_path: new URL('./pkg/footpath_bg.wasm', import.meta.url) });
 
+async function simulate({ id, name, sceneText, seed, settings }) {
+  try {
+    await ready;
+    const trial = simulateTrial(name, sceneText, seed, settings ?? null);
+    const result = {
+      id, type: 'sim-result', name, seed, report: trial.report(), landmarks: trial.landmarks(),
+      truth: trial.truthPositionsM(), estimate: trial.estimatePositionsM(), walls: trial.walls(),
+      recordingCsv: trial.recordingCsv(), truthCsv: trial.truthCsv(),
+    };
+    trial.free();
+    self.postMessage(result, [result.truth.buffer, result.estimate.buffer, result.walls.buffer]);
+  } catch (e) {
+    self.postMessage({ id, type: 'sim-error', name, message: e?.message ?? String(e) });
+  }
+}
+
 self.onmessage = async (event) => {
+  if (event.data.kind === 'simulate') { simulate(event.data); return; }
   const { id, name, bytes, columnMap, settings } = event.data;
   try {
     await ready;

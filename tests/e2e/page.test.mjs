@@ -89,3 +89,37 @@ test('a broken file gives an error naming the line and column, and the page keep
   assert.deepEqual(problems, []);
   await context.close();
 });
+
+test('simulating a scene draws truth, estimate and the per-step errors; a bad seed is refused', async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  await processed(page);
+  await page.selectOption('#sim-scene', 'type2-rooms');
+  await page.fill('#sim-seed', '2');
+  await page.click('#sim-run');
+  await page.waitForSelector('body[data-sim="done"]', { timeout: 30000 });
+  assert.match(await page.textContent('#sim-status'), /type2-rooms, seed 2: (\d+) of \1 true steps/);
+  const summary = await page.textContent('#sim-summary');
+  const walked = Number(/Walked \(truth\)\s*([\d.]+) m/.exec(summary)[1]);
+  assert.ok(walked > 45 && walked < 65, `walked ${walked} m`);
+  assert.match(summary, /Largest landmark error \(Table 3\)\s*0\.\d+ m/);
+  for (const id of ['sim-map', 'sim-abs', 'sim-pct']) {
+    const inked = await page.evaluate((id) => {
+      const c = document.getElementById(id);
+      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      let n = 0;
+      for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - d[0]) + Math.abs(d[i + 1] - d[1]) + Math.abs(d[i + 2] - d[2]) > 60) n++;
+      return n;
+    }, id);
+    assert.ok(inked > 500, `${id} has ${inked} drawn pixels`);
+  }
+  await page.locator('#simulate').screenshot({ path: `${OUTPUT}simulate.png` });
+  // The recording downloads in the Footpath format.
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#sim-download-recording')]);
+  assert.equal(download.suggestedFilename(), 'type2-rooms-seed2.csv');
+  await page.fill('#sim-seed', '-3');
+  await page.click('#sim-run');
+  await page.waitForSelector('#sim-status.error');
+  assert.match(await page.textContent('#sim-status'), /whole number/);
+  assert.deepEqual(problems, []);
+  await context.close();
+});
