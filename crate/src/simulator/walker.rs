@@ -528,15 +528,24 @@ mod tests {
 
     #[test]
     fn quintic_matches_its_boundary_conditions() {
-        let q = Quintic::new(1.0, 2.0, 3.0, -1.0, 0.5, -2.0, 0.7);
-        let h = 1e-5;
-        let d = |t: f64| (q.at(t + h) - q.at(t - h)) / (2.0 * h);
-        let dd = |t: f64| (q.at(t + h) - 2.0 * q.at(t) + q.at(t - h)) / (h * h);
-        assert!((q.at(0.0) - 1.0).abs() < 1e-12 && (q.at(0.7) + 1.0).abs() < 1e-12);
-        // Inside the interval (clamping at the ends would spoil central differences there).
-        let e = 1e-3;
-        assert!((d(e) - 2.0).abs() < 0.02 && (d(0.7 - e) - 0.5).abs() < 0.02);
-        assert!((dd(2.0 * e) - 3.0).abs() < 0.3 && (dd(0.7 - 2.0 * e) + 2.0).abs() < 0.3);
+        let t = 0.7;
+        let q = Quintic::new(1.0, 2.0, 3.0, -1.0, 0.5, -2.0, t);
+        // Exact derivatives of Σ c_k u^k with u = t / T.
+        let d1 = |u: f64| {
+            (1..6)
+                .map(|k| k as f64 * q.c[k] * u.powi(k as i32 - 1))
+                .sum::<f64>()
+                / t
+        };
+        let d2 = |u: f64| {
+            (2..6)
+                .map(|k| (k * (k - 1)) as f64 * q.c[k] * u.powi(k as i32 - 2))
+                .sum::<f64>()
+                / (t * t)
+        };
+        assert!((q.at(0.0) - 1.0).abs() < 1e-12 && (q.at(t) + 1.0).abs() < 1e-12);
+        assert!((d1(0.0) - 2.0).abs() < 1e-12 && (d1(1.0) - 0.5).abs() < 1e-12);
+        assert!((d2(0.0) - 3.0).abs() < 1e-12 && (d2(1.0) + 2.0).abs() < 1e-12);
     }
 
     #[test]
