@@ -255,3 +255,134 @@ pub fn markdown_tables(eval: &Evaluation) -> String {
     }
     s
 }
+
+/// One row of the sensor-error ablation: the trials rerun with only some error sources switched on.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AblationRow {
+    /// Which error sources are on.
+    pub variant: String,
+    /// Type 1: mean over seeds of the cumulative absolute error, m·step.
+    pub type1_cumulative_m: f64,
+    /// Type 1: mean over seeds of the mean per-step error, m.
+    pub type1_mean_error_m: f64,
+    /// Type 2: mean over seeds of the loop misclosure, m.
+    pub type2_misclosure_m: f64,
+    /// Type 2: mean over seeds of the largest landmark error, m.
+    pub type2_max_landmark_m: f64,
+}
+
+/// The IMU error sources switched on one at a time (with quantisation), then all together: which part of the
+/// sensor model drives the error.
+pub fn sensor_ablation(
+    type1: &Scene,
+    type2: &Scene,
+    seeds: &[u64],
+    settings: &TrackerSettings,
+) -> Result<Vec<AblationRow>> {
+    type Edit = fn(&mut crate::simulator::imu::ImuModel);
+    fn quiet(m: &mut crate::simulator::imu::ImuModel) {
+        m.accel_noise_counts_at_100hz = [0.0; 3];
+        m.gyro_noise_std_radps = 0.0;
+        m.accel_scale_error_std = 0.0;
+        m.gyro_scale_error_std = 0.0;
+        m.accel_bias_std_mps2 = 0.0;
+        m.gyro_bias_std_radps = 0.0;
+        m.gyro_bias_walk_std = 0.0;
+        m.gyro_g_sensitivity_std = 0.0;
+    }
+    let d = crate::simulator::imu::ImuModel::default();
+    let variants: Vec<(&str, Option<Edit>)> = vec![
+        ("ideal sensors", None),
+        ("quantisation only", Some(|_| {})),
+        (
+            "+ white noise",
+            Some(|m| {
+                let d = crate::simulator::imu::ImuModel::default();
+                m.accel_noise_counts_at_100hz = d.accel_noise_counts_at_100hz;
+                m.gyro_noise_std_radps = d.gyro_noise_std_radps;
+            }),
+        ),
+        (
+            "+ residual biases and bias walk",
+            Some(|m| {
+                let d = crate::simulator::imu::ImuModel::default();
+                m.accel_bias_std_mps2 = d.accel_bias_std_mps2;
+                m.gyro_bias_std_radps = d.gyro_bias_std_radps;
+                m.gyro_bias_walk_std = d.gyro_bias_walk_std;
+            }),
+        ),
+        (
+            "+ residual scale and misalignment",
+            Some(|m| {
+                let d = crate::simulator::imu::ImuModel::default();
+                m.accel_scale_error_std = d.accel_scale_error_std;
+                m.gyro_scale_error_std = d.gyro_scale_error_std;
+            }),
+        ),
+        (
+            "+ gyro g-sensitivity",
+            Some(|m| {
+                m.gyro_g_sensitivity_std =
+                    crate::simulator::imu::ImuModel::default().gyro_g_sensitivity_std;
+            }),
+        ),
+    ];
+    let mut rows = Vec::new();
+    let mut run = |name: &str, edit: &dyn Fn(&mut Scene)| -> Result<()> {
+        let (mut a, mut b) = (type1.clone(), type2.clone());
+        edit(&mut a);
+        edit(&mut b);
+        let n = seeds.len().max(1) as f64;
+        let (mut c1, mut m1, mut c2, mut l2) = (0.0, 0.0, 0.0, 0.0);
+        for &s in seeds {
+            let r1 = run_imu_trial(&a, s, settings)?;
+            let r2 = run_imu_trial(&b, s, settings)?;
+            c1 += r1.errors.cumulative_m / n;
+            m1 += r1.errors.mean_m / n;
+            c2 += r2.misclosure.horizontal_m / n;
+            l2 += r2.max_landmark_error_m.unwrap_or(0.0) / n;
+        }
+        rows.push(AblationRow {
+            variant: name.into(),
+            type1_cumulative_m: c1,
+            type1_mean_error_m: m1,
+            type2_misclosure_m: c2,
+            type2_max_landmark_m: l2,
+        });
+        Ok(())
+    };
+    for (name, edit) in &variants {
+        match edit {
+            None => run(name, &|s: &mut Scene| s.sensors.ideal = true)?,
+            Some(f) => run(name, &|s: &mut Scene| {
+                s.sensors.imu = d.clone();
+                quiet(&mut s.sensors.imu);
+                f(&mut s.sensors.imu);
+            })?,
+        }
+    }
+    run("all (the default model)", &|_: &mut Scene| {})?;
+    Ok(rows)
+}
+
+/// The ablation as a Markdown table.
+pub fn markdown_ablation(rows: &[AblationRow]) -> String {
+    let mut s = String::from(
+        "**Sensor-error ablation (IMU system, mean over the seeds).** Each row adds one error source to \
+         quantisation alone; the last row is the full default model.\n\n\
+         | sensor model | Type 1 cumulative error (m) | Type 1 mean error (m) | Type 2 misclosure (m) | Type 2 max landmark error (m) |\n\
+         |---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "| {} | {:.2} | {:.3} | {:.3} | {:.3} |",
+            r.variant,
+            r.type1_cumulative_m,
+            r.type1_mean_error_m,
+            r.type2_misclosure_m,
+            r.type2_max_landmark_m
+        );
+    }
+    s
+}

@@ -226,7 +226,8 @@ fn static_noise_statistics_match_the_configured_model() {
             (gstd / gq - 1.0).abs() < 0.02,
             "gyro {k}: std {gstd}, expected {gq}"
         );
-        assert!((gmean - errors.gyro_bias_radps[k]).abs() < 1e-4);
+        let expected_gmean = errors.gyro_bias_radps[k];
+        assert!((gmean - expected_gmean).abs() < 1e-4);
     }
     // Quantised to whole counts.
     let counts = a[10][0] / m.accel_lsb_mps2;

@@ -37,6 +37,9 @@ pub struct ImuModel {
     pub gyro_noise_std_radps: f64,
     /// Residual gyro scale and misalignment after calibration, 1-sigma per element (paper §2.4: 1 %).
     pub gyro_scale_error_std: f64,
+    /// ITG-3200 linear acceleration sensitivity, 1-sigma per element, rad/s per m/s^2 (datasheet: 0.1 °/s/g).
+    /// The rest calibration with the foot flat absorbs its static part, so it acts on f − (0, 0, g).
+    pub gyro_g_sensitivity_std: f64,
     /// Residual gyro bias after the rest calibration, 1-sigma per axis, rad/s.
     pub gyro_bias_std_radps: f64,
     /// Gyro bias random walk, 1-sigma per sqrt(s), rad/s/sqrt(s).
@@ -59,6 +62,7 @@ impl Default for ImuModel {
             gyro_range_radps: 2000f64.to_radians(),
             gyro_noise_std_radps: 0.38f64.to_radians(),
             gyro_scale_error_std: 0.01,
+            gyro_g_sensitivity_std: 0.1f64.to_radians() / g,
             gyro_bias_std_radps: 0.02f64.to_radians(),
             gyro_bias_walk_std: 0.002f64.to_radians(),
             lever_arm_m: [0.0, 0.015, 0.0],
@@ -103,6 +107,7 @@ impl ImuModel {
         nonneg("accel_bias_std_mps2", self.accel_bias_std_mps2)?;
         nonneg("gyro_noise_std_radps", self.gyro_noise_std_radps)?;
         nonneg("gyro_scale_error_std", self.gyro_scale_error_std)?;
+        nonneg("gyro_g_sensitivity_std", self.gyro_g_sensitivity_std)?;
         nonneg("gyro_bias_std_radps", self.gyro_bias_std_radps)?;
         nonneg("gyro_bias_walk_std", self.gyro_bias_walk_std)?;
         if self
@@ -130,6 +135,8 @@ pub struct ImuErrors {
     pub gyro_scale: Matrix3<f64>,
     /// Gyro bias at the start, rad/s.
     pub gyro_bias_radps: Vector3<f64>,
+    /// Gyroscope g-sensitivity: measured += G f, rad/s per m/s^2.
+    pub gyro_g_sensitivity: Matrix3<f64>,
 }
 
 fn normal(rng: &mut impl Rng) -> f64 {
@@ -153,6 +160,7 @@ impl ImuErrors {
                 accel_bias_mps2: Vector3::zeros(),
                 gyro_scale: Matrix3::zeros(),
                 gyro_bias_radps: Vector3::zeros(),
+                gyro_g_sensitivity: Matrix3::zeros(),
             };
         }
         Self {
@@ -160,6 +168,7 @@ impl ImuErrors {
             accel_bias_mps2: normal3(rng, model.accel_bias_std_mps2),
             gyro_scale: matrix(rng, model.gyro_scale_error_std),
             gyro_bias_radps: normal3(rng, model.gyro_bias_std_radps),
+            gyro_g_sensitivity: matrix(rng, model.gyro_g_sensitivity_std),
         }
     }
 }
@@ -215,6 +224,7 @@ pub fn measure(
     let accel_noise =
         Vector3::from(model.accel_noise_counts_at_100hz) * noise_scale * model.accel_lsb_mps2;
     let mut bias = errors.gyro_bias_radps;
+    let flat_specific_force = Vector3::new(0.0, 0.0, 9.80665);
     let mut accel_out = Vec::with_capacity(n);
     let mut gyro_out = Vec::with_capacity(n);
     for k in 0..n {
@@ -235,7 +245,11 @@ pub fn measure(
             + errors.accel_bias_mps2
             + accel_noise.component_mul(&normal3(rng, 1.0));
         bias += normal3(rng, model.gyro_bias_walk_std * dt.sqrt());
-        let w_meas = w + errors.gyro_scale * w + bias + normal3(rng, model.gyro_noise_std_radps);
+        let w_meas = w
+            + errors.gyro_scale * w
+            + errors.gyro_g_sensitivity * (f - flat_specific_force)
+            + bias
+            + normal3(rng, model.gyro_noise_std_radps);
         accel_out.push(
             f_meas
                 .map(|v| quantise(v, model.accel_lsb_mps2, model.accel_range_mps2))
