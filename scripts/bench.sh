@@ -9,6 +9,12 @@ node -e '
   for (const b of fs.readdirSync(dir).filter((d) => d !== "report")) {
     const ms = JSON.parse(fs.readFileSync(`${dir}/${b}/new/estimates.json`)).median.point_estimate / 1e6;
     console.log(`  ${b.padEnd(45)} ${ms.toFixed(1)} ms = ${(720000 / ms / 1e3).toFixed(2)} M samples/s`);
+  }
+  const sim = "target/criterion/simulate_10_min";
+  console.log("native medians (criterion), simulating 10 minutes of walking:");
+  for (const b of fs.readdirSync(sim).filter((d) => d !== "report")) {
+    const ms = JSON.parse(fs.readFileSync(`${sim}/${b}/new/estimates.json`)).median.point_estimate / 1e6;
+    console.log(`  ${b.padEnd(60)} ${ms.toFixed(1)} ms`);
   }'
 bash scripts/build-wasm.sh
 node scripts/bench.mjs

@@ -1,5 +1,6 @@
 //! `cargo bench`: the IMU pipeline's throughput on an hour of 200 Hz samples (the demo walk, tiled), against
-//! the strapdown-only baseline in the same process. `npm run bench` prints the same for wasm in Node.
+//! the strapdown-only baseline in the same process, and the simulator on 10 minutes of walking. `npm run bench`
+//! prints the same for wasm in Node.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use footpath::calibration::calibrate_and_average;
 use footpath::recording::import_csv;
@@ -46,5 +47,54 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// Simulating 10 minutes of walking (Type 1 laps, every sensor on), against a baseline that only plans the walk
+/// and evaluates the foot poses, in the same process.
+fn bench_simulator(c: &mut Criterion) {
+    let p = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../www/scenes/type1-gait-lab.json"
+    );
+    let mut scene =
+        footpath::simulator::Scene::from_json(p, &std::fs::read_to_string(p).unwrap()).unwrap();
+    scene.path.laps = 65;
+    let sim = footpath::simulator::simulate(&scene, 1).unwrap();
+    let minutes = sim.recording.duration_s() / 60.0;
+    assert!((9.5..11.0).contains(&minutes), "{minutes} min");
+    let mut g = c.benchmark_group("simulate_10_min");
+    g.sample_size(10);
+    g.bench_function(
+        "simulate (walker + 2 IMUs + proximity + ultrasound + truth)",
+        |b| {
+            b.iter(|| {
+                black_box(
+                    footpath::simulator::simulate(black_box(&scene), 1)
+                        .unwrap()
+                        .recording
+                        .len(),
+                )
+            })
+        },
+    );
+    let mut poses_only = scene.clone();
+    poses_only.sensors.ideal = true;
+    poses_only.sensors.imu_count = 1;
+    poses_only.sensors.proximity.enabled = false;
+    poses_only.sensors.ultrasound.enabled = false;
+    g.bench_function(
+        "baseline: ideal single IMU, no proximity or ultrasound",
+        |b| {
+            b.iter(|| {
+                black_box(
+                    footpath::simulator::simulate(black_box(&poses_only), 1)
+                        .unwrap()
+                        .recording
+                        .len(),
+                )
+            })
+        },
+    );
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_simulator);
 criterion_main!(benches);
