@@ -386,3 +386,19 @@ pub fn markdown_ablation(rows: &[AblationRow]) -> String {
     }
     s
 }
+
+/// The generated part of `docs/RESULTS.md`: Tables 1-3 and the ablation for these seeds.
+pub fn results_markdown(
+    type1: &Scene,
+    type2: &Scene,
+    seeds: &[u64],
+    settings: &TrackerSettings,
+) -> Result<String> {
+    let eval = evaluate_all(type1, type2, seeds, settings)?;
+    let ablation = sensor_ablation(type1, type2, seeds, settings)?;
+    Ok(format!(
+        "{}\n{}",
+        markdown_tables(&eval),
+        markdown_ablation(&ablation)
+    ))
+}

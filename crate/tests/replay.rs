@@ -150,3 +150,26 @@ fn simulated_type1_trial_matches_committed_reference() {
         }
     }
 }
+
+/// docs/RESULTS.md carries the output of `footpath eval`; this keeps it current.
+#[test]
+fn results_doc_matches_footpath_eval() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../www/scenes/");
+    let load = |n: &str| {
+        let p = format!("{dir}{n}");
+        footpath::simulator::Scene::from_json(&p, &std::fs::read_to_string(&p).unwrap()).unwrap()
+    };
+    let tables = footpath::experiments::results_markdown(
+        &load("type1-gait-lab.json"),
+        &load("type2-rooms.json"),
+        &[1, 2, 3],
+        &TrackerSettings::default(),
+    )
+    .unwrap();
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/RESULTS.md"))
+        .unwrap();
+    assert!(
+        doc.contains(&tables),
+        "docs/RESULTS.md is out of date: run `cargo run --release --bin footpath -- eval --update docs/RESULTS.md`"
+    );
+}

@@ -167,15 +167,8 @@ fn run(cli: Cli) -> Result<(), String> {
                 .map_err(|e| e.to_string())
             };
             let (t1, t2) = (load("type1-gait-lab.json")?, load("type2-rooms.json")?);
-            let eval = footpath::experiments::evaluate_all(&t1, &t2, &seeds, &settings)
+            let tables = footpath::experiments::results_markdown(&t1, &t2, &seeds, &settings)
                 .map_err(|e| e.to_string())?;
-            let ablation = footpath::experiments::sensor_ablation(&t1, &t2, &seeds, &settings)
-                .map_err(|e| e.to_string())?;
-            let tables = format!(
-                "{}\n{}",
-                footpath::experiments::markdown_tables(&eval),
-                footpath::experiments::markdown_ablation(&ablation)
-            );
             println!("{tables}");
             if let Some(p) = update {
                 let text = String::from_utf8_lossy(&read(&p)?).into_owned();
