@@ -317,3 +317,56 @@ fn bad_scenes_are_errors_naming_the_place() {
         .to_string()
         .contains("colour"));
 }
+
+#[test]
+fn a_pause_at_a_waypoint_stops_both_feet_side_by_side() {
+    let text = r#"{"version": 1, "name": "stop", "path": {"waypoints": [
+        {"x_m": 0, "y_m": 0}, {"x_m": 5, "y_m": 0, "pause_s": 4}, {"x_m": 5, "y_m": 5}]}}"#;
+    let sc = Scene::from_json("stop.json", text).unwrap();
+    let sim = simulate(&sc, 4).unwrap();
+    let t = &sim.truth;
+    let dt = sim.recording.median_dt_s();
+    // The longest interval with both feet flat, after the start.
+    let start = (sc.walker.stand_start_s / dt) as usize + 1;
+    let (mut best, mut run, mut at) = (0, 0, 0);
+    for i in start..t.time_s.len() {
+        if t.left.phase[i] == GaitPhase::FootFlat && t.right.phase[i] == GaitPhase::FootFlat {
+            run += 1;
+            if run > best {
+                best = run;
+                at = i;
+            }
+        } else {
+            run = 0;
+        }
+    }
+    let still_s = best as f64 * dt;
+    assert!(
+        (3.95..4.6).contains(&still_s),
+        "both feet flat for {still_s} s"
+    );
+    let (l, r) = (t.left.pos_in_nav_m[at], t.right.pos_in_nav_m[at]);
+    // Side by side across the heading (45° mid-corner here), a step width apart, at the rounded corner.
+    let apart = (l[0] - r[0]).hypot(l[1] - r[1]);
+    assert!((apart - sc.walker.step_width_m).abs() < 0.01, "{l:?} {r:?}");
+    let mid = [(l[0] + r[0]) / 2.0, (l[1] + r[1]) / 2.0];
+    assert!((mid[0] - 5.0).hypot(mid[1]) < 0.3, "stopped at {mid:?}");
+    // The tracker sees one long stance there, not a walk on the spot.
+    let samples = calibrate_and_average(&sim.recording, None).unwrap();
+    let tr = track(
+        &samples,
+        sim.recording.proximity.as_ref(),
+        &TrackerSettings::default(),
+    )
+    .unwrap();
+    let longest = tr
+        .steps
+        .iter()
+        .skip(1)
+        .map(|s| (s.stance_last - s.stance_first) as f64 * dt)
+        .fold(0.0, f64::max);
+    assert!(
+        longest > 3.5,
+        "longest detected stance after the start {longest} s"
+    );
+}
