@@ -370,3 +370,45 @@ fn a_pause_at_a_waypoint_stops_both_feet_side_by_side() {
         "longest detected stance after the start {longest} s"
     );
 }
+
+#[test]
+fn a_calibration_session_carries_its_true_calibration() {
+    use footpath::simulator::calibration_session::{
+        simulate_calibration_session, CalibrationSessionSettings, SegmentKind,
+    };
+    let sensors = footpath::simulator::scene::SensorSettings::default();
+    let s =
+        simulate_calibration_session(&CalibrationSessionSettings::default(), &sensors, 9).unwrap();
+    let statics: Vec<_> = s
+        .segments
+        .iter()
+        .filter(|g| g.kind == SegmentKind::Static)
+        .collect();
+    assert_eq!(statics.len(), 12);
+    let raw = calibrate_and_average(&s.recording, None).unwrap();
+    let fixed = calibrate_and_average(&s.recording, Some(&s.truth)).unwrap();
+    let mean_norm = |x: &footpath::calibration::ImuSamples, a: usize, b: usize| {
+        let m = (a..=b).fold(Vector3::zeros(), |acc, i| {
+            acc + Vector3::from(x.accel_in_body_mps2[i])
+        });
+        (m / (b - a + 1) as f64).norm()
+    };
+    let (mut worst_raw, mut worst_fixed) = (0.0f64, 0.0f64);
+    for g in &statics {
+        worst_raw = worst_raw.max((mean_norm(&raw, g.first, g.last) / 9.80665 - 1.0).abs());
+        worst_fixed = worst_fixed.max((mean_norm(&fixed, g.first, g.last) / 9.80665 - 1.0).abs());
+    }
+    // Raw: off by percent; with the true calibration: within noise and quantisation.
+    assert!(worst_raw > 0.01, "raw |a| at most {worst_raw} off");
+    assert!(
+        worst_fixed < 5e-4,
+        "calibrated |a| at most {worst_fixed} off"
+    );
+    // The same seed's walk with raw output has the same device: the true calibration fixes it as well.
+    let mut sc = scene("type1-gait-lab");
+    sc.sensors.imu.output = footpath::simulator::imu::ImuOutput::Raw;
+    let walk = simulate(&sc, 9).unwrap();
+    let w = calibrate_and_average(&walk.recording, Some(&s.truth)).unwrap();
+    let n = 200; // standing still at the start
+    assert!((mean_norm(&w, 0, n) / 9.80665 - 1.0).abs() < 5e-4);
+}

@@ -46,6 +46,31 @@ pub struct ImuModel {
     pub gyro_bias_walk_std: f64,
     /// Lever arm of IMU 0 from the body origin, m, body frame (IMU 1 sits at the opposite arm).
     pub lever_arm_m: [f64; 3],
+    /// What the recording holds: `calibrated` (the residual errors above) or `raw` (the uncalibrated sensor
+    /// below, the same device for the same seed in walks and calibration sessions).
+    pub output: ImuOutput,
+    /// Uncalibrated accelerometer scale error, 1-sigma per axis (ADXL345: 3.5–4.3 mg/LSB, so about 3 %).
+    pub raw_accel_scale_std: f64,
+    /// Uncalibrated accelerometer cross-axis coupling, 1-sigma per element (ADXL345: ±1 %).
+    pub raw_accel_cross_axis_std: f64,
+    /// Uncalibrated accelerometer zero-g offset, 1-sigma per axis, m/s^2 (ADXL345: ±40 mg x/y, ±80 mg z).
+    pub raw_accel_bias_std_mps2: [f64; 3],
+    /// Uncalibrated gyro scale error, 1-sigma per axis (ITG-3200: ±6 %).
+    pub raw_gyro_scale_std: f64,
+    /// Uncalibrated gyro cross-axis coupling, 1-sigma per element (ITG-3200: ±2 %).
+    pub raw_gyro_cross_axis_std: f64,
+    /// Uncalibrated gyro zero-rate offset, 1-sigma per axis, rad/s (ITG-3200: ±40 °/s).
+    pub raw_gyro_bias_std_radps: f64,
+}
+
+/// Which errors the simulated IMU output carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ImuOutput {
+    /// After the §2.1 calibration: the paper's residual errors.
+    Calibrated,
+    /// Before any calibration: the datasheet's tolerances.
+    Raw,
 }
 
 impl Default for ImuModel {
@@ -66,6 +91,13 @@ impl Default for ImuModel {
             gyro_bias_std_radps: 0.02f64.to_radians(),
             gyro_bias_walk_std: 0.002f64.to_radians(),
             lever_arm_m: [0.0, 0.015, 0.0],
+            output: ImuOutput::Calibrated,
+            raw_accel_scale_std: 0.03,
+            raw_accel_cross_axis_std: 0.01,
+            raw_accel_bias_std_mps2: [0.015 * g, 0.015 * g, 0.027 * g],
+            raw_gyro_scale_std: 0.02,
+            raw_gyro_cross_axis_std: 0.007,
+            raw_gyro_bias_std_radps: 10f64.to_radians(),
         }
     }
 }
@@ -110,6 +142,14 @@ impl ImuModel {
         nonneg("gyro_g_sensitivity_std", self.gyro_g_sensitivity_std)?;
         nonneg("gyro_bias_std_radps", self.gyro_bias_std_radps)?;
         nonneg("gyro_bias_walk_std", self.gyro_bias_walk_std)?;
+        nonneg("raw_accel_scale_std", self.raw_accel_scale_std)?;
+        nonneg("raw_accel_cross_axis_std", self.raw_accel_cross_axis_std)?;
+        for v in self.raw_accel_bias_std_mps2 {
+            nonneg("raw_accel_bias_std_mps2", v)?;
+        }
+        nonneg("raw_gyro_scale_std", self.raw_gyro_scale_std)?;
+        nonneg("raw_gyro_cross_axis_std", self.raw_gyro_cross_axis_std)?;
+        nonneg("raw_gyro_bias_std_radps", self.raw_gyro_bias_std_radps)?;
         if self
             .lever_arm_m
             .iter()
@@ -151,7 +191,50 @@ fn matrix(rng: &mut impl Rng, std: f64) -> Matrix3<f64> {
     Matrix3::from_fn(|_, _| normal(rng) * std)
 }
 
+fn scale_and_coupling(rng: &mut impl Rng, scale_std: f64, cross_std: f64) -> Matrix3<f64> {
+    Matrix3::from_fn(|r, c| normal(rng) * if r == c { scale_std } else { cross_std })
+}
+
 impl ImuErrors {
+    /// Draw one device's uncalibrated errors (`ImuOutput::Raw`).
+    pub fn draw_raw(model: &ImuModel, rng: &mut impl Rng) -> Self {
+        let accel_scale = scale_and_coupling(
+            rng,
+            model.raw_accel_scale_std,
+            model.raw_accel_cross_axis_std,
+        );
+        let b = model.raw_accel_bias_std_mps2;
+        let accel_bias_mps2 =
+            Vector3::new(normal(rng) * b[0], normal(rng) * b[1], normal(rng) * b[2]);
+        let gyro_scale =
+            scale_and_coupling(rng, model.raw_gyro_scale_std, model.raw_gyro_cross_axis_std);
+        Self {
+            accel_scale,
+            accel_bias_mps2,
+            gyro_scale,
+            gyro_bias_radps: normal3(rng, model.raw_gyro_bias_std_radps),
+            gyro_g_sensitivity: matrix(rng, model.gyro_g_sensitivity_std),
+        }
+    }
+
+    /// The calibration that undoes these errors (Eqs. 2 and 4): measured = (I + S) x + b, so
+    /// E = (I + S)⁻¹ and the bias is b.
+    pub fn true_calibration(&self, imu: usize) -> crate::calibration::ImuCalibration {
+        let inv = |s: &Matrix3<f64>| {
+            (Matrix3::identity() + s)
+                .try_inverse()
+                .unwrap_or_else(Matrix3::identity)
+        };
+        let rows = |m: Matrix3<f64>| [0, 1, 2].map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]]);
+        crate::calibration::ImuCalibration {
+            imu,
+            accel_correction: rows(inv(&self.accel_scale)),
+            accel_bias_mps2: self.accel_bias_mps2.into(),
+            gyro_correction: rows(inv(&self.gyro_scale)),
+            gyro_bias_radps: self.gyro_bias_radps.into(),
+        }
+    }
+
     /// Draw one IMU's errors; all zero when `ideal`.
     pub fn draw(model: &ImuModel, ideal: bool, rng: &mut impl Rng) -> Self {
         if ideal {

@@ -1,6 +1,7 @@
 //! The walk simulator: both feet walking a scene's path, and the seed hardware's sensors on them
 //! (two ADXL345 + ITG-3200 IMUs, toe/heel proximity, HC-SR04 ultrasound), with the truth. Deterministic for a
 //! given seed: each sensor draws from its own ChaCha8 stream.
+pub mod calibration_session;
 pub mod imu;
 pub mod path;
 pub mod proximity;
@@ -35,10 +36,25 @@ pub struct Simulation {
 /// Longest walk simulated, s (a guard against runaway scenes).
 pub const MAX_DURATION_S: f64 = 4.0 * 3600.0;
 
-fn rng(seed: u64, stream: u64) -> ChaCha8Rng {
+pub(crate) fn rng(seed: u64, stream: u64) -> ChaCha8Rng {
     let mut r = ChaCha8Rng::seed_from_u64(seed);
     r.set_stream(stream);
     r
+}
+
+/// The errors of IMU `k`: the residuals after calibration, or the raw device's errors, drawn from a stream of
+/// their own so that a walk and a calibration session with the same seed share the device.
+pub(crate) fn device_errors(
+    model: &imu::ImuModel,
+    ideal: bool,
+    seed: u64,
+    k: usize,
+    r: &mut ChaCha8Rng,
+) -> ImuErrors {
+    match (ideal, model.output) {
+        (false, imu::ImuOutput::Raw) => ImuErrors::draw_raw(model, &mut rng(seed, 40 + k as u64)),
+        _ => ImuErrors::draw(model, ideal, r),
+    }
 }
 
 /// Simulate `scene` with `seed`.
@@ -88,7 +104,7 @@ pub fn simulate(scene: &Scene, seed: u64) -> Result<Simulation> {
     let mut imu_errors = Vec::new();
     for k in 0..sensors.imu_count {
         let mut r = rng(seed, 10 + k as u64);
-        let errors = ImuErrors::draw(&sensors.imu, sensors.ideal, &mut r);
+        let errors = device_errors(&sensors.imu, sensors.ideal, seed, k, &mut r);
         // With one IMU it sits at the body origin; two sit at opposite lever arms.
         let arm_sign = match (sensors.imu_count, k) {
             (1, _) => 0.0,
@@ -161,7 +177,14 @@ pub fn simulate(scene: &Scene, seed: u64) -> Result<Simulation> {
     md.insert("sample_rate_hz".into(), rate.to_string());
     md.insert(
         "imu".into(),
-        format!("{} x ADXL345 + ITG-3200 (calibrated)", sensors.imu_count),
+        format!(
+            "{} x ADXL345 + ITG-3200 ({})",
+            sensors.imu_count,
+            match sensors.imu.output {
+                imu::ImuOutput::Calibrated => "calibrated",
+                imu::ImuOutput::Raw => "raw",
+            }
+        ),
     );
     if sensors.ideal {
         md.insert("sensors".into(), "ideal".into());

@@ -79,6 +79,21 @@ enum Command {
         #[arg(long)]
         update: Option<PathBuf>,
     },
+    /// Simulate a calibration session (static poses and ~180° turns) of the raw device for `--seed`; writes the
+    /// recording, `<stem>.truth.json` (the calibration that undoes the device's errors) and
+    /// `<stem>.segments.csv`. A walk simulated with `sensors.imu.output = "raw"` and the same seed uses the same
+    /// device.
+    SimulateSession {
+        /// Session settings (JSON, docs/SCENES.md); absent fields keep the defaults.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Random seed: the device and the session.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Recording to write (Footpath format).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Simulate a scene: writes the recording (Footpath format) and its truth beside it.
     Simulate {
         /// Scene file (JSON, docs/SCENES.md), e.g. www/scenes/type1-gait-lab.json.
@@ -184,6 +199,54 @@ fn run(cli: Cli) -> Result<(), String> {
                 std::fs::write(&p, new).map_err(|e| format!("{}: {e}", p.display()))?;
                 println!("updated {}", p.display());
             }
+        }
+        Command::SimulateSession { config, seed, out } => {
+            use footpath::simulator::calibration_session::{
+                simulate_calibration_session, CalibrationSessionSettings,
+            };
+            let settings: CalibrationSessionSettings = match &config {
+                Some(p) => serde_json::from_slice(&read(p)?).map_err(|e| {
+                    format!(
+                        "{}:{}:{}: session settings: {e}",
+                        p.display(),
+                        e.line(),
+                        e.column()
+                    )
+                })?,
+                None => CalibrationSessionSettings::default(),
+            };
+            let sensors = footpath::simulator::scene::SensorSettings::default();
+            let s = simulate_calibration_session(&settings, &sensors, seed)
+                .map_err(|e| e.to_string())?;
+            let stem = out
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let write = |p: PathBuf, text: String| {
+                std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))
+            };
+            write(out.clone(), write_footpath_csv(&s.recording))?;
+            write(
+                out.with_file_name(format!("{stem}.truth.json")),
+                serde_json::to_string_pretty(&s.truth).expect("serialisable"),
+            )?;
+            let mut seg = String::from("kind,first sample,last sample\n");
+            for g in &s.segments {
+                seg.push_str(&format!(
+                    "{},{},{}\n",
+                    serde_json::to_string(&g.kind).unwrap().trim_matches('"'),
+                    g.first,
+                    g.last
+                ));
+            }
+            write(out.with_file_name(format!("{stem}.segments.csv")), seg)?;
+            println!(
+                "calibration session, seed {seed}: {:.1} s, {} samples, {} static poses, rotations of {} deg",
+                s.recording.duration_s(),
+                s.recording.len(),
+                settings.poses,
+                s.rotation_angles_deg.iter().map(|a| format!("{a:.0}")).collect::<Vec<_>>().join(", ")
+            );
         }
         Command::Simulate { scene, seed, out } => {
             let name = scene.display().to_string();
