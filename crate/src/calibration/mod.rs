@@ -1,7 +1,10 @@
-//! Applying an IMU calibration (Eqs. 2 and 4) and averaging two IMUs (§2.1).
-//!
-//! The solver that finds E and b from a calibration session belongs to the calibration issue; this module
-//! holds the file model and its application, which the tracker needs.
+//! IMU calibration (§2.1): the calibration file and its application (Eqs. 2 and 4), averaging two IMUs, and the
+//! equipment-free solver: [`segment`] splits a session into static poses and rotations, [`solve`] finds E and b.
+pub mod segment;
+pub mod solve;
+
+pub use solve::{calibrate_session, CalibrationSettings, SessionCalibration};
+
 use crate::error::{setting, Result};
 use crate::recording::Recording;
 use nalgebra::{Matrix3, Vector3};

@@ -1,5 +1,5 @@
 //! A simulated calibration session (§2.1): the board held still in `poses` orientations, turned about 180°
-//! about a horizontal axis between them, with the uncalibrated (raw) sensor of the same device as a walk with
+//! between them, with the uncalibrated (raw) sensor of the same device as a walk with
 //! the same seed. The truth is the calibration that undoes the device's errors, and the segment boundaries.
 use super::imu;
 use super::scene::SensorSettings;
@@ -107,7 +107,7 @@ pub fn simulate_calibration_session(
     let dt = 1.0 / rate;
     let mut rng = super::rng(seed, 50);
 
-    // Orientation keyframes: each rotation turns about a horizontal nav axis by about `rotation_deg`.
+    // Orientation keyframes: each rotation turns by about `rotation_deg`.
     let mut attitude = Vec::new();
     let mut segments = Vec::new();
     let mut angles = Vec::new();
@@ -127,8 +127,16 @@ pub fn simulate_calibration_session(
     };
     push_hold(&mut attitude, &mut segments, c, session.first_hold_s);
     for _ in 1..session.poses {
+        // A random azimuth and an elevation within ±60°: the hand re-grips the board between turns. About a
+        // horizontal axis, 180° would only flip gravity's sign in the body frame; the elevation gives new
+        // orientations.
         let azimuth = rng.random::<f64>() * std::f64::consts::TAU;
-        let axis = Unit::new_normalize(Vector3::new(azimuth.cos(), azimuth.sin(), 0.0));
+        let elevation = (rng.random::<f64>() * 2.0 - 1.0) * 60f64.to_radians();
+        let axis = Unit::new_normalize(Vector3::new(
+            azimuth.cos() * elevation.cos(),
+            azimuth.sin() * elevation.cos(),
+            elevation.sin(),
+        ));
         let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
         let gauss: f64 = rng.sample(rand_distr::StandardNormal);
         let angle = sign
