@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 pub struct CalibrationSettings {
     /// Segmentation.
     pub segment: SegmentSettings,
-    /// Motions turning less than this are not used as rotations, deg.
+    /// Motions turning (∫|ω| dt) less than this are not used as rotations, deg.
     pub min_rotation_deg: f64,
     /// Rotations of at least `large_rotation_deg` needed for E_ω.
     pub min_rotations: usize,
@@ -75,8 +75,10 @@ pub struct RotationReport {
     pub first: usize,
     /// Last moving sample.
     pub last: usize,
-    /// Angle turned by the calibrated gyro, deg.
+    /// Net rotation from pose to pose by the calibrated gyro, deg.
     pub angle_deg: f64,
+    /// Total angle turned, ∫|ω| dt, deg (a full turn about the vertical nets 0° but turns 360°).
+    pub turned_deg: f64,
     /// Angle between predicted and measured gravity, uncalibrated sensor, deg.
     pub error_before_deg: f64,
     /// The same after calibration, deg.
@@ -319,14 +321,15 @@ fn clipped(
     range: std::ops::RangeInclusive<usize>,
     above: f64,
 ) -> Option<(usize, f64)> {
+    let x = &x[range];
     for axis in 0..3 {
-        let peak = range.clone().map(|i| x[i][axis].abs()).fold(0.0, f64::max);
+        let peak = x.iter().map(|v| v[axis].abs()).fold(0.0, f64::max);
         if peak <= above {
             continue;
         }
         let mut run = 0;
-        for i in range.clone() {
-            run = if x[i][axis].abs() >= peak * (1.0 - 1e-9) {
+        for v in x {
+            run = if v[axis].abs() >= peak * (1.0 - 1e-9) {
                 run + 1
             } else {
                 0
@@ -444,6 +447,17 @@ fn calibrate_imu(
         ));
     }
     let slots = accel_slots(triangular);
+    let worst_scale_std = [0, 1, 2]
+        .iter()
+        .filter_map(|&k| stds[slots.iter().position(|&s| s == (k, k)).expect("diagonal")])
+        .fold(0.0, f64::max);
+    if worst_scale_std > 1e-3 {
+        warnings.push(format!(
+            "the poses are poorly spread: the accelerometer scale is only known to ±{:.2} %; add poses between \
+             the ones you have (tilted, on edges, corners up)",
+            100.0 * worst_scale_std
+        ));
+    }
     let mut accel_parameters: Vec<Parameter> = slots
         .iter()
         .enumerate()
@@ -507,6 +521,11 @@ fn calibrate_imu(
         let angle = integrate(&unbiased, &Matrix3::identity(), dt)
             .angle()
             .to_degrees();
+        let turned = unbiased
+            .iter()
+            .map(|w| w.norm() * dt)
+            .sum::<f64>()
+            .to_degrees();
         let before = RotationData {
             gyro: raw,
             dt_s: dt,
@@ -521,7 +540,7 @@ fn calibrate_imu(
             g_after: ea * (means[m.to_pose] - ba),
         };
         let clip = clipped(gyro, a.last..=b.first, 1.0);
-        let used = angle >= settings.min_rotation_deg && clip.is_none();
+        let used = turned >= settings.min_rotation_deg && clip.is_none();
         if let Some((axis, v)) = clip {
             warnings.push(format!(
                 "rotation {}: the gyro's {} axis clips at {:.0} deg/s, not used: turn more slowly",
@@ -534,6 +553,7 @@ fn calibrate_imu(
             first: m.first,
             last: m.last,
             angle_deg: angle,
+            turned_deg: turned,
             error_before_deg: (err_before.norm()).asin().to_degrees(),
             error_after_deg: 0.0,
             used,
@@ -543,15 +563,15 @@ fn calibrate_imu(
     let large: Vec<usize> = reports
         .iter()
         .enumerate()
-        .filter(|(_, r)| r.used && r.angle_deg >= settings.large_rotation_deg)
+        .filter(|(_, r)| r.used && r.turned_deg >= settings.large_rotation_deg)
         .map(|(k, _)| k)
         .collect();
     if large.len() < settings.min_rotations {
         let small = reports
             .iter()
             .enumerate()
-            .find(|(_, r)| r.angle_deg < settings.large_rotation_deg)
-            .map(|(k, r)| format!(" (rotation {} is only {:.0}°)", k + 1, r.angle_deg))
+            .find(|(_, r)| r.turned_deg < settings.large_rotation_deg)
+            .map(|(k, r)| format!(" (rotation {} is only {:.0}°)", k + 1, r.turned_deg))
             .unwrap_or_default();
         return Err(setting(
             "calibration.session",
@@ -690,20 +710,20 @@ pub fn calibrate_session(
         return Err(setting("recording.imus", "the session has no IMU"));
     }
     for (k, imu) in rec.imus.iter().enumerate() {
-        let bad = imu
-            .accel_in_body_mps2
-            .iter()
-            .chain(&imu.gyro_in_body_radps)
-            .position(|v| v.iter().any(|x| !x.is_finite()));
-        if let Some(i) = bad {
-            return Err(setting(
-                "calibration.session",
-                format!("IMU {k}, sample {i}: not a finite number"),
-            ));
+        for (what, x) in [
+            ("accelerometer", &imu.accel_in_body_mps2),
+            ("gyro", &imu.gyro_in_body_radps),
+        ] {
+            if let Some(i) = x.iter().position(|v| v.iter().any(|x| !x.is_finite())) {
+                return Err(setting(
+                    "calibration.session",
+                    format!("IMU {k} {what}, sample {i}: not a finite number"),
+                ));
+            }
         }
     }
     let dt = rec.median_dt_s();
-    if !(dt > 0.0) {
+    if dt.is_nan() || dt <= 0.0 {
         return Err(setting(
             "calibration.session",
             "the session needs at least two samples",

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CalibrationSessionSettings {
-    /// Static orientations, the first one included.
+    /// Static orientations, the first one included (24 spread them well enough for 0.1 % scale; 12 often not).
     pub poses: usize,
     /// Rest at the first pose, s (the gyro bias comes from it).
     pub first_hold_s: f64,
@@ -32,7 +32,7 @@ pub struct CalibrationSessionSettings {
 impl Default for CalibrationSessionSettings {
     fn default() -> Self {
         Self {
-            poses: 12,
+            poses: 24,
             first_hold_s: 5.0,
             hold_s: 3.0,
             rotation_s: 2.0,

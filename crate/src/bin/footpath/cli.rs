@@ -215,14 +215,15 @@ fn print_calibration(cal: &footpath::calibration::SessionCalibration) {
                 p.error_after_percent
             );
         }
-        println!("  rotation  samples        angle (deg)  gravity error before  after (deg)  used");
+        println!("  rotation  samples        net / turned (deg)  gravity error before  after (deg)  used");
         for (k, q) in r.rotations.iter().enumerate() {
             println!(
-                "  {:>8}  {:>6}-{:<6}  {:>9.1}    {:>10.3}            {:>8.3}     {}",
+                "  {:>8}  {:>6}-{:<6}  {:>6.1} / {:>6.1}     {:>10.3}            {:>8.3}     {}",
                 k + 1,
                 q.first,
                 q.last,
                 q.angle_deg,
+                q.turned_deg,
                 q.error_before_deg,
                 q.error_after_deg,
                 if q.used { "yes" } else { "no" }
