@@ -384,7 +384,7 @@ fn a_calibration_session_carries_its_true_calibration() {
         .iter()
         .filter(|g| g.kind == SegmentKind::Static)
         .collect();
-    assert_eq!(statics.len(), 12);
+    assert_eq!(statics.len(), CalibrationSessionSettings::default().poses);
     let raw = calibrate_and_average(&s.recording, None).unwrap();
     let fixed = calibrate_and_average(&s.recording, Some(&s.truth)).unwrap();
     let mean_norm = |x: &footpath::calibration::ImuSamples, a: usize, b: usize| {

@@ -26,6 +26,44 @@ pub struct ImuCalibration {
     pub gyro_correction: [[f64; 3]; 3],
     /// b_ω, rad/s.
     pub gyro_bias_radps: [f64; 3],
+    /// How well the session fitted (absent in hand-written files).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub residuals: Option<Residuals>,
+}
+
+/// The fit quality of a solved calibration, stored with it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Residuals {
+    /// `upper-triangular` or `diagonal` E_a.
+    pub accel_model: String,
+    /// Whether E_ω was estimated (else the identity).
+    pub gyro_scale_estimated: bool,
+    /// (|a_c| − g) / g per static pose after calibration, %.
+    pub accel_pose_error_percent: Vec<f64>,
+    /// Gravity prediction error per rotation after calibration, deg.
+    pub gyro_rotation_error_deg: Vec<f64>,
+    /// RMS of the pose errors, %.
+    pub accel_rms_percent: f64,
+    /// RMS of the rotation errors used in the solve, deg.
+    pub gyro_rms_deg: f64,
+}
+
+/// Units of the numbers in a calibration file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Units {
+    /// Accelerometer bias unit: `m/s^2`.
+    pub accel: String,
+    /// Gyro bias unit: `rad/s`.
+    pub gyro: String,
+}
+
+impl Default for Units {
+    fn default() -> Self {
+        Self {
+            accel: "m/s^2".into(),
+            gyro: "rad/s".into(),
+        }
+    }
 }
 
 impl ImuCalibration {
@@ -38,6 +76,7 @@ impl ImuCalibration {
             accel_bias_mps2: [0.0; 3],
             gyro_correction: eye,
             gyro_bias_radps: [0.0; 3],
+            residuals: None,
         }
     }
 }
@@ -53,6 +92,9 @@ pub struct CalibrationFile {
     /// ISO 8601 date of the calibration session.
     #[serde(default)]
     pub date: String,
+    /// Units of the biases (E is dimensionless).
+    #[serde(default)]
+    pub units: Units,
     /// One entry per calibrated IMU.
     pub imus: Vec<ImuCalibration>,
 }
@@ -76,6 +118,15 @@ impl CalibrationFile {
             return Err(setting(
                 "calibration.version",
                 format!("version {} is not supported", cal.version),
+            ));
+        }
+        if cal.units != Units::default() {
+            return Err(setting(
+                "calibration.units",
+                format!(
+                    "biases must be in m/s^2 and rad/s, not {} and {}",
+                    cal.units.accel, cal.units.gyro
+                ),
             ));
         }
         for c in &cal.imus {

@@ -679,6 +679,14 @@ fn calibrate_imu(
             accel_bias_mps2: ba.into(),
             gyro_correction: rows(eg),
             gyro_bias_radps: bg.into(),
+            residuals: Some(super::Residuals {
+                accel_model: if triangular { "upper-triangular" } else { "diagonal" }.into(),
+                gyro_scale_estimated,
+                accel_pose_error_percent: poses.iter().map(|p| p.error_after_percent).collect(),
+                gyro_rotation_error_deg: reports.iter().map(|r| r.error_after_deg).collect(),
+                accel_rms_percent,
+                gyro_rms_deg: (sq / k_used.max(1) as f64).sqrt(),
+            }),
         },
         ImuReport {
             imu,
@@ -756,6 +764,7 @@ pub fn calibrate_session(
             version: CALIBRATION_VERSION,
             device: rec.metadata.get("device").cloned().unwrap_or_default(),
             date: String::new(),
+            units: super::Units::default(),
             imus,
         },
         reports,

@@ -202,6 +202,7 @@ pub fn simulate_calibration_session(
             version: crate::calibration::CALIBRATION_VERSION,
             device: format!("footpath simulator, seed {seed}"),
             date: String::new(),
+            units: Default::default(),
             imus: truth,
         },
         segments,

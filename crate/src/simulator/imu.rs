@@ -232,6 +232,7 @@ impl ImuErrors {
             accel_bias_mps2: self.accel_bias_mps2.into(),
             gyro_correction: rows(inv(&self.gyro_scale)),
             gyro_bias_radps: self.gyro_bias_radps.into(),
+            residuals: None,
         }
     }
 
