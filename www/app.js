@@ -1,5 +1,6 @@
 // The page: file loading, the column-map dialog, and drawing. All computation happens in worker.js.
 import { initSimulate } from './simulate.js';
+import { initCalibrate, storedCalibration } from './calibrate.js';
 
 const $ = (id) => document.getElementById(id);
 const STEP_FIELDS = 8; // index, time, x, y, z, heading, length, heading change (docs/API.md)
@@ -12,18 +13,20 @@ let lastInput = null; // { name, bytes } for re-processing with another column m
 
 function process(name, bytes, columnMap) {
   const id = nextId++;
-  lastInput = { name, bytes };
+  lastInput = { name, bytes, run: (map) => process(name, bytes, map) };
   setStatus(`Processing ${name}â€¦`);
   return new Promise((resolve) => {
     pending.set(id, resolve);
-    worker.postMessage({ id, name, bytes: bytes.slice(0), columnMap });
+    worker.postMessage({ id, name, bytes: bytes.slice(0), columnMap, calibration: storedCalibration() });
   });
 }
 
+const requested = new Set(); // ids of panel requests: their replies go to the panel only
 worker.onmessage = (event) => {
   const msg = event.data;
   pending.get(msg.id)?.(msg);
   pending.delete(msg.id);
+  if (requested.delete(msg.id)) return;
   if (msg.type === 'result') show(msg);
   else if (msg.type === 'needs-columns') openColumns(msg.header, msg.reason, null);
   else if (msg.type === 'error') setStatus(`Could not process ${msg.name}: ${msg.message}`, true);
@@ -41,7 +44,7 @@ function fmt(v, digits = 2) { return Number.isFinite(v) ? v.toFixed(digits) : 'â
 function show(r) {
   current = r;
   const s = r.summary;
-  setStatus(`${r.name}: ${r.report.samples.toLocaleString()} samples processed.`);
+  setStatus(`${r.name}: ${r.report.samples.toLocaleString()} samples processed${r.calibrated ? ', with the stored calibration' : ''}.`);
   const warnings = $('warnings');
   warnings.replaceChildren(...r.report.warnings.map((w) => Object.assign(document.createElement('li'), { textContent: w })));
   const d = s.diagnostics;
@@ -241,7 +244,7 @@ $('columns-dialog').addEventListener('close', () => {
       gyro: ['gx', 'gy', 'gz'].map((id) => $(id).value), gyro_unit: $('gyro-unit').value,
     }],
   };
-  process(lastInput.name, lastInput.bytes, map);
+  lastInput.run(map);
 });
 $('columns-button').addEventListener('click', () => current && openColumns(current.header, null, current.columnMap));
 
@@ -261,8 +264,8 @@ zone.addEventListener('drop', (e) => {
   if (f) openFile(f);
 });
 
-function download(name, text) {
-  const url = URL.createObjectURL(new Blob([text], { type: 'text/csv' }));
+function download(name, text, type = 'text/csv') {
+  const url = URL.createObjectURL(new Blob([text], { type }));
   const a = Object.assign(document.createElement('a'), { href: url, download: name });
   a.click();
   setTimeout(() => URL.revokeObjectURL(url), 1000);
@@ -281,7 +284,12 @@ window.addEventListener('resize', () => { if (current) { drawTrajectory(); drawT
 matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => { if (current) { drawTrajectory(); drawTrace(); } });
 function request(message) {
   const id = nextId++;
+  requested.add(id);
   return new Promise((resolve) => { pending.set(id, resolve); worker.postMessage({ ...message, id }); });
 }
 initSimulate(request, download);
+initCalibrate(request, download, (header, reason, run) => {
+  lastInput = { name: 'session', bytes: null, run };
+  openColumns(header, reason, null);
+});
 loadDemo();

@@ -1,5 +1,5 @@
 // Processing runs here, off the main thread: import, track, and hand back flat typed arrays.
-import init, { importCsv, readHeader, detectColumnMap, simulateTrial } from './pkg/footpath.js';
+import init, { importCsv, readHeader, detectColumnMap, simulateTrial, simulateCalibrationSession } from './pkg/footpath.js';
 
 const ready = init({ module_or_path: new URL('./pkg/footpath_bg.wasm', import.meta.url) });
 
@@ -19,9 +19,49 @@ async function simulate({ id, name, sceneText, seed, settings }) {
   }
 }
 
+/** Import a session file; posts `needs-columns` and returns null when its columns are not self-describing. */
+function importSession(id, name, data, columnMap) {
+  let map = columnMap ?? null;
+  if (!map) {
+    try { map = detectColumnMap(name, data); } catch (e) {
+      let header = [];
+      try { header = readHeader(name, data); } catch { /* the import reports it */ }
+      self.postMessage({ id, type: 'needs-columns', name, header, reason: e.message });
+      return null;
+    }
+  }
+  return importCsv(name, data, map);
+}
+
+async function calibrate({ id, name, bytes, columnMap, simulatedSeed }) {
+  try {
+    await ready;
+    const rec = simulatedSeed !== undefined
+      ? simulateCalibrationSession(simulatedSeed)
+      : importSession(id, name, new Uint8Array(bytes), columnMap);
+    if (!rec) return;
+    let cal;
+    try { cal = rec.calibrate(null); } catch (e) { rec.free(); throw e; }
+    const time = rec.timeS();
+    const g = rec.gyroRadps(0);
+    const gyroDps = new Float64Array(time.length);
+    for (let i = 0; i < gyroDps.length; i++) gyroDps[i] = (180 / Math.PI) * Math.hypot(g[3 * i], g[3 * i + 1], g[3 * i + 2]);
+    const result = {
+      id, type: 'cal-result', name, reports: cal.reports(), segments: cal.segments(), isStatic: cal.isStatic(),
+      time, gyroDps, fileJson: cal.fileJson(new Date().toISOString().slice(0, 10)),
+    };
+    cal.free();
+    rec.free();
+    self.postMessage(result, [result.time.buffer, result.gyroDps.buffer, result.isStatic.buffer]);
+  } catch (e) {
+    self.postMessage({ id, type: 'cal-error', name, message: e?.message ?? String(e) });
+  }
+}
+
 self.onmessage = async (event) => {
   if (event.data.kind === 'simulate') { simulate(event.data); return; }
-  const { id, name, bytes, columnMap, settings } = event.data;
+  if (event.data.kind === 'calibrate') { calibrate(event.data); return; }
+  const { id, name, bytes, columnMap, settings, calibration } = event.data;
   try {
     await ready;
     const data = new Uint8Array(bytes);
@@ -36,7 +76,7 @@ self.onmessage = async (event) => {
     }
     const rec = importCsv(name, data, map);
     const report = rec.report();
-    const t = rec.track(settings ?? null, undefined);
+    const t = rec.track(settings ?? null, calibration ?? undefined);
     // Magnitudes of IMU 0 for the trace, per sample.
     const norms = (flat, scale) => {
       const out = new Float64Array(flat.length / 3);
@@ -50,7 +90,7 @@ self.onmessage = async (event) => {
       summary: t.summary(),
       time: t.timeS(), positions: t.positionsM(), stance: t.stance(),
       statistic: t.stanceStatistic(), threshold: t.stanceThreshold(), steps: t.steps(), gyroDps, accelMps2,
-      detector: (settings ?? {}).stance?.detector ?? 'adaptive',
+      detector: (settings ?? {}).stance?.detector ?? 'adaptive', calibrated: Boolean(calibration),
       trajectoryCsv: t.toCsv(), stepsCsv: t.stepsCsv(),
     };
     rec.free();

@@ -123,3 +123,43 @@ test('simulating a scene draws truth, estimate and the per-step errors; a bad se
   assert.deepEqual(problems, []);
   await context.close();
 });
+
+test('calibrating from a session shows the poses and turns, and the calibration is kept for processing', async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  await processed(page);
+  await page.click('#cal-simulated');
+  await page.waitForSelector('body[data-calibration="done"]', { timeout: 30000 });
+  assert.match(await page.textContent('#cal-status'), /24 static poses \(\d+ distinct orientations\) and 23 turns found; 2 IMUs calibrated/);
+  // Every pose ends within 0.1 % of g, every turn's gravity prediction improves.
+  const afters = await page.$$eval('#cal-poses tbody tr td:last-child', (tds) => tds.map((t) => parseFloat(t.textContent)));
+  assert.equal(afters.length, 24);
+  assert.ok(afters.every((v) => Math.abs(v) <= 0.1), `pose errors after: ${afters}`);
+  const turns = await page.$$eval('#cal-rotations tbody tr', (rows) => rows.map((r) => [...r.children].map((c) => c.textContent)));
+  assert.ok(turns.every((r) => parseFloat(r[4]) < parseFloat(r[3])), JSON.stringify(turns));
+  await page.locator('#calibrate').screenshot({ path: `${OUTPUT}calibrate.png` });
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#cal-download')]);
+  assert.equal(download.suggestedFilename(), 'calibration.json');
+  await page.click('#cal-use');
+  assert.match(await page.textContent('#calibration-state'), /Calibration in use: footpath simulator, \d{4}-\d\d-\d\d/);
+  // Kept across a reload, and used for the next recording.
+  await page.reload();
+  await processed(page);
+  assert.match(await page.textContent('#calibration-state'), /Calibration in use/);
+  assert.match(await page.textContent('#status'), /with the stored calibration/);
+  await page.click('#forget-calibration');
+  assert.match(await page.textContent('#calibration-state'), /No calibration in use/);
+  assert.deepEqual(problems, []);
+  await context.close();
+});
+
+test('a session that is not one gives a clear reason', async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  await processed(page);
+  const rows = ['Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g)'];
+  for (let i = 0; i < 2000; i++) rows.push(`${i * 0.01},0.1,0.2,0.1,0.01,0.02,1`);
+  await page.setInputFiles('#cal-file', { name: 'flat.csv', mimeType: 'text/csv', buffer: Buffer.from(rows.join('\n')) });
+  await page.waitForSelector('#cal-status.error');
+  assert.match(await page.textContent('#cal-status'), /flat\.csv: .*found 1 distinct static orientations, need at least 6/);
+  assert.deepEqual(problems, []);
+  await context.close();
+});

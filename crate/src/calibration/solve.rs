@@ -680,7 +680,12 @@ fn calibrate_imu(
             gyro_correction: rows(eg),
             gyro_bias_radps: bg.into(),
             residuals: Some(super::Residuals {
-                accel_model: if triangular { "upper-triangular" } else { "diagonal" }.into(),
+                accel_model: if triangular {
+                    "upper-triangular"
+                } else {
+                    "diagonal"
+                }
+                .into(),
                 gyro_scale_estimated,
                 accel_pose_error_percent: poses.iter().map(|p| p.error_after_percent).collect(),
                 gyro_rotation_error_deg: reports.iter().map(|r| r.error_after_deg).collect(),

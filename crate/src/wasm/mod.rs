@@ -163,6 +163,17 @@ impl RawRecording {
     pub fn to_footpath_csv(&self) -> String {
         write_footpath_csv(&self.rec)
     }
+    /// Calibrate from this recording as a calibration session (§2.1). `settings` is optional.
+    pub fn calibrate(&self, settings: JsValue) -> Result<RawCalibration, JsError> {
+        let settings: crate::calibration::CalibrationSettings =
+            if settings.is_undefined() || settings.is_null() {
+                Default::default()
+            } else {
+                from_json_value(&settings, "calibration settings")?
+            };
+        let cal = crate::calibration::calibrate_session(&self.rec, &settings).map_err(js_err)?;
+        Ok(RawCalibration { cal })
+    }
     /// Run the IMU system. `settings` and `calibration` (a calibration file's JSON text) are optional.
     pub fn track(
         &self,
@@ -476,4 +487,76 @@ impl SimTrial {
     pub fn truth_csv(&self) -> String {
         self.sim.truth.samples_csv()
     }
+}
+
+/// The result of a calibration session.
+#[wasm_bindgen]
+pub struct RawCalibration {
+    cal: crate::calibration::SessionCalibration,
+}
+
+#[wasm_bindgen]
+impl RawCalibration {
+    /// The calibration file as JSON text, with `date` (YYYY-MM-DD) filled in by the caller's clock.
+    #[wasm_bindgen(js_name = fileJson)]
+    pub fn file_json(&self, date: &str) -> String {
+        let mut f = self.cal.file.clone();
+        f.date = date.to_string();
+        serde_json::to_string_pretty(&f).unwrap_or_default()
+    }
+    /// Per IMU: poses, rotations, parameters with uncertainty, warnings (plain objects).
+    pub fn reports(&self) -> Result<JsValue, JsError> {
+        to_js(&self.cal.reports)
+    }
+    /// Per sample: 1 = static (IMU 0's segmentation).
+    #[wasm_bindgen(js_name = isStatic)]
+    pub fn is_static(&self) -> Uint8Array {
+        let v: Vec<u8> = self
+            .cal
+            .segmentation
+            .is_static
+            .iter()
+            .map(|&b| u8::from(b))
+            .collect();
+        Uint8Array::from(&v[..])
+    }
+    /// The static poses and the motions between them, `{ poses: [{first, last, orientation, ...}], motions:
+    /// [{first, last, from_pose, to_pose}], distinct_orientations, noise_floor }`.
+    pub fn segments(&self) -> Result<JsValue, JsError> {
+        #[derive(Serialize)]
+        struct Segments<'a> {
+            poses: &'a [crate::calibration::segment::StaticPose],
+            motions: &'a [crate::calibration::segment::Motion],
+            distinct_orientations: usize,
+            noise_floor: [f64; 2],
+        }
+        let s = &self.cal.segmentation;
+        to_js(&Segments {
+            poses: &s.poses,
+            motions: &s.motions,
+            distinct_orientations: s.distinct_orientations,
+            noise_floor: s.noise_floor,
+        })
+    }
+}
+
+/// A simulated calibration session of the device with `seed` (docs/SCENES.md), as a recording to calibrate.
+#[wasm_bindgen(js_name = simulateCalibrationSession)]
+pub fn simulate_calibration_session(seed: u32) -> Result<RawRecording, JsError> {
+    use crate::simulator::calibration_session as cs;
+    let s = cs::simulate_calibration_session(
+        &cs::CalibrationSessionSettings::default(),
+        &crate::simulator::scene::SensorSettings::default(),
+        seed.into(),
+    )
+    .map_err(js_err)?;
+    let samples = s.recording.len();
+    Ok(RawRecording {
+        rec: s.recording,
+        report: csv_import::ImportReport {
+            file: format!("simulated session, seed {seed}"),
+            samples,
+            ..Default::default()
+        },
+    })
 }
