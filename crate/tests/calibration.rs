@@ -195,27 +195,33 @@ fn a_calibrated_walk_beats_the_uncalibrated_one() {
         .unwrap();
         let cal = calibrate_session(&session.recording, &CalibrationSettings::default()).unwrap();
         let sim = footpath::simulator::simulate(&scene, seed).unwrap();
-        let run = |c: Option<&CalibrationFile>| {
+        let run = |c: Option<&CalibrationFile>, bias_from_rest: bool| {
+            let mut settings = settings.clone();
+            settings.ekf.init_gyro_bias_from_rest = bias_from_rest;
             let samples = calibrate_and_average(&sim.recording, c).unwrap();
             let t = footpath::tracker::track(&samples, sim.recording.proximity.as_ref(), &settings)
                 .unwrap();
             footpath::experiments::evaluate(&scene, seed, "IMU", &sim, &t)
         };
-        let with = run(Some(&cal.file)).unwrap();
-        let (mis_without, cum_without) = match run(None) {
-            Ok(r) => (r.misclosure.horizontal_m, r.errors.cumulative_m),
-            // Uncalibrated, the tracker may not even find the steps: that is losing too.
-            Err(e) => {
-                eprintln!("seed {seed}: uncalibrated: {e}");
-                (f64::INFINITY, f64::INFINITY)
-            }
-        };
-        eprintln!(
-            "seed {seed}: misclosure {:.3} m calibrated vs {mis_without:.3} m raw; cumulative {:.2} vs {cum_without:.2} m",
-            with.misclosure.horizontal_m, with.errors.cumulative_m
-        );
-        assert!(with.misclosure.horizontal_m < mis_without);
-        assert!(with.errors.cumulative_m < cum_without);
+        let with = run(Some(&cal.file), false).unwrap();
+        // Raw, and raw with the tracker taking the gyro bias from the first half second of rest (what one
+        // gets without a calibration session).
+        for (label, bias_from_rest) in [("raw", false), ("raw + bias from rest", true)] {
+            let (mis, cum) = match run(None, bias_from_rest) {
+                Ok(r) => (r.misclosure.horizontal_m, r.errors.cumulative_m),
+                // Uncalibrated, the tracker may not even find the steps: that is losing too.
+                Err(e) => {
+                    eprintln!("seed {seed}: {label}: {e}");
+                    (f64::INFINITY, f64::INFINITY)
+                }
+            };
+            eprintln!(
+                "seed {seed}: misclosure {:.3} m calibrated vs {mis:.3} m {label}; cumulative {:.2} vs {cum:.2} m",
+                with.misclosure.horizontal_m, with.errors.cumulative_m
+            );
+            assert!(with.misclosure.horizontal_m < mis, "{label}");
+            assert!(with.errors.cumulative_m < cum, "{label}");
+        }
     }
 }
 

@@ -344,6 +344,14 @@ fn clipped(
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
+fn local_gyro_bias(
+    gyro: &[[f64; 3]],
+    a: &super::segment::StaticPose,
+    b: &super::segment::StaticPose,
+) -> Vector3<f64> {
+    (pose_mean(gyro, a) + pose_mean(gyro, b)) / 2.0
+}
+
 fn pose_mean(x: &[[f64; 3]], p: &super::segment::StaticPose) -> Vector3<f64> {
     let sum = x[p.first..=p.last]
         .iter()
@@ -498,15 +506,15 @@ fn calibrate_imu(
         / poses.len() as f64)
         .sqrt();
 
-    // Gyroscope bias: the mean over all static samples (§2.1: from rest).
-    let (mut sum, mut count) = (Vector3::zeros(), 0usize);
-    for p in &seg.poses {
-        for w in &gyro[p.first..=p.last] {
-            sum += Vector3::from(*w);
-            count += 1;
-        }
-    }
-    let bg = sum / count as f64;
+    // Gyroscope bias from rest (§2.1): the mean over the first pose, where the session starts still (and, as
+    // the walk does, flat: the gyro's g-sensitivity makes the bias depend a little on the orientation).
+    let rest = &seg.poses[0];
+    let rest_samples = &gyro[rest.first..=rest.last];
+    let count = rest_samples.len();
+    let bg = rest_samples
+        .iter()
+        .fold(Vector3::zeros(), |s, w| s + Vector3::from(*w))
+        / count as f64;
     // Rotations between poses, Eq. 5.
     let dt = 1.0 / rate_hz;
     let mut rotations = Vec::new();
@@ -517,7 +525,10 @@ fn calibrate_imu(
             .iter()
             .map(|w| Vector3::from(*w))
             .collect();
-        let unbiased: Vec<Vector3<f64>> = raw.iter().map(|w| w - bg).collect();
+        // Through the turn, the bias is taken as the mean of the two poses' rates around it: the g-sensitivity
+        // makes it depend a little on the orientation.
+        let local_bias = local_gyro_bias(gyro, a, b);
+        let unbiased: Vec<Vector3<f64>> = raw.iter().map(|w| w - local_bias).collect();
         let angle = integrate(&unbiased, &Matrix3::identity(), dt)
             .angle()
             .to_degrees();
@@ -623,13 +634,12 @@ fn calibrate_imu(
             }
         }
     }
+    // Standard error of the mean over the rest pose, per axis (the noise averaged over the axes).
     let bias_std = (count > 1).then(|| {
-        let mut v = 0.0;
-        for p in &seg.poses {
-            for w in &gyro[p.first..=p.last] {
-                v += (Vector3::from(*w) - bg).norm_squared();
-            }
-        }
+        let v: f64 = rest_samples
+            .iter()
+            .map(|w| (Vector3::from(*w) - bg).norm_squared())
+            .sum();
         (v / (3 * (count - 1)) as f64 / count as f64).sqrt()
     });
     for axis in 0..3 {
@@ -650,10 +660,11 @@ fn calibrate_imu(
             .expect("motion");
         let m = &seg.motions[idx];
         let (a, b) = (&seg.poses[m.from_pose], &seg.poses[m.to_pose]);
+        let local_bias = local_gyro_bias(gyro, a, b);
         let d = RotationData {
             gyro: gyro[a.last..=b.first]
                 .iter()
-                .map(|w| Vector3::from(*w) - bg)
+                .map(|w| Vector3::from(*w) - local_bias)
                 .collect(),
             dt_s: dt,
             g_before: ea * (means[m.from_pose] - ba),
