@@ -76,3 +76,30 @@ test('bad input throws a JS Error whose message names the place', () => {
   const backwards = footpath.recordingFromArrays(Float64Array.of(0, 0.01, 0.005), new Float64Array(9).fill(3.3), new Float64Array(9));
   assert.throws(() => backwards.track(null, undefined), /does not increase/);
 });
+
+test('a calibration session calibrates in Node, and the file applies to a recording', () => {
+  const session = footpath.simulateCalibrationSession(4);
+  assert.equal(session.imuCount, 2);
+  const cal = session.calibrate(null);
+  const reports = cal.reports();
+  assert.equal(reports.length, 2);
+  for (const r of reports) {
+    assert.equal(r.accel_model, 'upper-triangular');
+    assert.ok(r.poses.every((p) => Math.abs(p.error_after_percent) < 0.1), 'every pose within 0.1 % of g');
+    assert.ok(r.rotations.every((q) => q.error_after_deg < q.error_before_deg));
+    assert.ok(r.accel_parameters.every((p) => Number.isFinite(p.value) && p.std > 0));
+  }
+  const segments = cal.segments();
+  assert.equal(segments.poses.length, 24);
+  assert.equal(cal.isStatic().length, session.length);
+  const file = JSON.parse(cal.fileJson('2026-12-14'));
+  assert.equal(file.date, '2026-12-14');
+  assert.deepEqual(file.units, { accel: 'm/s^2', gyro: 'rad/s' });
+  assert.equal(file.imus[1].residuals.accel_pose_error_percent.length, 24);
+  // The file is accepted by track(); a session that is not one is refused with the reason.
+  const t = session.track(null, cal.fileJson('2026-12-14'));
+  assert.ok(t.positionsM().every(Number.isFinite));
+  const flat = footpath.importCsv('demo', demoBytes(), null);
+  assert.throws(() => flat.calibrate({ min_rotations: 3, colour: 1 }), /unknown field `colour`/);
+  for (const o of [cal, session, t, flat]) o.free();
+});

@@ -235,6 +235,14 @@ fn gravity_residual(r: &RotationData, e: &Matrix3<f64>) -> Vector3<f64> {
     (q.inverse_transform_vector(&r.g_before) - r.g_after) / r.g_before.norm()
 }
 
+/// Angle between the predicted and the measured gravity after a rotation, deg.
+fn gravity_error_deg(r: &RotationData, e: &Matrix3<f64>) -> f64 {
+    let q = integrate(&r.gyro, e, r.dt_s);
+    let predicted = q.inverse_transform_vector(&r.g_before);
+    let c = predicted.dot(&r.g_after) / (predicted.norm() * r.g_after.norm());
+    c.clamp(-1.0, 1.0).acos().to_degrees()
+}
+
 struct GyroProblem<'a> {
     rotations: &'a [RotationData],
     x: DVector<f64>,
@@ -543,7 +551,7 @@ fn calibrate_imu(
             g_before: means[m.from_pose],
             g_after: means[m.to_pose],
         };
-        let err_before = gravity_residual(&before, &Matrix3::identity());
+        let err_before = gravity_error_deg(&before, &Matrix3::identity());
         let data = RotationData {
             gyro: unbiased,
             dt_s: dt,
@@ -565,7 +573,7 @@ fn calibrate_imu(
             last: m.last,
             angle_deg: angle,
             turned_deg: turned,
-            error_before_deg: (err_before.norm()).asin().to_degrees(),
+            error_before_deg: err_before,
             error_after_deg: 0.0,
             used,
         });
@@ -670,11 +678,7 @@ fn calibrate_imu(
             g_before: ea * (means[m.from_pose] - ba),
             g_after: ea * (means[m.to_pose] - ba),
         };
-        let e = gravity_residual(&d, &eg)
-            .norm()
-            .min(1.0)
-            .asin()
-            .to_degrees();
+        let e = gravity_error_deg(&d, &eg);
         r.error_after_deg = e;
         r.angle_deg = integrate(&d.gyro, &eg, dt).angle().to_degrees();
         if r.used {
@@ -786,4 +790,71 @@ pub fn calibrate_session(
         reports,
         segmentation: seg,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eq3_jacobian_matches_finite_differences() {
+        let means = vec![
+            Vector3::new(9.9, 0.3, -0.2),
+            Vector3::new(-0.1, 9.6, 1.0),
+            Vector3::new(0.4, -0.5, -9.7),
+        ];
+        for triangular in [true, false] {
+            let x = if triangular {
+                DVector::from_vec(vec![1.01, 0.02, -0.01, 0.98, 0.03, 1.02, 0.1, -0.2, 0.05])
+            } else {
+                DVector::from_vec(vec![1.01, 0.98, 1.02, 0.1, -0.2, 0.05])
+            };
+            let mut p = AccelProblem {
+                means: &means,
+                g2: 9.80665f64.powi(2),
+                triangular,
+                x: x.clone(),
+            };
+            let j = p.jacobian().unwrap();
+            let h = 1e-6;
+            for k in 0..x.len() {
+                let mut plus = x.clone();
+                plus[k] += h;
+                let mut minus = x.clone();
+                minus[k] -= h;
+                p.set_params(&plus);
+                let rp = p.residuals().unwrap();
+                p.set_params(&minus);
+                let rm = p.residuals().unwrap();
+                let fd = (rp - rm) / (2.0 * h);
+                for r in 0..means.len() {
+                    assert!(
+                        (fd[r] - j[(r, k)]).abs() < 1e-7,
+                        "param {k}, pose {r}: {} vs {}",
+                        fd[r],
+                        j[(r, k)]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_perfect_rotation_has_no_gravity_error_and_a_scaled_gyro_does() {
+        // 180° about x in 1 s at 200 Hz, gravity starting along +z in the body.
+        let n = 201;
+        let rate = std::f64::consts::PI;
+        let gyro: Vec<Vector3<f64>> = (0..n).map(|_| Vector3::new(rate, 0.0, 0.0)).collect();
+        let g = Vector3::new(0.0, 0.0, 9.80665);
+        let r = RotationData {
+            gyro,
+            dt_s: 1.0 / 200.0,
+            g_before: g,
+            g_after: -g,
+        };
+        assert!(gravity_error_deg(&r, &Matrix3::identity()) < 1e-6);
+        // A 1 % scale error turns 1.8° too far.
+        let e = Matrix3::from_diagonal(&Vector3::new(1.01, 1.0, 1.0));
+        assert!((gravity_error_deg(&r, &e) - 1.8).abs() < 1e-6);
+    }
 }
