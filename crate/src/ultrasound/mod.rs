@@ -1,5 +1,6 @@
-//! Ultrasound ranging between the feet (§2.5). This module holds the sensor geometry shared by the simulator
-//! and the trilateration stage.
+//! Ultrasound ranging between the feet (§2.5): the sensor geometry shared by the simulator and the tracker, and
+//! trilateration (Eqs. 10–19).
 pub mod geometry;
+pub mod trilateration;
 
 pub use geometry::{Transducer, UltrasoundGeometry};
