@@ -39,6 +39,8 @@ pub struct TrialReport {
     pub landmark_visits: Vec<LandmarkVisit>,
     /// Largest landmark error, m (Table 3), when the scene has landmarks.
     pub max_landmark_error_m: Option<f64>,
+    /// IMU/US only: steps whose ultrasound entered the fusion, of all steps.
+    pub ultrasound_steps: Option<[usize; 2]>,
     /// The §3.1 alignment applied to the estimate.
     pub alignment: metrics::Alignment2d,
     /// Matched true step positions, m.
@@ -112,6 +114,7 @@ pub fn evaluate(
         misclosure: metrics::misclosure(first, last, path_length_m),
         truth_misclosure_m: (t1[0] - t0[0]).hypot(t1[1] - t0[1]),
         max_landmark_error_m: visits.iter().map(|v| v.error_m).reduce(f64::max),
+        ultrasound_steps: None,
         landmark_visits: visits,
         alignment,
         truth_xy,
@@ -136,10 +139,31 @@ pub fn step_errors_csv(r: &TrialReport) -> String {
 
 /// Simulate `scene` with `seed` and evaluate the IMU system on it.
 pub fn run_imu_trial(scene: &Scene, seed: u64, settings: &TrackerSettings) -> Result<TrialReport> {
+    Ok(run_trial(scene, seed, settings)?.0)
+}
+
+/// Simulate `scene` with `seed`; evaluate the IMU system, and the IMU/US system when the walk has ultrasound.
+pub fn run_trial(
+    scene: &Scene,
+    seed: u64,
+    settings: &TrackerSettings,
+) -> Result<(TrialReport, Option<TrialReport>)> {
     let sim = simulate(scene, seed)?;
     let samples = calibrate_and_average(&sim.recording, None)?;
     let t = track(&samples, sim.recording.proximity.as_ref(), settings)?;
-    evaluate(scene, seed, "IMU", &sim, &t)
+    let imu = evaluate(scene, seed, "IMU", &sim, &t)?;
+    if sim.recording.ultrasound.is_empty() {
+        return Ok((imu, None));
+    }
+    let us_settings = crate::ultrasound::UltrasoundSettings {
+        geometry: scene.sensors.ultrasound.geometry.clone(),
+        ..Default::default()
+    };
+    let (corrected, steps) =
+        crate::ultrasound::apply_ultrasound(&t, &sim.recording.ultrasound, &us_settings)?;
+    let mut us = evaluate(scene, seed, "IMU/US", &sim, &corrected)?;
+    us.ultrasound_steps = Some([steps.iter().filter(|s| s.used).count(), steps.len()]);
+    Ok((imu, Some(us)))
 }
 
 /// The paper's Table 1 (Type 1): cumulative absolute error (m) and percentage error, IMU / IMU-US / IUP.
@@ -164,6 +188,10 @@ pub struct Evaluation {
     pub type1: Vec<TrialReport>,
     /// Type 2 trials, one per seed.
     pub type2: Vec<TrialReport>,
+    /// The same Type 1 trials through the IMU/US system (empty when the scene has no ultrasound).
+    pub type1_us: Vec<TrialReport>,
+    /// Type 2 through IMU/US.
+    pub type2_us: Vec<TrialReport>,
 }
 
 /// Run the trials of both scenes for each seed with the IMU system.
@@ -173,15 +201,23 @@ pub fn evaluate_all(
     seeds: &[u64],
     settings: &TrackerSettings,
 ) -> Result<Evaluation> {
-    let run = |scene: &Scene| -> Result<Vec<TrialReport>> {
-        seeds
-            .iter()
-            .map(|&s| run_imu_trial(scene, s, settings))
-            .collect()
+    let run = |scene: &Scene| -> Result<(Vec<TrialReport>, Vec<TrialReport>)> {
+        let mut imu = Vec::new();
+        let mut us = Vec::new();
+        for &s in seeds {
+            let (a, b) = run_trial(scene, s, settings)?;
+            imu.push(a);
+            us.extend(b);
+        }
+        Ok((imu, us))
     };
+    let (type1, type1_us) = run(type1)?;
+    let (type2, type2_us) = run(type2)?;
     Ok(Evaluation {
-        type1: run(type1)?,
-        type2: run(type2)?,
+        type1,
+        type2,
+        type1_us,
+        type2_us,
     })
 }
 
@@ -196,61 +232,81 @@ fn paper(i: usize, v: f64) -> String {
 /// The analogues of Tables 1–3 as Markdown, the paper's values beside ours.
 pub fn markdown_tables(eval: &Evaluation) -> String {
     let mut s = String::new();
+    let us = |v: &[TrialReport], i: usize, f: &dyn Fn(&TrialReport) -> String| {
+        v.get(i).map_or("–".to_string(), f)
+    };
+    let used = |u: &TrialReport| {
+        u.ultrasound_steps
+            .map_or("–".into(), |[a, b]| format!("{a}/{b}"))
+    };
     let _ = writeln!(
         s,
-        "**Table 1 analogue (Type 1, IMU system).** Area under the per-step absolute and percentage error \
-         curves after first-step alignment (§3.1). Paper: IMU column of Table 1.\n"
+        "**Table 1 analogue (Type 1).** Area under the per-step absolute and percentage error curves after \
+         first-step alignment (§3.1), IMU and IMU/US systems; paper values from its Table 1.\n"
     );
-    s.push_str("| trial | seed | steps matched | path (m) | cumulative abs. error (m) | paper | cumulative % error | paper | mean error (m) | max error (m) | misclosure (m) |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| trial | seed | steps matched | path (m) | cum. abs. error IMU (m) | IMU/US | paper IMU | paper IMU/US | cum. % error IMU | IMU/US | paper IMU | paper IMU/US | ultrasound steps used |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (i, r) in eval.type1.iter().enumerate() {
         let p = PAPER_TABLE1.get(i);
         let _ = writeln!(
             s,
-            "| {} | {} | {}/{} | {:.1} | {:.2} | {} | {:.1} | {} | {:.3} | {:.3} | {:.3} |",
+            "| {} | {} | {}/{} | {:.1} | {:.2} | {} | {} | {} | {:.1} | {} | {} | {} | {} |",
             i + 1,
             r.seed,
             r.matched_steps,
             r.true_steps,
             r.path_length_m,
             r.errors.cumulative_m,
+            us(&eval.type1_us, i, &|u| format!(
+                "{:.2}",
+                u.errors.cumulative_m
+            )),
             p.map_or("–".into(), |p| paper(i, p.0[0])),
+            p.map_or("–".into(), |p| paper(i, p.0[1])),
             r.errors.cumulative_percent,
+            us(&eval.type1_us, i, &|u| format!(
+                "{:.1}",
+                u.errors.cumulative_percent
+            )),
             p.map_or("–".into(), |p| paper(i, p.1[0])),
-            r.errors.mean_m,
-            r.errors.max_m,
-            r.misclosure.horizontal_m
+            p.map_or("–".into(), |p| paper(i, p.1[1])),
+            us(&eval.type1_us, i, &used),
         );
     }
     let _ = writeln!(
         s,
-        "\n**Tables 2 and 3 analogue (Type 2, IMU system).** Loop misclosure (horizontal, start to end of the \
-         estimate) and the largest error at a landmark pass (within {LANDMARK_RADIUS_M} m). Paper: IMU columns.\n"
+        "\n**Tables 2 and 3 analogue (Type 2).** Loop misclosure (horizontal, start to end of the estimate) and \
+         the largest error at a landmark pass (within {LANDMARK_RADIUS_M} m), IMU and IMU/US; paper values from \
+         its Tables 2 and 3.\n"
     );
-    s.push_str("| trial | seed | path (m) | misclosure (m) | paper | misclosure % | paper | max landmark error (m) | paper | worst landmark |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| trial | seed | path (m) | misclosure IMU (m) | IMU/US | paper IMU | paper IMU/US | misclosure % IMU | IMU/US | paper IMU | paper IMU/US | max landmark error IMU (m) | IMU/US | paper IMU | paper IMU/US | ultrasound steps used |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let lm = |r: &TrialReport| {
+        r.max_landmark_error_m
+            .map_or("–".into(), |v| format!("{v:.3}"))
+    };
     for (i, r) in eval.type2.iter().enumerate() {
         let p2 = PAPER_TABLE2.get(i);
         let p3 = PAPER_TABLE3_MAX_M.get(i);
-        let worst = r
-            .landmark_visits
-            .iter()
-            .max_by(|a, b| a.error_m.total_cmp(&b.error_m))
-            .map_or("–".to_string(), |v| v.name.clone());
         let _ = writeln!(
             s,
-            "| {} | {} | {:.1} | {:.3} | {} | {:.2} | {} | {} | {} | {} |",
+            "| {} | {} | {:.1} | {:.3} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} |",
             i + 1,
             r.seed,
             r.path_length_m,
             r.misclosure.horizontal_m,
+            us(&eval.type2_us, i, &|u| format!("{:.3}", u.misclosure.horizontal_m)),
             p2.map_or("–".into(), |p| paper(i, p.0[0])),
+            p2.map_or("–".into(), |p| paper(i, p.0[1])),
             r.misclosure.horizontal_percent,
+            us(&eval.type2_us, i, &|u| format!("{:.2}", u.misclosure.horizontal_percent)),
             p2.map_or("–".into(), |p| paper(i, p.1[0])),
-            r.max_landmark_error_m
-                .map_or("–".into(), |v| format!("{v:.3}")),
+            p2.map_or("–".into(), |p| paper(i, p.1[1])),
+            lm(r),
+            us(&eval.type2_us, i, &lm),
             p3.map_or("–".into(), |p| paper(i, p[0])),
-            worst
+            p3.map_or("–".into(), |p| paper(i, p[1])),
+            us(&eval.type2_us, i, &used),
         );
     }
     s

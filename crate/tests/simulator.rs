@@ -412,3 +412,31 @@ fn a_calibration_session_carries_its_true_calibration() {
     let n = 200; // standing still at the start
     assert!((mean_norm(&w, 0, n) / 9.80665 - 1.0).abs() < 5e-4);
 }
+
+#[test]
+fn ultrasound_steps_from_ideal_ranges_match_the_true_steps_on_straights() {
+    let sc = ideal("type1-gait-lab");
+    let sim = simulate(&sc, 1).unwrap();
+    let samples = calibrate_and_average(&sim.recording, None).unwrap();
+    let t = track(&samples, sim.recording.proximity.as_ref(), &TrackerSettings::default()).unwrap();
+    let (corrected, us) =
+        footpath::ultrasound::apply_ultrasound(&t, &sim.recording.ultrasound, &Default::default()).unwrap();
+    assert_eq!(corrected.pos_in_nav_m.len(), t.pos_in_nav_m.len());
+    let mut straight = 0;
+    for s in &us {
+        let imu = s.imu_step_m;
+        // Straight steps (IMU step along one axis of the rectangle), where line of sight holds.
+        let along_axis = imu[0].abs().min(imu[1].abs()) < 0.05 && imu[0].hypot(imu[1]) > 1.0;
+        if let (true, Some(u)) = (along_axis, s.us_step_m) {
+            let e = (u[0] - imu[0]).hypot(u[1] - imu[1]);
+            // The transmitters ride 1.5 cm above the rocking feet's pivots: up to about 5 cm per step.
+            assert!(e < 0.05, "step {}: ultrasound {u:?} vs IMU {imu:?}", s.step);
+            straight += 1;
+        }
+    }
+    assert!(straight >= 8, "{straight} straight steps with ultrasound");
+    // In the corners the right foot leaves the cones: those steps say so and use the IMU alone.
+    let lost = us.iter().filter(|s| !s.used).count();
+    assert!(lost > 0 && us.iter().filter(|s| !s.used).all(|s| s.reason.is_some()));
+    assert!(us.iter().filter(|s| !s.used).all(|s| s.fused_step_m == s.imu_step_m));
+}

@@ -88,10 +88,9 @@ impl UltrasoundModel {
 /// Position and pointing direction of a transducer in the nav frame.
 pub fn transducer_in_nav(pose: &FootPose, t: &Transducer) -> (Vector3<f64>, Vector3<f64>) {
     let r = pose.nav_from_body.to_rotation_matrix();
-    let (s, c) = t.yaw_in_body_deg.to_radians().sin_cos();
     (
         pose.pos_in_nav_m + r * Vector3::from(t.pos_in_body_m),
-        r * Vector3::new(c, s, 0.0),
+        r * Vector3::from(t.direction_in_body()),
     )
 }
 

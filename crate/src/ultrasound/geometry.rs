@@ -20,14 +20,25 @@ pub struct Transducer {
     pub pos_in_body_m: [f64; 3],
     /// Pointing direction as a yaw in the foot frame, deg (0 = forward, 90 = left, 180 = backward).
     pub yaw_in_body_deg: f64,
+    /// Tilt of the pointing direction above the sole's plane, deg.
+    #[serde(default)]
+    pub elevation_deg: f64,
 }
 
 impl Transducer {
-    const fn at(x: f64, y: f64, z: f64, yaw_deg: f64) -> Self {
+    const fn at(x: f64, y: f64, z: f64, yaw_deg: f64, elevation_deg: f64) -> Self {
         Self {
             pos_in_body_m: [x, y, z],
             yaw_in_body_deg: yaw_deg,
+            elevation_deg,
         }
+    }
+
+    /// Unit pointing direction in the foot frame.
+    pub fn direction_in_body(&self) -> [f64; 3] {
+        let (sy, cy) = self.yaw_in_body_deg.to_radians().sin_cos();
+        let (se, ce) = self.elevation_deg.to_radians().sin_cos();
+        [ce * cy, ce * sy, se]
     }
 }
 
@@ -50,26 +61,32 @@ pub struct UltrasoundGeometry {
     pub temperature_c: f64,
 }
 
+/// Every transducer is tilted up by this much: in double support the rocking feet pitch the sole by 20–50°
+/// (heel strike toe-up, push-off heel-up), which would otherwise aim the beams at the floor.
+const ELEVATION_DEG: f64 = 20.0;
+
 impl Default for UltrasoundGeometry {
     fn default() -> Self {
-        let h = 0.03;
+        // 1.5 cm above the floor (the IMU is 5 cm up), close to the heel and toe contact points about which the
+        // feet rock in double support, so that the rocking moves them little.
+        let h = -0.035;
         Self {
             forward_receivers: vec![
-                Transducer::at(0.150, 0.050, h, -10.0),
-                Transducer::at(0.175, 0.028, h, -10.0),
-                Transducer::at(0.185, 0.000, h, -10.0),
-                Transducer::at(0.175, -0.028, h, -10.0),
-                Transducer::at(0.150, -0.050, h, -10.0),
+                Transducer::at(0.150, 0.050, h, -10.0, ELEVATION_DEG),
+                Transducer::at(0.175, 0.028, h, -10.0, ELEVATION_DEG),
+                Transducer::at(0.185, 0.000, h, -10.0, ELEVATION_DEG),
+                Transducer::at(0.175, -0.028, h, -10.0, ELEVATION_DEG),
+                Transducer::at(0.150, -0.050, h, -10.0, ELEVATION_DEG),
             ],
             backward_receivers: vec![
-                Transducer::at(-0.075, 0.045, h, 190.0),
-                Transducer::at(-0.095, 0.025, h, 190.0),
-                Transducer::at(-0.105, 0.000, h, 190.0),
-                Transducer::at(-0.095, -0.025, h, 190.0),
-                Transducer::at(-0.075, -0.045, h, 190.0),
+                Transducer::at(-0.075, 0.045, h, 190.0, ELEVATION_DEG),
+                Transducer::at(-0.095, 0.025, h, 190.0, ELEVATION_DEG),
+                Transducer::at(-0.105, 0.000, h, 190.0, ELEVATION_DEG),
+                Transducer::at(-0.095, -0.025, h, 190.0, ELEVATION_DEG),
+                Transducer::at(-0.075, -0.045, h, 190.0, ELEVATION_DEG),
             ],
-            front_transmitter: Transducer::at(0.185, 0.0, h, 20.0),
-            back_transmitter: Transducer::at(-0.105, 0.0, h, 160.0),
+            front_transmitter: Transducer::at(0.17, 0.0, h, 20.0, ELEVATION_DEG),
+            back_transmitter: Transducer::at(-0.09, 0.0, h, 160.0, ELEVATION_DEG),
             beam_half_angle_deg: 30.0,
             temperature_c: 20.0,
         }

@@ -40,6 +40,9 @@ enum Command {
         /// Settings (JSON); absent fields keep the paper's defaults. `footpath settings` prints them all.
         #[arg(long)]
         config: Option<PathBuf>,
+        /// `imu` (the IMU system) or `imu-us` (steps corrected by ultrasound between the feet, §2.5).
+        #[arg(long, default_value = "imu", value_parser = ["imu", "imu-us"])]
+        mode: String,
         /// Write the per-sample trajectory CSV here.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -430,13 +433,41 @@ fn run(cli: Cli) -> Result<(), String> {
             steps,
             footprints,
             footprint_samples,
+            mode,
         } => {
             let settings = load_settings(&config)?;
             let (rec, calibration) = load_input(&input)?;
             let samples =
                 calibrate_and_average(&rec, calibration.as_ref()).map_err(|e| e.to_string())?;
-            let t =
+            let mut t =
                 track(&samples, rec.proximity.as_ref(), &settings).map_err(|e| e.to_string())?;
+            if mode == "imu-us" {
+                if rec.ultrasound.is_empty() {
+                    return Err(format!(
+                        "{}: --mode imu-us needs ultrasound frames, and the recording has none",
+                        input.file.display()
+                    ));
+                }
+                let (corrected, us) = footpath::ultrasound::apply_ultrasound(
+                    &t,
+                    &rec.ultrasound,
+                    &Default::default(),
+                )
+                .map_err(|e| e.to_string())?;
+                let used = us.iter().filter(|s| s.used).count();
+                println!(
+                    "ultrasound    {used} of {} steps corrected; the others use the IMU alone",
+                    us.len()
+                );
+                for s in us.iter().filter(|s| !s.used) {
+                    println!(
+                        "              step {}: {}",
+                        s.step,
+                        s.reason.as_deref().unwrap_or("-")
+                    );
+                }
+                t = corrected;
+            }
             let path_m = t.path_length_m();
             let m = t.loop_misclosure();
             let d = &t.diagnostics;
