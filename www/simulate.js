@@ -43,6 +43,17 @@ function drawMap() {
   path(estimate, css('--path'), 2, []);
   ctx.fillStyle = css('--path');
   for (const p of report.estimate_xy) { ctx.beginPath(); ctx.arc(px(p[0]), py(p[1]), 3, 0, 2 * Math.PI); ctx.fill(); }
+  const { usReport, usEstimate } = current;
+  if (usReport && $('sim-show-us').checked) {
+    path(usEstimate, css('--us'), 2, []);
+    // Matched steps in time order; the first is the start. Filled: the step used ultrasound.
+    const used = usReport.us_used_per_match ?? [];
+    ctx.strokeStyle = css('--us'); ctx.fillStyle = css('--us'); ctx.lineWidth = 1.5;
+    usReport.estimate_xy.forEach((p, k) => {
+      ctx.beginPath(); ctx.arc(px(p[0]), py(p[1]), 3.5, 0, 2 * Math.PI);
+      if (used[k]) ctx.fill(); else ctx.stroke();
+    });
+  }
   ctx.font = '12px system-ui'; ctx.fillStyle = css('--muted');
   for (const l of landmarks) {
     const X = px(l.x_m), Y = py(l.y_m);
@@ -57,11 +68,11 @@ function drawMap() {
   ctx.font = '13px system-ui'; ctx.fillText(`${g} m`, 16, c.height - 20);
 }
 
-function drawSeries(canvas, values, unit, digits) {
+function drawSeries(canvas, values, unit, digits, second) {
   const ctx = canvas.getContext('2d');
   const pad = { l: 46, r: 10, t: 18, b: 30 };
-  const n = values.length;
-  const hi = Math.max(...values, 1e-6);
+  const n = Math.max(values.length, second?.length ?? 0);
+  const hi = Math.max(...values, ...(second ?? []), 1e-6);
   const yStep = niceStep(hi, 4);
   const top = Math.ceil(hi / yStep) * yStep;
   const X = (k) => pad.l + (k / Math.max(n - 1, 1)) * (canvas.width - pad.l - pad.r);
@@ -78,11 +89,15 @@ function drawSeries(canvas, values, unit, digits) {
   for (let k = 0; k < n; k += Math.max(1, Math.round(xStep))) ctx.fillText(`${k}`, X(k) - 4, canvas.height - pad.b + 14);
   ctx.fillText('step number', canvas.width / 2 - 30, canvas.height - 2);
   ctx.fillText(unit, 4, 11);
-  ctx.strokeStyle = css('--path'); ctx.lineWidth = 2; ctx.beginPath();
-  values.forEach((v, k) => (k === 0 ? ctx.moveTo(X(k), Y(v)) : ctx.lineTo(X(k), Y(v))));
-  ctx.stroke();
-  ctx.fillStyle = css('--path');
-  values.forEach((v, k) => { ctx.beginPath(); ctx.arc(X(k), Y(v), 2.5, 0, 2 * Math.PI); ctx.fill(); });
+  const line = (vals, colour) => {
+    ctx.strokeStyle = colour; ctx.lineWidth = 2; ctx.beginPath();
+    vals.forEach((v, k) => (k === 0 ? ctx.moveTo(X(k), Y(v)) : ctx.lineTo(X(k), Y(v))));
+    ctx.stroke();
+    ctx.fillStyle = colour;
+    vals.forEach((v, k) => { ctx.beginPath(); ctx.arc(X(k), Y(v), 2.5, 0, 2 * Math.PI); ctx.fill(); });
+  };
+  line(values, css('--path'));
+  if (second) line(second, css('--us'));
 }
 
 function showSimulation(r) {
@@ -99,6 +114,14 @@ function showSimulation(r) {
     ['Loop misclosure (Table 2)', `${fmt(rep.misclosure.horizontal_m, 3)} m (${fmt(rep.misclosure.horizontal_percent)} %)`],
     ['Largest landmark error (Table 3)', rep.max_landmark_error_m == null ? '–' : `${fmt(rep.max_landmark_error_m, 3)} m`],
   ];
+  const us = r.usReport;
+  if (us) {
+    rows.push(
+      ['IMU/US cumulative error', `${fmt(us.errors.cumulative_m)} m, ${fmt(us.errors.cumulative_percent, 1)} %`],
+      ['IMU/US loop misclosure', `${fmt(us.misclosure.horizontal_m, 3)} m (${fmt(us.misclosure.horizontal_percent)} %)`],
+      ['Steps with ultrasound', us.ultrasound_steps ? `${us.ultrasound_steps[0]} of ${us.ultrasound_steps[1]}` : '–'],
+    );
+  }
   $('sim-summary').replaceChildren(...rows.flatMap(([k, v]) => [
     Object.assign(document.createElement('dt'), { textContent: k }),
     Object.assign(document.createElement('dd'), { textContent: v }),
@@ -112,8 +135,9 @@ function showSimulation(r) {
 function redraw() {
   if (!current) return;
   drawMap();
-  drawSeries($('sim-abs'), current.report.errors.absolute_m, 'm', 2);
-  drawSeries($('sim-pct'), current.report.errors.percent, '%', 1);
+  const us = $('sim-show-us').checked ? current.usReport?.errors : null;
+  drawSeries($('sim-abs'), current.report.errors.absolute_m, 'm', 2, us?.absolute_m);
+  drawSeries($('sim-pct'), current.report.errors.percent, '%', 1, us?.percent);
 }
 
 /** Wire the panel to `request(message) -> Promise<reply>` (the worker) and `download(name, text)`. */
@@ -144,6 +168,7 @@ export function initSimulate(request, download) {
   $('sim-run').addEventListener('click', run);
   $('sim-download-recording').addEventListener('click', () => current && download(`${current.report.scene}-seed${current.seed}.csv`, current.recordingCsv));
   $('sim-download-truth').addEventListener('click', () => current && download(`${current.report.scene}-seed${current.seed}.truth.csv`, current.truthCsv));
+  $('sim-show-us').addEventListener('change', redraw);
   window.addEventListener('resize', redraw);
   matchMedia('(prefers-color-scheme: dark)').addEventListener('change', redraw);
   return run;

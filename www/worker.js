@@ -11,9 +11,15 @@ async function simulate({ id, name, sceneText, seed, settings }) {
       id, type: 'sim-result', name, seed, report: trial.report(), landmarks: trial.landmarks(),
       truth: trial.truthPositionsM(), estimate: trial.estimatePositionsM(), walls: trial.walls(),
       recordingCsv: trial.recordingCsv(), truthCsv: trial.truthCsv(),
+      usReport: trial.usReport(), usEstimate: trial.usEstimatePositionsM(),
     };
+    if (result.usReport) {
+      // Per matched step: did ultrasound enter it? (Step k > 0 is entry k - 1 of the IMU/US steps.)
+      const used = trial.usStepsUsed();
+      result.usReport.us_used_per_match = result.usReport.matched_estimate_steps.map((j) => j > 0 && used[j - 1] === 1);
+    }
     trial.free();
-    self.postMessage(result, [result.truth.buffer, result.estimate.buffer, result.walls.buffer]);
+    self.postMessage(result, [result.truth.buffer, result.estimate.buffer, result.walls.buffer, result.usEstimate.buffer]);
   } catch (e) {
     self.postMessage({ id, type: 'sim-error', name, message: e?.message ?? String(e) });
   }

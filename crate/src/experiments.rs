@@ -43,6 +43,8 @@ pub struct TrialReport {
     pub ultrasound_steps: Option<[usize; 2]>,
     /// The §3.1 alignment applied to the estimate.
     pub alignment: metrics::Alignment2d,
+    /// For each matched pair, the index of the estimated step (into the trajectory's steps).
+    pub matched_estimate_steps: Vec<usize>,
     /// Matched true step positions, m.
     pub truth_xy: Vec<[f64; 2]>,
     /// Matched estimated step positions after alignment, m.
@@ -117,6 +119,7 @@ pub fn evaluate(
         ultrasound_steps: None,
         landmark_visits: visits,
         alignment,
+        matched_estimate_steps: pairs.iter().map(|&(_, j)| j).collect(),
         truth_xy,
         estimate_xy: aligned,
     })

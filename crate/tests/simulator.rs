@@ -418,9 +418,15 @@ fn ultrasound_steps_from_ideal_ranges_match_the_true_steps_on_straights() {
     let sc = ideal("type1-gait-lab");
     let sim = simulate(&sc, 1).unwrap();
     let samples = calibrate_and_average(&sim.recording, None).unwrap();
-    let t = track(&samples, sim.recording.proximity.as_ref(), &TrackerSettings::default()).unwrap();
+    let t = track(
+        &samples,
+        sim.recording.proximity.as_ref(),
+        &TrackerSettings::default(),
+    )
+    .unwrap();
     let (corrected, us) =
-        footpath::ultrasound::apply_ultrasound(&t, &sim.recording.ultrasound, &Default::default()).unwrap();
+        footpath::ultrasound::apply_ultrasound(&t, &sim.recording.ultrasound, &Default::default())
+            .unwrap();
     assert_eq!(corrected.pos_in_nav_m.len(), t.pos_in_nav_m.len());
     let mut straight = 0;
     for s in &us {
@@ -438,5 +444,8 @@ fn ultrasound_steps_from_ideal_ranges_match_the_true_steps_on_straights() {
     // In the corners the right foot leaves the cones: those steps say so and use the IMU alone.
     let lost = us.iter().filter(|s| !s.used).count();
     assert!(lost > 0 && us.iter().filter(|s| !s.used).all(|s| s.reason.is_some()));
-    assert!(us.iter().filter(|s| !s.used).all(|s| s.fused_step_m == s.imu_step_m));
+    assert!(us
+        .iter()
+        .filter(|s| !s.used)
+        .all(|s| s.fused_step_m == s.imu_step_m));
 }

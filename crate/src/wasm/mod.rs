@@ -408,6 +408,12 @@ pub struct SimTrial {
     sim: crate::simulator::Simulation,
     t: Trajectory,
     report: crate::experiments::TrialReport,
+    /// The IMU/US system on the same walk, when it has ultrasound.
+    us: Option<(
+        Trajectory,
+        Vec<crate::ultrasound::UltrasoundStep>,
+        crate::experiments::TrialReport,
+    )>,
 }
 
 /// Simulate a scene file (JSON text) with `seed`, track it with the IMU system and evaluate it.
@@ -425,11 +431,27 @@ pub fn simulate_trial(
     let t = track(&samples, sim.recording.proximity.as_ref(), &settings).map_err(js_err)?;
     let report =
         crate::experiments::evaluate(&scene, seed.into(), "IMU", &sim, &t).map_err(js_err)?;
+    let us = if sim.recording.ultrasound.is_empty() {
+        None
+    } else {
+        let settings = crate::ultrasound::UltrasoundSettings {
+            geometry: scene.sensors.ultrasound.geometry.clone(),
+            ..Default::default()
+        };
+        let (corrected, steps) =
+            crate::ultrasound::apply_ultrasound(&t, &sim.recording.ultrasound, &settings)
+                .map_err(js_err)?;
+        let mut r = crate::experiments::evaluate(&scene, seed.into(), "IMU/US", &sim, &corrected)
+            .map_err(js_err)?;
+        r.ultrasound_steps = Some([steps.iter().filter(|s| s.used).count(), steps.len()]);
+        Some((corrected, steps, r))
+    };
     Ok(SimTrial {
         scene,
         sim,
         t,
         report,
+        us,
     })
 }
 
@@ -438,6 +460,48 @@ impl SimTrial {
     /// The evaluation (per-step errors, misclosure, landmark passes) as a plain object.
     pub fn report(&self) -> Result<JsValue, JsError> {
         to_js(&self.report)
+    }
+    /// The IMU/US evaluation (same layout as `report()`), or `null` when the walk has no ultrasound.
+    #[wasm_bindgen(js_name = usReport)]
+    pub fn us_report(&self) -> Result<JsValue, JsError> {
+        match &self.us {
+            Some((_, _, r)) => to_js(r),
+            None => Ok(JsValue::NULL),
+        }
+    }
+    /// IMU/US positions per sample after the §3.1 alignment, [x0, y0, z0, ...], m (empty without ultrasound).
+    #[wasm_bindgen(js_name = usEstimatePositionsM)]
+    pub fn us_estimate_positions_m(&self) -> Float64Array {
+        let Some((t, _, r)) = &self.us else {
+            return Float64Array::new_with_length(0);
+        };
+        let v: Vec<[f64; 3]> = t
+            .pos_in_nav_m
+            .iter()
+            .map(|p| {
+                let q = r.alignment.apply([p[0], p[1]]);
+                [q[0], q[1], p[2]]
+            })
+            .collect();
+        flat3(&v)
+    }
+    /// Per tracked step after the first: 1 when ultrasound entered it, 0 when the IMU alone was used.
+    #[wasm_bindgen(js_name = usStepsUsed)]
+    pub fn us_steps_used(&self) -> Uint8Array {
+        let v: Vec<u8> = self
+            .us
+            .as_ref()
+            .map(|(_, s, _)| s.iter().map(|s| u8::from(s.used)).collect())
+            .unwrap_or_default();
+        Uint8Array::from(&v[..])
+    }
+    /// The IMU/US steps: fixes, residuals, whether used and why not, the fused step (plain objects).
+    #[wasm_bindgen(js_name = usSteps)]
+    pub fn us_steps(&self) -> Result<JsValue, JsError> {
+        match &self.us {
+            Some((_, s, _)) => to_js(s),
+            None => Ok(JsValue::NULL),
+        }
     }
     /// True left-foot IMU positions per sample, [x0, y0, z0, x1, ...], m.
     #[wasm_bindgen(js_name = truthPositionsM)]
