@@ -20,6 +20,17 @@ fn ideal(name: &str) -> Scene {
     s
 }
 
+/// The IMU system with default settings on a simulated walk.
+fn track_default(sim: &footpath::simulator::Simulation) -> footpath::tracker::Trajectory {
+    let samples = calibrate_and_average(&sim.recording, None).unwrap();
+    track(
+        &samples,
+        sim.recording.proximity.as_ref(),
+        &TrackerSettings::default(),
+    )
+    .unwrap()
+}
+
 fn quat(q: [f64; 4]) -> UnitQuaternion<f64> {
     UnitQuaternion::new_normalize(Quaternion::new(q[0], q[1], q[2], q[3]))
 }
@@ -155,13 +166,7 @@ fn gait_looks_like_walking() {
 fn detected_stances_match_the_walkers_truth() {
     let sc = scene("type1-gait-lab");
     let sim = simulate(&sc, 3).unwrap();
-    let samples = calibrate_and_average(&sim.recording, None).unwrap();
-    let t = track(
-        &samples,
-        sim.recording.proximity.as_ref(),
-        &TrackerSettings::default(),
-    )
-    .unwrap();
+    let t = track_default(&sim);
     let truth: Vec<(usize, usize)> = sim
         .truth
         .left_steps
@@ -352,13 +357,7 @@ fn a_pause_at_a_waypoint_stops_both_feet_side_by_side() {
     let mid = [(l[0] + r[0]) / 2.0, (l[1] + r[1]) / 2.0];
     assert!((mid[0] - 5.0).hypot(mid[1]) < 0.3, "stopped at {mid:?}");
     // The tracker sees one long stance there, not a walk on the spot.
-    let samples = calibrate_and_average(&sim.recording, None).unwrap();
-    let tr = track(
-        &samples,
-        sim.recording.proximity.as_ref(),
-        &TrackerSettings::default(),
-    )
-    .unwrap();
+    let tr = track_default(&sim);
     let longest = tr
         .steps
         .iter()
@@ -417,13 +416,7 @@ fn a_calibration_session_carries_its_true_calibration() {
 fn ultrasound_steps_from_ideal_ranges_match_the_true_steps_on_straights() {
     let sc = ideal("type1-gait-lab");
     let sim = simulate(&sc, 1).unwrap();
-    let samples = calibrate_and_average(&sim.recording, None).unwrap();
-    let t = track(
-        &samples,
-        sim.recording.proximity.as_ref(),
-        &TrackerSettings::default(),
-    )
-    .unwrap();
+    let t = track_default(&sim);
     let (corrected, us) =
         footpath::ultrasound::apply_ultrasound(&t, &sim.recording.ultrasound, &Default::default())
             .unwrap();
