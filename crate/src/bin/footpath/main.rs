@@ -5,8 +5,27 @@ mod cli;
 
 #[cfg(not(target_arch = "wasm32"))]
 fn main() -> std::process::ExitCode {
+    restore_default_sigpipe();
     cli::main()
 }
+
+/// Rust ignores SIGPIPE, so `footpath eval | head` would panic in `println!` when `head` exits. Like other
+/// command-line tools, end quietly instead: restore the default action.
+#[cfg(unix)]
+fn restore_default_sigpipe() {
+    extern "C" {
+        fn signal(signum: i32, handler: usize) -> usize;
+    }
+    const SIGPIPE: i32 = 13;
+    const SIG_DFL: usize = 0;
+    // SAFETY: setting a signal's disposition to the default is async-signal-safe and has no preconditions.
+    unsafe {
+        signal(SIGPIPE, SIG_DFL);
+    }
+}
+
+#[cfg(all(not(unix), not(target_arch = "wasm32")))]
+fn restore_default_sigpipe() {}
 
 #[cfg(target_arch = "wasm32")]
 fn main() {}
