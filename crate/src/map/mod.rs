@@ -1,5 +1,7 @@
-//! Floor plans: walls as line segments (doors are gaps), landmarks and a start pose. The particle filter
-//! (§2.6) and the simulator's scenes use them. Format: `docs/FORMAT.md`.
+//! Floor plans: walls as line segments (doors are gaps) and landmarks, used by the simulator's scenes and by
+//! the map-constrained particle filter of §2.6 ([`particles`]). Format: `docs/SCENES.md`.
+pub mod particles;
+
 use crate::error::setting;
 use crate::Result;
 use serde::{Deserialize, Serialize};
