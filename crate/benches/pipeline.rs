@@ -96,5 +96,64 @@ fn bench_simulator(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, bench_simulator);
+/// The particle filter (§2.6): 10,000 particles on a 500-wall floor plan, one step = propagation + wall tests +
+/// resampling + clustering. Baseline in the same process: propagation without a map.
+fn bench_particles(c: &mut Criterion) {
+    use footpath::map::particles::{ParticleSettings, Particles, WallIndex};
+    use rand::SeedableRng;
+    // A 50 m x 50 m grid of rooms, 2.5 m apart, 2 m walls with 0.5 m doors: 400 + 100 walls.
+    let mut plan = footpath::map::FloorPlan::default();
+    for i in 0..20 {
+        for j in 0..20 {
+            let (x, y) = (2.5 * j as f64 + 0.25, 2.5 * i as f64);
+            plan.walls.push([x, y, x + 2.0, y]);
+        }
+    }
+    for k in 0..100 {
+        let (x, y) = (2.5 * (k % 20) as f64, 2.5 * (k / 20) as f64 + 0.25);
+        plan.walls.push([x, y, x, y + 2.0]);
+    }
+    assert_eq!(plan.walls.len(), 500);
+    let index = WallIndex::new(&plan, 1.0);
+    let settings = ParticleSettings {
+        particles: 10_000,
+        ..Default::default()
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let start = Particles::new([1.25, 1.25], 0.0, &settings, &mut rng);
+    let mut g = c.benchmark_group("particle_filter_10000_on_500_walls");
+    g.sample_size(20);
+    g.throughput(Throughput::Elements(1));
+    g.bench_function("one step (propagate + walls + resample + cluster)", |b| {
+        let mut p = start.clone();
+        let mut k = 0u32;
+        b.iter(|| {
+            k += 1;
+            // Walk back and forth along the corridor row.
+            let turn = if k.is_multiple_of(8) {
+                std::f64::consts::PI
+            } else {
+                0.0
+            };
+            black_box(p.step(0.7, turn, &index, &settings, &mut rng).estimate_m)
+        })
+    });
+    let empty = WallIndex::new(&footpath::map::FloorPlan::default(), 1.0);
+    g.bench_function("baseline: the same step without walls", |b| {
+        let mut p = start.clone();
+        let mut k = 0u32;
+        b.iter(|| {
+            k += 1;
+            let turn = if k.is_multiple_of(8) {
+                std::f64::consts::PI
+            } else {
+                0.0
+            };
+            black_box(p.step(0.7, turn, &empty, &settings, &mut rng).estimate_m)
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_simulator, bench_particles);
 criterion_main!(benches);

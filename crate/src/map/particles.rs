@@ -379,6 +379,94 @@ pub fn cluster(x: &[f64], y: &[f64], radius_m: f64, cutoff: f64, cell_m: f64) ->
     best
 }
 
+/// Subtractive clustering on a grid, for large clouds: particles are counted in square bins of
+/// `bin_m`, and the potential of every bin comes from a separable convolution of the counts with
+/// exp(−4 d²/r_a²) = exp(−4 dx²/r_a²) · exp(−4 dy²/r_a²), truncated where a factor drops below ε. The particle
+/// nearest the best bin's centre is returned. Cost: bins × kernel width, independent of N².
+///
+/// Error bound: moving both ends of a pair by at most half a bin diagonal changes a term by at most
+/// √2 · bin · max|d/dd exp(−α d²)| = √2 · bin · √(2α/e), with α = 4/r_a²; with bin = r_a/20 that is 0.12 per
+/// term at worst. The truncation adds less than ε per term.
+pub fn cluster_binned(x: &[f64], y: &[f64], radius_m: f64, cutoff: f64, bin_m: f64) -> usize {
+    let n = x.len();
+    if n == 0 {
+        return 0;
+    }
+    let (mut x0, mut y0, mut x1, mut y1) = (
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for i in 0..n {
+        x0 = x0.min(x[i]);
+        y0 = y0.min(y[i]);
+        x1 = x1.max(x[i]);
+        y1 = y1.max(y[i]);
+    }
+    // A very wide cloud would need a huge grid: fall back to the neighbour search.
+    let (cols, rows) = (
+        ((x1 - x0) / bin_m) as usize + 1,
+        ((y1 - y0) / bin_m) as usize + 1,
+    );
+    if cols.saturating_mul(rows) > 1 << 22 {
+        return cluster(x, y, radius_m, cutoff, radius_m);
+    }
+    let mut counts = vec![0.0f64; cols * rows];
+    let bin = |i: usize| {
+        (
+            ((x[i] - x0) / bin_m) as usize,
+            ((y[i] - y0) / bin_m) as usize,
+        )
+    };
+    for i in 0..n {
+        let (c, r) = bin(i);
+        counts[r * cols + c] += 1.0;
+    }
+    let alpha = 4.0 / (radius_m * radius_m);
+    let reach = ((cutoff.recip().ln() / alpha).sqrt() / bin_m).ceil() as usize;
+    let kernel: Vec<f64> = (0..=reach)
+        .map(|k| (-alpha * (k as f64 * bin_m).powi(2)).exp())
+        .collect();
+    let convolve = |src: &[f64], len: usize, stride: usize, count: usize, step: usize| {
+        let mut out = vec![0.0; src.len()];
+        for line in 0..count {
+            let base = line * step;
+            for i in 0..len {
+                let v = src[base + i * stride];
+                if v == 0.0 {
+                    continue;
+                }
+                let lo = i.saturating_sub(reach);
+                let hi = (i + reach).min(len - 1);
+                for j in lo..=hi {
+                    out[base + j * stride] += v * kernel[i.abs_diff(j)];
+                }
+            }
+        }
+        out
+    };
+    // Along x (each row), then along y (each column).
+    let along_x = convolve(&counts, cols, 1, rows, cols);
+    let potential = convolve(&along_x, rows, cols, cols, 1);
+    let best_bin = (0..potential.len())
+        .filter(|&k| counts[k] > 0.0)
+        .max_by(|&a, &b| potential[a].total_cmp(&potential[b]))
+        .expect("a particle");
+    let (bc, br) = (best_bin % cols, best_bin / cols);
+    let centre = [
+        x0 + (bc as f64 + 0.5) * bin_m,
+        y0 + (br as f64 + 0.5) * bin_m,
+    ];
+    (0..n)
+        .filter(|&i| bin(i) == (bc, br))
+        .min_by(|&a, &b| {
+            let d = |i: usize| (x[i] - centre[0]).powi(2) + (y[i] - centre[1]).powi(2);
+            d(a).total_cmp(&d(b))
+        })
+        .expect("the best bin has a particle")
+}
+
 /// The plain O(N²) potentials (the reference for [`cluster`]).
 pub fn potentials_exact(x: &[f64], y: &[f64], radius_m: f64) -> Vec<f64> {
     let alpha = 4.0 / (radius_m * radius_m);
