@@ -129,7 +129,10 @@ fn bench_particles(c: &mut Criterion) {
         let mut k = 0u32;
         b.iter(|| {
             k += 1;
-            // Walk back and forth along the corridor row.
+            // A fresh cloud every 64 steps keeps its spread like a walk's; walk back and forth.
+            if k.is_multiple_of(64) {
+                p = start.clone();
+            }
             let turn = if k.is_multiple_of(8) {
                 std::f64::consts::PI
             } else {
@@ -144,6 +147,9 @@ fn bench_particles(c: &mut Criterion) {
         let mut k = 0u32;
         b.iter(|| {
             k += 1;
+            if k.is_multiple_of(64) {
+                p = start.clone();
+            }
             let turn = if k.is_multiple_of(8) {
                 std::f64::consts::PI
             } else {

@@ -289,13 +289,24 @@ impl Particles {
             *w /= total;
         }
         self.resample_systematic(rng);
-        let k = cluster(
-            &self.x_m,
-            &self.y_m,
-            s.cluster_radius_m,
-            s.cluster_cutoff,
-            s.grid_cell_m,
-        );
+        // Large clouds: the binned potentials (cost independent of N²); small ones: the neighbour search.
+        let k = if n > 2000 {
+            cluster_binned(
+                &self.x_m,
+                &self.y_m,
+                s.cluster_radius_m,
+                s.cluster_cutoff,
+                s.cluster_radius_m / 20.0,
+            )
+        } else {
+            cluster(
+                &self.x_m,
+                &self.y_m,
+                s.cluster_radius_m,
+                s.cluster_cutoff,
+                s.grid_cell_m,
+            )
+        };
         StepOutcome {
             blocked,
             all_blocked,
@@ -382,7 +393,8 @@ pub fn cluster(x: &[f64], y: &[f64], radius_m: f64, cutoff: f64, cell_m: f64) ->
 /// Subtractive clustering on a grid, for large clouds: particles are counted in square bins of
 /// `bin_m`, and the potential of every bin comes from a separable convolution of the counts with
 /// exp(−4 d²/r_a²) = exp(−4 dx²/r_a²) · exp(−4 dy²/r_a²), truncated where a factor drops below ε. The particle
-/// nearest the best bin's centre is returned. Cost: bins × kernel width, independent of N².
+/// nearest the best bin's centre is returned. Cost: bins × kernel width, independent of N². Bins grow when
+/// the cloud is wider than 255 of them.
 ///
 /// Error bound: moving both ends of a pair by at most half a bin diagonal changes a term by at most
 /// √2 · bin · max|d/dd exp(−α d²)| = √2 · bin · √(2α/e), with α = 4/r_a²; with bin = r_a/20 that is 0.12 per
