@@ -120,44 +120,33 @@ fn bench_particles(c: &mut Criterion) {
         ..Default::default()
     };
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    let start = Particles::new([1.25, 1.25], 0.0, &settings, &mut rng);
+    let start = Particles::new([1.25, 1.25], 0.0, &settings, &mut rng).unwrap();
     let mut g = c.benchmark_group("particle_filter_10000_on_500_walls");
     g.sample_size(20);
     g.throughput(Throughput::Elements(1));
-    g.bench_function("one step (propagate + walls + resample + cluster)", |b| {
-        let mut p = start.clone();
-        let mut k = 0u32;
-        b.iter(|| {
-            k += 1;
-            // A fresh cloud every 64 steps keeps its spread like a walk's; walk back and forth.
-            if k.is_multiple_of(64) {
-                p = start.clone();
-            }
-            let turn = if k.is_multiple_of(8) {
-                std::f64::consts::PI
-            } else {
-                0.0
-            };
-            black_box(p.step(0.7, turn, &index, &settings, &mut rng).estimate_m)
-        })
-    });
     let empty = WallIndex::new(&footpath::map::FloorPlan::default(), 1.0);
-    g.bench_function("baseline: the same step without walls", |b| {
-        let mut p = start.clone();
-        let mut k = 0u32;
-        b.iter(|| {
-            k += 1;
-            if k.is_multiple_of(64) {
-                p = start.clone();
-            }
-            let turn = if k.is_multiple_of(8) {
-                std::f64::consts::PI
-            } else {
-                0.0
-            };
-            black_box(p.step(0.7, turn, &empty, &settings, &mut rng).estimate_m)
-        })
-    });
+    for (name, walls) in [
+        ("one step (propagate + walls + resample + cluster)", &index),
+        ("baseline: the same step without walls", &empty),
+    ] {
+        g.bench_function(name, |b| {
+            let mut p = start.clone();
+            let mut k = 0u32;
+            b.iter(|| {
+                k += 1;
+                // A fresh cloud every 64 steps keeps its spread like a walk's; walk back and forth.
+                if k.is_multiple_of(64) {
+                    p = start.clone();
+                }
+                let turn = if k.is_multiple_of(8) {
+                    std::f64::consts::PI
+                } else {
+                    0.0
+                };
+                black_box(p.step(0.7, turn, walls, &settings, &mut rng).estimate_m)
+            })
+        });
+    }
     g.finish();
 }
 

@@ -155,18 +155,36 @@ pub fn run_trial(
     let samples = calibrate_and_average(&sim.recording, None)?;
     let t = track(&samples, sim.recording.proximity.as_ref(), settings)?;
     let imu = evaluate(scene, seed, "IMU", &sim, &t)?;
+    let us = imu_us_trial(scene, seed, &sim, &t)?.map(|(_, _, r)| r);
+    Ok((imu, us))
+}
+
+/// The IMU/US system on a simulated walk already tracked by the IMU system (`None` without ultrasound): the
+/// corrected trajectory, its per-step ultrasound record and its evaluation.
+pub fn imu_us_trial(
+    scene: &Scene,
+    seed: u64,
+    sim: &Simulation,
+    imu: &Trajectory,
+) -> Result<
+    Option<(
+        Trajectory,
+        Vec<crate::ultrasound::UltrasoundStep>,
+        TrialReport,
+    )>,
+> {
     if sim.recording.ultrasound.is_empty() {
-        return Ok((imu, None));
+        return Ok(None);
     }
-    let us_settings = crate::ultrasound::UltrasoundSettings {
+    let settings = crate::ultrasound::UltrasoundSettings {
         geometry: scene.sensors.ultrasound.geometry.clone(),
         ..Default::default()
     };
     let (corrected, steps) =
-        crate::ultrasound::apply_ultrasound(&t, &sim.recording.ultrasound, &us_settings)?;
-    let mut us = evaluate(scene, seed, "IMU/US", &sim, &corrected)?;
-    us.ultrasound_steps = Some([steps.iter().filter(|s| s.used).count(), steps.len()]);
-    Ok((imu, Some(us)))
+        crate::ultrasound::apply_ultrasound(imu, &sim.recording.ultrasound, &settings)?;
+    let mut report = evaluate(scene, seed, "IMU/US", sim, &corrected)?;
+    report.ultrasound_steps = Some([steps.iter().filter(|s| s.used).count(), steps.len()]);
+    Ok(Some((corrected, steps, report)))
 }
 
 /// The paper's Table 1 (Type 1): cumulative absolute error (m) and percentage error, IMU / IMU-US / IUP.

@@ -49,6 +49,47 @@ impl Default for CalibrationSettings {
     }
 }
 
+impl CalibrationSettings {
+    /// Check ranges; names the setting.
+    pub fn validate(&self) -> Result<()> {
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(setting(&format!("calibration.{name}"), "must be positive"))
+            }
+        };
+        positive("segment.window_s", self.segment.window_s)?;
+        positive("segment.threshold_factor", self.segment.threshold_factor)?;
+        positive("segment.min_static_s", self.segment.min_static_s)?;
+        positive(
+            "segment.distinct_angle_deg",
+            self.segment.distinct_angle_deg,
+        )?;
+        positive("min_rotation_deg", self.min_rotation_deg)?;
+        positive("large_rotation_deg", self.large_rotation_deg)?;
+        if !(0.0..=100.0).contains(&self.segment.floor_percentile) {
+            return Err(setting(
+                "calibration.segment.floor_percentile",
+                "must be 0 to 100",
+            ));
+        }
+        if !(9.7..=9.9).contains(&self.gravity_mps2) {
+            return Err(setting(
+                "calibration.gravity_mps2",
+                "must be 9.7 to 9.9 m/s^2",
+            ));
+        }
+        if self.min_rotations == 0 || !(6..=1000).contains(&self.min_orientations_triangular) {
+            return Err(setting(
+                "calibration.min_rotations",
+                "min_rotations must be at least 1 and min_orientations_triangular at least 6",
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// One static pose before and after calibration.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PoseReport {
@@ -244,7 +285,7 @@ fn gravity_error_deg(r: &RotationData, e: &Matrix3<f64>) -> f64 {
 }
 
 struct GyroProblem<'a> {
-    rotations: &'a [RotationData],
+    rotations: &'a [&'a RotationData],
     x: DVector<f64>,
 }
 
@@ -577,7 +618,7 @@ fn calibrate_imu(
             error_after_deg: 0.0,
             used,
         });
-        rotations.push((used, data));
+        rotations.push(data);
     }
     let large: Vec<usize> = reports
         .iter()
@@ -602,10 +643,11 @@ fn calibrate_imu(
             ),
         ));
     }
-    let used_data: Vec<RotationData> = rotations
-        .into_iter()
-        .filter(|(u, _)| *u)
-        .map(|(_, d)| d)
+    let used_data: Vec<&RotationData> = rotations
+        .iter()
+        .zip(&reports)
+        .filter(|(_, r)| r.used)
+        .map(|(d, _)| d)
         .collect();
     let identity = DVector::from_row_slice(Matrix3::<f64>::identity().as_slice());
     let problem = GyroProblem {
@@ -657,28 +699,10 @@ fn calibrate_imu(
             std: bias_std,
         });
     }
-    let mut k_used = 0;
-    let mut sq = 0.0;
-    for r in reports.iter_mut() {
-        // Recompute every motion's error with the final calibration.
-        let idx = seg
-            .motions
-            .iter()
-            .position(|m| m.first == r.first)
-            .expect("motion");
-        let m = &seg.motions[idx];
-        let (a, b) = (&seg.poses[m.from_pose], &seg.poses[m.to_pose]);
-        let local_bias = local_gyro_bias(gyro, a, b);
-        let d = RotationData {
-            gyro: gyro[a.last..=b.first]
-                .iter()
-                .map(|w| Vector3::from(*w) - local_bias)
-                .collect(),
-            dt_s: dt,
-            g_before: ea * (means[m.from_pose] - ba),
-            g_after: ea * (means[m.to_pose] - ba),
-        };
-        let e = gravity_error_deg(&d, &eg);
+    let (mut k_used, mut sq) = (0usize, 0.0);
+    // Every motion's error and angle with the final calibration.
+    for (r, d) in reports.iter_mut().zip(&rotations) {
+        let e = gravity_error_deg(d, &eg);
         r.error_after_deg = e;
         r.angle_deg = integrate(&d.gyro, &eg, dt).angle().to_degrees();
         if r.used {
@@ -686,6 +710,7 @@ fn calibrate_imu(
             sq += e * e;
         }
     }
+    let gyro_rms_deg = (sq / k_used.max(1) as f64).sqrt();
     let rows = |m: Matrix3<f64>| [0, 1, 2].map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]]);
     Ok((
         ImuCalibration {
@@ -705,7 +730,7 @@ fn calibrate_imu(
                 accel_pose_error_percent: poses.iter().map(|p| p.error_after_percent).collect(),
                 gyro_rotation_error_deg: reports.iter().map(|r| r.error_after_deg).collect(),
                 accel_rms_percent,
-                gyro_rms_deg: (sq / k_used.max(1) as f64).sqrt(),
+                gyro_rms_deg,
             }),
         },
         ImuReport {
@@ -723,7 +748,7 @@ fn calibrate_imu(
             gyro_parameters,
             gyro_scale_estimated,
             accel_rms_percent,
-            gyro_rms_deg: (sq / k_used.max(1) as f64).sqrt(),
+            gyro_rms_deg,
             warnings,
         },
     ))
@@ -734,6 +759,7 @@ pub fn calibrate_session(
     rec: &Recording,
     settings: &CalibrationSettings,
 ) -> Result<SessionCalibration> {
+    settings.validate()?;
     if rec.imus.is_empty() {
         return Err(setting("recording.imus", "the session has no IMU"));
     }

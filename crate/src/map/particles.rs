@@ -219,13 +219,17 @@ pub struct StepOutcome {
 }
 
 impl Particles {
-    /// Particles around a start pose.
+    /// Particles around a start pose; the settings are checked (at least one particle, finite spreads).
     pub fn new(
         start: [f64; 2],
         heading_rad: f64,
         s: &ParticleSettings,
         rng: &mut impl Rng,
-    ) -> Self {
+    ) -> Result<Self> {
+        s.validate()?;
+        if !(start.iter().all(|v| v.is_finite()) && heading_rad.is_finite()) {
+            return Err(setting("particles.start", "the start pose must be finite"));
+        }
         let n = s.particles;
         let mut g = || rng.sample::<f64, _>(StandardNormal);
         let mut p = Self {
@@ -240,7 +244,7 @@ impl Particles {
             p.heading_rad
                 .push(heading_rad + s.start_heading_std_deg.to_radians() * g());
         }
-        p
+        Ok(p)
     }
 
     /// One step: propagate by (length, heading change) with noise, weight by the walls, normalise, resample,
@@ -254,8 +258,6 @@ impl Particles {
         rng: &mut impl Rng,
     ) -> StepOutcome {
         let n = self.x_m.len();
-        let mut new_x = Vec::with_capacity(n);
-        let mut new_y = Vec::with_capacity(n);
         let mut crossed = Vec::with_capacity(n);
         let sh = s.heading_std_deg.to_radians();
         for i in 0..n {
@@ -267,8 +269,8 @@ impl Particles {
             let (x, y) = (self.x_m[i] + l * cs, self.y_m[i] + l * sn);
             crossed.push(walls.crosses([self.x_m[i], self.y_m[i]], [x, y]));
             self.heading_rad[i] = h;
-            new_x.push(x);
-            new_y.push(y);
+            self.x_m[i] = x;
+            self.y_m[i] = y;
         }
         let blocked = crossed.iter().filter(|&&c| c).count();
         let all_blocked = blocked == n;
@@ -282,8 +284,6 @@ impl Particles {
             };
             *weight *= w / n as f64;
         }
-        self.x_m = new_x;
-        self.y_m = new_y;
         let total: f64 = self.weight.iter().sum();
         for w in &mut self.weight {
             *w /= total;
@@ -592,7 +592,15 @@ mod tests {
         let index = WallIndex::new(&plan, 1.0);
         let s = ParticleSettings::default();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-        let mut p = Particles::new([0.0, 0.0], 0.0, &s, &mut rng);
+        let mut p = Particles::new([0.0, 0.0], 0.0, &s, &mut rng).unwrap();
+        let none = ParticleSettings {
+            particles: 0,
+            ..Default::default()
+        };
+        assert!(Particles::new([0.0, 0.0], 0.0, &none, &mut rng)
+            .unwrap_err()
+            .to_string()
+            .contains("particles.particles"));
         for _ in 0..10 {
             let o = p.step(0.7, 0.0, &index, &s, &mut rng);
             assert!(o.estimate_m[1].abs() < 0.5);

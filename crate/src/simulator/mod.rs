@@ -189,7 +189,7 @@ pub fn simulate(scene: &Scene, seed: u64) -> Result<Simulation> {
     if sensors.ideal {
         md.insert("sensors".into(), "ideal".into());
     }
-    let truth = Truth::from_poses(&recording.time_s, &left, &right, &gait);
+    let truth = Truth::from_poses(&recording.time_s, &left, &right);
     Ok(Simulation {
         recording,
         truth,

@@ -1,5 +1,5 @@
 //! The simulator's truth: both feet's poses per sample and the footsteps, with CSV writers.
-use super::walker::{FootPose, Gait, GaitPhase};
+use super::walker::{FootPose, GaitPhase};
 use std::fmt::Write;
 
 /// One foot's poses per sample.
@@ -90,12 +90,7 @@ fn step(poses: &[FootPose], number: usize, first: usize, last: usize) -> TruthSt
 }
 
 impl Truth {
-    pub(super) fn from_poses(
-        time_s: &[f64],
-        left: &[FootPose],
-        right: &[FootPose],
-        _gait: &Gait,
-    ) -> Self {
+    pub(super) fn from_poses(time_s: &[f64], left: &[FootPose], right: &[FootPose]) -> Self {
         Self {
             time_s: time_s.to_vec(),
             left: track(left),

@@ -431,21 +431,7 @@ pub fn simulate_trial(
     let t = track(&samples, sim.recording.proximity.as_ref(), &settings).map_err(js_err)?;
     let report =
         crate::experiments::evaluate(&scene, seed.into(), "IMU", &sim, &t).map_err(js_err)?;
-    let us = if sim.recording.ultrasound.is_empty() {
-        None
-    } else {
-        let settings = crate::ultrasound::UltrasoundSettings {
-            geometry: scene.sensors.ultrasound.geometry.clone(),
-            ..Default::default()
-        };
-        let (corrected, steps) =
-            crate::ultrasound::apply_ultrasound(&t, &sim.recording.ultrasound, &settings)
-                .map_err(js_err)?;
-        let mut r = crate::experiments::evaluate(&scene, seed.into(), "IMU/US", &sim, &corrected)
-            .map_err(js_err)?;
-        r.ultrasound_steps = Some([steps.iter().filter(|s| s.used).count(), steps.len()]);
-        Some((corrected, steps, r))
-    };
+    let us = crate::experiments::imu_us_trial(&scene, seed.into(), &sim, &t).map_err(js_err)?;
     Ok(SimTrial {
         scene,
         sim,
