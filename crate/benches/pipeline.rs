@@ -120,7 +120,7 @@ fn bench_particles(c: &mut Criterion) {
         ..Default::default()
     };
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    let start = Particles::new([1.25, 1.25], 0.0, &settings, &mut rng).unwrap();
+    let start = Particles::new([1.25, 1.25], 0.1, 2.0, &settings, &mut rng).unwrap();
     let mut g = c.benchmark_group("particle_filter_10000_on_500_walls");
     g.sample_size(20);
     g.throughput(Throughput::Elements(1));
@@ -138,12 +138,11 @@ fn bench_particles(c: &mut Criterion) {
                 if k.is_multiple_of(64) {
                     p = start.clone();
                 }
-                let turn = if k.is_multiple_of(8) {
-                    std::f64::consts::PI
-                } else {
-                    0.0
-                };
-                black_box(p.step(0.7, turn, walls, &settings, &mut rng).estimate_m)
+                let turn = if (k / 8).is_multiple_of(2) { 1.0 } else { -1.0 };
+                black_box(
+                    p.step([0.7 * turn, 0.0], walls, &settings, &mut rng)
+                        .estimate_m,
+                )
             })
         });
     }

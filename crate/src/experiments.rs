@@ -2,6 +2,9 @@
 //! (Fig. 4b, c), their areas (Table 1), the loop misclosure (Table 2) and the landmark errors (Table 3). Only
 //! systems that exist are evaluated; the IMU/US and IUP columns join as those stages land.
 use crate::calibration::calibrate_and_average;
+use crate::map::iup::{run_iup, IupRun};
+use crate::map::particles::{ParticleSettings, WallIndex};
+use crate::map::StartPose;
 use crate::metrics::{self, LandmarkVisit, Misclosure, StepErrors};
 use crate::simulator::{simulate, Scene, Simulation};
 use crate::tracker::{track, TrackerSettings, Trajectory};
@@ -41,6 +44,10 @@ pub struct TrialReport {
     pub max_landmark_error_m: Option<f64>,
     /// IMU/US only: steps whose ultrasound entered the fusion, of all steps.
     pub ultrasound_steps: Option<[usize; 2]>,
+    /// IUP only: estimates that moved through a wall, and estimates outside the plan.
+    pub map_violations: Option<[usize; 2]>,
+    /// IUP only: mean RMS spread of the particle cloud over the steps, m.
+    pub mean_spread_m: Option<f64>,
     /// The §3.1 alignment applied to the estimate.
     pub alignment: metrics::Alignment2d,
     /// For each matched pair, the index of the estimated step (into the trajectory's steps).
@@ -51,13 +58,35 @@ pub struct TrialReport {
     pub estimate_xy: Vec<[f64; 2]>,
 }
 
-/// Evaluate an IMU-system trajectory against a simulation's truth.
+/// Evaluate an IMU-system trajectory against a simulation's truth, after the §3.1 first-step alignment.
 pub fn evaluate(
     scene: &Scene,
     seed: u64,
     system: &str,
     sim: &Simulation,
     trajectory: &Trajectory,
+) -> Result<TrialReport> {
+    evaluate_in(scene, seed, system, sim, trajectory, true)
+}
+
+/// Evaluate a trajectory already in the truth's frame (the IUP system's map frame): no alignment.
+pub fn evaluate_in_map_frame(
+    scene: &Scene,
+    seed: u64,
+    system: &str,
+    sim: &Simulation,
+    trajectory: &Trajectory,
+) -> Result<TrialReport> {
+    evaluate_in(scene, seed, system, sim, trajectory, false)
+}
+
+fn evaluate_in(
+    scene: &Scene,
+    seed: u64,
+    system: &str,
+    sim: &Simulation,
+    trajectory: &Trajectory,
+    align: bool,
 ) -> Result<TrialReport> {
     let truth = &sim.truth;
     let t_int: Vec<(usize, usize)> = truth
@@ -92,7 +121,14 @@ pub fn evaluate(
         .iter()
         .map(|&(_, j)| xy(trajectory.steps[j].pos_in_nav_m))
         .collect();
-    let alignment = metrics::align_on_first_step(&est_xy, &truth_xy, 1).expect("two pairs");
+    let alignment = if align {
+        metrics::align_on_first_step(&est_xy, &truth_xy, 1).expect("two pairs")
+    } else {
+        metrics::Alignment2d {
+            rotation_rad: 0.0,
+            translation_m: [0.0; 2],
+        }
+    };
     let errors = metrics::step_errors(&est_xy, &truth_xy, &alignment);
     let aligned: Vec<[f64; 2]> = est_xy.iter().map(|p| alignment.apply(*p)).collect();
     let visits =
@@ -117,6 +153,8 @@ pub fn evaluate(
         truth_misclosure_m: (t1[0] - t0[0]).hypot(t1[1] - t0[1]),
         max_landmark_error_m: visits.iter().map(|v| v.error_m).reduce(f64::max),
         ultrasound_steps: None,
+        map_violations: None,
+        mean_spread_m: None,
         landmark_visits: visits,
         alignment,
         matched_estimate_steps: pairs.iter().map(|&(_, j)| j).collect(),
@@ -142,21 +180,85 @@ pub fn step_errors_csv(r: &TrialReport) -> String {
 
 /// Simulate `scene` with `seed` and evaluate the IMU system on it.
 pub fn run_imu_trial(scene: &Scene, seed: u64, settings: &TrackerSettings) -> Result<TrialReport> {
-    Ok(run_trial(scene, seed, settings)?.0)
+    Ok(run_trial(scene, seed, settings)?.imu)
 }
 
-/// Simulate `scene` with `seed`; evaluate the IMU system, and the IMU/US system when the walk has ultrasound.
-pub fn run_trial(
-    scene: &Scene,
-    seed: u64,
-    settings: &TrackerSettings,
-) -> Result<(TrialReport, Option<TrialReport>)> {
+/// The three systems on one trial.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrialReports {
+    /// IMU.
+    pub imu: TrialReport,
+    /// IMU/US, when the walk has ultrasound.
+    pub imu_us: Option<TrialReport>,
+    /// IUP, when the scene has walls.
+    pub iup: Option<TrialReport>,
+}
+
+/// Simulate `scene` with `seed`; evaluate the IMU system, the IMU/US system when the walk has ultrasound, and
+/// the particle filter on the IMU steps when the scene has walls.
+pub fn run_trial(scene: &Scene, seed: u64, settings: &TrackerSettings) -> Result<TrialReports> {
     let sim = simulate(scene, seed)?;
     let samples = calibrate_and_average(&sim.recording, None)?;
     let t = track(&samples, sim.recording.proximity.as_ref(), settings)?;
     let imu = evaluate(scene, seed, "IMU", &sim, &t)?;
-    let us = imu_us_trial(scene, seed, &sim, &t)?.map(|(_, _, r)| r);
-    Ok((imu, us))
+    let us = imu_us_trial(scene, seed, &sim, &t)?;
+    // IUP runs on the IMU steps: in simulation the IMU/US steps are not yet better than the IMU's (issue 5),
+    // so the filter gets the better input. `footpath track --mode iup --input imu-us` runs the paper's chain.
+    let input = &t;
+    let ps = ParticleSettings::default();
+    let iup = iup_trial(scene, seed, &sim, input, &ps, false)?.map(|(_, r)| r);
+    Ok(TrialReports {
+        imu,
+        imu_us: us.map(|(_, _, r)| r),
+        iup,
+    })
+}
+
+/// The start pose a trial gives the particle filter: the true first stance, and the heading that puts the
+/// input's first step on the true first step (the same information the §3.1 alignment gives the other
+/// systems), with the default start uncertainty.
+pub fn trial_start(
+    scene: &Scene,
+    seed: u64,
+    sim: &Simulation,
+    input: &Trajectory,
+) -> Result<StartPose> {
+    let aligned = evaluate(scene, seed, "input", sim, input)?;
+    let first = input.steps.first().expect("evaluate checked the steps");
+    let p = aligned
+        .alignment
+        .apply([first.pos_in_nav_m[0], first.pos_in_nav_m[1]]);
+    Ok(StartPose {
+        x_m: p[0],
+        y_m: p[1],
+        heading_deg: (first.heading_rad + aligned.alignment.rotation_rad).to_degrees(),
+        ..Default::default()
+    })
+}
+
+/// The IUP system on a simulated walk already tracked (by IMU or IMU/US; `None` when the scene has no walls):
+/// the filter's run and its evaluation in the map frame, with wall checks and the cloud's spread.
+pub fn iup_trial(
+    scene: &Scene,
+    seed: u64,
+    sim: &Simulation,
+    input: &Trajectory,
+    settings: &ParticleSettings,
+    keep_particles: bool,
+) -> Result<Option<(IupRun, TrialReport)>> {
+    if scene.map.walls.is_empty() {
+        return Ok(None);
+    }
+    let start = trial_start(scene, seed, sim, input)?;
+    let run = run_iup(input, &scene.map, &start, settings, seed, keep_particles)?;
+    let mut report = evaluate_in_map_frame(scene, seed, "IUP", sim, &run.trajectory)?;
+    let walls = WallIndex::new(&scene.map, settings.grid_cell_m);
+    let (through, outside) = run.wall_violations(&scene.map, &walls);
+    report.map_violations = Some([through, outside]);
+    report.mean_spread_m = Some(
+        run.steps.iter().map(|s| s.outcome.spread_m()).sum::<f64>() / run.steps.len().max(1) as f64,
+    );
+    Ok(Some((run, report)))
 }
 
 /// The IMU/US system on a simulated walk already tracked by the IMU system (`None` without ultrasound): the
@@ -213,6 +315,10 @@ pub struct Evaluation {
     pub type1_us: Vec<TrialReport>,
     /// Type 2 through IMU/US.
     pub type2_us: Vec<TrialReport>,
+    /// Type 1 through IUP (empty without walls).
+    pub type1_iup: Vec<TrialReport>,
+    /// Type 2 through IUP.
+    pub type2_iup: Vec<TrialReport>,
 }
 
 /// Run the trials of both scenes for each seed with the IMU system.
@@ -222,23 +328,26 @@ pub fn evaluate_all(
     seeds: &[u64],
     settings: &TrackerSettings,
 ) -> Result<Evaluation> {
-    let run = |scene: &Scene| -> Result<(Vec<TrialReport>, Vec<TrialReport>)> {
-        let mut imu = Vec::new();
-        let mut us = Vec::new();
+    type Columns = (Vec<TrialReport>, Vec<TrialReport>, Vec<TrialReport>);
+    let run = |scene: &Scene| -> Result<Columns> {
+        let (mut imu, mut us, mut iup) = (Vec::new(), Vec::new(), Vec::new());
         for &s in seeds {
-            let (a, b) = run_trial(scene, s, settings)?;
-            imu.push(a);
-            us.extend(b);
+            let r = run_trial(scene, s, settings)?;
+            imu.push(r.imu);
+            us.extend(r.imu_us);
+            iup.extend(r.iup);
         }
-        Ok((imu, us))
+        Ok((imu, us, iup))
     };
-    let (type1, type1_us) = run(type1)?;
-    let (type2, type2_us) = run(type2)?;
+    let (type1, type1_us, type1_iup) = run(type1)?;
+    let (type2, type2_us, type2_iup) = run(type2)?;
     Ok(Evaluation {
         type1,
         type2,
         type1_us,
         type2_us,
+        type1_iup,
+        type2_iup,
     })
 }
 
@@ -250,10 +359,10 @@ fn paper(i: usize, v: f64) -> String {
     }
 }
 
-/// The analogues of Tables 1–3 as Markdown, the paper's values beside ours.
+/// The analogues of Tables 1–3 as Markdown, the paper's values beside ours, then the IUP checks.
 pub fn markdown_tables(eval: &Evaluation) -> String {
     let mut s = String::new();
-    let us = |v: &[TrialReport], i: usize, f: &dyn Fn(&TrialReport) -> String| {
+    let col = |v: &[TrialReport], i: usize, f: &dyn Fn(&TrialReport) -> String| {
         v.get(i).map_or("–".to_string(), f)
     };
     let used = |u: &TrialReport| {
@@ -262,72 +371,118 @@ pub fn markdown_tables(eval: &Evaluation) -> String {
     };
     let _ = writeln!(
         s,
-        "**Table 1 analogue (Type 1).** Area under the per-step absolute and percentage error curves after \
-         first-step alignment (§3.1), IMU and IMU/US systems; paper values from its Table 1.\n"
+        "**Table 1 analogue (Type 1).** Area under the per-step absolute and percentage error curves (§3.1), \
+         IMU, IMU/US and IUP; IMU and IMU/US after first-step alignment, IUP in the map frame. Paper values \
+         from its Table 1.\n"
     );
-    s.push_str("| trial | seed | steps matched | path (m) | cum. abs. error IMU (m) | IMU/US | paper IMU | paper IMU/US | cum. % error IMU | IMU/US | paper IMU | paper IMU/US | ultrasound steps used |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| trial | seed | steps matched | path (m) | cum. abs. error IMU (m) | IMU/US | IUP | paper IMU | paper IMU/US | paper IUP | cum. % error IMU | IMU/US | IUP | paper IMU | paper IMU/US | paper IUP | ultrasound steps used |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let cum = |u: &TrialReport| format!("{:.2}", u.errors.cumulative_m);
+    let cum_pc = |u: &TrialReport| format!("{:.1}", u.errors.cumulative_percent);
     for (i, r) in eval.type1.iter().enumerate() {
         let p = PAPER_TABLE1.get(i);
+        let pp = |k: usize, j: usize| p.map_or("–".into(), |p| paper(i, [p.0, p.1][k][j]));
         let _ = writeln!(
             s,
-            "| {} | {} | {}/{} | {:.1} | {:.2} | {} | {} | {} | {:.1} | {} | {} | {} | {} |",
+            "| {} | {} | {}/{} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             i + 1,
             r.seed,
             r.matched_steps,
             r.true_steps,
             r.path_length_m,
-            r.errors.cumulative_m,
-            us(&eval.type1_us, i, &|u| format!(
-                "{:.2}",
-                u.errors.cumulative_m
-            )),
-            p.map_or("–".into(), |p| paper(i, p.0[0])),
-            p.map_or("–".into(), |p| paper(i, p.0[1])),
-            r.errors.cumulative_percent,
-            us(&eval.type1_us, i, &|u| format!(
-                "{:.1}",
-                u.errors.cumulative_percent
-            )),
-            p.map_or("–".into(), |p| paper(i, p.1[0])),
-            p.map_or("–".into(), |p| paper(i, p.1[1])),
-            us(&eval.type1_us, i, &used),
+            cum(r),
+            col(&eval.type1_us, i, &cum),
+            col(&eval.type1_iup, i, &cum),
+            pp(0, 0),
+            pp(0, 1),
+            pp(0, 2),
+            cum_pc(r),
+            col(&eval.type1_us, i, &cum_pc),
+            col(&eval.type1_iup, i, &cum_pc),
+            pp(1, 0),
+            pp(1, 1),
+            pp(1, 2),
+            col(&eval.type1_us, i, &used),
         );
     }
     let _ = writeln!(
         s,
         "\n**Tables 2 and 3 analogue (Type 2).** Loop misclosure (horizontal, start to end of the estimate) and \
-         the largest error at a landmark pass (within {LANDMARK_RADIUS_M} m), IMU and IMU/US; paper values from \
-         its Tables 2 and 3.\n"
+         the largest error at a landmark pass (within {LANDMARK_RADIUS_M} m), IMU, IMU/US and IUP; paper values \
+         from its Tables 2 and 3 (Table 3 has no IUP column).\n"
     );
-    s.push_str("| trial | seed | path (m) | misclosure IMU (m) | IMU/US | paper IMU | paper IMU/US | misclosure % IMU | IMU/US | paper IMU | paper IMU/US | max landmark error IMU (m) | IMU/US | paper IMU | paper IMU/US | ultrasound steps used |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| trial | seed | path (m) | misclosure IMU (m) | IMU/US | IUP | paper IMU | paper IMU/US | paper IUP | misclosure % IMU | IMU/US | IUP | paper IMU | paper IMU/US | paper IUP | max landmark error IMU (m) | IMU/US | IUP | paper IMU | paper IMU/US | ultrasound steps used |\n");
+    s.push_str(
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
     let lm = |r: &TrialReport| {
         r.max_landmark_error_m
             .map_or("–".into(), |v| format!("{v:.3}"))
     };
+    let mis = |u: &TrialReport| format!("{:.3}", u.misclosure.horizontal_m);
+    let mis_pc = |u: &TrialReport| format!("{:.2}", u.misclosure.horizontal_percent);
     for (i, r) in eval.type2.iter().enumerate() {
         let p2 = PAPER_TABLE2.get(i);
         let p3 = PAPER_TABLE3_MAX_M.get(i);
+        let pp = |k: usize, j: usize| p2.map_or("–".into(), |p| paper(i, [p.0, p.1][k][j]));
         let _ = writeln!(
             s,
-            "| {} | {} | {:.1} | {:.3} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             i + 1,
             r.seed,
             r.path_length_m,
-            r.misclosure.horizontal_m,
-            us(&eval.type2_us, i, &|u| format!("{:.3}", u.misclosure.horizontal_m)),
-            p2.map_or("–".into(), |p| paper(i, p.0[0])),
-            p2.map_or("–".into(), |p| paper(i, p.0[1])),
-            r.misclosure.horizontal_percent,
-            us(&eval.type2_us, i, &|u| format!("{:.2}", u.misclosure.horizontal_percent)),
-            p2.map_or("–".into(), |p| paper(i, p.1[0])),
-            p2.map_or("–".into(), |p| paper(i, p.1[1])),
+            mis(r),
+            col(&eval.type2_us, i, &mis),
+            col(&eval.type2_iup, i, &mis),
+            pp(0, 0),
+            pp(0, 1),
+            pp(0, 2),
+            mis_pc(r),
+            col(&eval.type2_us, i, &mis_pc),
+            col(&eval.type2_iup, i, &mis_pc),
+            pp(1, 0),
+            pp(1, 1),
+            pp(1, 2),
             lm(r),
-            us(&eval.type2_us, i, &lm),
+            col(&eval.type2_us, i, &lm),
+            col(&eval.type2_iup, i, &lm),
             p3.map_or("–".into(), |p| paper(i, p[0])),
             p3.map_or("–".into(), |p| paper(i, p[1])),
-            us(&eval.type2_us, i, &used),
+            col(&eval.type2_us, i, &used),
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n**IUP checks.** Cumulative absolute error of IUP as a share of IMU's; the largest per-step percentage \
+         error after the fifth step; estimates that moved through a wall or lie outside the plan; the mean RMS \
+         spread of the particle cloud ({} particles).\n",
+        ParticleSettings::default().particles
+    );
+    s.push_str("| scene | seed | IUP / IMU cum. error | max % error after step 5 | through a wall | outside the plan | mean cloud spread (m) |\n|---|---|---|---|---|---|---|\n");
+    for (imu, iup) in eval
+        .type1
+        .iter()
+        .zip(&eval.type1_iup)
+        .chain(eval.type2.iter().zip(&eval.type2_iup))
+    {
+        let after5 = iup
+            .errors
+            .percent
+            .iter()
+            .skip(6)
+            .cloned()
+            .fold(0.0, f64::max);
+        let [through, outside] = iup.map_violations.unwrap_or([0, 0]);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.0} % | {:.2} % | {} | {} | {:.3} |",
+            iup.scene,
+            iup.seed,
+            100.0 * iup.errors.cumulative_m / imu.errors.cumulative_m.max(1e-12),
+            after5,
+            through,
+            outside,
+            iup.mean_spread_m.unwrap_or(0.0)
         );
     }
     s
@@ -464,6 +619,65 @@ pub fn markdown_ablation(rows: &[AblationRow]) -> String {
     s
 }
 
+/// The IMU's calibration residuals, biases and g-sensitivity multiplied by `factor`: a worse-calibrated board,
+/// up to the paper's error level (×10 gives Type 1 cumulative errors like its Table 1).
+pub fn scale_imu_errors(scene: &Scene, factor: f64) -> Scene {
+    let mut s = scene.clone();
+    let m = &mut s.sensors.imu;
+    m.accel_scale_error_std *= factor;
+    m.gyro_scale_error_std *= factor;
+    m.gyro_g_sensitivity_std *= factor;
+    m.gyro_bias_std_radps *= factor;
+    m.gyro_bias_walk_std *= factor;
+    s
+}
+
+/// IMU against IUP as the sensor errors grow (means over the seeds), as Markdown.
+pub fn markdown_error_scaling(
+    type1: &Scene,
+    type2: &Scene,
+    seeds: &[u64],
+    factors: &[f64],
+    settings: &TrackerSettings,
+) -> Result<String> {
+    let mut s = String::from(
+        "**IUP as the sensor errors grow (mean over the seeds).** The IMU's calibration residuals, biases and \
+         g-sensitivity multiplied by a factor; ×10 reaches the paper's IMU error level.\n\n\
+         | error factor | Type 1 cum. error IMU (m) | IUP | IUP / IMU | Type 2 misclosure IMU (m) | IUP | Type 2 max landmark error IMU (m) | IUP | IUP estimates through a wall |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
+    );
+    for &f in factors {
+        let n = seeds.len().max(1) as f64;
+        let mut v = [0.0; 6];
+        let mut through = 0;
+        for &seed in seeds {
+            let a = run_trial(&scale_imu_errors(type1, f), seed, settings)?;
+            let b = run_trial(&scale_imu_errors(type2, f), seed, settings)?;
+            let (ia, ib) = (a.iup.expect("walls"), b.iup.expect("walls"));
+            v[0] += a.imu.errors.cumulative_m / n;
+            v[1] += ia.errors.cumulative_m / n;
+            v[2] += b.imu.misclosure.horizontal_m / n;
+            v[3] += ib.misclosure.horizontal_m / n;
+            v[4] += b.imu.max_landmark_error_m.unwrap_or(0.0) / n;
+            v[5] += ib.max_landmark_error_m.unwrap_or(0.0) / n;
+            through +=
+                ia.map_violations.unwrap_or_default()[0] + ib.map_violations.unwrap_or_default()[0];
+        }
+        let _ = writeln!(
+            s,
+            "| ×{f} | {:.2} | {:.2} | {:.0} % | {:.3} | {:.3} | {:.3} | {:.3} | {through} |",
+            v[0],
+            v[1],
+            100.0 * v[1] / v[0].max(1e-12),
+            v[2],
+            v[3],
+            v[4],
+            v[5]
+        );
+    }
+    Ok(s)
+}
+
 /// The generated part of `docs/RESULTS.md`: Tables 1-3 and the ablation for these seeds.
 pub fn results_markdown(
     type1: &Scene,
@@ -473,9 +687,11 @@ pub fn results_markdown(
 ) -> Result<String> {
     let eval = evaluate_all(type1, type2, seeds, settings)?;
     let ablation = sensor_ablation(type1, type2, seeds, settings)?;
+    let scaling = markdown_error_scaling(type1, type2, seeds, &[5.0, 10.0], settings)?;
     Ok(format!(
-        "{}\n{}",
+        "{}\n{}\n{}",
         markdown_tables(&eval),
+        scaling,
         markdown_ablation(&ablation)
     ))
 }

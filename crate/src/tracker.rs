@@ -147,6 +147,78 @@ impl Trajectory {
         self.stance_threshold.push(s.stance.threshold);
     }
 
+    /// The same walk with each stance moved horizontally to `corrected_xy_m[k]` (one per step): every stance
+    /// sample moves by its step's correction, swing samples interpolate between the two stances' corrections,
+    /// and step lengths are recomputed. Used to feed the IMU/US and IUP steps back into the trajectory.
+    pub fn moved_to_steps(&self, corrected_xy_m: &[[f64; 2]]) -> Trajectory {
+        let mut t = self.clone();
+        let steps = &self.steps;
+        if steps.is_empty() || corrected_xy_m.len() != steps.len() {
+            return t;
+        }
+        let offsets: Vec<[f64; 2]> = steps
+            .iter()
+            .zip(corrected_xy_m)
+            .map(|(s, c)| [c[0] - s.pos_in_nav_m[0], c[1] - s.pos_in_nav_m[1]])
+            .collect();
+        for (i, p) in t.pos_in_nav_m.iter_mut().enumerate() {
+            let k = steps.partition_point(|s| s.stance_first <= i);
+            let o = if k == 0 {
+                offsets[0]
+            } else if k == steps.len() || i <= steps[k - 1].stance_last {
+                offsets[k - 1]
+            } else {
+                let (a, b) = (steps[k - 1].stance_last, steps[k].stance_first);
+                let u = (i - a) as f64 / (b - a).max(1) as f64;
+                [
+                    offsets[k - 1][0] * (1.0 - u) + offsets[k][0] * u,
+                    offsets[k - 1][1] * (1.0 - u) + offsets[k][1] * u,
+                ]
+            };
+            p[0] += o[0];
+            p[1] += o[1];
+        }
+        for (k, s) in t.steps.iter_mut().enumerate() {
+            s.pos_in_nav_m[0] = corrected_xy_m[k][0];
+            s.pos_in_nav_m[1] = corrected_xy_m[k][1];
+            if k > 0 {
+                let p = corrected_xy_m[k - 1];
+                s.length_m = (corrected_xy_m[k][0] - p[0]).hypot(corrected_xy_m[k][1] - p[1]);
+            }
+        }
+        t
+    }
+
+    /// The same walk in another horizontal frame: rotated by `yaw_rad` about the vertical through `pivot_m`,
+    /// then moved so the pivot lands on `to_m`. Positions, velocities, attitudes and step headings turn with it.
+    pub fn transformed(&self, yaw_rad: f64, pivot_m: [f64; 2], to_m: [f64; 2]) -> Trajectory {
+        let mut t = self.clone();
+        let (s, c) = yaw_rad.sin_cos();
+        let rot = |p: &mut [f64; 3], about: [f64; 2], to: [f64; 2]| {
+            let (x, y) = (p[0] - about[0], p[1] - about[1]);
+            p[0] = c * x - s * y + to[0];
+            p[1] = s * x + c * y + to[1];
+        };
+        for p in &mut t.pos_in_nav_m {
+            rot(p, pivot_m, to_m);
+        }
+        for v in &mut t.vel_in_nav_mps {
+            rot(v, [0.0; 2], [0.0; 2]);
+        }
+        let turn = nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw_rad);
+        for q in &mut t.nav_from_body_wxyz {
+            let [w, x, y, z] = *q;
+            let r = turn
+                * nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z));
+            *q = [r.w, r.i, r.j, r.k];
+        }
+        for st in &mut t.steps {
+            rot(&mut st.pos_in_nav_m, pivot_m, to_m);
+            st.heading_rad = wrap_angle(st.heading_rad + yaw_rad);
+        }
+        t
+    }
+
     /// Horizontal path length along the steps, m.
     pub fn path_length_m(&self) -> f64 {
         self.steps.iter().map(|s| s.length_m).sum()

@@ -1,6 +1,8 @@
 //! Floor plans: walls as line segments (doors are gaps) and landmarks, used by the simulator's scenes and by
 //! the map-constrained particle filter of §2.6 ([`particles`]). Format: `docs/SCENES.md`.
+pub mod iup;
 pub mod particles;
+pub mod svg;
 
 use crate::error::setting;
 use crate::Result;
@@ -14,6 +16,36 @@ pub struct FloorPlan {
     pub walls: Vec<[f64; 4]>,
     /// Named points with known positions (room entries, U-turns), used for the maximum error (Table 3).
     pub landmarks: Vec<Landmark>,
+    /// Where the walk starts, when known (the particle filter needs it).
+    pub start: Option<StartPose>,
+}
+
+/// The start of a walk on the plan: the left foot's first stance and heading, with 1-sigma uncertainties.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StartPose {
+    /// Position, m.
+    pub x_m: f64,
+    /// Position, m.
+    pub y_m: f64,
+    /// Heading of the foot, deg, counter-clockwise from +x.
+    pub heading_deg: f64,
+    /// Position uncertainty, 1-sigma per axis, m.
+    pub position_std_m: f64,
+    /// Heading uncertainty, 1-sigma, deg.
+    pub heading_std_deg: f64,
+}
+
+impl Default for StartPose {
+    fn default() -> Self {
+        Self {
+            x_m: 0.0,
+            y_m: 0.0,
+            heading_deg: 0.0,
+            position_std_m: 0.05,
+            heading_std_deg: 2.0,
+        }
+    }
 }
 
 /// A named point on the floor.
@@ -45,6 +77,21 @@ impl FloorPlan {
                 ));
             }
         }
+        if let Some(st) = &self.start {
+            if ![st.x_m, st.y_m, st.heading_deg]
+                .iter()
+                .all(|v| v.is_finite())
+            {
+                return Err(setting(&format!("{name}.start"), "must be finite"));
+            }
+            let ok = |v: f64| v.is_finite() && v >= 0.0;
+            if !(ok(st.position_std_m) && ok(st.heading_std_deg)) {
+                return Err(setting(
+                    &format!("{name}.start"),
+                    "position_std_m and heading_std_deg must be zero or positive",
+                ));
+            }
+        }
         for (i, l) in self.landmarks.iter().enumerate() {
             if !l.x_m.is_finite() || !l.y_m.is_finite() {
                 return Err(setting(
@@ -54,5 +101,40 @@ impl FloorPlan {
             }
         }
         Ok(())
+    }
+}
+
+impl FloorPlan {
+    /// Read a floor plan from JSON (format: `docs/MAPS.md`); `name` labels errors.
+    pub fn from_json(name: &str, text: &str) -> Result<Self> {
+        let plan: FloorPlan = serde_json::from_str(text).map_err(|e| crate::Error::Parse {
+            at: crate::error::Location {
+                file: name.into(),
+                line: e.line() as u64,
+                column: Some(e.column()),
+            },
+            message: format!("floor plan: {e}"),
+        })?;
+        plan.validate(name)?;
+        Ok(plan)
+    }
+
+    /// Bounding box of the walls [x_min, y_min, x_max, y_max], m (`None` without walls).
+    pub fn bounds_m(&self) -> Option<[f64; 4]> {
+        let mut b = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for w in &self.walls {
+            b = [
+                b[0].min(w[0]).min(w[2]),
+                b[1].min(w[1]).min(w[3]),
+                b[2].max(w[0]).max(w[2]),
+                b[3].max(w[1]).max(w[3]),
+            ];
+        }
+        (!self.walls.is_empty()).then_some(b)
     }
 }

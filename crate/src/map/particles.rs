@@ -15,14 +15,12 @@ use serde::{Deserialize, Serialize};
 pub struct ParticleSettings {
     /// Particles.
     pub particles: usize,
-    /// Step-length noise, 1-sigma, fraction of the step.
+    /// Step-length noise, 1-sigma, fraction of the step. The paper gives no value; 2 % is about twice the
+    /// simulated IMU's step-length error, so the cloud covers it without blurring the estimate.
     pub length_std: f64,
-    /// Heading-change noise per step, 1-sigma, deg.
+    /// Heading-change noise per step, 1-sigma, deg (the paper gives none; about twice the simulated IMU's
+    /// heading drift per step).
     pub heading_std_deg: f64,
-    /// Start position spread, 1-sigma, m.
-    pub start_std_m: f64,
-    /// Start heading spread, 1-sigma, deg.
-    pub start_heading_std_deg: f64,
     /// Weight factor of a step through a wall (§2.6: 1/10000).
     pub wall_weight: f64,
     /// Subtractive clustering radius r_a, m (potential exp(−4 d² / r_a²)).
@@ -31,20 +29,36 @@ pub struct ParticleSettings {
     pub cluster_cutoff: f64,
     /// Cell size of the wall index, m.
     pub grid_cell_m: f64,
+    /// Adapt the particle count by KLD sampling (beyond the paper, ref. [22]); `particles` is then the maximum.
+    pub adaptive: bool,
+    /// Fewest particles when adaptive.
+    pub min_particles: usize,
+    /// KLD bound ε (Kullback–Leibler distance, nats).
+    pub kld_epsilon: f64,
+    /// Standard normal quantile z_{1−δ} of the KLD bound (2.326: δ = 0.01).
+    pub kld_z: f64,
+    /// KLD bin size in x and y, m.
+    pub kld_bin_m: f64,
+    /// KLD bin size in heading, deg.
+    pub kld_bin_deg: f64,
 }
 
 impl Default for ParticleSettings {
     fn default() -> Self {
         Self {
             particles: 1000,
-            length_std: 0.05,
-            heading_std_deg: 2.0,
-            start_std_m: 0.1,
-            start_heading_std_deg: 2.0,
+            length_std: 0.02,
+            heading_std_deg: 0.5,
             wall_weight: 1e-4,
             cluster_radius_m: 0.5,
             cluster_cutoff: 1e-6,
             grid_cell_m: 1.0,
+            adaptive: false,
+            min_particles: 300,
+            kld_epsilon: 0.05,
+            kld_z: 2.326,
+            kld_bin_m: 0.2,
+            kld_bin_deg: 5.0,
         }
     }
 }
@@ -55,11 +69,12 @@ impl ParticleSettings {
         if !(1..=1_000_000).contains(&self.particles) {
             return Err(setting("particles.particles", "must be 1 to 1,000,000"));
         }
+        if self.min_particles == 0 {
+            return Err(setting("particles.min_particles", "must be at least 1"));
+        }
         for (name, v) in [
             ("length_std", self.length_std),
             ("heading_std_deg", self.heading_std_deg),
-            ("start_std_m", self.start_std_m),
-            ("start_heading_std_deg", self.start_heading_std_deg),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(setting(
@@ -73,6 +88,10 @@ impl ParticleSettings {
             ("cluster_radius_m", self.cluster_radius_m),
             ("cluster_cutoff", self.cluster_cutoff),
             ("grid_cell_m", self.grid_cell_m),
+            ("kld_epsilon", self.kld_epsilon),
+            ("kld_z", self.kld_z),
+            ("kld_bin_m", self.kld_bin_m),
+            ("kld_bin_deg", self.kld_bin_deg),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(setting(&format!("particles.{name}"), "must be positive"));
@@ -194,17 +213,22 @@ impl WallIndex {
     }
 }
 
-/// The particle cloud, struct-of-arrays.
+/// The particle cloud, struct-of-arrays. Each particle carries its own rotation and scale of the IMU step:
+/// propagating by "step length and heading change" (§2.6) with noise is the same as rotating each particle's
+/// copy of the step by a heading offset that random-walks, and this form stays defined for steps too short to
+/// have a direction (standing, shuffling).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Particles {
-    /// Positions x, m.
+    /// Positions x, m (map frame).
     pub x_m: Vec<f64>,
     /// Positions y, m.
     pub y_m: Vec<f64>,
-    /// Headings, rad.
-    pub heading_rad: Vec<f64>,
+    /// Heading offset of each particle from the IMU heading, rad.
+    pub heading_offset_rad: Vec<f64>,
     /// Normalised weights.
     pub weight: Vec<f64>,
+    crossed: Vec<bool>,
+    scratch: [Vec<f64>; 3],
 }
 
 /// What one step did.
@@ -212,85 +236,137 @@ pub struct Particles {
 pub struct StepOutcome {
     /// Particles whose step crossed a wall.
     pub blocked: usize,
-    /// Every particle was blocked: the step was taken without the map (recovery) instead of collapsing.
+    /// Every particle was blocked: the step was rejected (the cloud stayed, its headings spread) instead of
+    /// collapsing.
     pub all_blocked: bool,
     /// The position estimate (highest-potential particle), m.
     pub estimate_m: [f64; 2],
+    /// Position covariance of the resampled cloud [xx, xy, yy], m².
+    pub covariance_m2: [f64; 3],
+    /// Particles after this step (changes only with `adaptive`).
+    pub particles: usize,
+}
+
+impl StepOutcome {
+    /// RMS distance of the cloud from its mean, sqrt(xx + yy), m: the position uncertainty in one number.
+    pub fn spread_m(&self) -> f64 {
+        (self.covariance_m2[0] + self.covariance_m2[2]).sqrt()
+    }
 }
 
 impl Particles {
-    /// Particles around a start pose; the settings are checked (at least one particle, finite spreads).
+    /// Particles around a start position with its 1-sigma spread, m, and heading offsets of 1-sigma
+    /// `heading_std_deg`; the settings are checked (at least one particle, finite spreads).
     pub fn new(
         start: [f64; 2],
-        heading_rad: f64,
+        position_std_m: f64,
+        heading_std_deg: f64,
         s: &ParticleSettings,
         rng: &mut impl Rng,
     ) -> Result<Self> {
         s.validate()?;
-        if !(start.iter().all(|v| v.is_finite()) && heading_rad.is_finite()) {
-            return Err(setting("particles.start", "the start pose must be finite"));
+        if !start
+            .iter()
+            .chain(&[position_std_m, heading_std_deg])
+            .all(|v| v.is_finite())
+            || position_std_m < 0.0
+            || heading_std_deg < 0.0
+        {
+            return Err(setting(
+                "start",
+                "the start position and its spreads must be finite (spreads zero or positive)",
+            ));
         }
         let n = s.particles;
         let mut g = || rng.sample::<f64, _>(StandardNormal);
         let mut p = Self {
             x_m: Vec::with_capacity(n),
             y_m: Vec::with_capacity(n),
-            heading_rad: Vec::with_capacity(n),
+            heading_offset_rad: Vec::with_capacity(n),
             weight: vec![1.0 / n as f64; n],
+            crossed: Vec::with_capacity(n),
+            scratch: Default::default(),
         };
         for _ in 0..n {
-            p.x_m.push(start[0] + s.start_std_m * g());
-            p.y_m.push(start[1] + s.start_std_m * g());
-            p.heading_rad
-                .push(heading_rad + s.start_heading_std_deg.to_radians() * g());
+            p.x_m.push(start[0] + position_std_m * g());
+            p.y_m.push(start[1] + position_std_m * g());
+            p.heading_offset_rad
+                .push(heading_std_deg.to_radians() * g());
         }
         Ok(p)
     }
 
-    /// One step: propagate by (length, heading change) with noise, weight by the walls, normalise, resample,
-    /// and estimate by subtractive clustering.
+    /// Particles.
+    pub fn len(&self) -> usize {
+        self.x_m.len()
+    }
+
+    /// Never true for a cloud made by [`Particles::new`].
+    pub fn is_empty(&self) -> bool {
+        self.x_m.is_empty()
+    }
+
+    /// One step of the IMU (or IMU/US) track, as a displacement in the map frame: propagate with noise, weight
+    /// by the walls, normalise, resample, and estimate by subtractive clustering.
     pub fn step(
         &mut self,
-        length_m: f64,
-        heading_change_rad: f64,
+        step_in_map_m: [f64; 2],
         walls: &WallIndex,
         s: &ParticleSettings,
         rng: &mut impl Rng,
     ) -> StepOutcome {
-        let n = self.x_m.len();
-        let mut crossed = Vec::with_capacity(n);
+        let n = self.len();
         let sh = s.heading_std_deg.to_radians();
+        self.crossed.clear();
+        let [old_x, old_y, _] = &mut self.scratch;
+        old_x.clone_from(&self.x_m);
+        old_y.clone_from(&self.y_m);
+        let mut blocked = 0;
         for i in 0..n {
-            let h = self.heading_rad[i]
-                + heading_change_rad
-                + sh * rng.sample::<f64, _>(StandardNormal);
-            let l = length_m * (1.0 + s.length_std * rng.sample::<f64, _>(StandardNormal));
+            // Heading change with noise: δ_i ← δ_i + σ_ψ·n; length scaled by (1 + σ_l·n).
+            let h = self.heading_offset_rad[i] + sh * rng.sample::<f64, _>(StandardNormal);
+            let scale = 1.0 + s.length_std * rng.sample::<f64, _>(StandardNormal);
             let (sn, cs) = h.sin_cos();
-            let (x, y) = (self.x_m[i] + l * cs, self.y_m[i] + l * sn);
-            crossed.push(walls.crosses([self.x_m[i], self.y_m[i]], [x, y]));
-            self.heading_rad[i] = h;
+            let dx = scale * (cs * step_in_map_m[0] - sn * step_in_map_m[1]);
+            let dy = scale * (sn * step_in_map_m[0] + cs * step_in_map_m[1]);
+            let (x, y) = (self.x_m[i] + dx, self.y_m[i] + dy);
+            let through = walls.crosses([self.x_m[i], self.y_m[i]], [x, y]);
+            blocked += through as usize;
+            self.crossed.push(through);
+            self.heading_offset_rad[i] = h;
             self.x_m[i] = x;
             self.y_m[i] = y;
         }
-        let blocked = crossed.iter().filter(|&&c| c).count();
-        let all_blocked = blocked == n;
-        // §2.6: w = 1/(10000 N) through a wall, 1/N otherwise; when every particle is blocked the map gives no
-        // information this step, so the weights stay uniform rather than collapsing.
-        for (weight, &through) in self.weight.iter_mut().zip(&crossed) {
-            let w = if through && !all_blocked {
-                s.wall_weight
-            } else {
-                1.0
-            };
-            *weight *= w / n as f64;
+        let all_blocked = blocked == n && n > 0;
+        if all_blocked {
+            // Recovery: the map says this step cannot happen, so the IMU step is wrong (most often its
+            // heading). The particles stay where they stood and their headings spread three times as fast, so
+            // the next steps can find the way the walker really went. The estimate never passes a wall; a
+            // plan missing a door holds the track back and shows as blocked steps.
+            std::mem::swap(&mut self.x_m, &mut self.scratch[0]);
+            std::mem::swap(&mut self.y_m, &mut self.scratch[1]);
+            for h in &mut self.heading_offset_rad {
+                *h += 2.0 * sh * rng.sample::<f64, _>(StandardNormal);
+            }
+        } else if blocked > 0 {
+            // §2.6: w = 1/(10000 N) through a wall, 1/N otherwise.
+            for (weight, &through) in self.weight.iter_mut().zip(&self.crossed) {
+                let w = if through { s.wall_weight } else { 1.0 };
+                *weight *= w / n as f64;
+            }
         }
         let total: f64 = self.weight.iter().sum();
         for w in &mut self.weight {
             *w /= total;
         }
-        self.resample_systematic(rng);
+        let target = if s.adaptive {
+            kld_particle_count(self, s)
+        } else {
+            n
+        };
+        self.resample_systematic(target, rng);
         // Large clouds: the binned potentials (cost independent of N²); small ones: the neighbour search.
-        let k = if n > 2000 {
+        let k = if self.len() > 2000 {
             cluster_binned(
                 &self.x_m,
                 &self.y_m,
@@ -311,35 +387,81 @@ impl Particles {
             blocked,
             all_blocked,
             estimate_m: [self.x_m[k], self.y_m[k]],
+            covariance_m2: self.covariance_m2(),
+            particles: self.len(),
         }
     }
 
-    /// Systematic (low-variance) resampling: one uniform draw, N evenly spaced pointers.
-    pub fn resample_systematic(&mut self, rng: &mut impl Rng) {
-        let n = self.weight.len();
+    /// Position covariance [xx, xy, yy] of the (equally weighted) cloud, m².
+    pub fn covariance_m2(&self) -> [f64; 3] {
+        let n = self.len() as f64;
+        let mx = self.x_m.iter().sum::<f64>() / n;
+        let my = self.y_m.iter().sum::<f64>() / n;
+        let mut c = [0.0; 3];
+        for (x, y) in self.x_m.iter().zip(&self.y_m) {
+            let (dx, dy) = (x - mx, y - my);
+            c[0] += dx * dx;
+            c[1] += dx * dy;
+            c[2] += dy * dy;
+        }
+        c.map(|v| v / n)
+    }
+
+    /// Systematic (low-variance) resampling to `n` particles: one uniform draw, n evenly spaced pointers.
+    pub fn resample_systematic(&mut self, n: usize, rng: &mut impl Rng) {
+        let m_in = self.weight.len();
         let u0: f64 = rng.random::<f64>() / n as f64;
-        let (mut x, mut y, mut h) = (
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-        );
+        let [x, y, h] = &mut self.scratch;
+        x.clear();
+        y.clear();
+        h.clear();
         let mut c = self.weight[0];
         let mut i = 0;
         for m in 0..n {
             let u = u0 + m as f64 / n as f64;
-            while u > c && i + 1 < n {
+            while u > c && i + 1 < m_in {
                 i += 1;
                 c += self.weight[i];
             }
             x.push(self.x_m[i]);
             y.push(self.y_m[i]);
-            h.push(self.heading_rad[i]);
+            h.push(self.heading_offset_rad[i]);
         }
-        self.x_m = x;
-        self.y_m = y;
-        self.heading_rad = h;
-        self.weight = vec![1.0 / n as f64; n];
+        std::mem::swap(&mut self.x_m, x);
+        std::mem::swap(&mut self.y_m, y);
+        std::mem::swap(&mut self.heading_offset_rad, h);
+        self.weight.clear();
+        self.weight.resize(n, 1.0 / n as f64);
     }
+}
+
+/// KLD sampling (Fox 2003), the adaptive count of ref. [22]: enough particles that the Kullback–Leibler
+/// distance between the sample and the true posterior stays below ε with probability 1 − δ, given k occupied
+/// bins of (x, y, heading). n = (k − 1)/(2ε) · (1 − 2/(9(k − 1)) + √(2/(9(k − 1))) z_{1−δ})³, between
+/// `min_particles` and `particles`. Bins count the particles that keep their weight (not through a wall).
+pub fn kld_particle_count(p: &Particles, s: &ParticleSettings) -> usize {
+    let bin_h = s.kld_bin_deg.to_radians();
+    let all_blocked = p.crossed.iter().all(|&c| c);
+    let mut bins: Vec<(i64, i64, i64)> = (0..p.len())
+        .filter(|&i| all_blocked || !p.crossed.get(i).copied().unwrap_or(false))
+        .map(|i| {
+            (
+                (p.x_m[i] / s.kld_bin_m).floor() as i64,
+                (p.y_m[i] / s.kld_bin_m).floor() as i64,
+                (p.heading_offset_rad[i] / bin_h).floor() as i64,
+            )
+        })
+        .collect();
+    bins.sort_unstable();
+    bins.dedup();
+    let k = bins.len() as f64;
+    let n = if k < 2.0 {
+        0.0
+    } else {
+        let a = 2.0 / (9.0 * (k - 1.0));
+        (k - 1.0) / (2.0 * s.kld_epsilon) * (1.0 - a + a.sqrt() * s.kld_z).powi(3)
+    };
+    (n.ceil() as usize).clamp(s.min_particles.min(s.particles), s.particles)
 }
 
 /// Subtractive clustering (Chiu 1994), first centre: the particle of highest potential
@@ -587,29 +709,50 @@ mod tests {
         // A corridor 1 m wide along x; the steps point into the north wall after a few.
         let plan = FloorPlan {
             walls: vec![[-1.0, -0.5, 20.0, -0.5], [-1.0, 0.5, 20.0, 0.5]],
-            landmarks: vec![],
+            ..Default::default()
         };
         let index = WallIndex::new(&plan, 1.0);
         let s = ParticleSettings::default();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-        let mut p = Particles::new([0.0, 0.0], 0.0, &s, &mut rng).unwrap();
+        let mut p = Particles::new([0.0, 0.0], 0.1, 2.0, &s, &mut rng).unwrap();
         let none = ParticleSettings {
             particles: 0,
             ..Default::default()
         };
-        assert!(Particles::new([0.0, 0.0], 0.0, &none, &mut rng)
+        assert!(Particles::new([0.0, 0.0], 0.1, 2.0, &none, &mut rng)
             .unwrap_err()
             .to_string()
             .contains("particles.particles"));
         for _ in 0..10 {
-            let o = p.step(0.7, 0.0, &index, &s, &mut rng);
+            let o = p.step([0.7, 0.0], &index, &s, &mut rng);
             assert!(o.estimate_m[1].abs() < 0.5);
         }
         let inside = p.y_m.iter().filter(|y| y.abs() < 0.5).count();
         assert!(inside as f64 > 0.95 * s.particles as f64, "{inside} inside");
-        // Straight into the wall: every particle blocked; no NaN, no collapse.
-        let o = p.step(3.0, std::f64::consts::FRAC_PI_2, &index, &s, &mut rng);
+        // Straight into the wall: every particle blocked; the cloud stays, no NaN, no collapse.
+        let before = p.y_m.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let o = p.step([0.0, 3.0], &index, &s, &mut rng);
         assert!(o.all_blocked);
+        assert!(p.y_m.iter().cloned().fold(f64::NEG_INFINITY, f64::max) <= before);
         assert!(p.weight.iter().all(|w| w.is_finite()) && p.x_m.iter().all(|v| v.is_finite()));
+    }
+
+    #[test]
+    fn kld_sampling_shrinks_a_tight_cloud_and_keeps_a_wide_one() {
+        let s = ParticleSettings {
+            particles: 5000,
+            adaptive: true,
+            ..Default::default()
+        };
+        let walls = WallIndex::new(&FloorPlan::default(), 1.0);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+        let mut tight = Particles::new([0.0, 0.0], 0.01, 0.1, &s, &mut rng).unwrap();
+        let o = tight.step([0.5, 0.0], &walls, &s, &mut rng);
+        assert!(o.particles < 1000, "{} particles for a 1 cm cloud", o.particles);
+        assert!(o.particles >= s.min_particles);
+        let mut wide = Particles::new([0.0, 0.0], 2.0, 30.0, &s, &mut rng).unwrap();
+        let o = wide.step([0.5, 0.0], &walls, &s, &mut rng);
+        assert_eq!(o.particles, 5000, "a 2 m cloud keeps the maximum");
+        assert!((o.spread_m() - 2.0 * 2f64.sqrt()).abs() < 0.2, "{}", o.spread_m());
     }
 }

@@ -370,34 +370,7 @@ pub fn apply_ultrasound(
         });
     }
     // Feed back: each stance moves by its accumulated correction; swings interpolate between two stances.
-    let mut t = traj.clone();
-    let offsets: Vec<Vector2<f64>> = steps
-        .iter()
-        .zip(&corrected)
-        .map(|(s, c)| c - Vector2::new(s.pos_in_nav_m[0], s.pos_in_nav_m[1]))
-        .collect();
-    if !steps.is_empty() {
-        for (i, p) in t.pos_in_nav_m.iter_mut().enumerate() {
-            let k = steps.partition_point(|s| s.stance_first <= i);
-            let o = if k == 0 {
-                offsets[0]
-            } else if k == steps.len() || i <= steps[k - 1].stance_last {
-                offsets[k - 1]
-            } else {
-                let (a, b) = (steps[k - 1].stance_last, steps[k].stance_first);
-                let u = (i - a) as f64 / (b - a).max(1) as f64;
-                offsets[k - 1] * (1.0 - u) + offsets[k] * u
-            };
-            p[0] += o.x;
-            p[1] += o.y;
-        }
-        for (k, s) in t.steps.iter_mut().enumerate() {
-            s.pos_in_nav_m[0] = corrected[k].x;
-            s.pos_in_nav_m[1] = corrected[k].y;
-            if k > 0 {
-                s.length_m = (corrected[k] - corrected[k - 1]).norm();
-            }
-        }
-    }
+    let xy: Vec<[f64; 2]> = corrected.iter().map(|c| [c.x, c.y]).collect();
+    let t = traj.moved_to_steps(&xy);
     Ok((t, out))
 }

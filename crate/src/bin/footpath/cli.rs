@@ -40,9 +40,28 @@ enum Command {
         /// Settings (JSON); absent fields keep the paper's defaults. `footpath settings` prints them all.
         #[arg(long)]
         config: Option<PathBuf>,
-        /// `imu` (the IMU system) or `imu-us` (steps corrected by ultrasound between the feet, §2.5).
-        #[arg(long, default_value = "imu", value_parser = ["imu", "imu-us"])]
+        /// `imu` (the IMU system), `imu-us` (steps corrected by ultrasound between the feet, §2.5) or `iup`
+        /// (the steps through the map-constrained particle filter, §2.6; needs --map).
+        #[arg(long, default_value = "imu", value_parser = ["imu", "imu-us", "iup"])]
         mode: String,
+        /// Floor plan for --mode iup: JSON (docs/MAPS.md) or SVG (lines, polylines, polygons, rects).
+        #[arg(long)]
+        map: Option<PathBuf>,
+        /// Metres per SVG user unit, for an SVG --map.
+        #[arg(long)]
+        svg_scale: Option<f64>,
+        /// Start pose `x_m,y_m,heading_deg` on the map (overrides the plan's `start`).
+        #[arg(long)]
+        start: Option<String>,
+        /// Steps the particle filter runs on: `imu` or `imu-us` (the paper's chain; needs ultrasound).
+        #[arg(long, default_value = "imu", value_parser = ["imu", "imu-us"])]
+        iup_input: String,
+        /// Particle filter settings (JSON); absent fields keep the defaults. `footpath settings --particles`.
+        #[arg(long)]
+        pf_config: Option<PathBuf>,
+        /// Particle filter seed (the filter is deterministic for a seed).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
         /// Write the per-sample trajectory CSV here.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -83,7 +102,11 @@ enum Command {
         out: PathBuf,
     },
     /// Print the default settings as JSON, with the paper's values.
-    Settings,
+    Settings {
+        /// Print the particle filter's settings instead of the tracker's.
+        #[arg(long)]
+        particles: bool,
+    },
     /// Run the paper's experiments on simulated walks (3 seeded trials of Type 1 and Type 2) and print the
     /// analogues of Tables 1-3 beside the paper's numbers.
     Eval {
@@ -262,11 +285,15 @@ fn load_settings(config: &Option<PathBuf>) -> Result<TrackerSettings, String> {
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
-        Command::Settings => {
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&TrackerSettings::default()).expect("serialisable")
-            );
+        Command::Settings { particles } => {
+            let json = if particles {
+                serde_json::to_string_pretty(
+                    &footpath::map::particles::ParticleSettings::default(),
+                )
+            } else {
+                serde_json::to_string_pretty(&TrackerSettings::default())
+            };
+            println!("{}", json.expect("serialisable"));
         }
         Command::Eval {
             scenes,
@@ -365,9 +392,19 @@ fn run(cli: Cli) -> Result<(), String> {
             write(&out, write_footpath_csv(&sim.recording))?;
             write(&sibling(".truth.csv"), sim.truth.samples_csv())?;
             write(&sibling(".truth-steps.csv"), sim.truth.steps_csv())?;
+            // The plan with the walk's true start, so `track --mode iup --map <stem>.map.json` runs as is.
+            let mut plan = scene.map.clone();
+            if let Some(s0) = sim.truth.left_steps.first() {
+                plan.start = Some(footpath::map::StartPose {
+                    x_m: s0.pos_in_nav_m[0],
+                    y_m: s0.pos_in_nav_m[1],
+                    heading_deg: s0.heading_rad.to_degrees(),
+                    ..plan.start.unwrap_or_default()
+                });
+            }
             write(
                 &sibling(".map.json"),
-                serde_json::to_string_pretty(&scene.map).expect("serialisable"),
+                serde_json::to_string_pretty(&plan).expect("serialisable"),
             )?;
             let rec = &sim.recording;
             println!(
@@ -434,6 +471,12 @@ fn run(cli: Cli) -> Result<(), String> {
             footprints,
             footprint_samples,
             mode,
+            map,
+            svg_scale,
+            start,
+            iup_input,
+            pf_config,
+            seed,
         } => {
             let settings = load_settings(&config)?;
             let (rec, calibration) = load_input(&input)?;
@@ -441,10 +484,15 @@ fn run(cli: Cli) -> Result<(), String> {
                 calibrate_and_average(&rec, calibration.as_ref()).map_err(|e| e.to_string())?;
             let mut t =
                 track(&samples, rec.proximity.as_ref(), &settings).map_err(|e| e.to_string())?;
-            if mode == "imu-us" {
+            let iup = if mode == "iup" {
+                Some(load_iup_inputs(&map, svg_scale, &start, &pf_config)?)
+            } else {
+                None
+            };
+            if mode == "imu-us" || (mode == "iup" && iup_input == "imu-us") {
                 if rec.ultrasound.is_empty() {
                     return Err(format!(
-                        "{}: --mode imu-us needs ultrasound frames, and the recording has none",
+                        "{}: --mode {mode} with ultrasound needs ultrasound frames, and the recording has none",
                         input.file.display()
                     ));
                 }
@@ -467,6 +515,21 @@ fn run(cli: Cli) -> Result<(), String> {
                     );
                 }
                 t = corrected;
+            }
+            if let Some((plan, start, ps)) = iup {
+                let run = footpath::map::iup::run_iup(&t, &plan, &start, &ps, seed, false)
+                    .map_err(|e| e.to_string())?;
+                let blocked = run.steps.iter().filter(|s| s.outcome.all_blocked).count();
+                let around = run.steps.iter().filter(|s| s.moved_around_wall).count();
+                let spread = run.steps.iter().map(|s| s.outcome.spread_m()).sum::<f64>()
+                    / run.steps.len().max(1) as f64;
+                println!(
+                    "particles     {} on {} walls; mean cloud spread {spread:.3} m; {blocked} steps fully blocked, \
+                     {around} estimates kept out of a wall",
+                    ps.particles,
+                    plan.walls.len()
+                );
+                t = run.trajectory;
             }
             let path_m = t.path_length_m();
             let m = t.loop_misclosure();
@@ -540,4 +603,77 @@ pub fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// The floor plan (JSON or SVG), start pose and particle settings for `--mode iup`.
+fn load_iup_inputs(
+    map: &Option<PathBuf>,
+    svg_scale: Option<f64>,
+    start: &Option<String>,
+    pf_config: &Option<PathBuf>,
+) -> Result<
+    (
+        footpath::map::FloorPlan,
+        footpath::map::StartPose,
+        footpath::map::particles::ParticleSettings,
+    ),
+    String,
+> {
+    let Some(map) = map else {
+        return Err("--mode iup needs --map plan.json (or plan.svg with --svg-scale)".into());
+    };
+    let name = map.display().to_string();
+    let text = std::fs::read_to_string(map).map_err(|e| format!("{name}: {e}"))?;
+    let mut plan = if name.to_ascii_lowercase().ends_with(".svg") {
+        let Some(scale) = svg_scale else {
+            return Err(format!(
+                "{name}: an SVG floor plan needs --svg-scale (metres per SVG unit)"
+            ));
+        };
+        let (plan, skipped) = footpath::map::svg::floor_plan_from_svg(&name, &text, scale)
+            .map_err(|e| e.to_string())?;
+        if !skipped.is_empty() {
+            eprintln!(
+                "warning: {name}: skipped {} curved or text elements ({})",
+                skipped.len(),
+                skipped.join(", ")
+            );
+        }
+        plan
+    } else {
+        footpath::map::FloorPlan::from_json(&name, &text).map_err(|e| e.to_string())?
+    };
+    if let Some(s) = start {
+        let v: Vec<f64> = s
+            .split(',')
+            .map(|t| t.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("--start {s}: expected x_m,y_m,heading_deg"))?;
+        let [x_m, y_m, heading_deg] = v[..] else {
+            return Err(format!("--start {s}: expected three numbers x_m,y_m,heading_deg"));
+        };
+        plan.start = Some(footpath::map::StartPose {
+            x_m,
+            y_m,
+            heading_deg,
+            ..plan.start.unwrap_or_default()
+        });
+    }
+    let Some(start) = plan.start.clone() else {
+        return Err(format!(
+            "{name}: the plan has no `start`; give --start x_m,y_m,heading_deg"
+        ));
+    };
+    plan.validate(&name).map_err(|e| e.to_string())?;
+    let ps: footpath::map::particles::ParticleSettings = match pf_config {
+        Some(p) => {
+            let n = p.display().to_string();
+            let text = std::fs::read_to_string(p).map_err(|e| format!("{n}: {e}"))?;
+            serde_json::from_str(&text)
+                .map_err(|e| format!("{n}:{}:{}: {e}", e.line(), e.column()))?
+        }
+        None => Default::default(),
+    };
+    ps.validate().map_err(|e| e.to_string())?;
+    Ok((plan, start, ps))
 }

@@ -1,0 +1,253 @@
+//! The IUP system (§2.6): the steps of the IMU (or IMU/US) track drive the map-constrained particle filter, and
+//! the filter's estimate replaces each step's position. The result is in the floor plan's frame.
+use super::particles::{ParticleSettings, Particles, StepOutcome, WallIndex};
+use super::{FloorPlan, StartPose};
+use crate::error::setting;
+use crate::tracker::Trajectory;
+use crate::Result;
+use rand::SeedableRng;
+use serde::Serialize;
+
+/// One step through the particle filter.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct IupStep {
+    /// Step number (index into the trajectory's steps).
+    pub step: usize,
+    /// The input step rotated into the map frame, m.
+    pub input_step_m: [f64; 2],
+    /// The highest-potential particle lay across a wall from the previous estimate, so the estimate was
+    /// moved to the nearest reachable particle.
+    pub moved_around_wall: bool,
+    /// What the filter did.
+    pub outcome: StepOutcome,
+}
+
+/// The IUP system's output.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IupRun {
+    /// The input walk in the map frame, each stance moved to the filter's estimate.
+    pub trajectory: Trajectory,
+    /// Per step (the standing start excluded).
+    pub steps: Vec<IupStep>,
+    /// When asked for: the cloud after each step (the start first), x y interleaved, m.
+    pub particles_xy_m: Vec<f32>,
+    /// Particles in each snapshot of `particles_xy_m`.
+    pub particle_counts: Vec<u32>,
+}
+
+impl IupRun {
+    /// Steps whose estimate moved through a wall from the previous estimate, and estimates outside the plan's
+    /// bounding box. Both are zero for a good run.
+    pub fn wall_violations(&self, plan: &FloorPlan, walls: &WallIndex) -> (usize, usize) {
+        let xy: Vec<[f64; 2]> = self
+            .trajectory
+            .steps
+            .iter()
+            .map(|s| [s.pos_in_nav_m[0], s.pos_in_nav_m[1]])
+            .collect();
+        let through = xy.windows(2).filter(|w| walls.crosses(w[0], w[1])).count();
+        let outside = plan.bounds_m().map_or(0, |b| {
+            xy.iter()
+                .filter(|p| !(p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3]))
+                .count()
+        });
+        (through, outside)
+    }
+}
+
+/// Run the particle filter over the steps of `input` (any frame; its first stance is put on `start`, turned so
+/// the foot's heading there is `start.heading_deg`). Deterministic for a given `seed`. With `keep_particles`,
+/// every cloud is kept for display (8 bytes a particle a step).
+pub fn run_iup(
+    input: &Trajectory,
+    plan: &FloorPlan,
+    start: &StartPose,
+    settings: &ParticleSettings,
+    seed: u64,
+    keep_particles: bool,
+) -> Result<IupRun> {
+    plan.validate("map")?;
+    settings.validate()?;
+    let Some(first) = input.steps.first() else {
+        return Err(setting(
+            "iup",
+            "the walk has no stance, so there is no step to filter",
+        ));
+    };
+    let yaw = start.heading_deg.to_radians() - first.heading_rad;
+    let in_map = input.transformed(
+        yaw,
+        [first.pos_in_nav_m[0], first.pos_in_nav_m[1]],
+        [start.x_m, start.y_m],
+    );
+    let walls = WallIndex::new(plan, settings.grid_cell_m);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut cloud = Particles::new(
+        [start.x_m, start.y_m],
+        start.position_std_m,
+        start.heading_std_deg,
+        settings,
+        &mut rng,
+    )?;
+    let mut run = IupRun {
+        trajectory: Trajectory::default(),
+        steps: Vec::with_capacity(in_map.steps.len()),
+        particles_xy_m: Vec::new(),
+        particle_counts: Vec::new(),
+    };
+    let keep = |cloud: &Particles, run: &mut IupRun| {
+        if keep_particles {
+            run.particle_counts.push(cloud.len() as u32);
+            for (x, y) in cloud.x_m.iter().zip(&cloud.y_m) {
+                run.particles_xy_m.push(*x as f32);
+                run.particles_xy_m.push(*y as f32);
+            }
+        }
+    };
+    keep(&cloud, &mut run);
+    let mut corrected = vec![[start.x_m, start.y_m]];
+    for k in 1..in_map.steps.len() {
+        let (a, b) = (
+            in_map.steps[k - 1].pos_in_nav_m,
+            in_map.steps[k].pos_in_nav_m,
+        );
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let mut outcome = cloud.step(d, &walls, settings, &mut rng);
+        let prev = *corrected.last().expect("the start");
+        // A split cloud can move the highest-potential particle to the other side of a wall. The estimate
+        // then goes to the particle nearest it that the walker can reach from the previous estimate (or stays).
+        let moved_around_wall = walls.crosses(prev, outcome.estimate_m);
+        if moved_around_wall {
+            let e = outcome.estimate_m;
+            let mut order: Vec<usize> = (0..cloud.len()).collect();
+            let d2 = |i: usize| (cloud.x_m[i] - e[0]).powi(2) + (cloud.y_m[i] - e[1]).powi(2);
+            order.sort_by(|&a, &b| d2(a).total_cmp(&d2(b)));
+            outcome.estimate_m = order
+                .into_iter()
+                .map(|i| [cloud.x_m[i], cloud.y_m[i]])
+                .find(|&p| !walls.crosses(prev, p))
+                .unwrap_or(prev);
+        }
+        corrected.push(outcome.estimate_m);
+        run.steps.push(IupStep {
+            step: k,
+            input_step_m: d,
+            moved_around_wall,
+            outcome,
+        });
+        keep(&cloud, &mut run);
+    }
+    run.trajectory = in_map.moved_to_steps(&corrected);
+    Ok(run)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tracker::Step;
+
+    fn walk(steps: &[[f64; 2]]) -> Trajectory {
+        let mut t = Trajectory::default();
+        for (k, p) in steps.iter().enumerate() {
+            t.time_s.push(k as f64);
+            t.pos_in_nav_m.push([p[0], p[1], 0.0]);
+            t.vel_in_nav_mps.push([0.0; 3]);
+            t.nav_from_body_wxyz.push([1.0, 0.0, 0.0, 0.0]);
+            t.stance.push(true);
+            t.steps.push(Step {
+                number: k,
+                index: k,
+                stance_first: k,
+                stance_last: k,
+                time_s: k as f64,
+                pos_in_nav_m: [p[0], p[1], 0.0],
+                heading_rad: 0.0,
+                length_m: 0.0,
+                heading_change_rad: 0.0,
+                hdr_applied: false,
+            });
+        }
+        t
+    }
+
+    #[test]
+    fn a_drifting_walk_is_held_in_its_room_and_never_crosses_the_wall() {
+        // Two rooms side by side, x < 5 and x > 5, with a closed wall between them. The IMU walk goes east
+        // along y = 1 and drifts 3° a step to the north-east: unconstrained it would leave through x = 5.
+        let plan = FloorPlan {
+            walls: vec![
+                [0.0, 0.0, 10.0, 0.0],
+                [10.0, 0.0, 10.0, 4.0],
+                [10.0, 4.0, 0.0, 4.0],
+                [0.0, 4.0, 0.0, 0.0],
+                [5.0, 0.0, 5.0, 4.0],
+            ],
+            ..Default::default()
+        };
+        let mut pts = vec![[1.0, 1.0]];
+        for k in 1..12 {
+            let a = (3.0 * k as f64).to_radians();
+            let p = pts[k - 1];
+            pts.push([p[0] + 0.6 * a.cos(), p[1] + 0.6 * a.sin()]);
+        }
+        let start = StartPose {
+            x_m: 1.0,
+            y_m: 1.0,
+            ..Default::default()
+        };
+        let run = run_iup(
+            &walk(&pts),
+            &plan,
+            &start,
+            &ParticleSettings::default(),
+            7,
+            true,
+        )
+        .unwrap();
+        let walls = WallIndex::new(&plan, 1.0);
+        assert_eq!(run.wall_violations(&plan, &walls), (0, 0));
+        for s in &run.trajectory.steps {
+            assert!(s.pos_in_nav_m[0] < 5.0, "estimate {:?}", s.pos_in_nav_m);
+        }
+        assert_eq!(run.particle_counts.len(), pts.len());
+        // Deterministic for a seed.
+        let again = run_iup(
+            &walk(&pts),
+            &plan,
+            &start,
+            &ParticleSettings::default(),
+            7,
+            false,
+        )
+        .unwrap();
+        assert_eq!(again.trajectory, run.trajectory);
+    }
+
+    #[test]
+    fn the_start_pose_turns_and_moves_the_walk() {
+        let pts = [[0.0, 0.0], [0.7, 0.0], [1.4, 0.0]];
+        let start = StartPose {
+            x_m: 2.0,
+            y_m: 3.0,
+            heading_deg: 90.0,
+            position_std_m: 0.0,
+            heading_std_deg: 0.0,
+        };
+        let s = ParticleSettings {
+            length_std: 0.0,
+            heading_std_deg: 0.0,
+            ..Default::default()
+        };
+        let run = run_iup(&walk(&pts), &FloorPlan::default(), &start, &s, 1, false).unwrap();
+        let last = run.trajectory.steps[2].pos_in_nav_m;
+        assert!(
+            (last[0] - 2.0).abs() < 1e-9 && (last[1] - 4.4).abs() < 1e-9,
+            "{last:?}"
+        );
+        let none = Trajectory::default();
+        assert!(run_iup(&none, &FloorPlan::default(), &start, &s, 1, false)
+            .unwrap_err()
+            .to_string()
+            .contains("iup"));
+    }
+}
