@@ -31,3 +31,21 @@ console.log(`  paper schedule (ZUPT and P every sample): ${fmt(paper)}`);
 console.log(`  baseline strapdown only: ${fmt(base)}`);
 console.log(`  ratio full / baseline time: ${(full / base).toFixed(2)}`);
 console.log(`  vs the paper's ~3,000 samples/s: ${Math.round(N / full / 3000)}x`);
+
+// The particle filter (§2.6): 10,000 particles on the 500-wall room grid walking its lap, one step =
+// propagation + wall tests + resampling + clustering; baseline: the same steps without the plan.
+{
+  const STEPS = 200;
+  const stepRate = (withWalls) => {
+    const b = new footpath.ParticleBench(10000, withWalls);
+    const s = median(() => b.steps(STEPS));
+    b.free();
+    return STEPS / s;
+  };
+  const walls = stepRate(true);
+  const empty = stepRate(false);
+  console.log(`particle filter, 10,000 particles, 500 walls (median of ${runs} runs of ${STEPS} steps):`);
+  console.log(`  one step:                 ${walls.toFixed(0)} steps/s (${(1000 / walls).toFixed(3)} ms)`);
+  console.log(`  baseline without walls:   ${empty.toFixed(0)} steps/s (${(1000 / empty).toFixed(3)} ms)`);
+  console.log(`  ratio walls / baseline time: ${(empty / walls).toFixed(2)}; target 2,000 steps/s`);
+}

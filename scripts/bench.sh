@@ -15,6 +15,12 @@ node -e '
   for (const b of fs.readdirSync(sim).filter((d) => d !== "report")) {
     const ms = JSON.parse(fs.readFileSync(`${sim}/${b}/new/estimates.json`)).median.point_estimate / 1e6;
     console.log(`  ${b.padEnd(60)} ${ms.toFixed(1)} ms`);
+  }
+  const pf = "target/criterion/particle_filter_10000_on_500_walls";
+  console.log("native medians (criterion), particle filter, 10,000 particles, 500 walls:");
+  for (const b of fs.readdirSync(pf).filter((d) => d !== "report")) {
+    const ms = JSON.parse(fs.readFileSync(`${pf}/${b}/new/estimates.json`)).median.point_estimate / 1e6;
+    console.log(`  ${b.padEnd(60)} ${ms.toFixed(3)} ms` + (ms < 50 ? ` = ${(1000 / ms).toFixed(0)} steps/s` : ""));
   }'
 bash scripts/build-wasm.sh
 node scripts/bench.mjs

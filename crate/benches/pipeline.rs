@@ -97,30 +97,21 @@ fn bench_simulator(c: &mut Criterion) {
 }
 
 /// The particle filter (§2.6): 10,000 particles on a 500-wall floor plan, one step = propagation + wall tests +
-/// resampling + clustering. Baseline in the same process: propagation without a map.
+/// resampling + clustering, on a walk round a loop of corridors through two 0.5 m doors. Baselines in the same
+/// process: the same walk without the plan, and the plain O(N²) clustering of the same cloud.
 fn bench_particles(c: &mut Criterion) {
-    use footpath::map::particles::{ParticleSettings, Particles, WallIndex};
+    use footpath::map::particles::{potentials_exact, ParticleSettings, Particles, WallIndex};
     use rand::SeedableRng;
-    // A 50 m x 50 m grid of rooms, 2.5 m apart, 2 m walls with 0.5 m doors: 400 + 100 walls.
-    let mut plan = footpath::map::FloorPlan::default();
-    for i in 0..20 {
-        for j in 0..20 {
-            let (x, y) = (2.5 * j as f64 + 0.25, 2.5 * i as f64);
-            plan.walls.push([x, y, x + 2.0, y]);
-        }
-    }
-    for k in 0..100 {
-        let (x, y) = (2.5 * (k % 20) as f64, 2.5 * (k / 20) as f64 + 0.25);
-        plan.walls.push([x, y, x, y + 2.0]);
-    }
+    let plan = footpath::map::room_grid_500_walls();
     assert_eq!(plan.walls.len(), 500);
+    let (start_xy, steps) = footpath::map::room_grid_lap();
     let index = WallIndex::new(&plan, 1.0);
     let settings = ParticleSettings {
         particles: 10_000,
         ..Default::default()
     };
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    let start = Particles::new([1.25, 1.25], 0.1, 2.0, &settings, &mut rng).unwrap();
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
+    let start = Particles::new(start_xy, 0.1, 2.0, &settings, &mut rng).unwrap();
     let mut g = c.benchmark_group("particle_filter_10000_on_500_walls");
     g.sample_size(20);
     g.throughput(Throughput::Elements(1));
@@ -131,21 +122,37 @@ fn bench_particles(c: &mut Criterion) {
     ] {
         g.bench_function(name, |b| {
             let mut p = start.clone();
-            let mut k = 0u32;
+            let mut k = 0;
             b.iter(|| {
-                k += 1;
-                // A fresh cloud every 64 steps keeps its spread like a walk's; walk back and forth.
-                if k.is_multiple_of(64) {
+                k = (k + 1) % steps.len();
+                // Each lap starts from a fresh cloud at the start.
+                if k == 0 {
                     p = start.clone();
                 }
-                let turn = if (k / 8).is_multiple_of(2) { 1.0 } else { -1.0 };
-                black_box(
-                    p.step([0.7 * turn, 0.0], walls, &settings, &mut rng)
-                        .estimate_m,
-                )
+                black_box(p.step(steps[k], walls, &settings, &mut rng).estimate_m)
             })
         });
     }
+    // The cloud half-way round, for the clustering comparison.
+    let mut p = start.clone();
+    for s in &steps[..steps.len() / 2] {
+        p.step(*s, &index, &settings, &mut rng);
+    }
+    g.sample_size(10);
+    g.bench_function("clustering: O(N^2) potentials of the same cloud", |b| {
+        b.iter(|| black_box(potentials_exact(&p.x_m, &p.y_m, settings.cluster_radius_m)[0]))
+    });
+    g.bench_function("clustering: binned (as in a step)", |b| {
+        b.iter(|| {
+            black_box(footpath::map::particles::cluster_binned(
+                &p.x_m,
+                &p.y_m,
+                settings.cluster_radius_m,
+                settings.cluster_cutoff,
+                settings.cluster_radius_m / 10.0,
+            ))
+        })
+    });
     g.finish();
 }
 

@@ -151,6 +151,53 @@ fn simulated_type1_trial_matches_committed_reference() {
     }
 }
 
+const IUP_REFERENCE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/reference/type1_seed1_iup_steps.csv"
+);
+
+/// The IUP system on the simulated Type 1 trial, seed 1: the particle filter is deterministic for a seed, and
+/// its per-step estimates match the committed reference (the wasm tests compare with the same file).
+#[test]
+fn simulated_type1_iup_matches_committed_reference() {
+    let p = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../www/scenes/type1-gait-lab.json"
+    );
+    let scene =
+        footpath::simulator::Scene::from_json(p, &std::fs::read_to_string(p).unwrap()).unwrap();
+    let r = footpath::experiments::run_trial(&scene, 1, &TrackerSettings::default()).unwrap();
+    let iup = r.iup.expect("the scene has walls");
+    assert_eq!(iup.map_violations, Some([0, 0]));
+    let again = footpath::experiments::run_trial(&scene, 1, &TrackerSettings::default()).unwrap();
+    assert_eq!(again.iup.unwrap(), iup, "same seed, same run");
+    let csv = footpath::experiments::step_errors_csv(&iup);
+    if std::env::var_os("FOOTPATH_BLESS").is_some() {
+        std::fs::write(IUP_REFERENCE, &csv).unwrap();
+    }
+    let want = std::fs::read_to_string(IUP_REFERENCE)
+        .expect("reference missing: run with FOOTPATH_BLESS=1");
+    let rows = |s: &str| -> Vec<Vec<f64>> {
+        s.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect()
+    };
+    let (got, want) = (rows(&csv), rows(&want));
+    assert_eq!(got.len(), want.len(), "matched step count changed");
+    for (g, w) in got.iter().zip(&want) {
+        for c in 1..6 {
+            assert!(
+                (g[c] - w[c]).abs() < 1e-6,
+                "step {} column {c}: {} vs {}",
+                w[0],
+                g[c],
+                w[c]
+            );
+        }
+    }
+}
+
 /// docs/RESULTS.md carries the output of `footpath eval`; this keeps it current.
 #[test]
 fn results_doc_matches_footpath_eval() {

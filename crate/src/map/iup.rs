@@ -81,7 +81,7 @@ pub fn run_iup(
         [start.x_m, start.y_m],
     );
     let walls = WallIndex::new(plan, settings.grid_cell_m);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
     let mut cloud = Particles::new(
         [start.x_m, start.y_m],
         start.position_std_m,

@@ -138,3 +138,39 @@ impl FloorPlan {
         (!self.walls.is_empty()).then_some(b)
     }
 }
+
+/// A synthetic plan for benchmarks and tests: a 50 m × 50 m grid of rooms 2.5 m apart, 400 walls along x with
+/// 0.5 m doors at x = 2.5 j and 100 walls along y in the first five rows (500 walls).
+pub fn room_grid_500_walls() -> FloorPlan {
+    let mut plan = FloorPlan::default();
+    for i in 0..20 {
+        for j in 0..20 {
+            let (x, y) = (2.5 * j as f64 + 0.25, 2.5 * i as f64);
+            plan.walls.push([x, y, x + 2.0, y]);
+        }
+    }
+    for k in 0..100 {
+        let (x, y) = (2.5 * (k % 20) as f64, 2.5 * (k / 20) as f64 + 0.25);
+        plan.walls.push([x, y, x, y + 2.0]);
+    }
+    plan
+}
+
+/// A lap of [`room_grid_500_walls`] in 0.7 m steps: east along the corridor y = 16.25, north through the door
+/// at (30, 17.5), west along y = 18.75, south through the door at (2.5, 17.5). Returns the start and the steps.
+pub fn room_grid_lap() -> ([f64; 2], Vec<[f64; 2]>) {
+    let corners: [[f64; 2]; 5] = [
+        [2.5, 16.25],
+        [30.0, 16.25],
+        [30.0, 18.75],
+        [2.5, 18.75],
+        [2.5, 16.25],
+    ];
+    let mut steps = Vec::new();
+    for w in corners.windows(2) {
+        let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
+        let n = (dx.hypot(dy) / 0.7).round() as usize;
+        steps.extend(std::iter::repeat_n([dx / n as f64, dy / n as f64], n));
+    }
+    (corners[0], steps)
+}

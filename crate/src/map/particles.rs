@@ -106,22 +106,66 @@ impl ParticleSettings {
 pub struct WallIndex {
     walls: Vec<[f64; 4]>,
     origin: [f64; 2],
-    cell: f64,
+    inv_cell: f64,
     cols: usize,
     rows: usize,
-    cells: Vec<Vec<u32>>,
+    /// Each wall's bounding box [x_min, y_min, x_max, y_max].
+    wall_boxes: Vec<[f64; 4]>,
+    /// Walls of cell k: `cell_walls[cell_start[k]..cell_start[k + 1]]` (one flat array, no per-cell vectors).
+    cell_start: Vec<u32>,
+    cell_walls: Vec<u32>,
+    /// Per fine cell (the index cells split `CLEARANCE_SUBDIVISION` ways), the squared distance from the cell
+    /// to the nearest wall, m² (capped at one index cell): a step from inside it shorter than that cannot reach
+    /// a wall, so most steps need no segment test.
+    clearance_m2: Vec<f64>,
+    inv_fine: f64,
+}
+
+const CLEARANCE_SUBDIVISION: usize = 4;
+
+/// Squared distance from point p to segment w, m².
+fn point_segment_distance2(p: [f64; 2], w: &[f64; 4]) -> f64 {
+    let (dx, dy) = (w[2] - w[0], w[3] - w[1]);
+    let l2 = dx * dx + dy * dy;
+    let t = if l2 > 0.0 {
+        (((p[0] - w[0]) * dx + (p[1] - w[1]) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p[0] - w[0] - t * dx).powi(2) + (p[1] - w[1] - t * dy).powi(2)
+}
+
+/// min and max of two finite numbers by comparison: `f64::min`/`max` become calls to `fmin`/`fmax` in wasm
+/// (their NaN rules differ from wasm's instructions), a tenth of a filter step there. Positions are finite.
+#[inline]
+fn lesser(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+#[inline]
+fn greater(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
 }
 
 /// Exact test: do segments ab and cd intersect (touching counts)?
+#[inline]
 pub fn segments_intersect(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
     let orient = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
         (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
     };
     let on = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
-        r[0] >= p[0].min(q[0])
-            && r[0] <= p[0].max(q[0])
-            && r[1] >= p[1].min(q[1])
-            && r[1] <= p[1].max(q[1])
+        r[0] >= lesser(p[0], q[0])
+            && r[0] <= greater(p[0], q[0])
+            && r[1] >= lesser(p[1], q[1])
+            && r[1] <= greater(p[1], q[1])
     };
     let (d1, d2, d3, d4) = (
         orient(c, d, a),
@@ -157,45 +201,119 @@ impl WallIndex {
         }
         let cols = (((hi[0] - lo[0]) / cell_m).ceil() as usize).clamp(1, 4096);
         let rows = (((hi[1] - lo[1]) / cell_m).ceil() as usize).clamp(1, 4096);
+        let wall_boxes = walls
+            .iter()
+            .map(|w| {
+                [
+                    w[0].min(w[2]),
+                    w[1].min(w[3]),
+                    w[0].max(w[2]),
+                    w[1].max(w[3]),
+                ]
+            })
+            .collect();
         let mut index = Self {
             walls,
+            wall_boxes,
             origin: lo,
-            cell: cell_m,
+            inv_cell: 1.0 / cell_m,
             cols,
             rows,
-            cells: vec![Vec::new(); cols * rows],
+            cell_start: Vec::new(),
+            cell_walls: Vec::new(),
+            clearance_m2: Vec::new(),
+            inv_fine: CLEARANCE_SUBDIVISION as f64 / cell_m,
         };
-        for (k, w) in index.walls.clone().iter().enumerate() {
+        let mut cells: Vec<Vec<u32>> = vec![Vec::new(); cols * rows];
+        for (k, w) in index.walls.iter().enumerate() {
             let (c0, r0) = index.cell_of([w[0].min(w[2]), w[1].min(w[3])]);
             let (c1, r1) = index.cell_of([w[0].max(w[2]), w[1].max(w[3])]);
             for r in r0..=r1 {
                 for c in c0..=c1 {
-                    index.cells[r * cols + c].push(k as u32);
+                    cells[r * cols + c].push(k as u32);
                 }
             }
         }
+        index.cell_start.push(0);
+        for c in &cells {
+            index.cell_walls.extend(c);
+            index.cell_start.push(index.cell_walls.len() as u32);
+        }
+        // Clearance on a grid 4x finer: for each fine cell, the distance from its centre to the nearest wall
+        // among the 5 x 5 index cells around it, less half the fine cell's diagonal (so it holds for every
+        // point in it), capped at one index cell (the reach of that search).
+        let fine = cell_m / CLEARANCE_SUBDIVISION as f64;
+        let half_diag = fine * std::f64::consts::FRAC_1_SQRT_2;
+        let (fcols, frows) = (cols * CLEARANCE_SUBDIVISION, rows * CLEARANCE_SUBDIVISION);
+        index.clearance_m2 = (0..frows * fcols)
+            .map(|k| {
+                let (fc, fr) = (k % fcols, k / fcols);
+                let (c, r) = (fc / CLEARANCE_SUBDIVISION, fr / CLEARANCE_SUBDIVISION);
+                let centre = [
+                    lo[0] + (fc as f64 + 0.5) * fine,
+                    lo[1] + (fr as f64 + 0.5) * fine,
+                ];
+                let mut d2 = f64::INFINITY;
+                for rr in r.saturating_sub(2)..(r + 3).min(rows) {
+                    for cc in c.saturating_sub(2)..(c + 3).min(cols) {
+                        for &w in &cells[rr * cols + cc] {
+                            d2 = d2.min(point_segment_distance2(centre, &index.walls[w as usize]));
+                        }
+                    }
+                }
+                let d = (d2.sqrt() - half_diag).clamp(0.0, cell_m);
+                d * d
+            })
+            .collect();
         index
     }
 
+    /// The cell holding `p`, clamped to the grid. The float-to-integer cast truncates (floor for the
+    /// non-negative values) and saturates negatives and NaN to 0, with no call to `floor`.
+    #[inline]
     fn cell_of(&self, p: [f64; 2]) -> (usize, usize) {
-        let c = ((p[0] - self.origin[0]) / self.cell)
-            .floor()
-            .clamp(0.0, (self.cols - 1) as f64) as usize;
-        let r = ((p[1] - self.origin[1]) / self.cell)
-            .floor()
-            .clamp(0.0, (self.rows - 1) as f64) as usize;
+        let c = (((p[0] - self.origin[0]) * self.inv_cell) as usize).min(self.cols - 1);
+        let r = (((p[1] - self.origin[1]) * self.inv_cell) as usize).min(self.rows - 1);
         (c, r)
     }
 
     /// Does the step from `a` to `b` cross a wall? Tests the walls of every cell in the step's bounding box
     /// (a step is shorter than a cell, so that is a handful of cells).
+    #[inline]
     pub fn crosses(&self, a: [f64; 2], b: [f64; 2]) -> bool {
-        let (c0, r0) = self.cell_of([a[0].min(b[0]), a[1].min(b[1])]);
-        let (c1, r1) = self.cell_of([a[0].max(b[0]), a[1].max(b[1])]);
+        // Fast path: the step is shorter than the clearance of the fine cell it starts in.
+        let (fx, fy) = (
+            (a[0] - self.origin[0]) * self.inv_fine,
+            (a[1] - self.origin[1]) * self.inv_fine,
+        );
+        let fcols = self.cols * CLEARANCE_SUBDIVISION;
+        if fx >= 0.0
+            && fy >= 0.0
+            && fx < fcols as f64
+            && fy < (self.rows * CLEARANCE_SUBDIVISION) as f64
+        {
+            let l2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2);
+            if l2 < self.clearance_m2[fy as usize * fcols + fx as usize] {
+                return false;
+            }
+        }
+        let (lo, hi) = (
+            [lesser(a[0], b[0]), lesser(a[1], b[1])],
+            [greater(a[0], b[0]), greater(a[1], b[1])],
+        );
+        let (c0, r0) = self.cell_of(lo);
+        let (c1, r1) = self.cell_of(hi);
         for r in r0..=r1 {
             for c in c0..=c1 {
-                for &k in &self.cells[r * self.cols + c] {
-                    let w = self.walls[k as usize];
+                let k = r * self.cols + c;
+                let range = self.cell_start[k] as usize..self.cell_start[k + 1] as usize;
+                for &w in &self.cell_walls[range] {
+                    let bb = &self.wall_boxes[w as usize];
+                    // Bounding boxes apart: no intersection (the common case, four comparisons).
+                    if bb[0] > hi[0] || bb[2] < lo[0] || bb[1] > hi[1] || bb[3] < lo[1] {
+                        continue;
+                    }
+                    let w = self.walls[w as usize];
                     if segments_intersect(a, b, [w[0], w[1]], [w[2], w[3]]) {
                         return true;
                     }
@@ -223,12 +341,50 @@ pub struct Particles {
     pub x_m: Vec<f64>,
     /// Positions y, m.
     pub y_m: Vec<f64>,
-    /// Heading offset of each particle from the IMU heading, rad.
-    pub heading_offset_rad: Vec<f64>,
+    /// Heading offset of each particle from the IMU heading, as its cosine (kept as cos and sin, so a step
+    /// costs no trigonometry; [`Particles::heading_offset_rad`] gives the angle).
+    pub heading_cos: Vec<f64>,
+    /// Sine of the heading offset.
+    pub heading_sin: Vec<f64>,
     /// Normalised weights.
     pub weight: Vec<f64>,
     crossed: Vec<bool>,
-    scratch: [Vec<f64>; 3],
+    scratch: [Vec<f64>; 4],
+    bins: BinBuffers,
+}
+
+/// A standard normal draw, approximated by the Irwin–Hall sum of four uniforms from one 64-bit draw (four 16-bit
+/// parts), scaled to unit variance: branchless and about five times cheaper than the ziggurat in wasm. Its
+/// tails stop at ±√12 = ±3.46 sigma, which only trims the rarest particle moves.
+#[inline]
+pub fn fast_normal(rng: &mut impl Rng) -> f64 {
+    let u: u64 = rng.random();
+    let sum = (u & 0xffff) + ((u >> 16) & 0xffff) + ((u >> 32) & 0xffff) + (u >> 48);
+    // Each part is uniform on 0..65536 (mean 32767.5, variance (65536² − 1)/12); four of them have variance
+    // (65536² − 1)/3.
+    const MEAN: f64 = 4.0 * 32767.5;
+    const INV_STD: f64 = 1.0 / 37_837.227_237_206; // 1 / sqrt((65536² − 1) / 3)
+    (sum as f64 - MEAN) * INV_STD
+}
+
+/// Turn the unit vector (c, s) by the small angle `a`, rad: (c, s) ← R(a)(c, s). For |a| < 0.5 rad the sine and
+/// cosine come from their Taylor series to a⁵ and a⁶ (error below 2e-7 and 3e-8), else from `sin_cos`; then one
+/// Newton step puts the vector back on the unit circle.
+#[inline]
+fn turn(c: f64, s: f64, a: f64) -> (f64, f64) {
+    let (sa, ca) = if a.abs() < 0.5 {
+        // Multiplications by the reciprocals: a division in this loop costs as much as the rest of it.
+        let a2 = a * a;
+        (
+            a * (1.0 - a2 * (1.0 / 6.0) * (1.0 - a2 * (1.0 / 20.0))),
+            1.0 - a2 * 0.5 * (1.0 - a2 * (1.0 / 12.0) * (1.0 - a2 * (1.0 / 30.0))),
+        )
+    } else {
+        a.sin_cos()
+    };
+    let (c1, s1) = (c * ca - s * sa, s * ca + c * sa);
+    let k = 1.5 - 0.5 * (c1 * c1 + s1 * s1);
+    (c1 * k, s1 * k)
 }
 
 /// What one step did.
@@ -282,18 +438,26 @@ impl Particles {
         let mut p = Self {
             x_m: Vec::with_capacity(n),
             y_m: Vec::with_capacity(n),
-            heading_offset_rad: Vec::with_capacity(n),
+            heading_cos: Vec::with_capacity(n),
+            heading_sin: Vec::with_capacity(n),
             weight: vec![1.0 / n as f64; n],
             crossed: Vec::with_capacity(n),
             scratch: Default::default(),
+            bins: BinBuffers::default(),
         };
         for _ in 0..n {
             p.x_m.push(start[0] + position_std_m * g());
             p.y_m.push(start[1] + position_std_m * g());
-            p.heading_offset_rad
-                .push(heading_std_deg.to_radians() * g());
+            let (sn, cs) = (heading_std_deg.to_radians() * g()).sin_cos();
+            p.heading_cos.push(cs);
+            p.heading_sin.push(sn);
         }
         Ok(p)
+    }
+
+    /// Heading offset of particle `i`, rad.
+    pub fn heading_offset_rad(&self, i: usize) -> f64 {
+        self.heading_sin[i].atan2(self.heading_cos[i])
     }
 
     /// Particles.
@@ -318,22 +482,29 @@ impl Particles {
         let n = self.len();
         let sh = s.heading_std_deg.to_radians();
         self.crossed.clear();
-        let [old_x, old_y, _] = &mut self.scratch;
+        let [old_x, old_y, ..] = &mut self.scratch;
         old_x.clone_from(&self.x_m);
         old_y.clone_from(&self.y_m);
         let mut blocked = 0;
+        let [sx, sy] = step_in_map_m;
         for i in 0..n {
             // Heading change with noise: δ_i ← δ_i + σ_ψ·n; length scaled by (1 + σ_l·n).
-            let h = self.heading_offset_rad[i] + sh * rng.sample::<f64, _>(StandardNormal);
-            let scale = 1.0 + s.length_std * rng.sample::<f64, _>(StandardNormal);
-            let (sn, cs) = h.sin_cos();
-            let dx = scale * (cs * step_in_map_m[0] - sn * step_in_map_m[1]);
-            let dy = scale * (sn * step_in_map_m[0] + cs * step_in_map_m[1]);
-            let (x, y) = (self.x_m[i] + dx, self.y_m[i] + dy);
-            let through = walls.crosses([self.x_m[i], self.y_m[i]], [x, y]);
+            let (cs, sn) = turn(
+                self.heading_cos[i],
+                self.heading_sin[i],
+                sh * fast_normal(rng),
+            );
+            let scale = 1.0 + s.length_std * fast_normal(rng);
+            let (x0, y0) = (self.x_m[i], self.y_m[i]);
+            let (x, y) = (
+                x0 + scale * (cs * sx - sn * sy),
+                y0 + scale * (sn * sx + cs * sy),
+            );
+            let through = walls.crosses([x0, y0], [x, y]);
             blocked += through as usize;
             self.crossed.push(through);
-            self.heading_offset_rad[i] = h;
+            self.heading_cos[i] = cs;
+            self.heading_sin[i] = sn;
             self.x_m[i] = x;
             self.y_m[i] = y;
         }
@@ -345,19 +516,23 @@ impl Particles {
             // plan missing a door holds the track back and shows as blocked steps.
             std::mem::swap(&mut self.x_m, &mut self.scratch[0]);
             std::mem::swap(&mut self.y_m, &mut self.scratch[1]);
-            for h in &mut self.heading_offset_rad {
-                *h += 2.0 * sh * rng.sample::<f64, _>(StandardNormal);
+            for i in 0..n {
+                (self.heading_cos[i], self.heading_sin[i]) = turn(
+                    self.heading_cos[i],
+                    self.heading_sin[i],
+                    2.0 * sh * fast_normal(rng),
+                );
             }
         } else if blocked > 0 {
             // §2.6: w = 1/(10000 N) through a wall, 1/N otherwise.
+            let (through_w, clear_w) = (s.wall_weight / n as f64, 1.0 / n as f64);
             for (weight, &through) in self.weight.iter_mut().zip(&self.crossed) {
-                let w = if through { s.wall_weight } else { 1.0 };
-                *weight *= w / n as f64;
+                *weight *= if through { through_w } else { clear_w };
             }
         }
-        let total: f64 = self.weight.iter().sum();
+        let inv_total = 1.0 / self.weight.iter().sum::<f64>();
         for w in &mut self.weight {
-            *w /= total;
+            *w *= inv_total;
         }
         let target = if s.adaptive {
             kld_particle_count(self, s)
@@ -367,12 +542,15 @@ impl Particles {
         self.resample_systematic(target, rng);
         // Large clouds: the binned potentials (cost independent of N²); small ones: the neighbour search.
         let k = if self.len() > 2000 {
-            cluster_binned(
+            // The binning error (up to 0.24 per term at bins of r_a/10) dwarfs a 1e-3 truncation, which halves
+            // the kernel against 1e-6.
+            cluster_binned_with(
                 &self.x_m,
                 &self.y_m,
                 s.cluster_radius_m,
-                s.cluster_cutoff,
-                s.cluster_radius_m / 20.0,
+                s.cluster_cutoff.max(1e-3),
+                s.cluster_radius_m / 10.0,
+                &mut self.bins,
             )
         } else {
             cluster(
@@ -410,26 +588,30 @@ impl Particles {
     /// Systematic (low-variance) resampling to `n` particles: one uniform draw, n evenly spaced pointers.
     pub fn resample_systematic(&mut self, n: usize, rng: &mut impl Rng) {
         let m_in = self.weight.len();
-        let u0: f64 = rng.random::<f64>() / n as f64;
-        let [x, y, h] = &mut self.scratch;
+        let du = 1.0 / n as f64;
+        let u0: f64 = rng.random::<f64>() * du;
+        let [x, y, hc, hs] = &mut self.scratch;
         x.clear();
         y.clear();
-        h.clear();
+        hc.clear();
+        hs.clear();
         let mut c = self.weight[0];
         let mut i = 0;
         for m in 0..n {
-            let u = u0 + m as f64 / n as f64;
+            let u = u0 + m as f64 * du;
             while u > c && i + 1 < m_in {
                 i += 1;
                 c += self.weight[i];
             }
             x.push(self.x_m[i]);
             y.push(self.y_m[i]);
-            h.push(self.heading_offset_rad[i]);
+            hc.push(self.heading_cos[i]);
+            hs.push(self.heading_sin[i]);
         }
         std::mem::swap(&mut self.x_m, x);
         std::mem::swap(&mut self.y_m, y);
-        std::mem::swap(&mut self.heading_offset_rad, h);
+        std::mem::swap(&mut self.heading_cos, hc);
+        std::mem::swap(&mut self.heading_sin, hs);
         self.weight.clear();
         self.weight.resize(n, 1.0 / n as f64);
     }
@@ -448,7 +630,7 @@ pub fn kld_particle_count(p: &Particles, s: &ParticleSettings) -> usize {
             (
                 (p.x_m[i] / s.kld_bin_m).floor() as i64,
                 (p.y_m[i] / s.kld_bin_m).floor() as i64,
-                (p.heading_offset_rad[i] / bin_h).floor() as i64,
+                (p.heading_offset_rad(i) / bin_h).floor() as i64,
             )
         })
         .collect();
@@ -478,8 +660,8 @@ pub fn cluster(x: &[f64], y: &[f64], radius_m: f64, cutoff: f64, cell_m: f64) ->
     let cell = cell_m.max(rc);
     let (mut x0, mut y0) = (f64::INFINITY, f64::INFINITY);
     for i in 0..n {
-        x0 = x0.min(x[i]);
-        y0 = y0.min(y[i]);
+        x0 = lesser(x0, x[i]);
+        y0 = lesser(y0, y[i]);
     }
     let key = |i: usize| (((x[i] - x0) / cell) as i64, ((y[i] - y0) / cell) as i64);
     let mut grid: std::collections::HashMap<(i64, i64), Vec<u32>> =
@@ -519,9 +701,31 @@ pub fn cluster(x: &[f64], y: &[f64], radius_m: f64, cutoff: f64, cell_m: f64) ->
 /// the cloud is wider than 255 of them.
 ///
 /// Error bound: moving both ends of a pair by at most half a bin diagonal changes a term by at most
-/// √2 · bin · max|d/dd exp(−α d²)| = √2 · bin · √(2α/e), with α = 4/r_a²; with bin = r_a/20 that is 0.12 per
+/// √2 · bin · max|d/dd exp(−α d²)| = √2 · bin · √(2α/e), with α = 4/r_a²; with bin = r_a/10 (as in a filter step) that is 0.24 per
 /// term at worst. The truncation adds less than ε per term.
 pub fn cluster_binned(x: &[f64], y: &[f64], radius_m: f64, cutoff: f64, bin_m: f64) -> usize {
+    cluster_binned_with(x, y, radius_m, cutoff, bin_m, &mut BinBuffers::default())
+}
+
+/// Reusable buffers for [`cluster_binned_with`], so a filter step allocates nothing.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BinBuffers {
+    bin_of: Vec<u32>,
+    counts: Vec<f64>,
+    along_x: Vec<f64>,
+    potential: Vec<f64>,
+    kernel: Vec<f64>,
+}
+
+/// [`cluster_binned`] with caller-owned buffers.
+pub fn cluster_binned_with(
+    x: &[f64],
+    y: &[f64],
+    radius_m: f64,
+    cutoff: f64,
+    bin_m: f64,
+    buf: &mut BinBuffers,
+) -> usize {
     let n = x.len();
     if n == 0 {
         return 0;
@@ -532,73 +736,93 @@ pub fn cluster_binned(x: &[f64], y: &[f64], radius_m: f64, cutoff: f64, bin_m: f
         f64::NEG_INFINITY,
         f64::NEG_INFINITY,
     );
-    for i in 0..n {
-        x0 = x0.min(x[i]);
-        y0 = y0.min(y[i]);
-        x1 = x1.max(x[i]);
-        y1 = y1.max(y[i]);
+    for (&xi, &yi) in x.iter().zip(y) {
+        x0 = lesser(x0, xi);
+        y0 = lesser(y0, yi);
+        x1 = greater(x1, xi);
+        y1 = greater(y1, yi);
     }
-    // A very wide cloud would need a huge grid: fall back to the neighbour search.
+    let inv = 1.0 / bin_m;
     let (cols, rows) = (
-        ((x1 - x0) / bin_m) as usize + 1,
-        ((y1 - y0) / bin_m) as usize + 1,
+        ((x1 - x0) * inv) as usize + 1,
+        ((y1 - y0) * inv) as usize + 1,
     );
+    // A very wide cloud would need a huge grid: fall back to the neighbour search.
     if cols.saturating_mul(rows) > 1 << 22 {
         return cluster(x, y, radius_m, cutoff, radius_m);
     }
-    let mut counts = vec![0.0f64; cols * rows];
-    let bin = |i: usize| {
-        (
-            ((x[i] - x0) / bin_m) as usize,
-            ((y[i] - y0) / bin_m) as usize,
-        )
-    };
-    for i in 0..n {
-        let (c, r) = bin(i);
-        counts[r * cols + c] += 1.0;
+    let cells = cols * rows;
+    buf.counts.clear();
+    buf.counts.resize(cells, 0.0);
+    buf.bin_of.clear();
+    for (&xi, &yi) in x.iter().zip(y) {
+        let c = (((xi - x0) * inv) as usize).min(cols - 1);
+        let r = (((yi - y0) * inv) as usize).min(rows - 1);
+        let k = r * cols + c;
+        buf.bin_of.push(k as u32);
+        buf.counts[k] += 1.0;
     }
     let alpha = 4.0 / (radius_m * radius_m);
-    let reach = ((cutoff.recip().ln() / alpha).sqrt() / bin_m).ceil() as usize;
-    let kernel: Vec<f64> = (0..=reach)
-        .map(|k| (-alpha * (k as f64 * bin_m).powi(2)).exp())
-        .collect();
-    let convolve = |src: &[f64], len: usize, stride: usize, count: usize, step: usize| {
-        let mut out = vec![0.0; src.len()];
-        for line in 0..count {
-            let base = line * step;
-            for i in 0..len {
-                let v = src[base + i * stride];
-                if v == 0.0 {
-                    continue;
-                }
-                let lo = i.saturating_sub(reach);
-                let hi = (i + reach).min(len - 1);
-                for j in lo..=hi {
-                    out[base + j * stride] += v * kernel[i.abs_diff(j)];
-                }
+    let reach = ((cutoff.recip().ln() / alpha).sqrt() * inv).ceil() as usize;
+    buf.kernel.clear();
+    buf.kernel
+        .extend((0..=reach).map(|k| (-alpha * (k as f64 * bin_m).powi(2)).exp()));
+    let kernel = &buf.kernel;
+    // Along x (each row), then along y (each column); zero bins contribute nothing and are skipped.
+    buf.along_x.clear();
+    buf.along_x.resize(cells, 0.0);
+    for r in 0..rows {
+        let src = &buf.counts[r * cols..(r + 1) * cols];
+        let out = &mut buf.along_x[r * cols..(r + 1) * cols];
+        for (i, &v) in src.iter().enumerate() {
+            if v == 0.0 {
+                continue;
+            }
+            let lo = i.saturating_sub(reach);
+            let hi = (i + reach).min(cols - 1);
+            for (j, o) in out[lo..=hi].iter_mut().enumerate() {
+                *o += v * kernel[(lo + j).abs_diff(i)];
             }
         }
-        out
-    };
-    // Along x (each row), then along y (each column).
-    let along_x = convolve(&counts, cols, 1, rows, cols);
-    let potential = convolve(&along_x, rows, cols, cols, 1);
-    let best_bin = (0..potential.len())
-        .filter(|&k| counts[k] > 0.0)
-        .max_by(|&a, &b| potential[a].total_cmp(&potential[b]))
-        .expect("a particle");
+    }
+    buf.potential.clear();
+    buf.potential.resize(cells, 0.0);
+    for r in 0..rows {
+        let lo = r.saturating_sub(reach);
+        let hi = (r + reach).min(rows - 1);
+        let src = &buf.along_x[r * cols..(r + 1) * cols];
+        if src.iter().all(|&v| v == 0.0) {
+            continue;
+        }
+        for rr in lo..=hi {
+            let w = kernel[rr.abs_diff(r)];
+            let out = &mut buf.potential[rr * cols..(rr + 1) * cols];
+            for (o, &v) in out.iter_mut().zip(src) {
+                *o += w * v;
+            }
+        }
+    }
+    let mut best_bin = buf.bin_of[0] as usize;
+    for (k, (&p, &c)) in buf.potential.iter().zip(&buf.counts).enumerate() {
+        if c > 0.0 && p > buf.potential[best_bin] {
+            best_bin = k;
+        }
+    }
     let (bc, br) = (best_bin % cols, best_bin / cols);
     let centre = [
         x0 + (bc as f64 + 0.5) * bin_m,
         y0 + (br as f64 + 0.5) * bin_m,
     ];
-    (0..n)
-        .filter(|&i| bin(i) == (bc, br))
-        .min_by(|&a, &b| {
-            let d = |i: usize| (x[i] - centre[0]).powi(2) + (y[i] - centre[1]).powi(2);
-            d(a).total_cmp(&d(b))
-        })
-        .expect("the best bin has a particle")
+    let mut best = (usize::MAX, f64::INFINITY);
+    for (i, &k) in buf.bin_of.iter().enumerate() {
+        if k as usize == best_bin {
+            let d = (x[i] - centre[0]).powi(2) + (y[i] - centre[1]).powi(2);
+            if d < best.1 {
+                best = (i, d);
+            }
+        }
+    }
+    best.0
 }
 
 /// The plain O(N²) potentials (the reference for [`cluster`]).
@@ -748,11 +972,19 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
         let mut tight = Particles::new([0.0, 0.0], 0.01, 0.1, &s, &mut rng).unwrap();
         let o = tight.step([0.5, 0.0], &walls, &s, &mut rng);
-        assert!(o.particles < 1000, "{} particles for a 1 cm cloud", o.particles);
+        assert!(
+            o.particles < 1000,
+            "{} particles for a 1 cm cloud",
+            o.particles
+        );
         assert!(o.particles >= s.min_particles);
         let mut wide = Particles::new([0.0, 0.0], 2.0, 30.0, &s, &mut rng).unwrap();
         let o = wide.step([0.5, 0.0], &walls, &s, &mut rng);
         assert_eq!(o.particles, 5000, "a 2 m cloud keeps the maximum");
-        assert!((o.spread_m() - 2.0 * 2f64.sqrt()).abs() < 0.2, "{}", o.spread_m());
+        assert!(
+            (o.spread_m() - 2.0 * 2f64.sqrt()).abs() < 0.2,
+            "{}",
+            o.spread_m()
+        );
     }
 }

@@ -3,7 +3,7 @@
 use crate::calibration::{calibrate_and_average, CalibrationFile, ImuSamples};
 use crate::recording::{csv_import, import_csv, write_footpath_csv, ColumnMap, Recording};
 use crate::tracker::{track, Step, TrackSample, Tracker, TrackerSettings, Trajectory};
-use js_sys::{Float64Array, Uint8Array};
+use js_sys::{Float32Array, Float64Array, Uint32Array, Uint8Array};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
@@ -401,6 +401,65 @@ impl BenchInput {
     }
 }
 
+/// The particle-filter benchmark of `cargo bench` for `npm run bench`: 10,000 (or `particles`) particles on
+/// the 500-wall room grid, walking its lap; `steps(k)` runs k filter steps (JS times them).
+#[wasm_bindgen]
+pub struct ParticleBench {
+    cloud: crate::map::particles::Particles,
+    start: crate::map::particles::Particles,
+    walls: crate::map::particles::WallIndex,
+    settings: crate::map::particles::ParticleSettings,
+    lap: Vec<[f64; 2]>,
+    k: usize,
+    rng: rand_xoshiro::Xoshiro256PlusPlus,
+}
+
+#[wasm_bindgen]
+impl ParticleBench {
+    /// `with_walls = false` is the baseline: the same steps on an empty plan.
+    #[wasm_bindgen(constructor)]
+    pub fn new(particles: usize, with_walls: bool) -> Result<ParticleBench, JsError> {
+        use rand::SeedableRng;
+        let settings = crate::map::particles::ParticleSettings {
+            particles,
+            ..Default::default()
+        };
+        let plan = if with_walls {
+            crate::map::room_grid_500_walls()
+        } else {
+            Default::default()
+        };
+        let (start_xy, lap) = crate::map::room_grid_lap();
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
+        let start = crate::map::particles::Particles::new(start_xy, 0.1, 2.0, &settings, &mut rng)
+            .map_err(js_err)?;
+        Ok(Self {
+            cloud: start.clone(),
+            start,
+            walls: crate::map::particles::WallIndex::new(&plan, settings.grid_cell_m),
+            settings,
+            lap,
+            k: 0,
+            rng,
+        })
+    }
+    /// Run `n` steps; returns the last estimate's x, m.
+    pub fn steps(&mut self, n: usize) -> f64 {
+        let mut x = 0.0;
+        for _ in 0..n {
+            self.k = (self.k + 1) % self.lap.len();
+            if self.k == 0 {
+                self.cloud = self.start.clone();
+            }
+            x = self
+                .cloud
+                .step(self.lap[self.k], &self.walls, &self.settings, &mut self.rng)
+                .estimate_m[0];
+        }
+        x
+    }
+}
+
 /// A simulated trial: the scene's walk, its truth, the IMU system's estimate and the §3 evaluation.
 #[wasm_bindgen]
 pub struct SimTrial {
@@ -414,6 +473,8 @@ pub struct SimTrial {
         Vec<crate::ultrasound::UltrasoundStep>,
         crate::experiments::TrialReport,
     )>,
+    /// The particle filter on the IMU steps, when the scene has walls.
+    iup: Option<(crate::map::iup::IupRun, crate::experiments::TrialReport)>,
 }
 
 /// Simulate a scene file (JSON text) with `seed`, track it with the IMU system and evaluate it.
@@ -423,6 +484,7 @@ pub fn simulate_trial(
     scene_json: &str,
     seed: u32,
     settings: JsValue,
+    particle_settings: JsValue,
 ) -> Result<SimTrial, JsError> {
     let settings = settings_from(settings)?;
     let scene = crate::simulator::Scene::from_json(file, scene_json).map_err(js_err)?;
@@ -432,12 +494,22 @@ pub fn simulate_trial(
     let report =
         crate::experiments::evaluate(&scene, seed.into(), "IMU", &sim, &t).map_err(js_err)?;
     let us = crate::experiments::imu_us_trial(&scene, seed.into(), &sim, &t).map_err(js_err)?;
+    let particles: crate::map::particles::ParticleSettings =
+        if particle_settings.is_null_or_undefined() {
+            Default::default()
+        } else {
+            serde_wasm_bindgen::from_value(particle_settings)
+                .map_err(|e| JsError::new(&format!("particle settings: {e}")))?
+        };
+    let iup = crate::experiments::iup_trial(&scene, seed.into(), &sim, &t, &particles, true)
+        .map_err(js_err)?;
     Ok(SimTrial {
         scene,
         sim,
         t,
         report,
         us,
+        iup,
     })
 }
 
@@ -488,6 +560,50 @@ impl SimTrial {
             Some((_, s, _)) => to_js(s),
             None => Ok(JsValue::NULL),
         }
+    }
+    /// The IUP evaluation (same layout as `report()`, with `map_violations` and `mean_spread_m`), or `null`
+    /// when the scene has no walls.
+    #[wasm_bindgen(js_name = iupReport)]
+    pub fn iup_report(&self) -> Result<JsValue, JsError> {
+        match &self.iup {
+            Some((_, r)) => to_js(r),
+            None => Ok(JsValue::NULL),
+        }
+    }
+    /// IUP positions per sample, map frame, [x0, y0, z0, ...], m (empty without walls).
+    #[wasm_bindgen(js_name = iupPositionsM)]
+    pub fn iup_positions_m(&self) -> Float64Array {
+        self.iup.as_ref().map_or_else(
+            || Float64Array::new_with_length(0),
+            |(r, _)| flat3(&r.trajectory.pos_in_nav_m),
+        )
+    }
+    /// Per filter step: the outcome (estimate, covariance, blocked particles, particle count, whether the
+    /// estimate was kept out of a wall), plain objects.
+    #[wasm_bindgen(js_name = iupSteps)]
+    pub fn iup_steps(&self) -> Result<JsValue, JsError> {
+        match &self.iup {
+            Some((r, _)) => to_js(&r.steps),
+            None => Ok(JsValue::NULL),
+        }
+    }
+    /// Every particle cloud, the start first: x y interleaved, m, as one flat array; `particleCounts()` splits it.
+    #[wasm_bindgen(js_name = particlesXyM)]
+    pub fn particles_xy_m(&self) -> Float32Array {
+        Float32Array::from(
+            self.iup
+                .as_ref()
+                .map_or(&[][..], |(r, _)| &r.particles_xy_m[..]),
+        )
+    }
+    /// Particles in each cloud of `particlesXyM()`.
+    #[wasm_bindgen(js_name = particleCounts)]
+    pub fn particle_counts(&self) -> Uint32Array {
+        Uint32Array::from(
+            self.iup
+                .as_ref()
+                .map_or(&[][..], |(r, _)| &r.particle_counts[..]),
+        )
     }
     /// True left-foot IMU positions per sample, [x0, y0, z0, x1, ...], m.
     #[wasm_bindgen(js_name = truthPositionsM)]

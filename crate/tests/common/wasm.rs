@@ -68,14 +68,38 @@ fn errors_arrive_as_js_errors_with_position() {
 
 const TYPE1: &str = include_str!("../../../www/scenes/type1-gait-lab.json");
 const TYPE1_REFERENCE: &str = include_str!("../reference/type1_seed1_step_errors.csv");
+const TYPE1_IUP_REFERENCE: &str = include_str!("../reference/type1_seed1_iup_steps.csv");
+
+/// The particle filter in wasm gives the native run's estimates for the same seed.
+#[wasm_bindgen_test]
+fn simulated_iup_matches_the_native_reference() {
+    let trial = footpath::wasm::simulate_trial("type1.json", TYPE1, 1, JsValue::UNDEFINED, JsValue::UNDEFINED).unwrap();
+    let report = trial.iup_report().unwrap();
+    let get = |o: &JsValue, k: &str| js_sys::Reflect::get(o, &k.into()).unwrap();
+    let est: Vec<[f64; 2]> = serde_wasm_bindgen::from_value(get(&report, "estimate_xy")).unwrap();
+    let rows: Vec<Vec<f64>> = TYPE1_IUP_REFERENCE
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(est.len(), rows.len());
+    for (k, r) in rows.iter().enumerate() {
+        assert!((est[k][0] - r[3]).abs() < 1e-6 && (est[k][1] - r[4]).abs() < 1e-6, "step {k}");
+    }
+    let counts = trial.particle_counts().to_vec();
+    let xy = trial.particles_xy_m();
+    assert_eq!(xy.length() as usize, 2 * counts.iter().sum::<u32>() as usize);
+    let violations: [usize; 2] = serde_wasm_bindgen::from_value(get(&report, "map_violations")).unwrap();
+    assert_eq!(violations, [0, 0]);
+}
 
 #[wasm_bindgen_test]
 fn simulated_trial_matches_the_native_reference() {
-    let trial = footpath::wasm::simulate_trial("type1.json", TYPE1, 1, JsValue::UNDEFINED).unwrap();
+    let trial = footpath::wasm::simulate_trial("type1.json", TYPE1, 1, JsValue::UNDEFINED, JsValue::UNDEFINED).unwrap();
     let truth = trial.truth_positions_m().to_vec();
     let est = trial.estimate_positions_m().to_vec();
     assert_eq!(truth.len(), est.len());
-    assert_eq!(trial.walls().length(), 16);
+    assert_eq!(trial.walls().length(), 32);
     let rows: Vec<Vec<f64>> = TYPE1_REFERENCE
         .lines()
         .skip(1)
@@ -92,7 +116,7 @@ fn simulated_trial_matches_the_native_reference() {
 
 #[wasm_bindgen_test]
 fn a_bad_scene_is_a_js_error_with_its_position() {
-    let Err(e) = footpath::wasm::simulate_trial("s.json", "{\n \"version\": 1,\n oops }", 1, JsValue::UNDEFINED) else {
+    let Err(e) = footpath::wasm::simulate_trial("s.json", "{\n \"version\": 1,\n oops }", 1, JsValue::UNDEFINED, JsValue::UNDEFINED) else {
         panic!("accepted a broken scene");
     };
     assert!(message(e).starts_with("s.json:3:"));

@@ -31,6 +31,8 @@ struct InputArgs {
     calibration: Option<PathBuf>,
 }
 
+// Parsed once per run: the size difference between the subcommands costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// Track a walk with the IMU system and print distance, steps and loop misclosure.
@@ -287,9 +289,7 @@ fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Settings { particles } => {
             let json = if particles {
-                serde_json::to_string_pretty(
-                    &footpath::map::particles::ParticleSettings::default(),
-                )
+                serde_json::to_string_pretty(&footpath::map::particles::ParticleSettings::default())
             } else {
                 serde_json::to_string_pretty(&TrackerSettings::default())
             };
@@ -650,7 +650,9 @@ fn load_iup_inputs(
             .collect::<Result<_, _>>()
             .map_err(|_| format!("--start {s}: expected x_m,y_m,heading_deg"))?;
         let [x_m, y_m, heading_deg] = v[..] else {
-            return Err(format!("--start {s}: expected three numbers x_m,y_m,heading_deg"));
+            return Err(format!(
+                "--start {s}: expected three numbers x_m,y_m,heading_deg"
+            ));
         };
         plan.start = Some(footpath::map::StartPose {
             x_m,
