@@ -16,7 +16,7 @@ function drawMap() {
   const { truth, estimate, walls, landmarks, report } = current;
   const xs = [], ys = [];
   for (let i = 0; i < walls.length; i += 2) { xs.push(walls[i]); ys.push(walls[i + 1]); }
-  for (const a of [truth, estimate]) for (let i = 0; i < a.length; i += 3 * 20) { xs.push(a[i]); ys.push(a[i + 1]); }
+  for (const a of [truth, estimate, current.iupEstimate ?? []]) for (let i = 0; i < a.length; i += 3 * 20) { xs.push(a[i]); ys.push(a[i + 1]); }
   const [minX, maxX, minY, maxY] = [Math.min(...xs), Math.max(...xs), Math.min(...ys), Math.max(...ys)];
   const pad = 30;
   // Height follows the plan's aspect, so a long corridor does not leave the canvas half empty.
@@ -43,7 +43,23 @@ function drawMap() {
   path(estimate, css('--path'), 2, []);
   ctx.fillStyle = css('--path');
   for (const p of report.estimate_xy) { ctx.beginPath(); ctx.arc(px(p[0]), py(p[1]), 3, 0, 2 * Math.PI); ctx.fill(); }
-  const { usReport, usEstimate } = current;
+  const { usReport, usEstimate, iupReport, iupEstimate, particles, particleCounts } = current;
+  if (iupReport && $('sim-show-iup').checked) {
+    // The cloud after the scrubber's step (0 = the start), then the IUP path up to that step.
+    const k = Number($('sim-step').value);
+    let off = 0;
+    for (let j = 0; j < k; j++) off += 2 * particleCounts[j];
+    const n = particleCounts[k] ?? 0;
+    ctx.fillStyle = css('--particle');
+    const stride = Math.max(1, Math.floor(n / 3000));
+    for (let i = 0; i < n; i += stride) ctx.fillRect(px(particles[off + 2 * i]) - 1, py(particles[off + 2 * i + 1]) - 1, 2, 2);
+    path(iupEstimate, css('--iup'), 2, []);
+    ctx.fillStyle = css('--iup');
+    for (const p of iupReport.estimate_xy) { ctx.beginPath(); ctx.arc(px(p[0]), py(p[1]), 3, 0, 2 * Math.PI); ctx.fill(); }
+    const e = k > 0 ? current.iupSteps[k - 1].outcome.estimate_m : iupReport.estimate_xy[0];
+    ctx.strokeStyle = css('--iup'); ctx.lineWidth = 2.5;
+    ctx.beginPath(); ctx.arc(px(e[0]), py(e[1]), 8, 0, 2 * Math.PI); ctx.stroke();
+  }
   if (usReport && $('sim-show-us').checked) {
     path(usEstimate, css('--us'), 2, []);
     // Matched steps in time order; the first is the start. Filled: the step used ultrasound.
@@ -68,11 +84,11 @@ function drawMap() {
   ctx.font = '13px system-ui'; ctx.fillText(`${g} m`, 16, c.height - 20);
 }
 
-function drawSeries(canvas, values, unit, digits, second) {
+function drawSeries(canvas, values, unit, digits, second, third) {
   const ctx = canvas.getContext('2d');
   const pad = { l: 46, r: 10, t: 18, b: 30 };
-  const n = Math.max(values.length, second?.length ?? 0);
-  const hi = Math.max(...values, ...(second ?? []), 1e-6);
+  const n = Math.max(values.length, second?.length ?? 0, third?.length ?? 0);
+  const hi = Math.max(...values, ...(second ?? []), ...(third ?? []), 1e-6);
   const yStep = niceStep(hi, 4);
   const top = Math.ceil(hi / yStep) * yStep;
   const X = (k) => pad.l + (k / Math.max(n - 1, 1)) * (canvas.width - pad.l - pad.r);
@@ -98,6 +114,7 @@ function drawSeries(canvas, values, unit, digits, second) {
   };
   line(values, css('--path'));
   if (second) line(second, css('--us'));
+  if (third) line(third, css('--iup'));
 }
 
 function showSimulation(r) {
@@ -114,6 +131,21 @@ function showSimulation(r) {
     ['Loop misclosure (Table 2)', `${fmt(rep.misclosure.horizontal_m, 3)} m (${fmt(rep.misclosure.horizontal_percent)} %)`],
     ['Largest landmark error (Table 3)', rep.max_landmark_error_m == null ? '–' : `${fmt(rep.max_landmark_error_m, 3)} m`],
   ];
+  const iup = r.iupReport;
+  if (iup) {
+    const [through, outside] = iup.map_violations ?? [0, 0];
+    rows.push(
+      ['IUP cumulative error', `${fmt(iup.errors.cumulative_m)} m, ${fmt(iup.errors.cumulative_percent, 1)} %`],
+      ['IUP loop misclosure', `${fmt(iup.misclosure.horizontal_m, 3)} m (${fmt(iup.misclosure.horizontal_percent)} %)`],
+      ['IUP estimates through a wall', `${through} (outside the plan: ${outside})`],
+    );
+    const slider = $('sim-step');
+    slider.max = String(r.particleCounts.length - 1);
+    slider.value = slider.max;
+    $('sim-scrubber').hidden = false;
+  } else {
+    $('sim-scrubber').hidden = true;
+  }
   const us = r.usReport;
   if (us) {
     rows.push(
@@ -132,12 +164,47 @@ function showSimulation(r) {
   document.body.dataset.sim = 'done';
 }
 
+function stepInfo() {
+  const k = Number($('sim-step').value);
+  if (!current?.iupSteps) return;
+  const counts = current.particleCounts;
+  if (k === 0) {
+    $('sim-step-info').textContent = `start: ${counts[0]} particles`;
+    return;
+  }
+  const o = current.iupSteps[k - 1].outcome;
+  const spread = Math.sqrt(o.covariance_m2[0] + o.covariance_m2[2]);
+  $('sim-step-info').textContent = `step ${k} of ${counts.length - 1}: ${o.particles} particles, spread ${fmt(spread)} m, `
+    + `${o.blocked} hit a wall${o.all_blocked ? ' (all: step held back)' : ''}`;
+}
+
 function redraw() {
   if (!current) return;
   drawMap();
+  stepInfo();
   const us = $('sim-show-us').checked ? current.usReport?.errors : null;
-  drawSeries($('sim-abs'), current.report.errors.absolute_m, 'm', 2, us?.absolute_m);
-  drawSeries($('sim-pct'), current.report.errors.percent, '%', 1, us?.percent);
+  const iup = $('sim-show-iup').checked ? current.iupReport?.errors : null;
+  drawSeries($('sim-abs'), current.report.errors.absolute_m, 'm', 2, us?.absolute_m, iup?.absolute_m);
+  drawSeries($('sim-pct'), current.report.errors.percent, '%', 1, us?.percent, iup?.percent);
+}
+
+let playing = null;
+function play() {
+  const slider = $('sim-step');
+  if (playing) {
+    clearInterval(playing);
+    playing = null;
+    $('sim-play').textContent = '▶ Play';
+    return;
+  }
+  if (Number(slider.value) >= Number(slider.max)) slider.value = '0';
+  $('sim-play').textContent = '⏸ Pause';
+  // About two steps a second, a walker's pace.
+  playing = setInterval(() => {
+    slider.value = String(Number(slider.value) + 1);
+    redraw();
+    if (Number(slider.value) >= Number(slider.max)) play();
+  }, 500);
 }
 
 /** Wire the panel to `request(message) -> Promise<reply>` (the worker) and `download(name, text)`. */
@@ -169,6 +236,9 @@ export function initSimulate(request, download) {
   $('sim-download-recording').addEventListener('click', () => current && download(`${current.report.scene}-seed${current.seed}.csv`, current.recordingCsv));
   $('sim-download-truth').addEventListener('click', () => current && download(`${current.report.scene}-seed${current.seed}.truth.csv`, current.truthCsv));
   $('sim-show-us').addEventListener('change', redraw);
+  $('sim-show-iup').addEventListener('change', redraw);
+  $('sim-step').addEventListener('input', redraw);
+  $('sim-play').addEventListener('click', play);
   window.addEventListener('resize', redraw);
   matchMedia('(prefers-color-scheme: dark)').addEventListener('change', redraw);
   return run;

@@ -12,6 +12,8 @@ async function simulate({ id, name, sceneText, seed, settings }) {
       truth: trial.truthPositionsM(), estimate: trial.estimatePositionsM(), walls: trial.walls(),
       recordingCsv: trial.recordingCsv(), truthCsv: trial.truthCsv(),
       usReport: trial.usReport(), usEstimate: trial.usEstimatePositionsM(),
+      iupReport: trial.iupReport(), iupEstimate: trial.iupPositionsM(), iupSteps: trial.iupSteps(),
+      particles: trial.particlesXyM(), particleCounts: trial.particleCounts(),
     };
     if (result.usReport) {
       // Per matched step: did ultrasound enter it? (Step k > 0 is entry k - 1 of the IMU/US steps.)
@@ -19,7 +21,8 @@ async function simulate({ id, name, sceneText, seed, settings }) {
       result.usReport.us_used_per_match = result.usReport.matched_estimate_steps.map((j) => j > 0 && used[j - 1] === 1);
     }
     trial.free();
-    self.postMessage(result, [result.truth.buffer, result.estimate.buffer, result.walls.buffer, result.usEstimate.buffer]);
+    self.postMessage(result, [result.truth.buffer, result.estimate.buffer, result.walls.buffer, result.usEstimate.buffer,
+      result.iupEstimate.buffer, result.particles.buffer, result.particleCounts.buffer]);
   } catch (e) {
     self.postMessage({ id, type: 'sim-error', name, message: e?.message ?? String(e) });
   }

@@ -113,6 +113,20 @@ test('simulating a scene draws truth, estimate and the per-step errors; a bad se
     assert.ok(inked > 500, `${id} has ${inked} drawn pixels`);
   }
   await page.locator('#simulate').screenshot({ path: `${OUTPUT}simulate.png` });
+  // IUP: the particle filter's result, with no estimate through a wall; the scrubber shows each step's cloud.
+  assert.match(summary, /IUP estimates through a wall\s*0 \(outside the plan: 0\)/);
+  assert.equal(await page.isVisible('#sim-scrubber'), true);
+  const last = Number(await page.getAttribute('#sim-step', 'max'));
+  assert.ok(last > 30, `${last} filter steps`);
+  await page.locator('#sim-step').fill('3');
+  assert.match(await page.textContent('#sim-step-info'), /^step 3 of \d+: \d+ particles, spread \d+\.\d\d m/);
+  await page.locator('#sim-step').fill('0');
+  assert.match(await page.textContent('#sim-step-info'), /^start: 1000 particles/);
+  await page.click('#sim-play');
+  await page.waitForFunction(() => Number(document.getElementById('sim-step').value) >= 2, null, { timeout: 5000 });
+  await page.click('#sim-play');
+  await page.locator('#sim-step').fill('12');
+  await page.locator('#simulate').screenshot({ path: `${OUTPUT}simulate-iup.png` });
   // The recording downloads in the Footpath format.
   const [download] = await Promise.all([page.waitForEvent('download'), page.click('#sim-download-recording')]);
   assert.equal(download.suggestedFilename(), 'type2-rooms-seed2.csv');
