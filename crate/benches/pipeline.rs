@@ -148,7 +148,7 @@ fn bench_particles(c: &mut Criterion) {
                 &p.x_m,
                 &p.y_m,
                 settings.cluster_radius_m,
-                settings.cluster_cutoff,
+                settings.cluster_cutoff.max(1e-3),
                 settings.cluster_radius_m / 10.0,
             ))
         })

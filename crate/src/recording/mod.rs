@@ -5,6 +5,7 @@
 //! crosses to JS as flat typed arrays.
 pub mod csv_import;
 pub mod footpath_format;
+pub mod protocol;
 pub mod units;
 
 pub use csv_import::{import_csv, ColumnMap, ColumnRef, ImportReport, ImuColumns, TimeSource};
