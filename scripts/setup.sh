@@ -42,4 +42,14 @@ if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then
   $SUDO apt-get update -q
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends chromium chromium-driver
 fi
+
+# 5. Debian's AVR toolchain and simavr for the firmware build and its test (firmware/).
+if ! command -v avr-g++ >/dev/null || [ ! -f /usr/include/simavr/sim_avr.h ] || [ ! -f /usr/include/libelf.h ]; then
+  say "installing gcc-avr, avr-libc, simavr and libelf with apt"
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends gcc-avr binutils-avr avr-libc \
+    simavr libsimavr-dev libelf-dev gcc libc6-dev make
+fi
 say "ready"

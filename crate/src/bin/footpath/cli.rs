@@ -103,6 +103,15 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Decode a raw byte capture of the board's serial stream (docs/PROTOCOL.md): print the frame counts, CRC
+    /// errors, lost frames and the sample rate; optionally write the Footpath recording.
+    Decode {
+        /// The capture (the bytes as they came from the serial port).
+        file: PathBuf,
+        /// Write the decoded recording here (Footpath format).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Print the default settings as JSON, with the paper's values.
     Settings {
         /// Print the particle filter's settings instead of the tracker's.
@@ -287,6 +296,47 @@ fn load_settings(config: &Option<PathBuf>) -> Result<TrackerSettings, String> {
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
+        Command::Decode { file, out } => {
+            let bytes = read(&file)?;
+            let (rec, stats, skipped) = footpath::recording::protocol::decode_capture(&bytes);
+            println!("file          {}", file.display());
+            println!(
+                "bytes         {} in {} frames ({} IMU, {} ultrasound)",
+                stats.bytes, stats.frames, stats.imu_frames, stats.ultrasound_frames
+            );
+            println!(
+                "errors        {} CRC errors, {} bad frames, {} IMU and {} ultrasound frames lost",
+                stats.crc_errors,
+                stats.bad_frames,
+                stats.lost_imu_frames,
+                stats.lost_ultrasound_frames
+            );
+            if let Some(fw) = rec.metadata.get("firmware") {
+                println!(
+                    "board         {} firmware {fw}",
+                    rec.metadata.get("board_id").map_or("?", |s| s.as_str())
+                );
+            }
+            if rec.len() > 1 {
+                println!(
+                    "samples       {} over {:.3} s: {:.3} Hz measured",
+                    rec.len(),
+                    rec.duration_s(),
+                    (rec.len() - 1) as f64 / rec.duration_s()
+                );
+            }
+            if skipped > 0 {
+                println!("skipped       {skipped} IMU frames before the first hello or out of order");
+            }
+            if let Some(out) = out {
+                if rec.is_empty() {
+                    return Err(format!("{}: no IMU samples to write", file.display()));
+                }
+                std::fs::write(&out, write_footpath_csv(&rec))
+                    .map_err(|e| format!("{}: {e}", out.display()))?;
+                println!("wrote {}", out.display());
+            }
+        }
         Command::Settings { particles } => {
             let json = if particles {
                 serde_json::to_string_pretty(&footpath::map::particles::ParticleSettings::default())
