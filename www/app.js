@@ -1,5 +1,6 @@
 // The page: file loading, the column-map dialog, and drawing. All computation happens in worker.js.
 import { initSimulate } from './simulate.js';
+import { initLive } from './live.js';
 import { initCalibrate, storedCalibration } from './calibrate.js';
 
 const $ = (id) => document.getElementById(id);
@@ -288,6 +289,7 @@ function request(message) {
   return new Promise((resolve) => { pending.set(id, resolve); worker.postMessage({ ...message, id }); });
 }
 initSimulate(request, download);
+initLive(download);
 initCalibrate(request, download, (header, reason, run) => {
   lastInput = { name: 'session', bytes: null, run };
   openColumns(header, reason, null);

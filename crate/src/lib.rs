@@ -20,6 +20,7 @@ pub mod calibration;
 pub mod error;
 pub mod experiments;
 pub mod ins;
+pub mod live;
 pub mod map;
 pub mod metrics;
 pub mod output;

@@ -47,7 +47,10 @@ fn synthetic_firmware_in_simavr_decodes_cleanly_at_its_announced_rate() {
     assert_eq!(s.bad_frames, 0);
     assert_eq!(s.lost_imu_frames, 0);
     assert_eq!(s.lost_ultrasound_frames, 0);
-    assert!(seqs.windows(2).all(|w| w[1] == w[0].wrapping_add(1)), "sequence has gaps");
+    assert!(
+        seqs.windows(2).all(|w| w[1] == w[0].wrapping_add(1)),
+        "sequence has gaps"
+    );
     let hello = decoder.hello.clone().expect("a hello");
     assert_eq!(hello.protocol, 1);
     let rec = builder.recording;
@@ -57,7 +60,11 @@ fn synthetic_firmware_in_simavr_decodes_cleanly_at_its_announced_rate() {
         "measured {rate} Hz, announced {} Hz",
         hello.imu_rate_hz
     );
-    assert!(rec.len() as f64 > 3.9 * hello.imu_rate_hz as f64, "{} samples in 4 s", rec.len());
+    assert!(
+        rec.len() as f64 > 3.9 * hello.imu_rate_hz as f64,
+        "{} samples in 4 s",
+        rec.len()
+    );
     let us_rate = s.ultrasound_frames as f64 / 4.0;
     assert!(
         (us_rate / hello.ultrasound_rate_hz as f64 - 1.0).abs() < 0.05,

@@ -19,7 +19,9 @@ export async function start() {
 
 /** A page that records console warnings and errors, and requests leaving the origin. */
 export async function openPage(browser, url, options = {}) {
-  const context = await browser.newContext({ viewport: { width: 1280, height: 900 }, ...options });
+  const { init, ...contextOptions } = options;
+  const context = await browser.newContext({ viewport: { width: 1280, height: 900 }, ...contextOptions });
+  if (init) await context.addInitScript(init.script, init.arg);
   const page = await context.newPage();
   const problems = [];
   page.on('console', (m) => { if (m.type() === 'warning' || m.type() === 'error') problems.push(`${m.type()}: ${m.text()}`); });

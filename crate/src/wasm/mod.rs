@@ -401,6 +401,105 @@ impl BenchInput {
     }
 }
 
+/// Live tracking from the board's bytes (docs/PROTOCOL.md): feed chunks from Web Serial (or a capture), drain
+/// what is new as flat arrays.
+#[wasm_bindgen]
+pub struct LiveSession {
+    inner: crate::live::LiveSession,
+}
+
+#[wasm_bindgen]
+impl LiveSession {
+    /// `settings` as for `track` (null: defaults); `calibration_json`: a calibration file's text, or null.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        settings: JsValue,
+        calibration_json: Option<String>,
+    ) -> Result<LiveSession, JsError> {
+        let settings = settings_from(settings)?;
+        let cal = match calibration_json {
+            Some(text) => Some(CalibrationFile::from_json("calibration", &text).map_err(js_err)?),
+            None => None,
+        };
+        Ok(Self {
+            inner: crate::live::LiveSession::new(settings, cal).map_err(js_err)?,
+        })
+    }
+    /// Feed bytes as they came from the port.
+    pub fn feed(&mut self, bytes: &[u8]) {
+        self.inner.feed(bytes);
+    }
+    /// New sensor rows, flat [t_s, |a| m/s², |ω| rad/s, toe m, heel m] per sample.
+    #[wasm_bindgen(js_name = drainSensors)]
+    pub fn drain_sensors(&mut self) -> Float64Array {
+        let v: Vec<f64> = self
+            .inner
+            .drain_sensors()
+            .iter()
+            .flat_map(|s| {
+                [
+                    s.time_s,
+                    s.accel_norm_mps2,
+                    s.gyro_norm_radps,
+                    s.toe_heel_m[0],
+                    s.toe_heel_m[1],
+                ]
+            })
+            .collect();
+        Float64Array::from(&v[..])
+    }
+    /// New tracked samples, flat [t_s, x, y, z, stance (0/1)] per sample.
+    #[wasm_bindgen(js_name = drainTrack)]
+    pub fn drain_track(&mut self) -> Float64Array {
+        let v: Vec<f64> = self
+            .inner
+            .drain_samples()
+            .iter()
+            .flat_map(|s| {
+                let p = s.pos_in_nav_m;
+                [
+                    s.time_s,
+                    p[0],
+                    p[1],
+                    p[2],
+                    f64::from(u8::from(s.stance.stance)),
+                ]
+            })
+            .collect();
+        Float64Array::from(&v[..])
+    }
+    /// New steps, flat as `RawTrajectory.steps()`.
+    #[wasm_bindgen(js_name = drainSteps)]
+    pub fn drain_steps(&mut self) -> Float64Array {
+        steps_flat(&self.inner.drain_steps())
+    }
+    /// Counters `{bytes, frames, crc_errors, bad_frames, lost_imu_frames, ...}`, the hello (or null), the
+    /// samples recorded and the tracking error (or null).
+    pub fn stats(&self) -> Result<JsValue, JsError> {
+        #[derive(Serialize)]
+        struct Stats<'a> {
+            decoder: &'a crate::recording::protocol::DecoderStats,
+            hello: Option<&'a crate::recording::protocol::Hello>,
+            samples: usize,
+            duration_s: f64,
+            tracking_error: Option<&'a str>,
+        }
+        let rec = self.inner.recording();
+        to_js(&Stats {
+            decoder: self.inner.stats(),
+            hello: self.inner.hello(),
+            samples: rec.len(),
+            duration_s: rec.duration_s(),
+            tracking_error: self.inner.tracking_error.as_deref(),
+        })
+    }
+    /// Everything recorded so far, in the Footpath recording format.
+    #[wasm_bindgen(js_name = recordingCsv)]
+    pub fn recording_csv(&self) -> String {
+        write_footpath_csv(self.inner.recording())
+    }
+}
+
 /// The particle-filter benchmark of `cargo bench` for `npm run bench`: 10,000 (or `particles`) particles on
 /// the 500-wall room grid, walking its lap; `steps(k)` runs k filter steps (JS times them).
 #[wasm_bindgen]

@@ -326,7 +326,9 @@ fn run(cli: Cli) -> Result<(), String> {
                 );
             }
             if skipped > 0 {
-                println!("skipped       {skipped} IMU frames before the first hello or out of order");
+                println!(
+                    "skipped       {skipped} IMU frames before the first hello or out of order"
+                );
             }
             if let Some(out) = out {
                 if rec.is_empty() {

@@ -1,0 +1,236 @@
+// The "Live" panel: Web Serial from the board (docs/PROTOCOL.md), or a byte capture replayed at the wire's pace,
+// through the wasm LiveSession; live sensor plots with stance shading, the live trajectory, and the counters.
+import init, { LiveSession } from './pkg/footpath.js';
+import { storedCalibration } from './calibrate.js';
+
+const $ = (id) => document.getElementById(id);
+const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
+const PORT_KEY = 'footpath.serial.port';
+const WINDOW_S = 10;
+
+let session = null;
+let capture = [];       // raw bytes received, for the capture download
+let sensors = [];       // [t, |a|, |ω|, toe, heel]
+let track = [];         // [t, x, y, z, stance]
+let paused = false;
+let port = null;
+let reader = null;
+let replayTimer = null;
+let drawPending = false;
+
+function status(text, isError = false) {
+  $('live-status').textContent = text;
+  $('live-status').classList.toggle('error', isError);
+}
+
+async function newSession() {
+  await init({ module_or_path: new URL('./pkg/footpath_bg.wasm', import.meta.url) });
+  session?.free();
+  session = new LiveSession(null, storedCalibration());
+  capture = [];
+  sensors = [];
+  track = [];
+  $('live-download-capture').disabled = true;
+  $('live-download-recording').disabled = true;
+}
+
+function feed(bytes) {
+  capture.push(bytes.slice());
+  session.feed(bytes);
+  const s = session.drainSensors();
+  for (let i = 0; i < s.length; i += 5) sensors.push([s[i], s[i + 1], s[i + 2], s[i + 3], s[i + 4]]);
+  const t = session.drainTrack();
+  for (let i = 0; i < t.length; i += 5) track.push([t[i], t[i + 1], t[i + 2], t[i + 3], t[i + 4]]);
+  session.drainSteps();
+  // Keep the plots' window; the recording keeps everything.
+  const cut = (rows) => { const t0 = (rows.at(-1)?.[0] ?? 0) - WINDOW_S; let k = 0; while (k < rows.length && rows[k][0] < t0) k++; return k; };
+  sensors.splice(0, cut(sensors));
+  $('live-download-capture').disabled = false;
+  $('live-download-recording').disabled = false;
+  if (!drawPending) { drawPending = true; requestAnimationFrame(() => { drawPending = false; if (!paused) draw(); showStats(); }); }
+}
+
+function showStats() {
+  const st = session.stats();
+  const d = st.decoder;
+  const rate = sensors.length > 1 ? (sensors.length - 1) / (sensors.at(-1)[0] - sensors[0][0]) : 0;
+  const hello = st.hello ? `board ${st.hello.board_id}, firmware ${st.hello.firmware.join('.')}, ${st.hello.imu_rate_hz} Hz announced` : 'waiting for the board\u2019s hello';
+  $('live-stats').textContent = `${hello} · ${rate.toFixed(1)} Hz measured · ${st.samples} samples (${st.duration_s.toFixed(1)} s) · `
+    + `${d.lost_imu_frames} lost frames · ${d.crc_errors} CRC errors · ${d.bad_frames} bad frames`
+    + (st.tracking_error ? ` · tracking stopped: ${st.tracking_error}` : '');
+}
+
+function draw() {
+  drawSensors();
+  drawTrack();
+}
+
+function drawSensors() {
+  const c = $('live-sensors');
+  const ctx = c.getContext('2d');
+  ctx.fillStyle = css('--panel'); ctx.fillRect(0, 0, c.width, c.height);
+  if (sensors.length < 2) return;
+  const t1 = sensors.at(-1)[0], t0 = Math.max(sensors[0][0], t1 - WINDOW_S);
+  const span = Math.max(t1 - t0, 1e-3);
+  const X = (t) => 40 + ((t - t0) / span) * (c.width - 50);
+  // Stance (from the tracker, which lags by its window) shaded, one rectangle per stance phase.
+  ctx.fillStyle = css('--stance');
+  let from = null;
+  for (const r of track) {
+    if (r[4] && from === null) from = r[0];
+    if (!r[4] && from !== null) { if (r[0] >= t0) ctx.fillRect(X(Math.max(from, t0)), 18, X(r[0]) - X(Math.max(from, t0)), c.height - 38); from = null; }
+  }
+  if (from !== null) ctx.fillRect(X(Math.max(from, t0)), 18, X(track.at(-1)[0]) - X(Math.max(from, t0)), c.height - 38);
+  const line = (k, scale, colour) => {
+    ctx.strokeStyle = colour; ctx.lineWidth = 1.5; ctx.beginPath();
+    sensors.forEach((r, i) => { const y = c.height - 20 - r[k] * scale; if (i === 0) ctx.moveTo(X(r[0]), y); else ctx.lineTo(X(r[0]), y); });
+    ctx.stroke();
+  };
+  line(1, (c.height - 30) / 40, css('--path'));                   // |a|, 0-40 m/s²
+  line(2, (c.height - 30) / 10, css('--us'));                     // |ω|, 0-10 rad/s
+  ctx.fillStyle = css('--muted'); ctx.font = '12px system-ui';
+  ctx.fillText(`last ${WINDOW_S} s: |a| (blue, 0–40 m/s²), |ω| (orange, 0–10 rad/s); shaded: stance`, 44, 14);
+  ctx.fillText(`${t0.toFixed(1)} s`, 40, c.height - 4);
+  ctx.fillText(`${t1.toFixed(1)} s`, c.width - 50, c.height - 4);
+}
+
+function drawTrack() {
+  const c = $('live-track');
+  const ctx = c.getContext('2d');
+  ctx.fillStyle = css('--panel'); ctx.fillRect(0, 0, c.width, c.height);
+  if (!track.length) return;
+  let [minX, maxX, minY, maxY] = [Infinity, -Infinity, Infinity, -Infinity];
+  for (const r of track) { minX = Math.min(minX, r[1]); maxX = Math.max(maxX, r[1]); minY = Math.min(minY, r[2]); maxY = Math.max(maxY, r[2]); }
+  const span = Math.max(maxX - minX, maxY - minY, 2);
+  const scale = (Math.min(c.width, c.height) - 40) / span;
+  const cx = (minX + maxX) / 2, cy = (minY + maxY) / 2;
+  const px = (x) => c.width / 2 + (x - cx) * scale, py = (y) => c.height / 2 - (y - cy) * scale;
+  ctx.strokeStyle = css('--path'); ctx.lineWidth = 2; ctx.beginPath();
+  track.forEach((r, i) => (i === 0 ? ctx.moveTo(px(r[1]), py(r[2])) : ctx.lineTo(px(r[1]), py(r[2]))));
+  ctx.stroke();
+  ctx.fillStyle = css('--start'); ctx.beginPath(); ctx.arc(px(track[0][1]), py(track[0][2]), 6, 0, 2 * Math.PI); ctx.fill();
+  const last = track.at(-1);
+  ctx.fillStyle = css('--end'); ctx.beginPath(); ctx.arc(px(last[1]), py(last[2]), 6, 0, 2 * Math.PI); ctx.fill();
+  ctx.fillStyle = css('--muted'); ctx.font = '12px system-ui';
+  ctx.fillText(`${span.toFixed(1)} m across`, 8, c.height - 8);
+}
+
+async function readLoop() {
+  let open = true;
+  while (open && port?.readable) {
+    reader = port.readable.getReader();
+    try {
+      for (;;) {
+        const { value, done } = await reader.read();
+        if (done) { open = false; break; }
+        if (value?.length) feed(value);
+      }
+    } catch (e) {
+      // A framing or overrun error from the port: keep going with a fresh reader.
+      status(`Serial read error (${e.message}); continuing.`, true);
+    } finally {
+      reader.releaseLock();
+      reader = null;
+    }
+  }
+}
+
+async function openPort(p) {
+  const baud = Number($('live-baud').value);
+  // A large buffer: Chromium's default of 255 bytes drops data at 250,000 baud.
+  await p.open({ baudRate: baud, bufferSize: 1 << 16 });
+  port = p;
+  const info = p.getInfo?.() ?? {};
+  try { localStorage.setItem(PORT_KEY, JSON.stringify(info)); } catch { /* storage off: no reconnect memory */ }
+  await newSession();
+  status(`Connected at ${baud} baud${info.usbVendorId ? ` (USB ${info.usbVendorId.toString(16)}:${info.usbProductId.toString(16)})` : ''}. The board resets on open; its first bytes are skipped until a frame starts.`);
+  $('live-connect').textContent = 'Disconnect';
+  readLoop();
+}
+
+async function disconnect() {
+  const p = port;
+  port = null;
+  try { await reader?.cancel(); } catch { /* already closed */ }
+  try { await p?.close(); } catch { /* unplugged */ }
+  $('live-connect').textContent = 'Connect…';
+}
+
+function rememberedInfo() {
+  try { return JSON.parse(localStorage.getItem(PORT_KEY) ?? 'null'); } catch { return null; }
+}
+
+function sameDevice(p, info) {
+  const i = p.getInfo?.() ?? {};
+  return info && i.usbVendorId === info.usbVendorId && i.usbProductId === info.usbProductId;
+}
+
+function replay(bytes) {
+  clearInterval(replayTimer);
+  // The wire's pace: 250,000 baud is 25,000 bytes a second, sent every 40 ms.
+  const per = 1000;
+  let at = 0;
+  replayTimer = setInterval(() => {
+    if (paused) return;
+    feed(bytes.subarray(at, at + per));
+    at += per;
+    if (at >= bytes.length) {
+      clearInterval(replayTimer);
+      replayTimer = null;
+      status(`Replayed ${bytes.length} bytes.`);
+      document.body.dataset.live = 'replayed';
+    }
+  }, 40);
+}
+
+/** Wire the panel; `download(name, data, type)` saves a file. */
+export function initLive(download) {
+  const serial = 'serial' in navigator ? navigator.serial : null;
+  if (!serial) {
+    $('live-connect').disabled = true;
+    status('This browser has no Web Serial (Chrome and Edge on a desktop have it; Firefox and Safari do not, nor does a frame without permission). You can still open files and replay a capture.');
+  } else {
+    status('Connect the board, or replay a capture.');
+    serial.getPorts().then((ports) => {
+      const info = rememberedInfo();
+      const known = ports.find((p) => sameDevice(p, info));
+      if (known) status('A board used before is allowed: press Connect to reconnect, or replay a capture.');
+    });
+    // Unplugged and plugged back: reopen the same device (matched by its USB ids).
+    serial.addEventListener('connect', async (e) => {
+      if (!port && sameDevice(e.target, rememberedInfo())) {
+        try { await openPort(e.target); } catch (err) { status(`Could not reopen the board: ${err.message}`, true); }
+      }
+    });
+    serial.addEventListener('disconnect', (e) => {
+      if (port && e.target === port) { port = null; $('live-connect').textContent = 'Connect…'; status('The board was unplugged; plug it back in and it reconnects.', true); }
+    });
+  }
+  $('live-connect').addEventListener('click', async () => {
+    if (port) { await disconnect(); status('Disconnected.'); return; }
+    try {
+      const info = rememberedInfo();
+      const ports = await serial.getPorts();
+      const p = ports.find((q) => sameDevice(q, info)) ?? await serial.requestPort();
+      await openPort(p);
+    } catch (e) {
+      status(e.name === 'NotFoundError' ? 'No port chosen.' : `Could not connect: ${e.message}`, e.name !== 'NotFoundError');
+    }
+  });
+  $('live-replay').addEventListener('change', async (e) => {
+    const file = e.target.files?.[0];
+    if (!file) return;
+    await newSession();
+    status(`Replaying ${file.name} as if it were live…`);
+    replay(new Uint8Array(await file.arrayBuffer()));
+    e.target.value = '';
+  });
+  $('live-pause').addEventListener('click', () => {
+    paused = !paused;
+    $('live-pause').textContent = paused ? 'Resume' : 'Pause';
+    $('live-pause').setAttribute('aria-pressed', String(paused));
+    if (!paused && session) draw();
+  });
+  $('live-download-capture').addEventListener('click', () => download('footpath-capture.bin', new Blob(capture), 'application/octet-stream'));
+  $('live-download-recording').addEventListener('click', () => session && download('footpath-live.csv', session.recordingCsv()));
+}
