@@ -82,6 +82,10 @@ function drawTrajectory() {
   const ctx = c.getContext('2d');
   const { positions, steps } = current;
   const n = positions.length / 3;
+  // Step positions (mm) for tests and scripts comparing this view with the Live panel.
+  const xy = [];
+  for (let k = 0; k < steps.length; k += 8) xy.push([Math.round(steps[k + 2] * 1000), Math.round(steps[k + 3] * 1000)]);
+  c.dataset.steps = JSON.stringify(xy);
   let [minX, maxX, minY, maxY] = [Infinity, -Infinity, Infinity, -Infinity];
   for (let i = 0; i < n; i++) {
     const x = positions[3 * i], y = positions[3 * i + 1];

@@ -12,6 +12,7 @@ let session = null;
 let capture = [];       // raw bytes received, for the capture download
 let sensors = [];       // [t, |a|, |ω|, toe, heel]
 let track = [];         // [t, x, y, z, stance]
+let stepsXy = [];       // finalised steps, [x, y] in mm
 let paused = false;
 let port = null;
 let reader = null;
@@ -30,6 +31,7 @@ async function newSession() {
   capture = [];
   sensors = [];
   track = [];
+  stepsXy = [];
   $('live-download-capture').disabled = true;
   $('live-download-recording').disabled = true;
 }
@@ -41,7 +43,9 @@ function feed(bytes) {
   for (let i = 0; i < s.length; i += 5) sensors.push([s[i], s[i + 1], s[i + 2], s[i + 3], s[i + 4]]);
   const t = session.drainTrack();
   for (let i = 0; i < t.length; i += 5) track.push([t[i], t[i + 1], t[i + 2], t[i + 3], t[i + 4]]);
-  session.drainSteps();
+  const st = session.drainSteps();
+  for (let k = 0; k < st.length; k += 8) stepsXy.push([Math.round(st[k + 2] * 1000), Math.round(st[k + 3] * 1000)]);
+  $('live-track').dataset.steps = JSON.stringify(stepsXy);
   // Keep the plots' window; the recording keeps everything.
   const cut = (rows) => { const t0 = (rows.at(-1)?.[0] ?? 0) - WINDOW_S; let k = 0; while (k < rows.length && rows[k][0] < t0) k++; return k; };
   sensors.splice(0, cut(sensors));
@@ -55,7 +59,7 @@ function showStats() {
   const d = st.decoder;
   const rate = sensors.length > 1 ? (sensors.length - 1) / (sensors.at(-1)[0] - sensors[0][0]) : 0;
   const hello = st.hello ? `board ${st.hello.board_id}, firmware ${st.hello.firmware.join('.')}, ${st.hello.imu_rate_hz} Hz announced` : 'waiting for the board\u2019s hello';
-  $('live-stats').textContent = `${hello} · ${rate.toFixed(1)} Hz measured · ${st.samples} samples (${st.duration_s.toFixed(1)} s) · `
+  $('live-stats').textContent = `${hello} · ${rate.toFixed(1)} Hz measured · ${st.samples} samples (${st.duration_s.toFixed(1)} s) · ${stepsXy.length} steps · `
     + `${d.lost_imu_frames} lost frames · ${d.crc_errors} CRC errors · ${d.bad_frames} bad frames`
     + (st.tracking_error ? ` · tracking stopped: ${st.tracking_error}` : '');
 }
@@ -126,8 +130,9 @@ async function readLoop() {
         if (value?.length) feed(value);
       }
     } catch (e) {
-      // A framing or overrun error from the port: keep going with a fresh reader.
-      status(`Serial read error (${e.message}); continuing.`, true);
+      // A framing or overrun error from the port: keep going with a fresh reader. (An unplug ends the loop:
+      // the port has no readable any more.)
+      if (port) status(`Serial read error (${e.message}); continuing.`, true);
     } finally {
       reader.releaseLock();
       reader = null;
@@ -135,15 +140,15 @@ async function readLoop() {
   }
 }
 
-async function openPort(p) {
+async function openPort(p, fresh = true) {
   const baud = Number($('live-baud').value);
   // A large buffer: Chromium's default of 255 bytes drops data at 250,000 baud.
   await p.open({ baudRate: baud, bufferSize: 1 << 16 });
   port = p;
   const info = p.getInfo?.() ?? {};
   try { localStorage.setItem(PORT_KEY, JSON.stringify(info)); } catch { /* storage off: no reconnect memory */ }
-  await newSession();
-  status(`Connected at ${baud} baud${info.usbVendorId ? ` (USB ${info.usbVendorId.toString(16)}:${info.usbProductId.toString(16)})` : ''}. The board resets on open; its first bytes are skipped until a frame starts.`);
+  if (fresh || !session) await newSession();
+  status(`${fresh ? 'Connected' : 'Reconnected'} at ${baud} baud${info.usbVendorId ? ` (USB ${info.usbVendorId.toString(16)}:${info.usbProductId.toString(16)})` : ''}. The board resets on open; its first bytes are skipped until a frame starts.`);
   $('live-connect').textContent = 'Disconnect';
   readLoop();
 }
@@ -199,7 +204,8 @@ export function initLive(download) {
     // Unplugged and plugged back: reopen the same device (matched by its USB ids).
     serial.addEventListener('connect', async (e) => {
       if (!port && sameDevice(e.target, rememberedInfo())) {
-        try { await openPort(e.target); } catch (err) { status(`Could not reopen the board: ${err.message}`, true); }
+        // Same session: the recording and the path go on.
+        try { await openPort(e.target, false); } catch (err) { status(`Could not reopen the board: ${err.message}`, true); }
       }
     });
     serial.addEventListener('disconnect', (e) => {

@@ -1,5 +1,8 @@
 // Processing runs here, off the main thread: import, track, and hand back flat typed arrays.
-import init, { importCsv, readHeader, detectColumnMap, simulateTrial, simulateCalibrationSession } from './pkg/footpath.js';
+import init, { importCsv, importCapture, readHeader, detectColumnMap, simulateTrial, simulateCalibrationSession } from './pkg/footpath.js';
+
+// A byte capture of the board's serial stream (docs/PROTOCOL.md): COBS frames hold zero bytes, text never does.
+const isCapture = (name, data) => /\.bin$/i.test(name) || data.subarray(0, 4096).includes(0);
 
 const ready = init({ module_or_path: new URL('./pkg/footpath_bg.wasm', import.meta.url) });
 
@@ -75,15 +78,20 @@ self.onmessage = async (event) => {
     await ready;
     const data = new Uint8Array(bytes);
     let header = [];
-    try { header = readHeader(name, data); } catch { /* reported by importCsv below */ }
     let map = columnMap ?? null;
-    if (!map) {
-      try { map = detectColumnMap(name, data); } catch (e) {
-        self.postMessage({ id, type: 'needs-columns', name, header, reason: e.message });
-        return;
+    let rec;
+    if (isCapture(name, data)) {
+      rec = importCapture(name, data);
+    } else {
+      try { header = readHeader(name, data); } catch { /* reported by importCsv below */ }
+      if (!map) {
+        try { map = detectColumnMap(name, data); } catch (e) {
+          self.postMessage({ id, type: 'needs-columns', name, header, reason: e.message });
+          return;
+        }
       }
+      rec = importCsv(name, data, map);
     }
-    const rec = importCsv(name, data, map);
     const report = rec.report();
     const t = rec.track(settings ?? null, calibration ?? undefined);
     // Magnitudes of IMU 0 for the trace, per sample.

@@ -39,23 +39,35 @@ test('a capture replays as if live: counters, sensor plot and path', async () =>
   await context.close();
 });
 
-test('Web Serial: the port opens at 250,000 baud with a large buffer, and its bytes stream through', async () => {
+test('Web Serial: 250,000 baud, a large buffer, an unplug and replug mid-stream, and the same path as file mode', async () => {
   const bytes = [...readFileSync(CAPTURE)];
   const script = (bytes) => {
-    const opened = [];
+    const data = new Uint8Array(bytes);
+    const listeners = { connect: [], disconnect: [] };
+    let at = 0;
+    let unplugged = false;
     const port = {
-      opened,
+      opened: [],
       readable: null,
       getInfo: () => ({ usbVendorId: 0x2341, usbProductId: 0x0043 }),
       async open(options) {
-        opened.push(options);
-        const data = new Uint8Array(bytes);
-        let at = 0;
+        this.opened.push(options);
+        const self = this;
         this.readable = new ReadableStream({
           pull(controller) {
-            // Odd chunk sizes, as a real port delivers them.
             return new Promise((resolve) => setTimeout(() => {
+              // Unplug once, 40 % of the way through: the port goes away, its stream errors, and it comes back.
+              if (!unplugged && at > 0.4 * data.length) {
+                unplugged = true;
+                self.readable = null;
+                for (const f of listeners.disconnect) f({ target: self });
+                controller.error(new DOMException('The device has been lost.', 'NetworkError'));
+                setTimeout(() => { for (const f of listeners.connect) f({ target: self }); }, 300);
+                resolve();
+                return;
+              }
               if (at >= data.length) { controller.close(); resolve(); return; }
+              // Odd chunk sizes, as a real port delivers them.
               controller.enqueue(data.slice(at, at + 777));
               at += 777;
               resolve();
@@ -68,7 +80,7 @@ test('Web Serial: the port opens at 250,000 baud with a large buffer, and its by
     const serial = {
       getPorts: async () => [],
       requestPort: async () => port,
-      addEventListener() {},
+      addEventListener(kind, f) { listeners[kind]?.push(f); },
     };
     Object.defineProperty(Navigator.prototype, 'serial', { get: () => serial, configurable: true });
     window.__fakePort = port;
@@ -76,14 +88,29 @@ test('Web Serial: the port opens at 250,000 baud with a large buffer, and its by
   const { page, problems, context } = await openPage(env.browser, env.url, { init: { script, arg: bytes } });
   await processed(page);
   await page.click('#live-connect');
-  await page.waitForFunction(() => /\b7\d\d samples/.test(document.getElementById('live-stats').textContent), null, { timeout: 20000 })
+  await page.waitForFunction(() => /\b799 samples/.test(document.getElementById('live-stats').textContent), null, { timeout: 20000 })
     .catch(async (e) => { throw new Error(`${e.message}; stats: ${await page.textContent('#live-stats')}; status: ${await page.textContent('#live-status')}; ${problems}`); });
-  const options = await page.evaluate(() => window.__fakePort.opened[0]);
-  assert.equal(options.baudRate, 250000);
-  assert.ok(options.bufferSize >= 65536, `bufferSize ${options.bufferSize}`);
-  assert.match(await page.textContent('#live-status'), /Connected at 250000 baud \(USB 2341:43\)/);
-  assert.match(await page.textContent('#live-stats'), / 0 CRC errors/);
+  const opened = await page.evaluate(() => window.__fakePort.opened);
+  assert.equal(opened.length, 2, 'opened, then reopened after the replug');
+  for (const o of opened) {
+    assert.equal(o.baudRate, 250000);
+    assert.ok(o.bufferSize >= 65536, `bufferSize ${o.bufferSize}`);
+  }
+  assert.match(await page.textContent('#live-status'), /Reconnected at 250000 baud \(USB 2341:43\)/);
+  const live = await page.textContent('#live-stats');
+  assert.match(live, / 0 lost frames · 0 CRC errors · 0 bad frames/);
   assert.equal(await page.textContent('#live-connect'), 'Disconnect');
+  const liveSteps = JSON.parse(await page.getAttribute('#live-track', 'data-steps'));
+  // The same capture in file mode: the same steps (the live ones are those finalised so far), the same counters.
+  await page.setInputFiles('#file-input', CAPTURE);
+  await page.waitForFunction(() => /synthetic-capture/.test(document.getElementById('status').textContent), null, { timeout: 20000 });
+  await processed(page);
+  const fileSteps = JSON.parse(await page.getAttribute('#trajectory', 'data-steps'));
+  assert.ok(liveSteps.length >= 3, `${liveSteps.length} live steps`);
+  assert.ok(fileSteps.length >= liveSteps.length);
+  liveSteps.forEach((p, k) => assert.ok(Math.abs(p[0] - fileSteps[k][0]) <= 1 && Math.abs(p[1] - fileSteps[k][1]) <= 1, `step ${k}: ${p} vs ${fileSteps[k]}`));
+  assert.match(await page.textContent('#warnings'), /capture: \d+ frames, 0 CRC errors, 0 bad frames, 0 IMU frames lost/);
+  await page.locator('#live').screenshot({ path: `${OUTPUT}live-serial.png` });
   assert.deepEqual(problems, []);
   await context.close();
 });

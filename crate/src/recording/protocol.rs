@@ -707,52 +707,67 @@ mod tests {
     }
 
     #[test]
-    fn corruption_costs_at_most_the_frames_it_touches_and_lost_frames_are_counted() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
-        let mut wire = encode(&Message::Hello(Hello::default()));
-        let n = 2000u32;
-        for k in 0..n {
-            if k % 100 == 50 {
-                continue; // the board dropped one
+    fn with_1_percent_corruption_every_intact_frame_is_recovered_and_the_lost_count_is_exact() {
+        for seed in 0..20 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            // Frames with their byte ranges on the wire (each range ends with its delimiter).
+            let mut wire = encode(&Message::Hello(Hello::default()));
+            let mut ranges = Vec::new();
+            let n = 3000u32;
+            for k in 0..n {
+                let start = wire.len();
+                wire.extend(encode(&sample(k as u16, k * 5000)));
+                ranges.push((k as u16, start, wire.len()));
             }
-            wire.extend(encode(&sample(k as u16, k * 5000)));
-        }
-        // Boot garbage first, then 40 flipped bytes and 10 dropped bytes in the stream.
-        let mut noisy: Vec<u8> = (0..300).map(|_| rng.random()).collect();
-        let mut i = 0;
-        let mut touched = 0;
-        while i < wire.len() {
-            let r: f64 = rng.random();
-            if r < 40.0 / wire.len() as f64 {
-                noisy.push(wire[i] ^ (1 << rng.random_range(0..8)));
-                touched += 1;
-            } else if r < 50.0 / wire.len() as f64 {
-                touched += 1;
-            } else {
-                noisy.push(wire[i]);
-            }
-            i += 1;
-        }
-        let mut d = Decoder::new();
-        let got: Vec<Message> = noisy.chunks(13).flat_map(|c| d.feed(c)).collect();
-        let imu = got.iter().filter(|m| matches!(m, Message::Imu(_))).count() as u64;
-        // Each corrupted byte loses at most two frames (its own, and the next when it hit a delimiter).
-        assert!(imu + 2 * touched + 20 >= n as u64, "{imu} of {n} decoded");
-        assert!(d.stats.crc_errors + d.stats.bad_frames >= 1);
-        // The sequence numbers account for every sample that did not arrive, the 20 the board dropped among them.
-        let seqs: Vec<u16> = got
-            .iter()
-            .filter_map(|m| {
-                if let Message::Imu(f) = m {
-                    Some(f.seq)
+            // 1 % of the bytes flipped (one random bit) or dropped, after some boot garbage.
+            let garbage: Vec<u8> = (0..200).map(|_| rng.random()).collect();
+            let mut damaged = vec![false; wire.len()];
+            let mut noisy = garbage.clone();
+            for (i, &b) in wire.iter().enumerate() {
+                if rng.random::<f64>() < 0.01 {
+                    damaged[i] = true;
+                    if rng.random::<bool>() {
+                        noisy.push(b ^ (1 << rng.random_range(0..8)));
+                    }
                 } else {
-                    None
+                    noisy.push(b);
                 }
-            })
-            .collect();
-        let span = (seqs[seqs.len() - 1] - seqs[0]) as u64 + 1;
-        assert_eq!(d.stats.imu_frames + d.stats.lost_imu_frames, span);
-        assert!(d.stats.lost_imu_frames >= 20);
+            }
+            let mut d = Decoder::new();
+            let mut got = Vec::new();
+            let mut at = 0;
+            while at < noisy.len() {
+                let len = rng.random_range(1..200).min(noisy.len() - at);
+                got.extend(d.feed(&noisy[at..at + len]));
+                at += len;
+            }
+            let seqs: Vec<u16> = got
+                .iter()
+                .filter_map(|m| {
+                    if let Message::Imu(f) = m {
+                        Some(f.seq)
+                    } else {
+                        None
+                    }
+                })
+                .collect();
+            // Intact: no damaged byte in the frame, nor in the delimiter before it (which ends the previous one).
+            for &(seq, start, end) in &ranges {
+                let intact = !damaged[start.saturating_sub(1)..end].iter().any(|&x| x);
+                if intact {
+                    assert!(seqs.contains(&seq), "seed {seed}: intact frame {seq} lost");
+                }
+            }
+            // Every decoded frame is a true one, in order.
+            assert!(
+                seqs.windows(2).all(|w| w[0] < w[1]),
+                "seed {seed}: out of order"
+            );
+            // Lost = the gaps between decoded sequence numbers, exactly.
+            let gaps: u64 = seqs.windows(2).map(|w| (w[1] - w[0] - 1) as u64).sum();
+            assert_eq!(d.stats.lost_imu_frames, gaps, "seed {seed}");
+            assert_eq!(d.stats.imu_frames, seqs.len() as u64);
+        }
     }
 
     #[test]

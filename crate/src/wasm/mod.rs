@@ -76,6 +76,30 @@ pub fn import(file: &str, bytes: &[u8], column_map: JsValue) -> Result<RawRecord
     Ok(RawRecording { rec, report })
 }
 
+/// Import a raw byte capture of the board's serial stream (docs/PROTOCOL.md). The report's warnings carry the
+/// decoder's counters (CRC errors, bad and lost frames).
+#[wasm_bindgen(js_name = importCapture)]
+pub fn import_capture(file: &str, bytes: &[u8]) -> Result<RawRecording, JsError> {
+    let (rec, stats, skipped) = crate::recording::protocol::decode_capture(bytes);
+    if rec.len() < 2 {
+        return Err(js_err(format!(
+            "{file}: no IMU samples in this capture ({} bytes, {} frames, {} CRC errors, {} bad frames)",
+            stats.bytes, stats.frames, stats.crc_errors, stats.bad_frames
+        )));
+    }
+    let report = csv_import::ImportReport {
+        file: file.into(),
+        rows: stats.imu_frames as usize,
+        samples: rec.len(),
+        warnings: vec![format!(
+            "capture: {} frames, {} CRC errors, {} bad frames, {} IMU frames lost, {} skipped",
+            stats.frames, stats.crc_errors, stats.bad_frames, stats.lost_imu_frames, skipped
+        )],
+        ..Default::default()
+    };
+    Ok(RawRecording { rec, report })
+}
+
 /// Recording from flat arrays: `time_s` (n), `accel_mps2` and `gyro_radps` (3n, x y z per sample).
 #[wasm_bindgen(js_name = recordingFromArrays)]
 pub fn recording_from_arrays(
