@@ -2,6 +2,7 @@
 import { readFileSync } from 'node:fs';
 import * as footpath from '../../www/pkg/footpath.js';
 
-footpath.initSync({ module: readFileSync(new URL('../../www/pkg/footpath_bg.wasm', import.meta.url)) });
+/** The instance's exports (its `memory` for the benchmarks). */
+export const wasmExports = footpath.initSync({ module: readFileSync(new URL('../../www/pkg/footpath_bg.wasm', import.meta.url)) });
 export default footpath;
 export const demoBytes = () => new Uint8Array(readFileSync(new URL('../../www/demo/short_walk.csv', import.meta.url)));

@@ -620,6 +620,65 @@ impl RecordingBuilder {
     }
 }
 
+/// Encode a recording as the board would send it: a hello, then every IMU sample (counts rounded with the
+/// hello's scales, saturated to i16) interleaved in time with the ultrasound cycles. For the simulator's walks,
+/// the tests and the benchmarks. Times are taken modulo 2³² µs, as on the board.
+pub fn encode_recording(rec: &Recording, hello: &Hello) -> Vec<u8> {
+    let mut out = encode(&Message::Hello(hello.clone()));
+    let Some(conv) = Conversion::new(hello) else {
+        return out;
+    };
+    let count = |v: f64| v.round().clamp(i16::MIN as f64, i16::MAX as f64) as i16;
+    let us_of = |t: f64| ((t * 1e6).round() as i64).rem_euclid(1 << 32) as u32;
+    let prox_counts = |m: f64| {
+        // Inverse of range_mm = k / (counts − offset).
+        let mm = (m * 1000.0).max(1.0);
+        (conv.k_mm / mm + conv.offset).round().clamp(0.0, 1023.0) as u16
+    };
+    let mut us = rec.ultrasound.iter().enumerate().peekable();
+    for i in 0..rec.len() {
+        let t = rec.time_s[i];
+        while let Some((k, f)) = us.next_if(|(_, f)| f.time_s <= t) {
+            out.extend(encode(&Message::Ultrasound(UltrasoundRaw {
+                time_us: us_of(f.time_s),
+                seq: k as u16,
+                transmitter: f.transmitter,
+                tof_us: f
+                    .tof_us
+                    .iter()
+                    .map(|v| v.map_or(0, |x| x.round().clamp(1.0, 65535.0) as u16))
+                    .collect(),
+            })));
+        }
+        let imus = rec
+            .imus
+            .iter()
+            .map(|s| {
+                let a = s.accel_in_body_mps2[i];
+                let g = s.gyro_in_body_radps[i];
+                [
+                    count(a[0] / conv.accel_mps2_per_count),
+                    count(a[1] / conv.accel_mps2_per_count),
+                    count(a[2] / conv.accel_mps2_per_count),
+                    count(g[0] / conv.gyro_radps_per_count),
+                    count(g[1] / conv.gyro_radps_per_count),
+                    count(g[2] / conv.gyro_radps_per_count),
+                ]
+            })
+            .collect();
+        let proximity_counts = rec.proximity.as_ref().map_or([0, 0], |p| {
+            [prox_counts(p.toe_m[i]), prox_counts(p.heel_m[i])]
+        });
+        out.extend(encode(&Message::Imu(ImuFrame {
+            time_us: us_of(t),
+            seq: i as u16,
+            imus,
+            proximity_counts,
+        })));
+    }
+    out
+}
+
 /// Decode a whole byte capture into a recording and the decoder's counters.
 pub fn decode_capture(bytes: &[u8]) -> (Recording, DecoderStats, u64) {
     let mut d = Decoder::new();
@@ -783,6 +842,57 @@ mod tests {
             }
         }
         assert!(d.stats.bytes > 0);
+    }
+
+    #[test]
+    fn an_encoded_recording_decodes_to_itself_within_one_count() {
+        let mut rec = Recording::default();
+        rec.imus = vec![ImuStream::default(); 2];
+        let mut p = Proximity::default();
+        for i in 0..500 {
+            let t = 0.123 + i as f64 * 0.005;
+            rec.time_s.push(t);
+            for (k, s) in rec.imus.iter_mut().enumerate() {
+                s.accel_in_body_mps2
+                    .push([0.1 * k as f64, (t * 3.0).sin(), 9.81]);
+                s.gyro_in_body_radps.push([0.5, -0.25, (t * 5.0).cos()]);
+            }
+            p.toe_m.push(0.05 + 0.1 * (t * 2.0).sin().abs());
+            p.heel_m.push(0.12);
+        }
+        rec.proximity = Some(p);
+        rec.ultrasound.push(UltrasoundFrame {
+            time_s: 0.5,
+            transmitter: 1,
+            tof_us: vec![Some(812.0), None],
+        });
+        let h = Hello::default();
+        let (back, stats, skipped) = decode_capture(&encode_recording(&rec, &h));
+        assert_eq!(
+            (
+                stats.crc_errors,
+                stats.bad_frames,
+                stats.lost_imu_frames,
+                skipped
+            ),
+            (0, 0, 0, 0)
+        );
+        assert_eq!(back.len(), 500);
+        let c = Conversion::new(&h).unwrap();
+        for i in 0..500 {
+            for k in 0..2 {
+                for a in 0..3 {
+                    let (x, y) = (
+                        rec.imus[k].accel_in_body_mps2[i][a],
+                        back.imus[k].accel_in_body_mps2[i][a],
+                    );
+                    assert!((x - y).abs() <= 0.5 * c.accel_mps2_per_count + 1e-12);
+                }
+            }
+            assert!((back.time_s[i] - (rec.time_s[i] - rec.time_s[0])).abs() < 1e-6);
+        }
+        assert_eq!(back.ultrasound.len(), 1);
+        assert_eq!(back.ultrasound[0].tof_us, vec![Some(812.0), None]);
     }
 
     #[test]

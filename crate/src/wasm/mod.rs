@@ -76,6 +76,26 @@ pub fn import(file: &str, bytes: &[u8], column_map: JsValue) -> Result<RawRecord
     Ok(RawRecording { rec, report })
 }
 
+/// A simulated walk as the board would stream it (docs/PROTOCOL.md): `laps` overrides the scene's (0 keeps it).
+/// For `npm run bench` and tests of the live path.
+#[wasm_bindgen(js_name = simulatedCapture)]
+pub fn simulated_capture(
+    file: &str,
+    scene_json: &str,
+    seed: u32,
+    laps: u32,
+) -> Result<Vec<u8>, JsError> {
+    let mut scene = crate::simulator::Scene::from_json(file, scene_json).map_err(js_err)?;
+    if laps > 0 {
+        scene.path.laps = laps as usize;
+    }
+    let sim = crate::simulator::simulate(&scene, seed.into()).map_err(js_err)?;
+    Ok(crate::recording::protocol::encode_recording(
+        &sim.recording,
+        &crate::recording::protocol::Hello::default(),
+    ))
+}
+
 /// Import a raw byte capture of the board's serial stream (docs/PROTOCOL.md). The report's warnings carry the
 /// decoder's counters (CRC errors, bad and lost frames).
 #[wasm_bindgen(js_name = importCapture)]
