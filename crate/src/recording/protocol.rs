@@ -846,8 +846,10 @@ mod tests {
 
     #[test]
     fn an_encoded_recording_decodes_to_itself_within_one_count() {
-        let mut rec = Recording::default();
-        rec.imus = vec![ImuStream::default(); 2];
+        let mut rec = Recording {
+            imus: vec![ImuStream::default(); 2],
+            ..Default::default()
+        };
         let mut p = Proximity::default();
         for i in 0..500 {
             let t = 0.123 + i as f64 * 0.005;
