@@ -293,9 +293,9 @@ function request(message) {
   return new Promise((resolve) => { pending.set(id, resolve); worker.postMessage({ ...message, id }); });
 }
 initSimulate(request, download);
-initLive(download);
-initCalibrate(request, download, (header, reason, run) => {
+const calibrateFromSession = initCalibrate(request, download, (header, reason, run) => {
   lastInput = { name: 'session', bytes: null, run };
   openColumns(header, reason, null);
 });
+initLive(download, calibrateFromSession);
 loadDemo();

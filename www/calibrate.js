@@ -104,12 +104,13 @@ export function initCalibrate(request, download, askColumns) {
     const reply = await request(simulatedSeed === undefined
       ? { kind: 'calibrate', name, bytes: bytes.slice(0), columnMap }
       : { kind: 'calibrate', name, simulatedSeed });
-    if (reply.type === 'cal-result') show(reply);
-    else if (reply.type === 'needs-columns') askColumns(reply.header, reply.reason, (map) => run(name, bytes, map));
+    if (reply.type === 'cal-result') { show(reply); return reply; }
+    if (reply.type === 'needs-columns') askColumns(reply.header, reply.reason, (map) => run(name, bytes, map));
     else {
       $('cal-status').textContent = `Could not calibrate from ${name}: ${reply.message}`;
       $('cal-status').classList.add('error');
     }
+    return null;
   };
   $('cal-file').addEventListener('change', async (e) => {
     const f = e.target.files?.[0];
@@ -136,4 +137,12 @@ export function initCalibrate(request, download, askColumns) {
   });
   window.addEventListener('resize', () => current && drawTrace());
   showCalibrationState();
+  // For the Live panel's wizard: solve from a session recorded live and keep the result.
+  return async (name, bytes) => {
+    const reply = await run(name, bytes, null);
+    if (!reply) return false;
+    try { localStorage.setItem(STORAGE_KEY, reply.fileJson); } catch { return false; }
+    showCalibrationState();
+    return true;
+  };
 }

@@ -36,11 +36,80 @@ async function newSession() {
   $('live-download-recording').disabled = true;
 }
 
+// The guided calibration (§2.1): poses held still, turns between them; then the solver on these samples.
+const POSES = ['flat, top up', 'upside down (turn it over about its long side)', 'on its left edge', 'on its right edge',
+  'nose up (standing on its back end)', 'nose down', 'flat again, turned half a turn', 'tilted, resting on a corner',
+  'upside down again, the other way round', 'on its left edge, tilted back', 'on its right edge, tilted forward',
+  'tilted, resting on the opposite corner'];
+// Still: over the last 0.5 s, mean |ω| under 0.2 rad/s (far above any gyro bias) and the spread of |a| under
+// 0.15 m/s² (1-sigma; raw data: |a| is off g by a few percent, but steady). Moving: |ω| over 0.5 rad/s.
+const STILL_RADPS = 0.2;
+const STEADY_MPS2 = 0.15;
+const STEADY_S = 0.5;
+const MOVE_RADPS = 0.5;
+const HOLD_S = 2;
+let wizard = null; // { start, pose, stillSince, moved }
+let onCalibrated = null;
+
+function wizardRender() {
+  const list = $('live-wizard-steps');
+  list.replaceChildren(...POSES.map((p, k) => Object.assign(document.createElement('li'), {
+    textContent: p, className: k < wizard.pose ? 'done' : (k === wizard.pose ? 'now' : ''),
+  })));
+}
+
+function wizardTick(rows) {
+  if (!wizard || wizard.solving) return;
+  for (const r of rows) {
+    if (wizard.start === null) wizard.start = r[0];
+    const recent = wizard.recent;
+    recent.push([r[0], r[1], r[2]]);
+    while (recent[0][0] < r[0] - STEADY_S) recent.shift();
+    let sa = 0, saa = 0, sw = 0;
+    for (const [, a, w] of recent) { sa += a; saa += a * a; sw += w; }
+    const n = recent.length;
+    const spread = Math.sqrt(Math.max(0, saa / n - (sa / n) ** 2));
+    const still = sw / n < STILL_RADPS && spread < STEADY_MPS2 && r[0] - recent[0][0] >= 0.8 * STEADY_S;
+    if (r[2] > MOVE_RADPS) wizard.moved = true;
+    if (!still) { wizard.stillSince = null; continue; }
+    // A pose counts once the board moved since the last one (the first pose needs no move) and is still long enough.
+    if (!(wizard.moved || wizard.pose === 0)) continue;
+    wizard.stillSince ??= r[0];
+    if (r[0] - wizard.stillSince >= HOLD_S) {
+      wizard.pose += 1;
+      wizard.moved = false;
+      wizard.stillSince = null;
+      if (wizard.pose === POSES.length) { wizardSolve(r[0]); return; }
+      wizardRender();
+    }
+  }
+  const held = wizard.stillSince === null ? 0 : Math.min(1, (rows.at(-1)?.[0] - wizard.stillSince) / HOLD_S);
+  $('live-wizard-progress').value = held;
+  $('live-wizard-now').textContent = wizard.pose > 0 && !wizard.moved && wizard.stillSince === null
+    ? `Pose ${wizard.pose} done. Now turn the board about half a turn into pose ${wizard.pose + 1}: ${POSES[wizard.pose]}.`
+    : `Pose ${wizard.pose + 1} of ${POSES.length}: ${POSES[wizard.pose]}. ${held > 0 ? 'Hold still…' : 'Put it down and let go.'}`;
+}
+
+async function wizardSolve(endS) {
+  wizard.solving = true;
+  $('live-wizard-now').textContent = `All ${POSES.length} poses recorded. Solving the calibration…`;
+  const csv = session.recordingCsvSince(Math.max(0, wizard.start - 1));
+  const ok = await onCalibrated?.(`live calibration session (${(endS - wizard.start).toFixed(0)} s)`, new TextEncoder().encode(csv));
+  $('live-wizard-now').textContent = ok
+    ? 'Calibrated and kept: the next walk is processed with it. The tables are in the Calibrate panel.'
+    : 'The solve failed; see the Calibrate panel for why, and try again with more distinct poses.';
+  document.body.dataset.wizard = ok ? 'done' : 'failed';
+  wizard = null;
+}
+
 function feed(bytes) {
   capture.push(bytes.slice());
   session.feed(bytes);
   const s = session.drainSensors();
-  for (let i = 0; i < s.length; i += 5) sensors.push([s[i], s[i + 1], s[i + 2], s[i + 3], s[i + 4]]);
+  const rows = [];
+  for (let i = 0; i < s.length; i += 5) rows.push([s[i], s[i + 1], s[i + 2], s[i + 3], s[i + 4]]);
+  sensors.push(...rows);
+  wizardTick(rows);
   const t = session.drainTrack();
   for (let i = 0; i < t.length; i += 5) track.push([t[i], t[i + 1], t[i + 2], t[i + 3], t[i + 4]]);
   const st = session.drainSteps();
@@ -59,7 +128,7 @@ function showStats() {
   const d = st.decoder;
   const rate = sensors.length > 1 ? (sensors.length - 1) / (sensors.at(-1)[0] - sensors[0][0]) : 0;
   const hello = st.hello ? `board ${st.hello.board_id}, firmware ${st.hello.firmware.join('.')}, ${st.hello.imu_rate_hz} Hz announced` : 'waiting for the board\u2019s hello';
-  $('live-stats').textContent = `${hello} · ${rate.toFixed(1)} Hz measured · ${st.samples} samples (${st.duration_s.toFixed(1)} s) · ${stepsXy.length} steps · `
+  $('live-stats').textContent = `${hello} · ${rate.toFixed(1)} Hz measured · ${st.samples} samples (${st.duration_s.toFixed(1)} s) · ${stepsXy.length} step${stepsXy.length === 1 ? "" : "s"} · `
     + `${d.lost_imu_frames} lost frames · ${d.crc_errors} CRC errors · ${d.bad_frames} bad frames`
     + (st.tracking_error ? ` · tracking stopped: ${st.tracking_error}` : '');
 }
@@ -172,8 +241,8 @@ function sameDevice(p, info) {
 
 function replay(bytes) {
   clearInterval(replayTimer);
-  // The wire's pace: 250,000 baud is 25,000 bytes a second, sent every 40 ms.
-  const per = 1000;
+  // The wire's pace (250,000 baud is 25,000 bytes a second, sent every 40 ms) times the chosen speed.
+  const per = 1000 * Number($('live-replay-speed').value);
   let at = 0;
   replayTimer = setInterval(() => {
     if (paused) return;
@@ -188,8 +257,18 @@ function replay(bytes) {
   }, 40);
 }
 
-/** Wire the panel; `download(name, data, type)` saves a file. */
-export function initLive(download) {
+/** Wire the panel; `download(name, data, type)` saves a file; `calibrate(name, bytes)` solves and keeps a
+ * calibration from a session recording and resolves to whether it worked. */
+export function initLive(download, calibrate) {
+  onCalibrated = calibrate;
+  $('live-wizard-start').addEventListener('click', () => {
+    wizard = { start: null, pose: 0, stillSince: null, moved: false, solving: false, recent: [] };
+    $('live-wizard').hidden = false;
+    wizardRender();
+    $('live-wizard-now').textContent = `Pose 1 of ${POSES.length}: ${POSES[0]}. Put it down and let go.`;
+    document.body.dataset.wizard = 'running';
+  });
+  $('live-wizard-cancel').addEventListener('click', () => { wizard = null; $('live-wizard').hidden = true; delete document.body.dataset.wizard; });
   const serial = 'serial' in navigator ? navigator.serial : null;
   if (!serial) {
     $('live-connect').disabled = true;

@@ -138,6 +138,16 @@ impl LiveSession {
     pub fn recording(&self) -> &Recording {
         &self.builder.recording
     }
+
+    /// The samples from `time_s` on, with the board's metadata (a calibration session recorded live).
+    pub fn recording_since(&self, time_s: f64) -> Recording {
+        let rec = &self.builder.recording;
+        let from = rec.time_s.partition_point(|&t| t < time_s);
+        Recording {
+            metadata: rec.metadata.clone(),
+            ..tail(rec, from)
+        }
+    }
 }
 
 fn norm(v: [f64; 3]) -> f64 {

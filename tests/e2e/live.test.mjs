@@ -5,6 +5,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { start, openPage, OUTPUT } from './helpers.mjs';
+import footpath from '../node/wasm-package.mjs';
 
 let env;
 before(async () => { env = await start(); });
@@ -122,6 +123,29 @@ test('without Web Serial the page says so, and files still work', async () => {
   assert.equal(await page.isDisabled('#live-connect'), true);
   assert.match(await page.textContent('#live-status'), /no Web Serial/);
   assert.match(await page.textContent('#summary'), /Steps/);
+  assert.deepEqual(problems, []);
+  await context.close();
+});
+
+test('the calibration wizard walks through the poses of a live session, solves, and keeps the result', async () => {
+  // A simulated calibration session of the raw device, streamed as the board would send it.
+  const session = footpath.simulateCalibrationSession(1);
+  const capture = Buffer.from(session.toCapture());
+  session.free();
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  await processed(page);
+  await page.click('#live-wizard-start');
+  assert.equal(await page.isVisible('#live-wizard'), true);
+  assert.match(await page.textContent('#live-wizard-now'), /Pose 1 of 12: flat, top up/);
+  await page.selectOption('#live-replay-speed', '16');
+  await page.setInputFiles('#live-replay', { name: 'session.bin', mimeType: 'application/octet-stream', buffer: capture });
+  await page.waitForFunction(() => /Pose [2-9]/.test(document.getElementById('live-wizard-now').textContent), null, { timeout: 20000 });
+  await page.locator('#live').screenshot({ path: `${OUTPUT}live-wizard.png` });
+  await page.waitForSelector('body[data-wizard="done"]', { timeout: 60000 })
+    .catch(async (e) => { throw new Error(`${e.message}: ${await page.textContent('#live-wizard-now')} / ${await page.textContent('#cal-status')}`); });
+  assert.match(await page.textContent('#live-wizard-now'), /Calibrated and kept/);
+  assert.match(await page.textContent('#calibration-state'), /Calibration in use/);
+  assert.match(await page.textContent('#cal-status'), /live calibration session .*static poses/);
   assert.deepEqual(problems, []);
   await context.close();
 });

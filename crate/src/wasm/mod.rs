@@ -202,6 +202,14 @@ impl RawRecording {
     pub fn metadata(&self) -> Result<JsValue, JsError> {
         to_js(&self.rec.metadata)
     }
+    /// The recording as the board would stream it (docs/PROTOCOL.md), for tests of the live path.
+    #[wasm_bindgen(js_name = toCapture)]
+    pub fn to_capture(&self) -> Vec<u8> {
+        crate::recording::protocol::encode_recording(
+            &self.rec,
+            &crate::recording::protocol::Hello::default(),
+        )
+    }
     /// The recording in the Footpath format.
     #[wasm_bindgen(js_name = toFootpathCsv)]
     pub fn to_footpath_csv(&self) -> String {
@@ -541,6 +549,11 @@ impl LiveSession {
     #[wasm_bindgen(js_name = recordingCsv)]
     pub fn recording_csv(&self) -> String {
         write_footpath_csv(self.inner.recording())
+    }
+    /// The samples from `timeS` on (s since the first sample), in the Footpath recording format.
+    #[wasm_bindgen(js_name = recordingCsvSince)]
+    pub fn recording_csv_since(&self, time_s: f64) -> String {
+        write_footpath_csv(&self.inner.recording_since(time_s))
     }
 }
 
