@@ -1,6 +1,7 @@
 // The page: file loading, the column-map dialog, and drawing. All computation happens in worker.js.
 import { initSimulate } from './simulate.js';
 import { initLive } from './live.js';
+import { initMapEditor } from './mapedit.js';
 import { initCalibrate, storedCalibration } from './calibrate.js';
 
 const $ = (id) => document.getElementById(id);
@@ -298,4 +299,5 @@ const calibrateFromSession = initCalibrate(request, download, (header, reason, r
   openColumns(header, reason, null);
 });
 initLive(download, calibrateFromSession);
+initMapEditor(download);
 loadDemo();

@@ -96,6 +96,25 @@ pub fn simulated_capture(
     ))
 }
 
+/// Read a floor plan (docs/MAPS.md): JSON, or SVG when `svg_metres_per_unit` is given. Returns the plan as
+/// `{walls: [[x1, y1, x2, y2], ...], landmarks, start}`; errors name the file, line and column.
+#[wasm_bindgen(js_name = parseFloorPlan)]
+pub fn parse_floor_plan(
+    file: &str,
+    text: &str,
+    svg_metres_per_unit: Option<f64>,
+) -> Result<JsValue, JsError> {
+    let plan = match svg_metres_per_unit {
+        Some(scale) => {
+            crate::map::svg::floor_plan_from_svg(file, text, scale)
+                .map_err(js_err)?
+                .0
+        }
+        None => crate::map::FloorPlan::from_json(file, text).map_err(js_err)?,
+    };
+    to_js(&plan)
+}
+
 /// Import a raw byte capture of the board's serial stream (docs/PROTOCOL.md). The report's warnings carry the
 /// decoder's counters (CRC errors, bad and lost frames).
 #[wasm_bindgen(js_name = importCapture)]
