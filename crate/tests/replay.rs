@@ -115,33 +115,34 @@ const SIM_REFERENCE: &str = concat!(
 
 /// The simulated Type 1 trial, seed 1, through the IMU system: per-step errors against the committed reference
 /// (the wasm tests compare with the same file).
-#[test]
-fn simulated_type1_trial_matches_committed_reference() {
+fn type1_scene() -> footpath::simulator::Scene {
     let p = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../www/scenes/type1-gait-lab.json"
     );
-    let scene =
-        footpath::simulator::Scene::from_json(p, &std::fs::read_to_string(p).unwrap()).unwrap();
-    let r = footpath::experiments::run_imu_trial(&scene, 1, &TrackerSettings::default()).unwrap();
-    let csv = footpath::experiments::step_errors_csv(&r);
+    footpath::simulator::Scene::from_json(p, &std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+/// Compare a step-errors CSV with a committed reference, columns 1-5 within `tolerance_m`
+/// (`FOOTPATH_BLESS=1` rewrites the reference).
+fn matches_reference(csv: &str, reference: &str, tolerance_m: f64) {
     if std::env::var_os("FOOTPATH_BLESS").is_some() {
-        std::fs::write(SIM_REFERENCE, &csv).unwrap();
+        std::fs::write(reference, csv).unwrap();
     }
-    let want = std::fs::read_to_string(SIM_REFERENCE)
-        .expect("reference missing: run with FOOTPATH_BLESS=1");
+    let want =
+        std::fs::read_to_string(reference).expect("reference missing: run with FOOTPATH_BLESS=1");
     let rows = |s: &str| -> Vec<Vec<f64>> {
         s.lines()
             .skip(1)
             .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
             .collect()
     };
-    let (got, want) = (rows(&csv), rows(&want));
+    let (got, want) = (rows(csv), rows(&want));
     assert_eq!(got.len(), want.len(), "matched step count changed");
     for (g, w) in got.iter().zip(&want) {
         for c in 1..6 {
             assert!(
-                (g[c] - w[c]).abs() < 1e-4,
+                (g[c] - w[c]).abs() < tolerance_m,
                 "step {} column {c}: {} vs {}",
                 w[0],
                 g[c],
@@ -149,6 +150,17 @@ fn simulated_type1_trial_matches_committed_reference() {
             );
         }
     }
+}
+
+#[test]
+fn simulated_type1_trial_matches_committed_reference() {
+    let r = footpath::experiments::run_imu_trial(&type1_scene(), 1, &TrackerSettings::default())
+        .unwrap();
+    matches_reference(
+        &footpath::experiments::step_errors_csv(&r),
+        SIM_REFERENCE,
+        1e-4,
+    );
 }
 
 const IUP_REFERENCE: &str = concat!(
@@ -160,42 +172,17 @@ const IUP_REFERENCE: &str = concat!(
 /// its per-step estimates match the committed reference (the wasm tests compare with the same file).
 #[test]
 fn simulated_type1_iup_matches_committed_reference() {
-    let p = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../www/scenes/type1-gait-lab.json"
-    );
-    let scene =
-        footpath::simulator::Scene::from_json(p, &std::fs::read_to_string(p).unwrap()).unwrap();
+    let scene = type1_scene();
     let r = footpath::experiments::run_trial(&scene, 1, &TrackerSettings::default()).unwrap();
     let iup = r.iup.expect("the scene has walls");
     assert_eq!(iup.map_violations, Some([0, 0]));
     let again = footpath::experiments::run_trial(&scene, 1, &TrackerSettings::default()).unwrap();
     assert_eq!(again.iup.unwrap(), iup, "same seed, same run");
-    let csv = footpath::experiments::step_errors_csv(&iup);
-    if std::env::var_os("FOOTPATH_BLESS").is_some() {
-        std::fs::write(IUP_REFERENCE, &csv).unwrap();
-    }
-    let want = std::fs::read_to_string(IUP_REFERENCE)
-        .expect("reference missing: run with FOOTPATH_BLESS=1");
-    let rows = |s: &str| -> Vec<Vec<f64>> {
-        s.lines()
-            .skip(1)
-            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-            .collect()
-    };
-    let (got, want) = (rows(&csv), rows(&want));
-    assert_eq!(got.len(), want.len(), "matched step count changed");
-    for (g, w) in got.iter().zip(&want) {
-        for c in 1..6 {
-            assert!(
-                (g[c] - w[c]).abs() < 1e-6,
-                "step {} column {c}: {} vs {}",
-                w[0],
-                g[c],
-                w[c]
-            );
-        }
-    }
+    matches_reference(
+        &footpath::experiments::step_errors_csv(&iup),
+        IUP_REFERENCE,
+        1e-6,
+    );
 }
 
 /// docs/RESULTS.md carries the output of `footpath eval`; this keeps it current.

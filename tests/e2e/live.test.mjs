@@ -4,7 +4,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { start, openPage, OUTPUT } from './helpers.mjs';
+import { start, openPage, OUTPUT, inkedPixels } from './helpers.mjs';
 import footpath from '../node/wasm-package.mjs';
 
 let env;
@@ -13,13 +13,7 @@ after(async () => { await env.browser.close(); env.server.close(); });
 
 const CAPTURE = new URL('../fixtures/synthetic-capture.bin', import.meta.url).pathname;
 const processed = (page) => page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
-const inked = (page, id) => page.evaluate((id) => {
-  const c = document.getElementById(id);
-  const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-  let n = 0;
-  for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - d[0]) + Math.abs(d[i + 1] - d[1]) + Math.abs(d[i + 2] - d[2]) > 60) n++;
-  return n;
-}, id);
+const inked = inkedPixels;
 
 test('a capture replays as if live: counters, sensor plot and path', async () => {
   const { page, problems, context } = await openPage(env.browser, env.url);

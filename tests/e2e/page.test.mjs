@@ -1,7 +1,7 @@
 // What a person does on the page: see the demo, open files, fix the column map, meet bad input.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { start, openPage, OUTPUT } from './helpers.mjs';
+import { start, openPage, OUTPUT, inkedPixels } from './helpers.mjs';
 
 let env;
 before(async () => { env = await start(); });
@@ -18,13 +18,7 @@ test('the page opens with the demo walk processed and drawn', async () => {
   assert.ok(steps >= 15 && steps <= 22, `demo steps ${steps}`);
   assert.match(summary, /Loop misclosure/);
   // The trajectory canvas is not blank: count non-background pixels.
-  const inked = await page.evaluate(() => {
-    const c = document.getElementById('trajectory');
-    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-    let n = 0;
-    for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - d[0]) + Math.abs(d[i + 1] - d[1]) + Math.abs(d[i + 2] - d[2]) > 60) n++;
-    return n;
-  });
+  const inked = await inkedPixels(page, 'trajectory');
   assert.ok(inked > 2000, `trajectory canvas has ${inked} drawn pixels`);
   await page.screenshot({ path: `${OUTPUT}demo.png`, fullPage: true });
   // The trace can show the angular rate instead of the detector statistic.
@@ -103,13 +97,7 @@ test('simulating a scene draws truth, estimate and the per-step errors; a bad se
   assert.ok(walked > 45 && walked < 65, `walked ${walked} m`);
   assert.match(summary, /Largest landmark error \(Table 3\)\s*0\.\d+ m/);
   for (const id of ['sim-map', 'sim-abs', 'sim-pct']) {
-    const inked = await page.evaluate((id) => {
-      const c = document.getElementById(id);
-      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-      let n = 0;
-      for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - d[0]) + Math.abs(d[i + 1] - d[1]) + Math.abs(d[i + 2] - d[2]) > 60) n++;
-      return n;
-    }, id);
+    const inked = await inkedPixels(page, id);
     assert.ok(inked > 500, `${id} has ${inked} drawn pixels`);
   }
   await page.locator('#simulate').screenshot({ path: `${OUTPUT}simulate.png` });
