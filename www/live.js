@@ -305,10 +305,15 @@ export function initLive(download, calibrate) {
   $('live-replay').addEventListener('change', async (e) => {
     const file = e.target.files?.[0];
     if (!file) return;
-    await newSession();
+    e.target.value = '';
+    try {
+      await newSession();
+    } catch (err) {
+      status(`Could not start a live session: ${err.message}`, true);
+      return;
+    }
     status(`Replaying ${file.name} as if it were live…`);
     replay(new Uint8Array(await file.arrayBuffer()));
-    e.target.value = '';
   });
   $('live-pause').addEventListener('click', () => {
     paused = !paused;

@@ -69,3 +69,15 @@ pub(crate) fn setting(name: &str, message: impl Into<String>) -> Error {
         message: message.into(),
     }
 }
+
+/// A JSON syntax or schema error in `file`, at serde_json's line and column; `what` names the kind of file.
+pub fn json_error(file: &str, what: &str, e: &serde_json::Error) -> Error {
+    Error::Parse {
+        at: Location {
+            file: file.into(),
+            line: e.line() as u64,
+            column: Some(e.column()),
+        },
+        message: format!("{what}: {e}"),
+    }
+}

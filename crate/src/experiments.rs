@@ -203,10 +203,17 @@ pub fn run_trial(scene: &Scene, seed: u64, settings: &TrackerSettings) -> Result
     let imu = evaluate(scene, seed, "IMU", &sim, &t)?;
     let us = imu_us_trial(scene, seed, &sim, &t)?;
     // IUP runs on the IMU steps: in simulation the IMU/US steps are not yet better than the IMU's (issue 5),
-    // so the filter gets the better input. `footpath track --mode iup --input imu-us` runs the paper's chain.
-    let input = &t;
-    let ps = ParticleSettings::default();
-    let iup = iup_trial(scene, seed, &sim, input, &ps, false)?.map(|(_, r)| r);
+    // so the filter gets the better input. `footpath track --mode iup --iup-input imu-us` runs the paper's chain.
+    let iup = iup_trial(
+        scene,
+        seed,
+        &sim,
+        &t,
+        &imu,
+        &ParticleSettings::default(),
+        false,
+    )?
+    .map(|(_, r)| r);
     Ok(TrialReports {
         imu,
         imu_us: us.map(|(_, _, r)| r),
@@ -216,40 +223,39 @@ pub fn run_trial(scene: &Scene, seed: u64, settings: &TrackerSettings) -> Result
 
 /// The start pose a trial gives the particle filter: the true first stance, and the heading that puts the
 /// input's first step on the true first step (the same information the §3.1 alignment gives the other
-/// systems), with the default start uncertainty.
+/// systems), with the default start uncertainty. `input_alignment` is the input's §3.1 alignment (from its
+/// [`evaluate`] report); `None` when the input has no step.
 pub fn trial_start(
-    scene: &Scene,
-    seed: u64,
-    sim: &Simulation,
     input: &Trajectory,
-) -> Result<StartPose> {
-    let aligned = evaluate(scene, seed, "input", sim, input)?;
-    let first = input.steps.first().expect("evaluate checked the steps");
-    let p = aligned
-        .alignment
-        .apply([first.pos_in_nav_m[0], first.pos_in_nav_m[1]]);
-    Ok(StartPose {
+    input_alignment: &metrics::Alignment2d,
+) -> Option<StartPose> {
+    let first = input.steps.first()?;
+    let p = input_alignment.apply([first.pos_in_nav_m[0], first.pos_in_nav_m[1]]);
+    Some(StartPose {
         x_m: p[0],
         y_m: p[1],
-        heading_deg: (first.heading_rad + aligned.alignment.rotation_rad).to_degrees(),
+        heading_deg: (first.heading_rad + input_alignment.rotation_rad).to_degrees(),
         ..Default::default()
     })
 }
 
-/// The IUP system on a simulated walk already tracked (by IMU or IMU/US; `None` when the scene has no walls):
-/// the filter's run and its evaluation in the map frame, with wall checks and the cloud's spread.
+/// The IUP system on a simulated walk already tracked (by IMU or IMU/US) and evaluated (`input_report`; `None`
+/// when the scene has no walls): the filter's run and its evaluation in the map frame, with wall checks and the
+/// cloud's spread.
 pub fn iup_trial(
     scene: &Scene,
     seed: u64,
     sim: &Simulation,
     input: &Trajectory,
+    input_report: &TrialReport,
     settings: &ParticleSettings,
     keep_particles: bool,
 ) -> Result<Option<(IupRun, TrialReport)>> {
     if scene.map.walls.is_empty() {
         return Ok(None);
     }
-    let start = trial_start(scene, seed, sim, input)?;
+    let start = trial_start(input, &input_report.alignment)
+        .ok_or_else(|| setting("iup", "the tracked walk has no step"))?;
     let run = run_iup(input, &scene.map, &start, settings, seed, keep_particles)?;
     let mut report = evaluate_in_map_frame(scene, seed, "IUP", sim, &run.trajectory)?;
     let walls = WallIndex::new(&scene.map, settings.grid_cell_m);
@@ -365,6 +371,14 @@ pub fn markdown_tables(eval: &Evaluation) -> String {
     let col = |v: &[TrialReport], i: usize, f: &dyn Fn(&TrialReport) -> String| {
         v.get(i).map_or("–".to_string(), f)
     };
+    // One figure for the three systems of trial i: "IMU | IMU/US | IUP".
+    let systems = |r: &TrialReport,
+                   us: &[TrialReport],
+                   iup: &[TrialReport],
+                   i: usize,
+                   f: &dyn Fn(&TrialReport) -> String| {
+        format!("{} | {} | {}", f(r), col(us, i, f), col(iup, i, f))
+    };
     let used = |u: &TrialReport| {
         u.ultrasound_steps
             .map_or("–".into(), |[a, b]| format!("{a}/{b}"))
@@ -381,27 +395,27 @@ pub fn markdown_tables(eval: &Evaluation) -> String {
     let cum_pc = |u: &TrialReport| format!("{:.1}", u.errors.cumulative_percent);
     for (i, r) in eval.type1.iter().enumerate() {
         let p = PAPER_TABLE1.get(i);
-        let pp = |k: usize, j: usize| p.map_or("–".into(), |p| paper(i, [p.0, p.1][k][j]));
+        // The paper's three systems for figure k (0: m, 1: %).
+        let pp = |k: usize| {
+            (0..3)
+                .map(|j| p.map_or("–".into(), |p| paper(i, [p.0, p.1][k][j])))
+                .collect::<Vec<_>>()
+                .join(" | ")
+        };
+        let ours =
+            |f: &dyn Fn(&TrialReport) -> String| systems(r, &eval.type1_us, &eval.type1_iup, i, f);
         let _ = writeln!(
             s,
-            "| {} | {} | {}/{} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {}/{} | {:.1} | {} | {} | {} | {} | {} |",
             i + 1,
             r.seed,
             r.matched_steps,
             r.true_steps,
             r.path_length_m,
-            cum(r),
-            col(&eval.type1_us, i, &cum),
-            col(&eval.type1_iup, i, &cum),
-            pp(0, 0),
-            pp(0, 1),
-            pp(0, 2),
-            cum_pc(r),
-            col(&eval.type1_us, i, &cum_pc),
-            col(&eval.type1_iup, i, &cum_pc),
-            pp(1, 0),
-            pp(1, 1),
-            pp(1, 2),
+            ours(&cum),
+            pp(0),
+            ours(&cum_pc),
+            pp(1),
             col(&eval.type1_us, i, &used),
         );
     }
@@ -424,28 +438,25 @@ pub fn markdown_tables(eval: &Evaluation) -> String {
     for (i, r) in eval.type2.iter().enumerate() {
         let p2 = PAPER_TABLE2.get(i);
         let p3 = PAPER_TABLE3_MAX_M.get(i);
-        let pp = |k: usize, j: usize| p2.map_or("–".into(), |p| paper(i, [p.0, p.1][k][j]));
+        let pp = |k: usize| {
+            (0..3)
+                .map(|j| p2.map_or("–".into(), |p| paper(i, [p.0, p.1][k][j])))
+                .collect::<Vec<_>>()
+                .join(" | ")
+        };
+        let ours =
+            |f: &dyn Fn(&TrialReport) -> String| systems(r, &eval.type2_us, &eval.type2_iup, i, f);
         let _ = writeln!(
             s,
-            "| {} | {} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} |",
             i + 1,
             r.seed,
             r.path_length_m,
-            mis(r),
-            col(&eval.type2_us, i, &mis),
-            col(&eval.type2_iup, i, &mis),
-            pp(0, 0),
-            pp(0, 1),
-            pp(0, 2),
-            mis_pc(r),
-            col(&eval.type2_us, i, &mis_pc),
-            col(&eval.type2_iup, i, &mis_pc),
-            pp(1, 0),
-            pp(1, 1),
-            pp(1, 2),
-            lm(r),
-            col(&eval.type2_us, i, &lm),
-            col(&eval.type2_iup, i, &lm),
+            ours(&mis),
+            pp(0),
+            ours(&mis_pc),
+            pp(1),
+            ours(&lm),
             p3.map_or("–".into(), |p| paper(i, p[0])),
             p3.map_or("–".into(), |p| paper(i, p[1])),
             col(&eval.type2_us, i, &used),

@@ -39,7 +39,7 @@ impl LiveSession {
     /// A session; the tracker starts when the first hello gives the sample rate.
     pub fn new(settings: TrackerSettings, calibration: Option<CalibrationFile>) -> Result<Self> {
         // Check the settings now, not at the first hello.
-        Tracker::new(&settings, 200.0)?;
+        settings.validate()?;
         Ok(Self {
             decoder: Decoder::new(),
             builder: RecordingBuilder::new(),

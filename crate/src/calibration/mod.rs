@@ -106,14 +106,8 @@ fn matrix(rows: &[[f64; 3]; 3]) -> Matrix3<f64> {
 impl CalibrationFile {
     /// Parse and check a calibration file.
     pub fn from_json(file: &str, text: &str) -> Result<Self> {
-        let cal: CalibrationFile = serde_json::from_str(text).map_err(|e| crate::Error::Parse {
-            at: crate::error::Location {
-                file: file.into(),
-                line: e.line() as u64,
-                column: Some(e.column()),
-            },
-            message: format!("calibration file: {e}"),
-        })?;
+        let cal: CalibrationFile = serde_json::from_str(text)
+            .map_err(|e| crate::error::json_error(file, "calibration file", &e))?;
         if cal.version != CALIBRATION_VERSION {
             return Err(setting(
                 "calibration.version",

@@ -67,6 +67,7 @@ pub fn run_iup(
     keep_particles: bool,
 ) -> Result<IupRun> {
     plan.validate("map")?;
+    start.validate("start")?;
     settings.validate()?;
     let Some(first) = input.steps.first() else {
         return Err(setting(
@@ -243,6 +244,16 @@ mod tests {
         assert!(
             (last[0] - 2.0).abs() < 1e-9 && (last[1] - 4.4).abs() < 1e-9,
             "{last:?}"
+        );
+        let lost = StartPose {
+            heading_deg: f64::NAN,
+            ..start.clone()
+        };
+        assert!(
+            run_iup(&walk(&pts), &FloorPlan::default(), &lost, &s, 1, false)
+                .unwrap_err()
+                .to_string()
+                .contains("heading_deg must be finite")
         );
         let none = Trajectory::default();
         assert!(run_iup(&none, &FloorPlan::default(), &start, &s, 1, false)

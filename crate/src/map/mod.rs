@@ -36,6 +36,26 @@ pub struct StartPose {
     pub heading_std_deg: f64,
 }
 
+impl StartPose {
+    /// Check the pose is finite and its spreads zero or positive; `name` labels errors.
+    pub fn validate(&self, name: &str) -> Result<()> {
+        if ![self.x_m, self.y_m, self.heading_deg]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            return Err(setting(name, "x_m, y_m and heading_deg must be finite"));
+        }
+        let ok = |v: f64| v.is_finite() && v >= 0.0;
+        if !(ok(self.position_std_m) && ok(self.heading_std_deg)) {
+            return Err(setting(
+                name,
+                "position_std_m and heading_std_deg must be zero or positive",
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Default for StartPose {
     fn default() -> Self {
         Self {
@@ -78,19 +98,7 @@ impl FloorPlan {
             }
         }
         if let Some(st) = &self.start {
-            if ![st.x_m, st.y_m, st.heading_deg]
-                .iter()
-                .all(|v| v.is_finite())
-            {
-                return Err(setting(&format!("{name}.start"), "must be finite"));
-            }
-            let ok = |v: f64| v.is_finite() && v >= 0.0;
-            if !(ok(st.position_std_m) && ok(st.heading_std_deg)) {
-                return Err(setting(
-                    &format!("{name}.start"),
-                    "position_std_m and heading_std_deg must be zero or positive",
-                ));
-            }
+            st.validate(&format!("{name}.start"))?;
         }
         for (i, l) in self.landmarks.iter().enumerate() {
             if !l.x_m.is_finite() || !l.y_m.is_finite() {
@@ -107,14 +115,8 @@ impl FloorPlan {
 impl FloorPlan {
     /// Read a floor plan from JSON (format: `docs/MAPS.md`); `name` labels errors.
     pub fn from_json(name: &str, text: &str) -> Result<Self> {
-        let plan: FloorPlan = serde_json::from_str(text).map_err(|e| crate::Error::Parse {
-            at: crate::error::Location {
-                file: name.into(),
-                line: e.line() as u64,
-                column: Some(e.column()),
-            },
-            message: format!("floor plan: {e}"),
-        })?;
+        let plan: FloorPlan = serde_json::from_str(text)
+            .map_err(|e| crate::error::json_error(name, "floor plan", &e))?;
         plan.validate(name)?;
         Ok(plan)
     }

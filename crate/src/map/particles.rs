@@ -482,9 +482,10 @@ impl Particles {
         let n = self.len();
         let sh = s.heading_std_deg.to_radians();
         self.crossed.clear();
-        let [old_x, old_y, ..] = &mut self.scratch;
-        old_x.clone_from(&self.x_m);
-        old_y.clone_from(&self.y_m);
+        // The moved positions go to scratch; they replace the old ones unless every particle is blocked.
+        let [new_x, new_y, ..] = &mut self.scratch;
+        new_x.clear();
+        new_y.clear();
         let mut blocked = 0;
         let [sx, sy] = step_in_map_m;
         for i in 0..n {
@@ -505,8 +506,8 @@ impl Particles {
             self.crossed.push(through);
             self.heading_cos[i] = cs;
             self.heading_sin[i] = sn;
-            self.x_m[i] = x;
-            self.y_m[i] = y;
+            new_x.push(x);
+            new_y.push(y);
         }
         let all_blocked = blocked == n && n > 0;
         if all_blocked {
@@ -514,8 +515,6 @@ impl Particles {
             // heading). The particles stay where they stood and their headings spread three times as fast, so
             // the next steps can find the way the walker really went. The estimate never passes a wall; a
             // plan missing a door holds the track back and shows as blocked steps.
-            std::mem::swap(&mut self.x_m, &mut self.scratch[0]);
-            std::mem::swap(&mut self.y_m, &mut self.scratch[1]);
             for i in 0..n {
                 (self.heading_cos[i], self.heading_sin[i]) = turn(
                     self.heading_cos[i],
@@ -523,7 +522,11 @@ impl Particles {
                     2.0 * sh * fast_normal(rng),
                 );
             }
-        } else if blocked > 0 {
+        } else {
+            std::mem::swap(&mut self.x_m, &mut self.scratch[0]);
+            std::mem::swap(&mut self.y_m, &mut self.scratch[1]);
+        }
+        if blocked > 0 && !all_blocked {
             // §2.6: w = 1/(10000 N) through a wall, 1/N otherwise.
             let (through_w, clear_w) = (s.wall_weight / n as f64, 1.0 / n as f64);
             for (weight, &through) in self.weight.iter_mut().zip(&self.crossed) {

@@ -356,6 +356,12 @@ fn parse(body: &[u8], imu_count: usize) -> Result<Message, &'static str> {
     if t != kind::ERROR && !r.0.is_empty() {
         return Err("payload longer than its type allows");
     }
+    // The board has one or two IMUs; any other count would make every IMU frame unreadable or empty.
+    if let Message::Hello(h) = &m {
+        if !(1..=2).contains(&h.imu_count) {
+            return Err("hello with an IMU count other than 1 or 2");
+        }
+    }
     Ok(m)
 }
 
@@ -827,6 +833,17 @@ mod tests {
             assert_eq!(d.stats.lost_imu_frames, gaps, "seed {seed}");
             assert_eq!(d.stats.imu_frames, seqs.len() as u64);
         }
+    }
+
+    #[test]
+    fn a_hello_with_an_impossible_imu_count_is_a_bad_frame() {
+        let mut d = Decoder::new();
+        let bad = Hello {
+            imu_count: 0,
+            ..Hello::default()
+        };
+        assert!(d.feed(&encode(&Message::Hello(bad))).is_empty());
+        assert_eq!((d.stats.bad_frames, d.hello.is_none()), (1, true));
     }
 
     #[test]

@@ -3,9 +3,9 @@ use super::imu::ImuModel;
 use super::proximity::ProximityModel;
 use super::ultrasound::UltrasoundModel;
 use super::walker::WalkerSettings;
-use crate::error::{setting, Location};
+use crate::error::setting;
 use crate::map::FloorPlan;
-use crate::{Error, Result};
+use crate::Result;
 use serde::{Deserialize, Serialize};
 
 /// Scene format version.
@@ -97,14 +97,8 @@ impl Default for SensorSettings {
 impl Scene {
     /// Parse and check a scene file; errors name the file, line and column, or the setting.
     pub fn from_json(file: &str, text: &str) -> Result<Self> {
-        let scene: Scene = serde_json::from_str(text).map_err(|e| Error::Parse {
-            at: Location {
-                file: file.into(),
-                line: e.line() as u64,
-                column: Some(e.column()),
-            },
-            message: format!("scene: {e}"),
-        })?;
+        let scene: Scene =
+            serde_json::from_str(text).map_err(|e| crate::error::json_error(file, "scene", &e))?;
         scene.validate()?;
         Ok(scene)
     }

@@ -676,8 +676,9 @@ pub fn simulate_trial(
             serde_wasm_bindgen::from_value(particle_settings)
                 .map_err(|e| JsError::new(&format!("particle settings: {e}")))?
         };
-    let iup = crate::experiments::iup_trial(&scene, seed.into(), &sim, &t, &particles, true)
-        .map_err(js_err)?;
+    let iup =
+        crate::experiments::iup_trial(&scene, seed.into(), &sim, &t, &report, &particles, true)
+            .map_err(js_err)?;
     Ok(SimTrial {
         scene,
         sim,
