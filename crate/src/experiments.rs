@@ -643,7 +643,7 @@ pub fn scale_imu_errors(scene: &Scene, factor: f64) -> Scene {
     s
 }
 
-/// IMU against IUP as the sensor errors grow (means over the seeds), as Markdown.
+/// The three systems as the sensor errors grow (means over the seeds), as Markdown.
 pub fn markdown_error_scaling(
     type1: &Scene,
     type2: &Scene,
@@ -652,38 +652,49 @@ pub fn markdown_error_scaling(
     settings: &TrackerSettings,
 ) -> Result<String> {
     let mut s = String::from(
-        "**IUP as the sensor errors grow (mean over the seeds).** The IMU's calibration residuals, biases and \
-         g-sensitivity multiplied by a factor; ×10 reaches the paper's IMU error level.\n\n\
-         | error factor | Type 1 cum. error IMU (m) | IUP | IUP / IMU | Type 2 misclosure IMU (m) | IUP | Type 2 max landmark error IMU (m) | IUP | IUP estimates through a wall |\n\
-         |---|---|---|---|---|---|---|---|---|\n",
+        "**The three systems as the sensor errors grow (mean over the seeds).** The IMU's calibration residuals, \
+         biases and g-sensitivity multiplied by a factor; ×10 reaches the paper's IMU error level.\n\n\
+         | error factor | Type 1 cum. error IMU (m) | IMU/US | IUP | IMU/US / IMU | IUP / IMU | Type 2 misclosure IMU (m) | IMU/US | IUP | Type 2 max landmark error IMU (m) | IMU/US | IUP | IUP estimates through a wall |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for &f in factors {
         let n = seeds.len().max(1) as f64;
-        let mut v = [0.0; 6];
+        // Per system (IMU, IMU/US, IUP): Type 1 cumulative error, Type 2 misclosure, Type 2 landmark error.
+        let mut v = [[0.0; 3]; 3];
         let mut through = 0;
         for &seed in seeds {
             let a = run_trial(&scale_imu_errors(type1, f), seed, settings)?;
             let b = run_trial(&scale_imu_errors(type2, f), seed, settings)?;
-            let (ia, ib) = (a.iup.expect("walls"), b.iup.expect("walls"));
-            v[0] += a.imu.errors.cumulative_m / n;
-            v[1] += ia.errors.cumulative_m / n;
-            v[2] += b.imu.misclosure.horizontal_m / n;
-            v[3] += ib.misclosure.horizontal_m / n;
-            v[4] += b.imu.max_landmark_error_m.unwrap_or(0.0) / n;
-            v[5] += ib.max_landmark_error_m.unwrap_or(0.0) / n;
-            through +=
-                ia.map_violations.unwrap_or_default()[0] + ib.map_violations.unwrap_or_default()[0];
+            let systems = |t: &TrialReports| [Some(t.imu.clone()), t.imu_us.clone(), t.iup.clone()];
+            for (k, (ra, rb)) in systems(&a).into_iter().zip(systems(&b)).enumerate() {
+                let (ra, rb) = (
+                    ra.expect("ultrasound and walls"),
+                    rb.expect("ultrasound and walls"),
+                );
+                v[k][0] += ra.errors.cumulative_m / n;
+                v[k][1] += rb.misclosure.horizontal_m / n;
+                v[k][2] += rb.max_landmark_error_m.unwrap_or(0.0) / n;
+                if k == 2 {
+                    through += ra.map_violations.unwrap_or_default()[0]
+                        + rb.map_violations.unwrap_or_default()[0];
+                }
+            }
         }
+        let share = |x: f64| 100.0 * x / v[0][0].max(1e-12);
         let _ = writeln!(
             s,
-            "| ×{f} | {:.2} | {:.2} | {:.0} % | {:.3} | {:.3} | {:.3} | {:.3} | {through} |",
-            v[0],
-            v[1],
-            100.0 * v[1] / v[0].max(1e-12),
-            v[2],
-            v[3],
-            v[4],
-            v[5]
+            "| ×{f} | {:.2} | {:.2} | {:.2} | {:.0} % | {:.0} % | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {through} |",
+            v[0][0],
+            v[1][0],
+            v[2][0],
+            share(v[1][0]),
+            share(v[2][0]),
+            v[0][1],
+            v[1][1],
+            v[2][1],
+            v[0][2],
+            v[1][2],
+            v[2][2],
         );
     }
     Ok(s)

@@ -189,6 +189,39 @@ impl Trajectory {
         t
     }
 
+    /// The walk with each swing's position drift removed: the foot is taken as still through each stance, so its
+    /// position at the end of the stance holds through it, and the error this shows at landing (what the ZUPTs
+    /// corrected during the stance) is spread over the swing in proportion to time, as a constant velocity error
+    /// left by the previous stance would grow. Attitudes and steps are unchanged. The ultrasound fixes use it to
+    /// place the receivers at pulse times in the swing.
+    pub fn with_swing_drift_removed(&self) -> Trajectory {
+        let mut t = self.clone();
+        for w in self.steps.windows(2) {
+            let (a, b, end) = (w[0].stance_last, w[1].stance_first, w[1].stance_last);
+            if !(a < b && b <= end && end < t.pos_in_nav_m.len()) {
+                continue;
+            }
+            let still = w[1].pos_in_nav_m;
+            let landing = self.pos_in_nav_m[b];
+            let drift = [0, 1, 2].map(|k| still[k] - landing[k]);
+            let (ta, tb) = (self.time_s[a], self.time_s[b]);
+            for i in a + 1..b {
+                let u = if tb > ta {
+                    (self.time_s[i] - ta) / (tb - ta)
+                } else {
+                    0.0
+                };
+                for (p, d) in t.pos_in_nav_m[i].iter_mut().zip(drift) {
+                    *p += d * u;
+                }
+            }
+            for p in &mut t.pos_in_nav_m[b..=end] {
+                *p = still;
+            }
+        }
+        t
+    }
+
     /// The same walk in another horizontal frame: rotated by `yaw_rad` about the vertical through `pivot_m`,
     /// then moved so the pivot lands on `to_m`. Positions, velocities, attitudes and step headings turn with it.
     pub fn transformed(&self, yaw_rad: f64, pivot_m: [f64; 2], to_m: [f64; 2]) -> Trajectory {
@@ -652,5 +685,68 @@ pub fn tiled(samples: &ImuSamples, n: usize, rate_hz: f64) -> ImuSamples {
         time_s: (0..n).map(|i| i as f64 / rate_hz).collect(),
         accel_in_body_mps2: (0..n).map(|i| samples.accel_in_body_mps2[i % m]).collect(),
         gyro_in_body_radps: (0..n).map(|i| samples.gyro_in_body_radps[i % m]).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn step(number: usize, first: usize, last: usize, pos: [f64; 3]) -> Step {
+        Step {
+            number,
+            index: (first + last) / 2,
+            stance_first: first,
+            stance_last: last,
+            time_s: 0.0,
+            pos_in_nav_m: pos,
+            heading_rad: 0.0,
+            length_m: 0.0,
+            heading_change_rad: 0.0,
+            hdr_applied: false,
+        }
+    }
+
+    #[test]
+    fn swing_drift_removal_takes_out_a_constant_velocity_error() {
+        // Truth: still at 0 for samples 0..=10, a swing to 1 m at sample 30, still there to sample 40. The
+        // estimate carries a 0.05 m/s error through the swing (0.01 m at landing, 20 samples of 0.01 s), which
+        // the stance's ZUPTs take out by its end.
+        let n = 41;
+        let time_s: Vec<f64> = (0..n).map(|i| i as f64 * 0.01).collect();
+        let truth = |i: usize| -> [f64; 3] {
+            let x = ((i as f64 - 10.0) / 20.0).clamp(0.0, 1.0);
+            [x, 0.0, 0.0]
+        };
+        let pos_in_nav_m: Vec<[f64; 3]> = (0..n)
+            .map(|i| {
+                let mut p = truth(i);
+                let err = 0.05 * (time_s[i] - 0.10).clamp(0.0, 0.20);
+                let fade = if i > 30 { (40 - i) as f64 / 10.0 } else { 1.0 };
+                p[0] += err * fade;
+                p[2] -= err * fade;
+                p
+            })
+            .collect();
+        let t = Trajectory {
+            time_s,
+            nav_from_body_wxyz: vec![[1.0, 0.0, 0.0, 0.0]; n],
+            pos_in_nav_m,
+            steps: vec![step(0, 0, 10, [0.0; 3]), step(1, 30, 40, [1.0, 0.0, 0.0])],
+            ..Default::default()
+        };
+        let fixed = t.with_swing_drift_removed();
+        for i in 0..n {
+            for k in 0..3 {
+                assert!(
+                    (fixed.pos_in_nav_m[i][k] - truth(i)[k]).abs() < 1e-12,
+                    "sample {i} axis {k}: {:?} vs {:?}",
+                    fixed.pos_in_nav_m[i],
+                    truth(i)
+                );
+            }
+        }
+        assert_eq!(fixed.steps, t.steps);
+        assert_eq!(fixed.nav_from_body_wxyz, t.nav_from_body_wxyz);
     }
 }

@@ -421,19 +421,23 @@ fn ultrasound_steps_from_ideal_ranges_match_the_true_steps_on_straights() {
         footpath::ultrasound::apply_ultrasound(&t, &sim.recording.ultrasound, &Default::default())
             .unwrap();
     assert_eq!(corrected.pos_in_nav_m.len(), t.pos_in_nav_m.len());
-    let mut straight = 0;
+    let (mut straight, mut worst) = (0, 0.0f64);
     for s in &us {
         let imu = s.imu_step_m;
         // Straight steps (IMU step along one axis of the rectangle), where line of sight holds.
         let along_axis = imu[0].abs().min(imu[1].abs()) < 0.05 && imu[0].hypot(imu[1]) > 1.0;
         if let (true, Some(u)) = (along_axis, s.us_step_m) {
             let e = (u[0] - imu[0]).hypot(u[1] - imu[1]);
-            // The transmitters ride 1.5 cm above the rocking feet's pivots: up to about 5 cm per step.
+            // Fixes from the pulses where the right foot stands still, receivers placed by the drift-free
+            // swing. Left: the right foot's heading, taken as the mean of the left's (the transmitters are
+            // 0.26 m apart, so in a turn a few degrees put the step a few cm aside), and its last rocking.
             assert!(e < 0.05, "step {}: ultrasound {u:?} vs IMU {imu:?}", s.step);
+            worst = worst.max(e);
             straight += 1;
         }
     }
     assert!(straight >= 8, "{straight} straight steps with ultrasound");
+    println!("{straight} straight steps, worst ultrasound step error {worst:.4} m");
     // In the corners the right foot leaves the cones: those steps say so and use the IMU alone.
     let lost = us.iter().filter(|s| !s.used).count();
     assert!(lost > 0 && us.iter().filter(|s| !s.used).all(|s| s.reason.is_some()));
@@ -441,4 +445,40 @@ fn ultrasound_steps_from_ideal_ranges_match_the_true_steps_on_straights() {
         .iter()
         .filter(|s| !s.used)
         .all(|s| s.fused_step_m == s.imu_step_m));
+}
+
+#[test]
+fn ultrasound_step_lengths_match_the_truth_to_about_a_centimetre() {
+    // The default noisy walk: each used ultrasound step's length against the true step, beside the IMU step's.
+    let sc = scene("type1-gait-lab");
+    for seed in 1..=3 {
+        let sim = simulate(&sc, seed).unwrap();
+        let t = track_default(&sim);
+        let settings = footpath::ultrasound::UltrasoundSettings {
+            geometry: sc.sensors.ultrasound.geometry.clone(),
+            ..Default::default()
+        };
+        let (_, us) =
+            footpath::ultrasound::apply_ultrasound(&t, &sim.recording.ultrasound, &settings)
+                .unwrap();
+        let truth = &sim.truth.left_steps;
+        assert_eq!(truth.len(), t.steps.len(), "every step found, one to one");
+        let (mut imu_err, mut us_err) = (Vec::new(), Vec::new());
+        for s in us.iter().filter(|s| s.used) {
+            let (a, b) = (truth[s.step - 1].pos_in_nav_m, truth[s.step].pos_in_nav_m);
+            let true_len = (b[0] - a[0]).hypot(b[1] - a[1]);
+            let u = s.us_step_m.expect("used steps have one");
+            imu_err.push((s.imu_step_m[0].hypot(s.imu_step_m[1]) - true_len).abs());
+            us_err.push((u[0].hypot(u[1]) - true_len).abs());
+        }
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        println!(
+            "seed {seed}: {} ultrasound steps used; mean |step length error| IMU {:.4} m, ultrasound {:.4} m",
+            us_err.len(),
+            mean(&imu_err),
+            mean(&us_err)
+        );
+        assert!(us_err.len() >= 8, "seed {seed}: {} steps", us_err.len());
+        assert!(mean(&us_err) < 0.015, "seed {seed}: {:.4} m", mean(&us_err));
+    }
 }

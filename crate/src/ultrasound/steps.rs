@@ -35,6 +35,12 @@ pub struct UltrasoundSettings {
     pub before_stance_s: f64,
     /// Fixes of one window further than this from their median are dropped, m.
     pub cluster_radius_m: f64,
+    /// Fixes kept per window, from the end where the right foot stands still: the last ones after it lands
+    /// (it is still settling through its heel rocker before), the first ones before the left lands (its heel
+    /// rises after). Pulses in between see a moving transmitter.
+    pub settled_fixes: usize,
+    /// How the ultrasound and IMU steps are combined.
+    pub fusion: StepFusion,
     /// Paper's fusion: IMU step error, 1-sigma, as a fraction of the displacement on each axis. Not given in
     /// the paper; an assumption.
     pub imu_error_fraction: f64,
@@ -44,6 +50,26 @@ pub struct UltrasoundSettings {
     pub error_floor_m: f64,
     /// An ultrasound step further than this from the IMU step is not used, m.
     pub max_disagreement_m: f64,
+    /// Covariance fusion: IMU step error along the step, 1-sigma, fraction of the step length.
+    pub imu_along_error_fraction: f64,
+    /// Covariance fusion: IMU step error across the step, 1-sigma, fraction of the step length. Heading drift is
+    /// not in it: the ultrasound step is turned into the nav frame by the same INS heading and shares it.
+    pub imu_cross_error_fraction: f64,
+    /// Covariance fusion: error of the ultrasound step beyond the fixes' covariances (the right foot's rocking
+    /// between the fixes), 1-sigma per axis, m.
+    pub us_model_error_m: f64,
+}
+
+/// How the ultrasound step and the IMU step are combined.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StepFusion {
+    /// §2.5: a weighted average per nav axis, each sensor's sigma proportional to the displacement it measures.
+    Paper,
+    /// Beyond the paper: inverse-covariance weighting, the ultrasound step with the covariance of its two fixes
+    /// (tight along the step, loose across it: the receivers span a few centimetres), the IMU step with sigmas
+    /// along and across the step.
+    Covariance,
 }
 
 impl Default for UltrasoundSettings {
@@ -55,10 +81,15 @@ impl Default for UltrasoundSettings {
             after_stance_s: 0.45,
             before_stance_s: 0.35,
             cluster_radius_m: 0.03,
+            settled_fixes: 1,
+            fusion: StepFusion::Covariance,
             imu_error_fraction: 0.05,
             us_error_fraction: 0.02,
             error_floor_m: 0.005,
             max_disagreement_m: 0.15,
+            imu_along_error_fraction: 0.01,
+            imu_cross_error_fraction: 0.005,
+            us_model_error_m: 0.005,
         }
     }
 }
@@ -68,6 +99,9 @@ impl UltrasoundSettings {
     pub fn validate(&self) -> Result<()> {
         self.geometry.validate("ultrasound.geometry")?;
         self.trilateration.validate()?;
+        if self.settled_fixes == 0 {
+            return Err(setting("ultrasound.settled_fixes", "must be at least 1"));
+        }
         for (name, v) in [
             ("right_landing_delay_s", self.right_landing_delay_s),
             ("after_stance_s", self.after_stance_s),
@@ -77,6 +111,9 @@ impl UltrasoundSettings {
             ("us_error_fraction", self.us_error_fraction),
             ("error_floor_m", self.error_floor_m),
             ("max_disagreement_m", self.max_disagreement_m),
+            ("imu_along_error_fraction", self.imu_along_error_fraction),
+            ("imu_cross_error_fraction", self.imu_cross_error_fraction),
+            ("us_model_error_m", self.us_model_error_m),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(setting(&format!("ultrasound.{name}"), "must be positive"));
@@ -145,6 +182,13 @@ fn attitude(t: &Trajectory, i: usize) -> UnitQuaternion<f64> {
     UnitQuaternion::new_normalize(nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]))
 }
 
+/// Which end of a fix window has the right foot standing still.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum StillAt {
+    End,
+    Start,
+}
+
 /// Fixes of one transmitter in `[t0, t1]`, combined. `stance_z` is the IMU height at the nearby stance.
 #[allow(clippy::too_many_arguments)]
 fn window_fix(
@@ -156,6 +200,7 @@ fn window_fix(
     t0: f64,
     t1: f64,
     stance_z: f64,
+    still_at: StillAt,
 ) -> Option<WindowFix> {
     let geo = &settings.geometry;
     let c = geo.speed_of_sound_mps();
@@ -227,22 +272,21 @@ fn window_fix(
         v[v.len() / 2]
     };
     let m = Vector2::new(median(0), median(1));
-    let kept: Vec<&Fix> = fixes
+    let mut kept: Vec<&Fix> = fixes
         .iter()
         .filter(|f| (Vector2::from(f.pos_m) - m).norm() <= settings.cluster_radius_m)
         .collect();
+    let n = settings.settled_fixes.min(kept.len());
+    match still_at {
+        StillAt::End => kept.drain(..kept.len() - n),
+        StillAt::Start => kept.drain(n..),
+    };
     // Inverse-covariance weighted mean.
     let mut info = Matrix2::zeros();
     let mut acc = Vector2::zeros();
     let (mut sq, mut n) = (0.0, 0usize);
     for f in &kept {
-        let c = Matrix2::new(
-            f.covariance_m2[0][0],
-            f.covariance_m2[0][1],
-            f.covariance_m2[1][0],
-            f.covariance_m2[1][1],
-        );
-        if let Some(ci) = c.try_inverse() {
+        if let Some(ci) = matrix(&f.covariance_m2).try_inverse() {
             info += ci;
             acc += ci * Vector2::from(f.pos_m);
         }
@@ -272,6 +316,35 @@ fn fuse(imu: Vector2<f64>, us: Vector2<f64>, s: &UltrasoundSettings) -> Vector2<
     })
 }
 
+fn matrix(c: &[[f64; 2]; 2]) -> Matrix2<f64> {
+    Matrix2::new(c[0][0], c[0][1], c[1][0], c[1][1])
+}
+
+/// Inverse-covariance fusion: x = (Σ_I⁻¹ + Σ_U⁻¹)⁻¹ (Σ_I⁻¹ imu + Σ_U⁻¹ us). Σ_U is the sum of the two fixes'
+/// covariances (the step is their difference) plus the model error; Σ_I has its axes along and across the IMU
+/// step. Falls back to the IMU step if a covariance cannot be inverted.
+fn fuse_covariance(
+    imu: Vector2<f64>,
+    us: Vector2<f64>,
+    fixes_cov_m2: Matrix2<f64>,
+    s: &UltrasoundSettings,
+) -> Vector2<f64> {
+    let len = imu.norm();
+    let along = if len > 1e-9 { imu / len } else { Vector2::x() };
+    let cross = Vector2::new(-along.y, along.x);
+    let sa = s.imu_along_error_fraction * len + s.error_floor_m;
+    let sc = s.imu_cross_error_fraction * len + s.error_floor_m;
+    let cov_imu = along * along.transpose() * (sa * sa) + cross * cross.transpose() * (sc * sc);
+    let cov_us = fixes_cov_m2 + Matrix2::identity() * (s.us_model_error_m * s.us_model_error_m);
+    match (cov_imu.try_inverse(), cov_us.try_inverse()) {
+        (Some(wi), Some(wu)) => match (wi + wu).try_inverse() {
+            Some(c) => c * (wi * imu + wu * us),
+            None => imu,
+        },
+        _ => imu,
+    }
+}
+
 /// Run the IMU/US system on a tracked trajectory: per step the fixes and the fused step, and the trajectory
 /// with the fused steps fed back (positions shifted by the accumulated correction, interpolated over swings).
 pub fn apply_ultrasound(
@@ -284,6 +357,9 @@ pub fn apply_ultrasound(
     let nf = geo.forward_receivers.len();
     let nb = geo.backward_receivers.len();
     let steps = &traj.steps;
+    // Receivers are placed at pulse times in the swing, where the INS still carries the drift the next stance's
+    // ZUPTs remove; the step positions are taken after them.
+    let placed = traj.with_swing_drift_removed();
     let mut out = Vec::new();
     let mut corrected: Vec<Vector2<f64>> = Vec::with_capacity(steps.len());
     if let Some(s0) = steps.first() {
@@ -305,23 +381,25 @@ pub fn apply_ultrasound(
         let t_start = traj.time_s[this.stance_first];
         let a = window_fix(
             frames,
-            traj,
+            &placed,
             settings,
             1,
             0..nf,
             t_end + settings.right_landing_delay_s,
             (t_end + settings.after_stance_s).min(t_start),
             prev.pos_in_nav_m[2],
+            StillAt::End,
         );
         let b = window_fix(
             frames,
-            traj,
+            &placed,
             settings,
             0,
             nf..nf + nb,
             (t_start - settings.before_stance_s).max(t_end),
             t_start + 0.1,
             this.pos_in_nav_m[2],
+            StillAt::Start,
         );
         let mut reason = None;
         let mut us = None;
@@ -352,8 +430,16 @@ pub fn apply_ultrasound(
             }
         }
         let used = us.is_some() && reason.is_none();
-        let fused = match (used, us) {
-            (true, Some(u)) => fuse(imu, u, settings),
+        let fused = match (used, us, &a, &b) {
+            (true, Some(u), Some(fa), Some(fb)) => match settings.fusion {
+                StepFusion::Paper => fuse(imu, u, settings),
+                StepFusion::Covariance => fuse_covariance(
+                    imu,
+                    u,
+                    matrix(&fa.covariance_m2) + matrix(&fb.covariance_m2),
+                    settings,
+                ),
+            },
             _ => imu,
         };
         let prev_corrected = *corrected.last().expect("step 0");
@@ -373,4 +459,43 @@ pub fn apply_ultrasound(
     let xy: Vec<[f64; 2]> = corrected.iter().map(|c| [c.x, c.y]).collect();
     let t = traj.moved_to_steps(&xy);
     Ok((t, out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn covariance_fusion_takes_each_axis_from_the_sensor_that_measures_it_better() {
+        let s = UltrasoundSettings::default();
+        // A 1.2 m step along x. The ultrasound step is 2 cm longer and 4 cm to the side; its fixes are tight
+        // along the step (3 mm) and loose across it (5 cm).
+        let imu = Vector2::new(1.2, 0.0);
+        let us = Vector2::new(1.22, 0.04);
+        let cov = Matrix2::new(0.003f64.powi(2), 0.0, 0.0, 0.05f64.powi(2));
+        let f = fuse_covariance(imu, us, cov, &s);
+        // Along: σ_US = sqrt(3² + 5²) mm = 5.8 mm against σ_IMU = 1 % of 1.2 m + 5 mm = 17 mm.
+        let (su, si) = (
+            (0.003f64.powi(2) + s.us_model_error_m.powi(2)).sqrt(),
+            s.imu_along_error_fraction * 1.2 + s.error_floor_m,
+        );
+        let w = si.powi(2) / (si.powi(2) + su.powi(2));
+        assert!((f.x - (1.2 + 0.02 * w)).abs() < 1e-12, "{f}");
+        assert!(f.x > 1.217);
+        // Across: the IMU's 11 mm beats the ultrasound's 50 mm.
+        assert!(f.y.abs() < 0.003, "{f}");
+        // A useless ultrasound step leaves the IMU step; a perfect one replaces it.
+        let huge = Matrix2::identity() * 1e6;
+        assert!((fuse_covariance(imu, us, huge, &s) - imu).norm() < 1e-6);
+        let exact = UltrasoundSettings {
+            us_model_error_m: 1e-9,
+            ..s.clone()
+        };
+        let tiny = Matrix2::identity() * 1e-18;
+        assert!((fuse_covariance(imu, us, tiny, &exact) - us).norm() < 1e-6);
+        // The paper's fusion weights each nav axis by displacement: with the IMU's 5 % against 2 %, the
+        // ultrasound dominates both axes here.
+        let p = fuse(imu, us, &s);
+        assert!(p.x > 1.21 && p.y > 0.01, "{p}");
+    }
 }
