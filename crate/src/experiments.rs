@@ -284,15 +284,104 @@ pub fn imu_us_trial(
     if sim.recording.ultrasound.is_empty() {
         return Ok(None);
     }
-    let settings = crate::ultrasound::UltrasoundSettings {
-        geometry: scene.sensors.ultrasound.geometry.clone(),
-        ..Default::default()
-    };
+    let settings = trial_ultrasound_settings(scene);
     let (corrected, steps) =
         crate::ultrasound::apply_ultrasound(imu, &sim.recording.ultrasound, &settings)?;
     let mut report = evaluate(scene, seed, "IMU/US", sim, &corrected)?;
     report.ultrasound_steps = Some([steps.iter().filter(|s| s.used).count(), steps.len()]);
     Ok(Some((corrected, steps, report)))
+}
+
+/// The ultrasound settings a simulated trial uses: the defaults with the scene's geometry, and `fusion`.
+pub fn trial_ultrasound_settings(scene: &Scene) -> crate::ultrasound::UltrasoundSettings {
+    crate::ultrasound::UltrasoundSettings {
+        geometry: scene.sensors.ultrasound.geometry.clone(),
+        ..Default::default()
+    }
+}
+
+/// The IMU/US system's "ekf" method on a simulated walk (`None` without ultrasound): the inter-foot ranges as
+/// EKF updates inside the tracker, evaluated like the others.
+pub fn imu_us_ekf_trial(
+    scene: &Scene,
+    seed: u64,
+    sim: &Simulation,
+    settings: &TrackerSettings,
+) -> Result<Option<(Trajectory, TrialReport)>> {
+    if sim.recording.ultrasound.is_empty() {
+        return Ok(None);
+    }
+    let samples = calibrate_and_average(&sim.recording, None)?;
+    let t = crate::tracker::track_with_range_updates(
+        &samples,
+        sim.recording.proximity.as_ref(),
+        &sim.recording.ultrasound,
+        settings,
+        &trial_ultrasound_settings(scene),
+    )?;
+    let report = evaluate(scene, seed, "IMU/US (EKF ranges)", sim, &t)?;
+    Ok(Some((t, report)))
+}
+
+/// The two IMU/US methods side by side on the same trials: the paper's step fusion (default covariance
+/// weighting, and §2.5's rule) and the inter-foot range update in the EKF, as Markdown.
+pub fn markdown_us_methods(
+    type1: &Scene,
+    type2: &Scene,
+    seeds: &[u64],
+    settings: &TrackerSettings,
+) -> Result<String> {
+    let mut s = String::from(
+        "**IMU/US methods on the same trials.** Step fusion with covariance weights (the default), with §2.5's \
+         displacement weights, and the inter-foot ranges as EKF updates (beyond the paper). Type 1: cumulative \
+         absolute error; Type 2: loop misclosure.\n\n\
+         | scene | seed | IMU (m) | fusion, covariance | fusion, paper | EKF ranges | range updates applied / rejected |\n\
+         |---|---|---|---|---|---|---|\n",
+    );
+    for (scene, type1_scene) in [(type1, true), (type2, false)] {
+        for &seed in seeds {
+            let sim = simulate(scene, seed)?;
+            let samples = calibrate_and_average(&sim.recording, None)?;
+            let t = track(&samples, sim.recording.proximity.as_ref(), settings)?;
+            let figure = |r: &TrialReport| {
+                if type1_scene {
+                    r.errors.cumulative_m
+                } else {
+                    r.misclosure.horizontal_m
+                }
+            };
+            let imu = evaluate(scene, seed, "IMU", &sim, &t)?;
+            let mut fused = Vec::new();
+            for fusion in [
+                crate::ultrasound::StepFusion::Covariance,
+                crate::ultrasound::StepFusion::Paper,
+            ] {
+                let us = crate::ultrasound::UltrasoundSettings {
+                    fusion,
+                    ..trial_ultrasound_settings(scene)
+                };
+                let (c, _) =
+                    crate::ultrasound::apply_ultrasound(&t, &sim.recording.ultrasound, &us)?;
+                fused.push(figure(&evaluate(scene, seed, "IMU/US", &sim, &c)?));
+            }
+            let Some((ekf_t, ekf)) = imu_us_ekf_trial(scene, seed, &sim, settings)? else {
+                continue;
+            };
+            let d = ekf_t.diagnostics.range_aiding.unwrap_or_default();
+            let _ = writeln!(
+                s,
+                "| {} | {seed} | {:.3} | {:.3} | {:.3} | {:.3} | {} / {} |",
+                scene.name,
+                figure(&imu),
+                fused[0],
+                fused[1],
+                figure(&ekf),
+                d.updates,
+                d.rejected
+            );
+        }
+    }
+    Ok(s)
 }
 
 /// The paper's Table 1 (Type 1): cumulative absolute error (m) and percentage error, IMU / IMU-US / IUP.
@@ -710,9 +799,11 @@ pub fn results_markdown(
     let eval = evaluate_all(type1, type2, seeds, settings)?;
     let ablation = sensor_ablation(type1, type2, seeds, settings)?;
     let scaling = markdown_error_scaling(type1, type2, seeds, &[5.0, 10.0], settings)?;
+    let methods = markdown_us_methods(type1, type2, seeds, settings)?;
     Ok(format!(
-        "{}\n{}\n{}",
+        "{}\n{}\n{}\n{}",
         markdown_tables(&eval),
+        methods,
         scaling,
         markdown_ablation(&ablation)
     ))

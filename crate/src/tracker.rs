@@ -8,7 +8,7 @@ use crate::ins::ekf::wrap_angle;
 use crate::ins::state::POS;
 use crate::ins::strapdown::attitude_from_gravity;
 use crate::ins::{EkfSettings, ErrorStateEkf, NavState};
-use crate::recording::Proximity;
+use crate::recording::{Proximity, UltrasoundFrame};
 use crate::stance::{DetectorInput, StanceDecision, StanceDetector, StanceSettings};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -97,6 +97,8 @@ pub struct Diagnostics {
     pub final_gyro_bias_radps: [f64; 3],
     /// Final accelerometer bias estimate, m/s^2.
     pub final_accel_bias_mps2: [f64; 3],
+    /// Inter-foot range updates, when the tracker ran with them ([`track_with_range_updates`]).
+    pub range_aiding: Option<crate::ultrasound::RangeAidingDiagnostics>,
 }
 
 /// Batch output, struct-of-arrays.
@@ -323,6 +325,8 @@ pub struct Tracker {
     diagnostics: Diagnostics,
     nis_sum: f64,
     finished: bool,
+    /// Inter-foot range updates and the pulses waiting for their sample time.
+    ranging: Option<(crate::ultrasound::RangeAiding, VecDeque<UltrasoundFrame>)>,
 }
 
 impl Tracker {
@@ -354,7 +358,45 @@ impl Tracker {
             diagnostics: Diagnostics::default(),
             nis_sum: 0.0,
             finished: false,
+            ranging: None,
         })
+    }
+
+    /// Also apply the inter-foot ranges as EKF updates ([`crate::ultrasound::range_aiding`]); pulses come in
+    /// by [`Tracker::push_ultrasound`].
+    pub fn with_range_updates(
+        mut self,
+        settings: &crate::ultrasound::UltrasoundSettings,
+    ) -> Result<Self> {
+        self.ranging = Some((
+            crate::ultrasound::RangeAiding::new(settings)?,
+            VecDeque::new(),
+        ));
+        Ok(self)
+    }
+
+    /// Add one ultrasound pulse (times must not decrease). It is applied when the filter reaches its time.
+    /// Without [`Tracker::with_range_updates`] it is ignored.
+    pub fn push_ultrasound(&mut self, frame: &UltrasoundFrame) -> Result<()> {
+        let Some((_, queue)) = self.ranging.as_mut() else {
+            return Ok(());
+        };
+        if !frame.time_s.is_finite() {
+            return Err(setting("ultrasound.time_s", "not a finite time"));
+        }
+        if let Some(last) = queue.back() {
+            if frame.time_s < last.time_s {
+                return Err(setting(
+                    "ultrasound.time_s",
+                    format!(
+                        "pulse at {} s is before the previous one at {} s",
+                        frame.time_s, last.time_s
+                    ),
+                ));
+            }
+        }
+        queue.push_back(frame.clone());
+        Ok(())
     }
 
     /// Add one calibrated sample. Times must increase; every value must be finite.
@@ -439,6 +481,7 @@ impl Tracker {
         } else {
             0.0
         };
+        d.range_aiding = self.ranging.as_ref().map(|(a, _)| a.diagnostics());
         d
     }
 
@@ -527,6 +570,12 @@ impl Tracker {
             }
             self.stance_times_s.push(input.time_s);
         }
+        if let Some((aiding, queue)) = self.ranging.as_mut() {
+            while queue.front().is_some_and(|p| p.time_s <= input.time_s) {
+                let pulse = queue.pop_front().expect("checked");
+                aiding.pulse(&pulse, &mut f.nav, &mut f.ekf);
+            }
+        }
         self.diagnostics.samples += 1;
         self.out_samples.push(TrackSample {
             index,
@@ -594,6 +643,9 @@ impl Tracker {
         };
         self.last_step = Some(step);
         self.out_steps.push(step);
+        if let (Some((aiding, _)), Some(t)) = (self.ranging.as_mut(), self.prev_time_s) {
+            aiding.stance_ended(t, pos.z, heading);
+        }
     }
 }
 
@@ -601,6 +653,27 @@ impl Tracker {
 pub fn track(
     samples: &ImuSamples,
     proximity: Option<&Proximity>,
+    settings: &TrackerSettings,
+) -> Result<Trajectory> {
+    track_inner(samples, proximity, None, settings)
+}
+
+/// Batch API with the inter-foot ranges as EKF updates (the IMU/US system's "ekf" method): the tracker with
+/// [`Tracker::with_range_updates`], every pulse pushed before the samples (they are applied at their times).
+pub fn track_with_range_updates(
+    samples: &ImuSamples,
+    proximity: Option<&Proximity>,
+    pulses: &[UltrasoundFrame],
+    settings: &TrackerSettings,
+    ultrasound: &crate::ultrasound::UltrasoundSettings,
+) -> Result<Trajectory> {
+    track_inner(samples, proximity, Some((pulses, ultrasound)), settings)
+}
+
+fn track_inner(
+    samples: &ImuSamples,
+    proximity: Option<&Proximity>,
+    ranging: Option<(&[UltrasoundFrame], &crate::ultrasound::UltrasoundSettings)>,
     settings: &TrackerSettings,
 ) -> Result<Trajectory> {
     let n = samples.time_s.len();
@@ -615,6 +688,12 @@ pub fn track(
         return Err(setting("samples.time_s", "times do not increase"));
     }
     let mut tracker = Tracker::new(settings, 1.0 / dt)?;
+    if let Some((pulses, us)) = ranging {
+        tracker = tracker.with_range_updates(us)?;
+        for p in pulses {
+            tracker.push_ultrasound(p)?;
+        }
+    }
     let mut out = Trajectory::with_capacity(n);
     for i in 0..n {
         let prox = proximity.map(|p| [p.toe_m[i], p.heel_m[i]]);

@@ -482,3 +482,49 @@ fn ultrasound_step_lengths_match_the_truth_to_about_a_centimetre() {
         assert!(mean(&us_err) < 0.015, "seed {seed}: {:.4} m", mean(&us_err));
     }
 }
+
+#[test]
+fn inter_foot_range_updates_run_inside_the_filter_and_keep_the_steps() {
+    let sc = scene("type1-gait-lab");
+    let us = footpath::experiments::trial_ultrasound_settings(&sc);
+    let sim = simulate(&sc, 1).unwrap();
+    let samples = calibrate_and_average(&sim.recording, None).unwrap();
+    let prox = sim.recording.proximity.as_ref();
+    let settings = TrackerSettings::default();
+    let plain = track(&samples, prox, &settings).unwrap();
+    let aided = footpath::tracker::track_with_range_updates(
+        &samples,
+        prox,
+        &sim.recording.ultrasound,
+        &settings,
+        &us,
+    )
+    .unwrap();
+    let d = aided.diagnostics.range_aiding.clone().expect("aiding ran");
+    println!("{d:?}");
+    assert!(plain.diagnostics.range_aiding.is_none());
+    // About one update per left step where the beams meet (10-12 of 25 on this walk), innovations consistent
+    // with R (the NIS of 4-5 ranges averages 4-5 when it fits).
+    assert!(d.anchors >= 10 && d.updates >= 8, "{d:?}");
+    assert!(d.rejected <= 2, "{d:?}");
+    assert!(d.mean_nis > 1.0 && d.mean_nis < 10.0, "{d:?}");
+    assert!(d.mean_rms_innovation_m < 0.03, "{d:?}");
+    // The same steps are found and every position is finite; each step length stays within 3 cm of the truth.
+    assert_eq!(aided.steps.len(), plain.steps.len());
+    assert!(aided.pos_in_nav_m.iter().flatten().all(|v| v.is_finite()));
+    let truth = &sim.truth.left_steps;
+    for k in 1..truth.len() {
+        let (p, q) = (truth[k - 1].pos_in_nav_m, truth[k].pos_in_nav_m);
+        let e = aided.steps[k].length_m - (q[0] - p[0]).hypot(q[1] - p[1]);
+        assert!(e.abs() < 0.03, "step {k}: {e:+.4} m");
+    }
+    // Pulses out of time order are refused with the setting named.
+    let mut tr = footpath::tracker::Tracker::new(&settings, 200.0)
+        .unwrap()
+        .with_range_updates(&us)
+        .unwrap();
+    let f = &sim.recording.ultrasound;
+    tr.push_ultrasound(&f[5]).unwrap();
+    let err = tr.push_ultrasound(&f[4]).unwrap_err().to_string();
+    assert!(err.contains("ultrasound.time_s"), "{err}");
+}

@@ -103,3 +103,29 @@ test('a calibration session calibrates in Node, and the file applies to a record
   assert.throws(() => flat.calibrate({ min_rotations: 3, colour: 1 }), /unknown field `colour`/);
   for (const o of [cal, session, t, flat]) o.free();
 });
+
+test('IMU/US on a recording: the fusion and the EKF range updates, with errors that name the problem', async () => {
+  const { readFileSync } = await import('node:fs');
+  const scene = readFileSync(new URL('../../www/scenes/type1-gait-lab.json', import.meta.url), 'utf8');
+  const capture = footpath.simulatedCapture('type1-gait-lab.json', scene, 1, 0);
+  const rec = footpath.importCapture('walk.bin', capture);
+  const imu = rec.track(null, undefined);
+  const fused = rec.trackImuUs(null, null, 'fusion', undefined);
+  const steps = fused.ultrasoundSteps();
+  assert.equal(steps.length, imu.summary().steps); // one per step after the standing start
+  const used = steps.filter((s) => s.used);
+  assert.ok(used.length >= 8, `${used.length} steps used ultrasound`);
+  assert.ok(steps.filter((s) => !s.used).every((s) => typeof s.reason === 'string' && s.reason.length > 0));
+  // The paper's weighting is a setting away, and gives a different walk.
+  const paper = rec.trackImuUs(null, { fusion: 'paper' }, 'fusion', undefined);
+  assert.notDeepEqual(Array.from(paper.positionsM()), Array.from(fused.positionsM()));
+  const ekf = rec.trackImuUs(null, null, 'ekf', undefined);
+  const d = ekf.summary().diagnostics.range_aiding;
+  assert.ok(d.updates >= 8 && d.mean_nis > 0, JSON.stringify(d));
+  assert.equal(ekf.ultrasoundSteps(), null);
+  assert.ok(Array.from(ekf.positionsM()).every(Number.isFinite));
+  assert.throws(() => rec.trackImuUs(null, null, 'magic', undefined), /IMU\/US method: "magic"/);
+  assert.throws(() => rec.trackImuUs(null, { settled_fixes: 0 }, 'fusion', undefined), /ultrasound\.settled_fixes/);
+  const demo = footpath.importCsv('short_walk.csv', demoBytes(), null);
+  assert.throws(() => demo.trackImuUs(null, null, 'fusion', undefined), /no ultrasound frames/);
+});

@@ -322,6 +322,109 @@ impl ErrorStateEkf {
     }
 }
 
+/// Outcome of an inter-foot range update.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RangeUpdateReport {
+    /// Ranges in the update.
+    pub ranges: usize,
+    /// RMS innovation, m.
+    pub rms_innovation_m: f64,
+    /// Normalised innovation squared.
+    pub nis: f64,
+    /// Whether it was applied (false: the NIS gate rejected it).
+    pub applied: bool,
+}
+
+/// Horizontal range from a receiver on the foot to a point in the nav frame, and its Jacobian row.
+/// h = |P(p + C r_b) − L| with P the horizontal projection. Under δp and C_true = exp([δφ]×) C the receiver
+/// moves by δp + δφ × (C r_b), so with u the horizontal unit vector towards the receiver:
+/// ∂h/∂δp = uᵀ and ∂h/∂δφ = ((C r_b) × u)ᵀ.
+pub fn horizontal_range(
+    nav: &NavState,
+    receiver_in_body_m: &Vector3<f64>,
+    point_in_nav_m: &[f64; 2],
+) -> (f64, Vector3<f64>, Vector3<f64>) {
+    let arm = nav.nav_from_body * receiver_in_body_m;
+    let at = nav.pos_in_nav_m + arm;
+    let d = Vector3::new(at.x - point_in_nav_m[0], at.y - point_in_nav_m[1], 0.0);
+    let h = d.norm();
+    let u = if h > 1e-9 { d / h } else { Vector3::zeros() };
+    (h, u, arm.cross(&u))
+}
+
+impl ErrorStateEkf {
+    /// Inter-foot range update (beyond the paper): horizontal ranges `ranges_m` from receivers on this foot to a
+    /// point on the other foot whose horizontal position `point_in_nav_m` is known with covariance
+    /// `point_cov_m2`. R = σ² I + U Σ_L Uᵀ (the point's error is common to all ranges; U stacks the unit
+    /// vectors). Dense update, P⁺ = P − K S Kᵀ, symmetrised. Rejected when the NIS exceeds `nis_gate`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn range_update(
+        &mut self,
+        nav: &mut NavState,
+        receivers_in_body_m: &[Vector3<f64>],
+        ranges_m: &[f64],
+        point_in_nav_m: &[f64; 2],
+        point_cov_m2: &nalgebra::Matrix2<f64>,
+        range_var_m2: f64,
+        nis_gate: f64,
+    ) -> Option<RangeUpdateReport> {
+        let m = ranges_m.len().min(receivers_in_body_m.len());
+        if m == 0 {
+            return None;
+        }
+        let p = self.covariance();
+        let mut h = nalgebra::DMatrix::<f64>::zeros(m, N);
+        let mut y = nalgebra::DVector::<f64>::zeros(m);
+        let mut u2 = nalgebra::DMatrix::<f64>::zeros(m, 2);
+        for i in 0..m {
+            let (pred, u, d_att) = horizontal_range(nav, &receivers_in_body_m[i], point_in_nav_m);
+            y[i] = ranges_m[i] - pred;
+            for k in 0..3 {
+                h[(i, POS.start + k)] = u[k];
+                h[(i, ATT.start + k)] = d_att[k];
+            }
+            u2[(i, 0)] = u.x;
+            u2[(i, 1)] = u.y;
+        }
+        let r = nalgebra::DMatrix::<f64>::identity(m, m) * range_var_m2
+            + &u2 * point_cov_m2 * u2.transpose();
+        let ph = nalgebra::DMatrix::<f64>::from_fn(N, N, |r, c| p[(r, c)]) * h.transpose();
+        let s = &h * &ph + r;
+        let s_inv = s.clone().try_inverse()?;
+        let nis = (y.transpose() * &s_inv * &y)[0];
+        let rms = (y.norm_squared() / m as f64).sqrt();
+        if !nis.is_finite() || nis > nis_gate {
+            return Some(RangeUpdateReport {
+                ranges: m,
+                rms_innovation_m: rms,
+                nis,
+                applied: false,
+            });
+        }
+        let k = &ph * &s_inv;
+        let dp = &k * &s * k.transpose();
+        let dx_all = &k * &y;
+        for bi in 0..5 {
+            for bj in 0..5 {
+                for (a, b) in (0..3).flat_map(|a| (0..3).map(move |b| (a, b))) {
+                    let (r, c) = (3 * bi + a, 3 * bj + b);
+                    self.p[bi][bj][(a, b)] = p[(r, c)] - 0.5 * (dp[(r, c)] + dp[(c, r)]);
+                }
+            }
+        }
+        let dx: [Vector3<f64>; 5] = std::array::from_fn(|b| {
+            Vector3::new(dx_all[3 * b], dx_all[3 * b + 1], dx_all[3 * b + 2])
+        });
+        inject(nav, &dx);
+        Some(RangeUpdateReport {
+            ranges: m,
+            rms_innovation_m: rms,
+            nis,
+            applied: true,
+        })
+    }
+}
+
 /// ∂ψ/∂δφ for ψ = atan2(C_10, C_00) under C_true = exp([δφ]×) C:
 /// dψ = δφ_z − (C_00 C_20 δφ_x + C_10 C_20 δφ_y) / (C_00² + C_10²).
 pub fn yaw_jacobian(nav: &NavState) -> Vector3<f64> {
@@ -458,6 +561,91 @@ mod tests {
                 h[j]
             );
         }
+    }
+
+    #[test]
+    fn range_jacobian_matches_finite_differences() {
+        let est = nav();
+        let rx = Vector3::new(-0.1, 0.045, 0.015);
+        let point = [1.4, -1.7];
+        let (h0, dp, da) = horizontal_range(&est, &rx, &point);
+        let eps = 1e-7;
+        for (b, analytic) in [(B_POS, dp), (B_ATT, da)] {
+            for j in 0..3 {
+                let mut dx = [Vector3::zeros(); 5];
+                dx[b][j] = eps;
+                let mut t = est;
+                inject(&mut t, &dx);
+                let numeric = (horizontal_range(&t, &rx, &point).0 - h0) / eps;
+                assert!(
+                    (numeric - analytic[j]).abs() < 1e-6,
+                    "block {b} [{j}]: analytic {} numeric {numeric}",
+                    analytic[j]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn range_update_equals_a_dense_kalman_update_and_pulls_towards_the_ranges() {
+        let p0 = random_spd(11);
+        let mut ekf = with_covariance(&p0);
+        let mut est = nav();
+        let receivers = [
+            Vector3::new(-0.075, 0.045, 0.015),
+            Vector3::new(-0.095, 0.025, 0.015),
+            Vector3::new(-0.105, 0.0, 0.015),
+        ];
+        let point = [0.6, -2.3];
+        // Ranges from a foot 2 cm further along x than the estimate.
+        let mut truth = est;
+        truth.pos_in_nav_m.x += 0.02;
+        let ranges: Vec<f64> = receivers
+            .iter()
+            .map(|r| horizontal_range(&truth, r, &point).0)
+            .collect();
+        let cov = nalgebra::Matrix2::new(1e-5, 2e-6, 2e-6, 4e-5);
+        let var = 0.004f64.powi(2);
+        let before = est;
+        let report = ekf
+            .range_update(&mut est, &receivers, &ranges, &point, &cov, var, 1e9)
+            .unwrap();
+        assert!(report.applied && report.ranges == 3);
+        // Dense reference: K = P Hᵀ S⁻¹, P⁺ = (I − K H) P.
+        let h = SMatrix::<f64, 3, N>::from_fn(|i, c| {
+            let (_, dp, da) = horizontal_range(&before, &receivers[i], &point);
+            match c {
+                c if POS.contains(&c) => dp[c - POS.start],
+                c if ATT.contains(&c) => da[c - ATT.start],
+                _ => 0.0,
+            }
+        });
+        let u = SMatrix::<f64, 3, 2>::from_fn(|i, k| h[(i, POS.start + k)]);
+        let r = nalgebra::Matrix3::identity() * var + u * cov * u.transpose();
+        let s = h * p0 * h.transpose() + r;
+        let k = p0 * h.transpose() * s.try_inverse().unwrap();
+        let want = (SMatrix::<f64, N, N>::identity() - k * h) * p0;
+        let got = ekf.covariance();
+        assert!((got - want).abs().max() < 1e-12);
+        assert!((got - got.transpose()).abs().max() == 0.0);
+        let y = nalgebra::Vector3::from_fn(|i, _| {
+            ranges[i] - horizontal_range(&before, &receivers[i], &point).0
+        });
+        let dx = k * y;
+        assert!(
+            (est.pos_in_nav_m - before.pos_in_nav_m - dx.fixed_rows::<3>(POS.start)).norm() < 1e-12
+        );
+        // Moved towards the true position along x.
+        assert!(est.pos_in_nav_m.x > before.pos_in_nav_m.x);
+        // A gate below the NIS leaves state and covariance alone.
+        let mut ekf2 = with_covariance(&p0);
+        let mut est2 = before;
+        let r2 = ekf2
+            .range_update(&mut est2, &receivers, &ranges, &point, &cov, var, 1e-9)
+            .unwrap();
+        assert!(!r2.applied);
+        assert_eq!(est2.pos_in_nav_m, before.pos_in_nav_m);
+        assert!((ekf2.covariance() - p0).abs().max() == 0.0);
     }
 
     fn random_spd(seed: u64) -> SMatrix<f64, N, N> {

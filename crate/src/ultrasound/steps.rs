@@ -182,6 +182,48 @@ fn attitude(t: &Trajectory, i: usize) -> UnitQuaternion<f64> {
     UnitQuaternion::new_normalize(nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]))
 }
 
+/// One pulse's ranges to the receivers of `receivers`, placed in the nav frame by the pose (`pos`, `att`).
+pub(crate) struct PulseRanges {
+    /// Receivers, horizontal position, m, nav.
+    pub receivers_xy_m: Vec<[f64; 2]>,
+    /// One-way ranges reduced to the horizontal at the transmitter's height `tx_z`, m; `None` where no echo.
+    pub ranges_m: Vec<Option<f64>>,
+    /// Sum of the receivers' horizontal pointing directions (which side the transmitter is on).
+    pub ahead: [f64; 2],
+}
+
+pub(crate) fn pulse_ranges(
+    f: &UltrasoundFrame,
+    pos: &Vector3<f64>,
+    att: &UnitQuaternion<f64>,
+    rx: &[super::Transducer],
+    receivers: std::ops::Range<usize>,
+    tx_z: f64,
+    speed_of_sound_mps: f64,
+) -> PulseRanges {
+    let mut out = PulseRanges {
+        receivers_xy_m: Vec::with_capacity(receivers.len()),
+        ranges_m: Vec::with_capacity(receivers.len()),
+        ahead: [0.0; 2],
+    };
+    for k in receivers {
+        let r = &rx[k];
+        let at = pos + att * Vector3::from(r.pos_in_body_m);
+        let dir = att * Vector3::from(r.direction_in_body());
+        out.ahead[0] += dir.x;
+        out.ahead[1] += dir.y;
+        out.receivers_xy_m.push([at.x, at.y]);
+        // One-way time of flight to a horizontal range at the transmitter's height.
+        let range = f.tof_us.get(k).copied().flatten().and_then(|tof| {
+            let slant = tof * 1e-6 * speed_of_sound_mps;
+            let dz = tx_z - at.z;
+            (slant > dz.abs()).then(|| (slant * slant - dz * dz).sqrt())
+        });
+        out.ranges_m.push(range);
+    }
+    out
+}
+
 /// Which end of a fix window has the right foot standing still.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum StillAt {
@@ -220,24 +262,9 @@ fn window_fix(
         };
         let q = attitude(traj, i);
         let p = Vector3::from(traj.pos_in_nav_m[i]);
-        let mut pos = Vec::new();
-        let mut ranges = Vec::new();
-        let mut ahead = Vector2::zeros();
-        for k in receivers.clone() {
-            let r = &rx[k];
-            let at = p + q * Vector3::from(r.pos_in_body_m);
-            let dir = q * Vector3::from(r.direction_in_body());
-            ahead += Vector2::new(dir.x, dir.y);
-            pos.push([at.x, at.y]);
-            // One-way time of flight to a horizontal range at the transmitter's height.
-            let range = f.tof_us.get(k).copied().flatten().and_then(|tof| {
-                let slant = tof * 1e-6 * c;
-                let dz = tx_z - at.z;
-                (slant > dz.abs()).then(|| (slant * slant - dz * dz).sqrt())
-            });
-            ranges.push(range);
-        }
-        match trilaterate(&pos, &ranges, ahead.into(), &settings.trilateration) {
+        let pr = pulse_ranges(f, &p, &q, &rx, receivers.clone(), tx_z, c);
+        let (pos, ranges, ahead) = (pr.receivers_xy_m, pr.ranges_m, pr.ahead);
+        match trilaterate(&pos, &ranges, ahead, &settings.trilateration) {
             Ok(fix) => fixes.push(fix),
             Err(e) => {
                 let name = match e {

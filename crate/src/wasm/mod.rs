@@ -258,7 +258,59 @@ impl RawRecording {
         };
         let samples: ImuSamples = calibrate_and_average(&self.rec, cal.as_ref()).map_err(js_err)?;
         let t = track(&samples, self.rec.proximity.as_ref(), &settings).map_err(js_err)?;
-        Ok(RawTrajectory { t })
+        Ok(RawTrajectory { t, us: None })
+    }
+    /// Run the IMU/US system (§2.5). `method` is `"fusion"` (a step from two fixes fused with the IMU step;
+    /// `ultrasoundSettings.fusion` picks the weighting) or `"ekf"` (the inter-foot ranges as EKF updates).
+    /// `settings`, `ultrasoundSettings` and `calibration` are optional. Errors when the recording has no
+    /// ultrasound.
+    #[wasm_bindgen(js_name = trackImuUs)]
+    pub fn track_imu_us(
+        &self,
+        settings: JsValue,
+        ultrasound_settings: JsValue,
+        method: &str,
+        calibration: Option<String>,
+    ) -> Result<RawTrajectory, JsError> {
+        let settings = settings_from(settings)?;
+        let us: crate::ultrasound::UltrasoundSettings =
+            if ultrasound_settings.is_undefined() || ultrasound_settings.is_null() {
+                Default::default()
+            } else {
+                from_json_value(&ultrasound_settings, "ultrasound settings")?
+            };
+        us.validate().map_err(js_err)?;
+        if self.rec.ultrasound.is_empty() {
+            return Err(js_err("IMU/US: the recording has no ultrasound frames"));
+        }
+        let cal = match calibration {
+            Some(text) => Some(CalibrationFile::from_json("calibration", &text).map_err(js_err)?),
+            None => None,
+        };
+        let samples: ImuSamples = calibrate_and_average(&self.rec, cal.as_ref()).map_err(js_err)?;
+        let prox = self.rec.proximity.as_ref();
+        match method {
+            "fusion" => {
+                let t = track(&samples, prox, &settings).map_err(js_err)?;
+                let (t, steps) = crate::ultrasound::apply_ultrasound(&t, &self.rec.ultrasound, &us)
+                    .map_err(js_err)?;
+                Ok(RawTrajectory { t, us: Some(steps) })
+            }
+            "ekf" => {
+                let t = crate::tracker::track_with_range_updates(
+                    &samples,
+                    prox,
+                    &self.rec.ultrasound,
+                    &settings,
+                    &us,
+                )
+                .map_err(js_err)?;
+                Ok(RawTrajectory { t, us: None })
+            }
+            other => Err(js_err(format!(
+                "IMU/US method: \"{other}\" is not one of \"fusion\", \"ekf\""
+            ))),
+        }
     }
 }
 
@@ -286,6 +338,8 @@ fn steps_flat(steps: &[Step]) -> Float64Array {
 #[wasm_bindgen]
 pub struct RawTrajectory {
     t: Trajectory,
+    /// The IMU/US fusion's per-step record, when it made this trajectory.
+    us: Option<Vec<crate::ultrasound::UltrasoundStep>>,
 }
 
 #[wasm_bindgen]
@@ -346,6 +400,16 @@ impl RawTrajectory {
     #[wasm_bindgen(js_name = stepList)]
     pub fn step_list(&self) -> Result<JsValue, JsError> {
         to_js(&self.t.steps)
+    }
+    /// The IMU/US fusion's steps (fixes, residuals, whether used and why not, the fused step), or `null` when
+    /// the trajectory did not come from `trackImuUs(..., "fusion")`. Range-update counters are in `summary()`'s
+    /// diagnostics (`range_aiding`).
+    #[wasm_bindgen(js_name = ultrasoundSteps)]
+    pub fn ultrasound_steps(&self) -> Result<JsValue, JsError> {
+        match &self.us {
+            Some(s) => to_js(s),
+            None => Ok(JsValue::NULL),
+        }
     }
     /// Diagnostics and a summary: distance, steps, loop misclosure.
     pub fn summary(&self) -> Result<JsValue, JsError> {

@@ -58,6 +58,13 @@ enum Command {
         /// Steps the particle filter runs on: `imu` or `imu-us` (the paper's chain; needs ultrasound).
         #[arg(long, default_value = "imu", value_parser = ["imu", "imu-us"])]
         iup_input: String,
+        /// How ultrasound enters: `fusion` (§2.5: a step from two fixes, fused with the IMU step; the weighting
+        /// is `fusion` in --us-config) or `ekf` (the inter-foot ranges as EKF updates, beyond the paper).
+        #[arg(long, default_value = "fusion", value_parser = ["fusion", "ekf"])]
+        us_method: String,
+        /// Ultrasound settings (JSON): geometry, trilateration, windows, fusion. `footpath settings --ultrasound`.
+        #[arg(long)]
+        us_config: Option<PathBuf>,
         /// Particle filter settings (JSON); absent fields keep the defaults. `footpath settings --particles`.
         #[arg(long)]
         pf_config: Option<PathBuf>,
@@ -115,8 +122,11 @@ enum Command {
     /// Print the default settings as JSON, with the paper's values.
     Settings {
         /// Print the particle filter's settings instead of the tracker's.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "ultrasound")]
         particles: bool,
+        /// Print the ultrasound (IMU/US) settings instead of the tracker's.
+        #[arg(long)]
+        ultrasound: bool,
     },
     /// Run the paper's experiments on simulated walks (3 seeded trials of Type 1 and Type 2) and print the
     /// analogues of Tables 1-3 beside the paper's numbers.
@@ -339,9 +349,14 @@ fn run(cli: Cli) -> Result<(), String> {
                 println!("wrote {}", out.display());
             }
         }
-        Command::Settings { particles } => {
+        Command::Settings {
+            particles,
+            ultrasound,
+        } => {
             let json = if particles {
                 serde_json::to_string_pretty(&footpath::map::particles::ParticleSettings::default())
+            } else if ultrasound {
+                serde_json::to_string_pretty(&footpath::ultrasound::UltrasoundSettings::default())
             } else {
                 serde_json::to_string_pretty(&TrackerSettings::default())
             };
@@ -527,33 +542,61 @@ fn run(cli: Cli) -> Result<(), String> {
             svg_scale,
             start,
             iup_input,
+            us_method,
+            us_config,
             pf_config,
             seed,
         } => {
             let settings = load_settings(&config)?;
+            let us_settings: footpath::ultrasound::UltrasoundSettings = match &us_config {
+                Some(p) => serde_json::from_slice(&read(p)?).map_err(|e| {
+                    format!(
+                        "{}:{}:{}: ultrasound settings: {e}",
+                        p.display(),
+                        e.line(),
+                        e.column()
+                    )
+                })?,
+                None => Default::default(),
+            };
             let (rec, calibration) = load_input(&input)?;
             let samples =
                 calibrate_and_average(&rec, calibration.as_ref()).map_err(|e| e.to_string())?;
-            let mut t =
-                track(&samples, rec.proximity.as_ref(), &settings).map_err(|e| e.to_string())?;
+            let wants_us = mode == "imu-us" || (mode == "iup" && iup_input == "imu-us");
+            if wants_us && rec.ultrasound.is_empty() {
+                return Err(format!(
+                    "{}: --mode {mode} with ultrasound needs ultrasound frames, and the recording has none",
+                    input.file.display()
+                ));
+            }
+            let mut t = if wants_us && us_method == "ekf" {
+                let t = footpath::tracker::track_with_range_updates(
+                    &samples,
+                    rec.proximity.as_ref(),
+                    &rec.ultrasound,
+                    &settings,
+                    &us_settings,
+                )
+                .map_err(|e| e.to_string())?;
+                let d = t.diagnostics.range_aiding.clone().unwrap_or_default();
+                println!(
+                    "ultrasound    {} range updates in the EKF ({} rejected by the NIS gate), mean NIS {:.2}, \
+                     RMS innovation {:.4} m; {} right-foot fixes",
+                    d.updates, d.rejected, d.mean_nis, d.mean_rms_innovation_m, d.anchors
+                );
+                t
+            } else {
+                track(&samples, rec.proximity.as_ref(), &settings).map_err(|e| e.to_string())?
+            };
             let iup = if mode == "iup" {
                 Some(load_iup_inputs(&map, svg_scale, &start, &pf_config)?)
             } else {
                 None
             };
-            if mode == "imu-us" || (mode == "iup" && iup_input == "imu-us") {
-                if rec.ultrasound.is_empty() {
-                    return Err(format!(
-                        "{}: --mode {mode} with ultrasound needs ultrasound frames, and the recording has none",
-                        input.file.display()
-                    ));
-                }
-                let (corrected, us) = footpath::ultrasound::apply_ultrasound(
-                    &t,
-                    &rec.ultrasound,
-                    &Default::default(),
-                )
-                .map_err(|e| e.to_string())?;
+            if wants_us && us_method == "fusion" {
+                let (corrected, us) =
+                    footpath::ultrasound::apply_ultrasound(&t, &rec.ultrasound, &us_settings)
+                        .map_err(|e| e.to_string())?;
                 let used = us.iter().filter(|s| s.used).count();
                 println!(
                     "ultrasound    {used} of {} steps corrected; the others use the IMU alone",
