@@ -3,6 +3,7 @@ import { initSimulate } from './simulate.js';
 import { initLive } from './live.js';
 import { initMapEditor } from './mapedit.js';
 import { initCalibrate, storedCalibration } from './calibrate.js';
+import { initSettings, storedSettings } from './settings.js';
 
 const $ = (id) => document.getElementById(id);
 const STEP_FIELDS = 8; // index, time, x, y, z, heading, length, heading change (docs/API.md)
@@ -12,14 +13,17 @@ let nextId = 1;
 const pending = new Map();
 let current = null; // last result
 let lastInput = null; // { name, bytes } for re-processing with another column map
+let lastRecording = null; // the recording on show, for re-processing with other settings
+let settingsInUse = storedSettings(); // null: the paper's defaults
 
 function process(name, bytes, columnMap) {
   const id = nextId++;
   lastInput = { name, bytes, run: (map) => process(name, bytes, map) };
+  lastRecording = lastInput;
   setStatus(`Processing ${name}…`);
   return new Promise((resolve) => {
     pending.set(id, resolve);
-    worker.postMessage({ id, name, bytes: bytes.slice(0), columnMap, calibration: storedCalibration() });
+    worker.postMessage({ id, name, bytes: bytes.slice(0), columnMap, settings: settingsInUse, calibration: storedCalibration() });
   });
 }
 
@@ -30,10 +34,30 @@ worker.onmessage = (event) => {
   pending.delete(msg.id);
   if (requested.delete(msg.id)) return;
   if (msg.type === 'result') show(msg);
-  else if (msg.type === 'needs-columns') openColumns(msg.header, msg.reason, null);
+  else if (msg.type === 'needs-columns') {
+    const known = rememberedMap(msg.header);
+    if (known && lastInput) { nextNote = ' Opened with the column map you confirmed for these columns before (Columns… changes it).'; lastInput.run(known); }
+    else openColumns(msg.header, msg.reason, null);
+  }
   else if (msg.type === 'error') setStatus(`Could not process ${msg.name}: ${msg.message}`, true);
 };
 worker.onerror = (e) => setStatus(`The processing worker failed: ${e.message}`, true);
+
+// Column maps confirmed in the dialog, kept per header (the exact column names), so a file of the same kind
+// opens directly the next time.
+const COLUMNS_KEY = 'footpath.columnMaps';
+const headerKey = (header) => header.join('\u001f');
+let nextNote = '';
+function rememberedMap(header) {
+  try { return JSON.parse(localStorage.getItem(COLUMNS_KEY) || '{}')[headerKey(header)] ?? null; } catch { return null; }
+}
+function rememberMap(header, map) {
+  try {
+    const all = JSON.parse(localStorage.getItem(COLUMNS_KEY) || '{}');
+    all[headerKey(header)] = map;
+    localStorage.setItem(COLUMNS_KEY, JSON.stringify(all));
+  } catch { /* storage unavailable: the dialog asks again next time */ }
+}
 
 function setStatus(text, isError = false) {
   const s = $('status');
@@ -46,7 +70,8 @@ function fmt(v, digits = 2) { return Number.isFinite(v) ? v.toFixed(digits) : '�
 function show(r) {
   current = r;
   const s = r.summary;
-  setStatus(`${r.name}: ${r.report.samples.toLocaleString()} samples processed${r.calibrated ? ', with the stored calibration' : ''}.`);
+  setStatus(`${r.name}: ${r.report.samples.toLocaleString()} samples processed${r.calibrated ? ', with the stored calibration' : ''}.${nextNote}`);
+  nextNote = '';
   const warnings = $('warnings');
   warnings.replaceChildren(...r.report.warnings.map((w) => Object.assign(document.createElement('li'), { textContent: w })));
   const d = s.diagnostics;
@@ -63,7 +88,7 @@ function show(r) {
     Object.assign(document.createElement('dt'), { textContent: k }),
     Object.assign(document.createElement('dd'), { textContent: v }),
   ]));
-  for (const id of ['columns-button', 'download-trajectory', 'download-steps']) $(id).disabled = false;
+  for (const id of ['columns-button', 'download-trajectory', 'download-steps', 'download-geojson', 'download-png']) $(id).disabled = false;
   drawTrajectory();
   drawTrace();
   document.body.dataset.state = 'processed';
@@ -218,7 +243,9 @@ function guess(header, kind, axis) {
   const re = new RegExp(`${kind}.*${axis}\\b|${kind}.*${axis}$`, 'i');
   return header.find((h) => re.test(h.replace(/\(.*\)/, '').trim()));
 }
+let dialogHeader = null;
 function openColumns(header, reason, map) {
+  dialogHeader = header;
   $('columns-reason').textContent = reason || 'Confirm or change which column holds what.';
   const imu = map?.imus?.[0];
   fillSelect($('time-column'), header, map?.time?.column ?? header.find((h) => /time|stamp/i.test(h)));
@@ -250,6 +277,7 @@ $('columns-dialog').addEventListener('close', () => {
       gyro: ['gx', 'gy', 'gz'].map((id) => $(id).value), gyro_unit: $('gyro-unit').value,
     }],
   };
+  if (dialogHeader?.length) rememberMap(dialogHeader, map);
   lastInput.run(map);
 });
 $('columns-button').addEventListener('click', () => current && openColumns(current.header, null, current.columnMap));
@@ -270,8 +298,8 @@ zone.addEventListener('drop', (e) => {
   if (f) openFile(f);
 });
 
-function download(name, text, type = 'text/csv') {
-  const url = URL.createObjectURL(new Blob([text], { type }));
+function download(name, content, type = 'text/csv') {
+  const url = URL.createObjectURL(content instanceof Blob ? content : new Blob([content], { type }));
   const a = Object.assign(document.createElement('a'), { href: url, download: name });
   a.click();
   setTimeout(() => URL.revokeObjectURL(url), 1000);
@@ -279,6 +307,8 @@ function download(name, text, type = 'text/csv') {
 const base = () => (current?.name ?? 'walk').replace(/\.[^.]*$/, '');
 $('download-trajectory').addEventListener('click', () => current && download(`${base()}-trajectory.csv`, current.trajectoryCsv));
 $('download-steps').addEventListener('click', () => current && download(`${base()}-steps.csv`, current.stepsCsv));
+$('download-geojson').addEventListener('click', () => current && download(`${base()}.geojson`, current.geojson, 'application/geo+json'));
+$('download-png').addEventListener('click', () => current && $('trajectory').toBlob((png) => png && download(`${base()}-trajectory.png`, png), 'image/png'));
 
 async function loadDemo() {
   const res = await fetch('demo/short_walk.csv');
@@ -301,3 +331,24 @@ const calibrateFromSession = initCalibrate(request, download, (header, reason, r
 initLive(download, calibrateFromSession);
 initMapEditor(download);
 loadDemo();
+initSettings(request, download, async (values) => {
+  const check = await request({ kind: 'check-settings', settings: values });
+  if (check.type !== 'settings-ok') return check.message;
+  settingsInUse = values;
+  if (lastRecording) {
+    const reply = await lastRecording.run(current?.columnMap ?? null);
+    if (reply.type === 'error') return reply.message;
+  }
+  return null;
+});
+
+// Offline use: a service worker keeps the page's files (sw.js). Pages opened from file:// have none.
+if ('serviceWorker' in navigator && location.protocol.startsWith('http')) {
+  navigator.serviceWorker.register('sw.js')
+    .then(() => navigator.serviceWorker.ready)
+    .then(() => {
+      $('offline-state').textContent = 'Saved for offline use: this page works without a network from now on.';
+      document.body.dataset.offline = 'ready';
+    })
+    .catch((e) => { $('offline-state').textContent = `Not available offline (${e.message}).`; });
+}

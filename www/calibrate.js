@@ -27,6 +27,17 @@ export function showCalibrationState() {
   $('forget-calibration').hidden = false;
 }
 
+/** Before any session: say what will appear here instead of an empty box. */
+function drawEmpty() {
+  const c = $('cal-trace');
+  const ctx = c.getContext('2d');
+  ctx.fillStyle = css('--panel'); ctx.fillRect(0, 0, c.width, c.height);
+  ctx.fillStyle = css('--muted'); ctx.font = '15px system-ui'; ctx.textAlign = 'center';
+  ctx.fillText('No session yet. Open a calibration session, or try a simulated one: its angular rate appears here,', c.width / 2, c.height / 2 - 10);
+  ctx.fillText('with the still poses shaded.', c.width / 2, c.height / 2 + 14);
+  ctx.textAlign = 'left';
+}
+
 function drawTrace() {
   const c = $('cal-trace');
   const ctx = c.getContext('2d');
@@ -136,6 +147,8 @@ export function initCalibrate(request, download, askColumns) {
     showCalibrationState();
   });
   window.addEventListener('resize', () => current && drawTrace());
+  matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => (current ? drawTrace() : drawEmpty()));
+  drawEmpty();
   showCalibrationState();
   // For the Live panel's wizard: solve from a session recorded live and keep the result.
   return async (name, bytes) => {

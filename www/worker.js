@@ -1,5 +1,5 @@
 // Processing runs here, off the main thread: import, track, and hand back flat typed arrays.
-import init, { importCsv, importCapture, readHeader, detectColumnMap, simulateTrial, simulateCalibrationSession } from './pkg/footpath.js';
+import init, { importCsv, importCapture, readHeader, detectColumnMap, simulateTrial, simulateCalibrationSession, defaultSettings, StreamTracker } from './pkg/footpath.js';
 
 // A byte capture of the board's serial stream (docs/PROTOCOL.md): COBS frames hold zero bytes, text never does.
 const isCapture = (name, data) => /\.bin$/i.test(name) || data.subarray(0, 4096).includes(0);
@@ -70,7 +70,20 @@ async function calibrate({ id, name, bytes, columnMap, simulatedSeed }) {
   }
 }
 
+/** The defaults, or whether `settings` are valid (the core's message names the setting). */
+async function settingsRequest({ id, kind, settings }) {
+  await ready;
+  if (kind === 'defaults') { self.postMessage({ id, type: 'defaults', settings: defaultSettings() }); return; }
+  try {
+    new StreamTracker(settings, 200).free();
+    self.postMessage({ id, type: 'settings-ok' });
+  } catch (e) {
+    self.postMessage({ id, type: 'settings-error', message: e?.message ?? String(e) });
+  }
+}
+
 self.onmessage = async (event) => {
+  if (event.data.kind === 'defaults' || event.data.kind === 'check-settings') { settingsRequest(event.data); return; }
   if (event.data.kind === 'simulate') { simulate(event.data); return; }
   if (event.data.kind === 'calibrate') { calibrate(event.data); return; }
   const { id, name, bytes, columnMap, settings, calibration } = event.data;
@@ -108,7 +121,7 @@ self.onmessage = async (event) => {
       time: t.timeS(), positions: t.positionsM(), stance: t.stance(),
       statistic: t.stanceStatistic(), threshold: t.stanceThreshold(), steps: t.steps(), gyroDps, accelMps2,
       detector: (settings ?? {}).stance?.detector ?? 'adaptive', calibrated: Boolean(calibration),
-      trajectoryCsv: t.toCsv(), stepsCsv: t.stepsCsv(),
+      trajectoryCsv: t.toCsv(), stepsCsv: t.stepsCsv(), geojson: t.toGeojson(20000),
     };
     rec.free();
     t.free();

@@ -60,3 +60,96 @@ pub fn steps_csv(t: &Trajectory) -> String {
     }
     out
 }
+
+/// GeoJSON of the walk in its local metric frame: a LineString of the path (x, y, z in m) and one Point per
+/// footstep with its number, time, length and heading. RFC 7946 asks for WGS84 longitude and latitude; a foot
+/// track has no geographic anchor, so the coordinates are metres in the navigation frame, and the foreign
+/// member `footpath_frame` says so. Samples are thinned to at most `max_path_points`.
+pub fn trajectory_geojson(t: &Trajectory, max_path_points: usize) -> String {
+    let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
+    let n = t.pos_in_nav_m.len();
+    let stride = n.div_ceil(max_path_points.max(2)).max(1);
+    let mut out = String::with_capacity(n / stride * 40 + t.steps.len() * 160 + 400);
+    out.push_str(
+        "{\"type\":\"FeatureCollection\",\"footpath_frame\":\"local metric: metres in the navigation frame, \
+         x along the starting heading, y to its left, z up; not WGS84\",\"features\":[\
+         {\"type\":\"Feature\",\"properties\":{\"name\":\"path\",\"samples\":",
+    );
+    let _ = write!(out, "{n},\"every_nth_sample\":{stride}}},\"geometry\":{{\"type\":\"LineString\",\"coordinates\":[");
+    let mut idx: Vec<usize> = (0..n).step_by(stride).collect();
+    if n > 0 && idx.last() != Some(&(n - 1)) {
+        idx.push(n - 1);
+    }
+    for (k, &i) in idx.iter().enumerate() {
+        let p = t.pos_in_nav_m[i];
+        let sep = if k == 0 { "" } else { "," };
+        let _ = write!(
+            out,
+            "{sep}[{:.4},{:.4},{:.4}]",
+            finite(p[0]),
+            finite(p[1]),
+            finite(p[2])
+        );
+    }
+    out.push_str("]}}");
+    for s in &t.steps {
+        let p = s.pos_in_nav_m;
+        let _ = write!(
+            out,
+            ",{{\"type\":\"Feature\",\"properties\":{{\"step\":{},\"time_s\":{:.4},\"length_m\":{:.4},\
+             \"heading_deg\":{:.3},\"hdr\":{}}},\"geometry\":{{\"type\":\"Point\",\"coordinates\":[{:.4},{:.4},{:.4}]}}}}",
+            s.number,
+            finite(s.time_s),
+            finite(s.length_m),
+            finite(s.heading_rad.to_degrees()),
+            s.hdr_applied,
+            finite(p[0]),
+            finite(p[1]),
+            finite(p[2])
+        );
+    }
+    out.push_str("]}");
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn geojson_is_valid_json_with_the_path_and_every_step() {
+        let mut t = Trajectory {
+            time_s: (0..11).map(|i| i as f64 * 0.1).collect(),
+            pos_in_nav_m: (0..11).map(|i| [i as f64 * 0.1, 0.0, 0.0]).collect(),
+            ..Default::default()
+        };
+        t.steps = vec![
+            crate::tracker::Step {
+                number: 0,
+                index: 0,
+                stance_first: 0,
+                stance_last: 1,
+                time_s: 0.05,
+                pos_in_nav_m: [0.0; 3],
+                heading_rad: 0.0,
+                length_m: 0.0,
+                heading_change_rad: 0.0,
+                hdr_applied: false,
+            };
+            2
+        ];
+        t.steps[1].number = 1;
+        t.steps[1].pos_in_nav_m = [0.9, 0.0, f64::NAN];
+        let v: serde_json::Value = serde_json::from_str(&trajectory_geojson(&t, 4)).unwrap();
+        assert_eq!(v["type"], "FeatureCollection");
+        let f = v["features"].as_array().unwrap();
+        assert_eq!(f.len(), 3);
+        let line = f[0]["geometry"]["coordinates"].as_array().unwrap();
+        // Every third sample (11 into at most 4: 0, 3, 6, 9), plus the last one.
+        assert_eq!(line.len(), 5);
+        assert_eq!(line.last().unwrap()[0], 1.0);
+        assert_eq!(f[2]["properties"]["step"], 1);
+        // A NaN never reaches the output (it is not JSON).
+        assert_eq!(f[2]["geometry"]["coordinates"][2], 0.0);
+    }
+}

@@ -63,6 +63,14 @@ test('a file without units asks for the column map, then processes', async () =>
   await page.click('#columns-ok');
   await processed(page);
   assert.match(await page.textContent('#status'), /no-units\.csv: 400 samples/);
+  // The next file with the same columns opens with the confirmed map, without the dialog.
+  await page.evaluate(() => { document.body.dataset.state = ''; });
+  await page.setInputFiles('#file-input', {
+    name: 'no-units-2.csv', mimeType: 'text/csv', buffer: Buffer.from(syntheticCsv('t_s,gx,gy,gz,ax,ay,az')),
+  });
+  await processed(page);
+  assert.equal(await page.$('#columns-dialog[open]'), null);
+  assert.match(await page.textContent('#status'), /no-units-2\.csv: 400 samples.*column map you confirmed/);
   assert.deepEqual(problems, []);
   await context.close();
 });

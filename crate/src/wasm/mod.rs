@@ -439,6 +439,11 @@ impl RawTrajectory {
     pub fn steps_csv(&self) -> String {
         crate::output::steps_csv(&self.t)
     }
+    /// GeoJSON in the local metric frame: the path (at most `maxPathPoints` points) and a Point per step.
+    #[wasm_bindgen(js_name = toGeojson)]
+    pub fn to_geojson(&self, max_path_points: usize) -> String {
+        crate::output::trajectory_geojson(&self.t, max_path_points)
+    }
 }
 
 /// Streaming tracker: push chunks of calibrated samples, drain what is final.
