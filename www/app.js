@@ -8,7 +8,7 @@ import { initSettings, storedSettings } from './settings.js';
 const $ = (id) => document.getElementById(id);
 const STEP_FIELDS = 8; // index, time, x, y, z, heading, length, heading change (docs/API.md)
 
-const worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+let worker = null;
 let nextId = 1;
 const pending = new Map();
 let current = null; // last result
@@ -16,23 +16,49 @@ let lastInput = null; // { name, bytes } for re-processing with another column m
 let lastRecording = null; // the recording on show, for re-processing with other settings
 let settingsInUse = storedSettings(); // null: the paper's defaults
 
-function process(name, bytes, columnMap) {
+/** Process a recording: `source` is its bytes, or a File the worker streams in (large files never pass
+ * through the page's thread). */
+function process(name, source, columnMap) {
   const id = nextId++;
-  lastInput = { name, bytes, run: (map) => process(name, bytes, map) };
+  lastInput = { name, bytes: source, run: (map) => process(name, source, map) };
   lastRecording = lastInput;
   setStatus(`Processing ${name}…`);
+  showProgress(id, 'reading', 0, 1);
+  const input = source instanceof Blob ? { file: source } : { bytes: source.slice(0) };
   return new Promise((resolve) => {
     pending.set(id, resolve);
-    worker.postMessage({ id, name, bytes: bytes.slice(0), columnMap, settings: settingsInUse, calibration: storedCalibration() });
+    worker.postMessage({ id, name, ...input, columnMap, settings: settingsInUse, calibration: storedCalibration() });
   });
 }
 
+// Progress of the recording being processed, with Cancel.
+let inFlight = null;
+const PHASES = { reading: 'Reading the file', importing: 'Reading the columns', tracking: 'Tracking' };
+function showProgress(id, phase, done, total) {
+  inFlight = id;
+  $('progress-box').hidden = false;
+  $('progress').value = phase === 'tracking' ? 0.5 + 0.5 * (done / total) : phase === 'importing' ? 0.45 : 0.45 * (done / total);
+  $('progress-label').textContent = `${PHASES[phase] ?? phase}… ${Math.round(100 * $('progress').value)} %`;
+}
+function hideProgress() { inFlight = null; $('progress-box').hidden = true; }
+$('cancel').addEventListener('click', () => {
+  // The worker is stopped mid-computation and a fresh one takes over; every open request ends as cancelled.
+  worker.terminate();
+  for (const [id, resolve] of pending) { requested.delete(id); resolve({ id, type: 'error', message: 'cancelled' }); }
+  pending.clear();
+  hideProgress();
+  startWorker();
+  setStatus(current ? `Cancelled. Still showing ${current.name}.` : 'Cancelled.');
+});
+
 const requested = new Set(); // ids of panel requests: their replies go to the panel only
-worker.onmessage = (event) => {
+function onWorkerMessage(event) {
   const msg = event.data;
+  if (msg.type === 'progress') { if (!requested.has(msg.id)) showProgress(msg.id, msg.phase, msg.done, msg.total); return; }
   pending.get(msg.id)?.(msg);
   pending.delete(msg.id);
   if (requested.delete(msg.id)) return;
+  if (msg.id === inFlight) hideProgress();
   if (msg.type === 'result') show(msg);
   else if (msg.type === 'needs-columns') {
     const known = rememberedMap(msg.header);
@@ -40,8 +66,13 @@ worker.onmessage = (event) => {
     else openColumns(msg.header, msg.reason, null);
   }
   else if (msg.type === 'error') setStatus(`Could not process ${msg.name}: ${msg.message}`, true);
-};
-worker.onerror = (e) => setStatus(`The processing worker failed: ${e.message}`, true);
+}
+function startWorker() {
+  worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+  worker.onmessage = onWorkerMessage;
+  worker.onerror = (e) => { hideProgress(); setStatus(`The processing worker failed: ${e.message}`, true); };
+}
+startWorker();
 
 // Column maps confirmed in the dialog, kept per header (the exact column names), so a file of the same kind
 // opens directly the next time.
@@ -283,9 +314,8 @@ $('columns-dialog').addEventListener('close', () => {
 $('columns-button').addEventListener('click', () => current && openColumns(current.header, null, current.columnMap));
 
 // Files
-async function openFile(file) {
-  const bytes = new Uint8Array(await file.arrayBuffer());
-  process(file.name, bytes, null);
+function openFile(file) {
+  process(file.name, file, null);
 }
 $('file-input').addEventListener('change', (e) => { const f = e.target.files?.[0]; if (f) openFile(f); e.target.value = ''; });
 const zone = document.body;
@@ -305,9 +335,16 @@ function download(name, content, type = 'text/csv') {
   setTimeout(() => URL.revokeObjectURL(url), 1000);
 }
 const base = () => (current?.name ?? 'walk').replace(/\.[^.]*$/, '');
-$('download-trajectory').addEventListener('click', () => current && download(`${base()}-trajectory.csv`, current.trajectoryCsv));
-$('download-steps').addEventListener('click', () => current && download(`${base()}-steps.csv`, current.stepsCsv));
-$('download-geojson').addEventListener('click', () => current && download(`${base()}.geojson`, current.geojson, 'application/geo+json'));
+// Exports are made in the worker when asked for (an hour's trajectory CSV is about 100 MB).
+async function exportAs(format, name, type) {
+  if (!current) return;
+  const reply = await request({ kind: 'export', format });
+  if (reply.type === 'export') download(name, reply.text, type);
+  else setStatus(`Could not export ${name}: ${reply.message}`, true);
+}
+$('download-trajectory').addEventListener('click', () => exportAs('trajectory-csv', `${base()}-trajectory.csv`, 'text/csv'));
+$('download-steps').addEventListener('click', () => exportAs('steps-csv', `${base()}-steps.csv`, 'text/csv'));
+$('download-geojson').addEventListener('click', () => exportAs('geojson', `${base()}.geojson`, 'application/geo+json'));
 $('download-png').addEventListener('click', () => current && $('trajectory').toBlob((png) => png && download(`${base()}-trajectory.png`, png), 'image/png'));
 
 async function loadDemo() {

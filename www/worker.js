@@ -82,14 +82,58 @@ async function settingsRequest({ id, kind, settings }) {
   }
 }
 
+// The last recording's trajectory stays here, so its exports are made only when asked for.
+let shown = null;
+
+/** Progress of request `id` for the page's bar: phase, done and total (bytes or samples), at most ~50 a phase. */
+function progressReporter(id, phase) {
+  let last = -1;
+  return (done, total) => {
+    const step = Math.floor((50 * done) / Math.max(1, total));
+    if (step === last && done < total) return;
+    last = step;
+    self.postMessage({ id, type: 'progress', phase, done, total });
+  };
+}
+
+/** A File read in chunks through its stream, reporting progress. */
+async function readFile(id, file) {
+  const report = progressReporter(id, 'reading');
+  const chunks = [];
+  let done = 0;
+  const reader = file.stream().getReader();
+  for (;;) {
+    const { value, done: end } = await reader.read();
+    if (end) break;
+    chunks.push(value);
+    done += value.length;
+    report(done, file.size);
+  }
+  const out = new Uint8Array(done);
+  let at = 0;
+  for (const c of chunks) { out.set(c, at); at += c.length; }
+  return out;
+}
+
+function exportRequest({ id, format }) {
+  if (!shown) { self.postMessage({ id, type: 'error', message: 'nothing processed yet' }); return; }
+  const text = format === 'trajectory-csv' ? shown.toCsv()
+    : format === 'steps-csv' ? shown.stepsCsv()
+      : format === 'geojson' ? shown.toGeojson(20000) : null;
+  if (text === null) self.postMessage({ id, type: 'error', message: `unknown export "${format}"` });
+  else self.postMessage({ id, type: 'export', text });
+}
+
 self.onmessage = async (event) => {
   if (event.data.kind === 'defaults' || event.data.kind === 'check-settings') { settingsRequest(event.data); return; }
+  if (event.data.kind === 'export') { exportRequest(event.data); return; }
   if (event.data.kind === 'simulate') { simulate(event.data); return; }
   if (event.data.kind === 'calibrate') { calibrate(event.data); return; }
-  const { id, name, bytes, columnMap, settings, calibration } = event.data;
+  const { id, name, bytes, file, columnMap, settings, calibration } = event.data;
   try {
     await ready;
-    const data = new Uint8Array(bytes);
+    const data = file ? await readFile(id, file) : new Uint8Array(bytes);
+    self.postMessage({ id, type: 'progress', phase: 'importing', done: 0, total: 1 });
     let header = [];
     let map = columnMap ?? null;
     let rec;
@@ -106,7 +150,7 @@ self.onmessage = async (event) => {
       rec = importCsv(name, data, map);
     }
     const report = rec.report();
-    const t = rec.track(settings ?? null, calibration ?? undefined);
+    const t = rec.trackWithProgress(settings ?? null, calibration ?? undefined, progressReporter(id, 'tracking'));
     // Magnitudes of IMU 0 for the trace, per sample.
     const norms = (flat, scale) => {
       const out = new Float64Array(flat.length / 3);
@@ -121,10 +165,10 @@ self.onmessage = async (event) => {
       time: t.timeS(), positions: t.positionsM(), stance: t.stance(),
       statistic: t.stanceStatistic(), threshold: t.stanceThreshold(), steps: t.steps(), gyroDps, accelMps2,
       detector: (settings ?? {}).stance?.detector ?? 'adaptive', calibrated: Boolean(calibration),
-      trajectoryCsv: t.toCsv(), stepsCsv: t.stepsCsv(), geojson: t.toGeojson(20000),
     };
     rec.free();
-    t.free();
+    shown?.free();
+    shown = t;
     const transfer = [result.time, result.positions, result.stance, result.statistic, result.threshold, result.steps,
       result.gyroDps, result.accelMps2]
       .map((a) => a.buffer);

@@ -655,7 +655,18 @@ pub fn track(
     proximity: Option<&Proximity>,
     settings: &TrackerSettings,
 ) -> Result<Trajectory> {
-    track_inner(samples, proximity, None, settings)
+    track_inner(samples, proximity, None, settings, &mut |_, _| {})
+}
+
+/// [`track`] that reports its progress: `progress(done, total)` in samples, every 4096 samples and once at the
+/// end (for a progress bar on long recordings); `done` increases and ends at `total`.
+pub fn track_with_progress(
+    samples: &ImuSamples,
+    proximity: Option<&Proximity>,
+    settings: &TrackerSettings,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Trajectory> {
+    track_inner(samples, proximity, None, settings, progress)
 }
 
 /// Batch API with the inter-foot ranges as EKF updates (the IMU/US system's "ekf" method): the tracker with
@@ -667,7 +678,13 @@ pub fn track_with_range_updates(
     settings: &TrackerSettings,
     ultrasound: &crate::ultrasound::UltrasoundSettings,
 ) -> Result<Trajectory> {
-    track_inner(samples, proximity, Some((pulses, ultrasound)), settings)
+    track_inner(
+        samples,
+        proximity,
+        Some((pulses, ultrasound)),
+        settings,
+        &mut |_, _| {},
+    )
 }
 
 fn track_inner(
@@ -675,6 +692,7 @@ fn track_inner(
     proximity: Option<&Proximity>,
     ranging: Option<(&[UltrasoundFrame], &crate::ultrasound::UltrasoundSettings)>,
     settings: &TrackerSettings,
+    progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Trajectory> {
     let n = samples.time_s.len();
     if n < 2 {
@@ -708,8 +726,14 @@ fn track_inner(
                 out.push(&s);
             }
         }
+        if i % 4096 == 4095 {
+            progress(i + 1, n);
+        }
     }
     tracker.finish();
+    if !n.is_multiple_of(4096) {
+        progress(n, n);
+    }
     for s in tracker.drain_samples() {
         out.push(&s);
     }

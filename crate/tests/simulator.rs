@@ -528,3 +528,22 @@ fn inter_foot_range_updates_run_inside_the_filter_and_keep_the_steps() {
     let err = tr.push_ultrasound(&f[4]).unwrap_err().to_string();
     assert!(err.contains("ultrasound.time_s"), "{err}");
 }
+
+#[test]
+fn tracking_with_progress_reports_every_chunk_and_gives_the_batch_result() {
+    let sim = simulate(&scene("type2-rooms"), 1).unwrap();
+    let samples = calibrate_and_average(&sim.recording, None).unwrap();
+    let prox = sim.recording.proximity.as_ref();
+    let settings = TrackerSettings::default();
+    let mut calls = Vec::new();
+    let t = footpath::tracker::track_with_progress(&samples, prox, &settings, &mut |d, n| {
+        calls.push((d, n))
+    })
+    .unwrap();
+    let n = samples.time_s.len();
+    assert_eq!(calls.len(), n.div_ceil(4096));
+    assert!(calls.windows(2).all(|w| w[0].0 < w[1].0));
+    assert!(calls.iter().all(|&(_, total)| total == n));
+    assert_eq!(calls.last(), Some(&(n, n)));
+    assert_eq!(t, track(&samples, prox, &settings).unwrap());
+}

@@ -260,6 +260,37 @@ impl RawRecording {
         let t = track(&samples, self.rec.proximity.as_ref(), &settings).map_err(js_err)?;
         Ok(RawTrajectory { t, us: None })
     }
+    /// `track` that calls `progress(done, total)` (in samples) every 4096 samples and at the end, so a worker
+    /// can post a progress bar's value while a long recording is processed.
+    #[wasm_bindgen(js_name = trackWithProgress)]
+    pub fn track_with_progress(
+        &self,
+        settings: JsValue,
+        calibration: Option<String>,
+        progress: &js_sys::Function,
+    ) -> Result<RawTrajectory, JsError> {
+        let settings = settings_from(settings)?;
+        let cal = match calibration {
+            Some(text) => Some(CalibrationFile::from_json("calibration", &text).map_err(js_err)?),
+            None => None,
+        };
+        let samples: ImuSamples = calibrate_and_average(&self.rec, cal.as_ref()).map_err(js_err)?;
+        let t = crate::tracker::track_with_progress(
+            &samples,
+            self.rec.proximity.as_ref(),
+            &settings,
+            &mut |done, total| {
+                // A throwing callback must not stop the tracking: its error is ignored.
+                let _ = progress.call2(
+                    &JsValue::NULL,
+                    &(done as f64).into(),
+                    &(total as f64).into(),
+                );
+            },
+        )
+        .map_err(js_err)?;
+        Ok(RawTrajectory { t, us: None })
+    }
     /// Run the IMU/US system (§2.5). `method` is `"fusion"` (a step from two fixes fused with the IMU step;
     /// `ultrasoundSettings.fusion` picks the weighting) or `"ekf"` (the inter-foot ranges as EKF updates).
     /// `settings`, `ultrasoundSettings` and `calibration` are optional. Errors when the recording has no

@@ -1,0 +1,80 @@
+// An hour at 200 Hz (720,000 samples, about 50 MB): streamed into the worker with the progress bar moving,
+// clicks answered at once while it runs, and Cancel stopping it.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { start, openPage, OUTPUT } from './helpers.mjs';
+
+let env;
+before(async () => { env = await start(); });
+after(async () => { await env.browser.close(); env.server.close(); });
+
+/** An hour at about 200 Hz: the demo walk (about 400 Hz) taken every other row, with its own times, repeated
+ * end to end (it starts and ends at rest) up to `samples` rows. */
+function hourLong(samples = 720_000) {
+  const lines = readFileSync(new URL('../../www/demo/short_walk.csv', import.meta.url), 'utf8').trim().split('\n');
+  const rows = lines.slice(1).filter((_, i) => i % 2 === 0).map((l) => {
+    const k = l.indexOf(',');
+    return [Number(l.slice(0, k)), l.slice(k)];
+  });
+  const span = rows[rows.length - 1][0] - rows[0][0] + 0.005;
+  const out = [lines[0]];
+  for (let i = 0; i < samples; i++) {
+    const [t, rest] = rows[i % rows.length];
+    out.push(`${(Math.floor(i / rows.length) * span + t).toFixed(6)}${rest}`);
+  }
+  return Buffer.from(out.join('\n') + '\n');
+}
+
+/** In the page: how long each click waited before its handler ran (event timestamp to handler), ms. */
+const watchClicks = (page) => page.evaluate(() => {
+  window.clickDelays = [];
+  document.getElementById('trace-signal').addEventListener('click', (e) => window.clickDelays.push(performance.now() - e.timeStamp));
+});
+
+test('an hour-long file is processed with progress, a responsive page, and a working Cancel', async () => {
+  const big = hourLong();
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
+  await watchClicks(page);
+  await page.evaluate(() => { delete document.body.dataset.state; });
+  await page.setInputFiles('#file-input', { name: 'hour.csv', mimeType: 'text/csv', buffer: big });
+  await page.waitForSelector('#progress-box:not([hidden])');
+  const seen = new Set();
+  let screenshot = false;
+  while (!(await page.$('body[data-state="processed"]'))) {
+    const v = await page.evaluate(() => document.getElementById('progress').value);
+    seen.add(Math.round(v * 20));
+    await page.click('#trace-signal');
+    if (!screenshot && v > 0.5) {
+      await page.evaluate(() => window.scrollTo(0, 0));
+      await page.screenshot({ path: `${OUTPUT}long-file-progress.png` });
+      screenshot = true;
+    }
+    await page.waitForTimeout(150);
+  }
+  const delays = await page.evaluate(() => window.clickDelays);
+  console.log(`progress values seen (of 20): ${[...seen].sort((a, b) => a - b).join(' ')}; click delays ms: max ${Math.max(...delays).toFixed(1)} over ${delays.length}`);
+  assert.ok(seen.size >= 4, `the bar moved: ${[...seen]}`);
+  assert.ok(delays.length >= 5 && Math.max(...delays) < 100, `click delays ${delays.map((d) => d.toFixed(0))}`);
+  assert.match(await page.textContent('#status'), /hour\.csv: 7\d\d,\d{3} samples/);
+  assert.ok(await page.isHidden('#progress-box'));
+  const steps = Number(/Steps\s*(\d+)/.exec(await page.textContent('#summary'))[1]);
+  assert.ok(steps > 1000, `${steps} steps in an hour`);
+  await page.keyboard.press('Escape');
+  await page.evaluate(() => window.scrollTo(0, 0));
+  await page.screenshot({ path: `${OUTPUT}long-file-done.png` });
+
+  // Again, cancelled half-way: the page keeps the last result and processes the next file.
+  await page.setInputFiles('#file-input', { name: 'hour-again.csv', mimeType: 'text/csv', buffer: big });
+  await page.waitForFunction(() => document.getElementById('progress').value > 0.1, null, { timeout: 30000 });
+  await page.click('#cancel');
+  await page.waitForFunction(() => /Cancelled/.test(document.getElementById('status').textContent));
+  assert.ok(await page.isHidden('#progress-box'));
+  await page.evaluate(() => { delete document.body.dataset.state; });
+  await page.click('#demo-button');
+  await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
+  assert.match(await page.textContent('#status'), /short_walk/);
+  assert.deepEqual(problems, []);
+  await context.close();
+});
