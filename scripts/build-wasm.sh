@@ -10,3 +10,7 @@ node_modules/.bin/wasm-opt -O3 --enable-bulk-memory --enable-nontrapping-float-t
   --enable-reference-types --enable-multivalue --enable-mutable-globals --enable-simd \
   www/pkg/footpath_bg.wasm -o www/pkg/footpath_bg.wasm
 printf '[build] www/pkg/footpath_bg.wasm: %s bytes\n' "$(stat -c %s www/pkg/footpath_bg.wasm)"
+# The page's plotting library (uPlot, MIT) from node_modules, served from the page's own origin.
+mkdir -p www/vendor
+cp node_modules/uplot/dist/uPlot.esm.js node_modules/uplot/dist/uPlot.min.css www/vendor/
+cp node_modules/uplot/LICENSE www/vendor/uPlot-LICENSE.txt

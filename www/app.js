@@ -4,6 +4,7 @@ import { initLive } from './live.js';
 import { initMapEditor } from './mapedit.js';
 import { initCalibrate, storedCalibration } from './calibrate.js';
 import { initSettings, storedSettings } from './settings.js';
+import { Trace } from './trace.js';
 
 const $ = (id) => document.getElementById(id);
 const STEP_FIELDS = 8; // index, time, x, y, z, heading, length, heading change (docs/API.md)
@@ -192,57 +193,11 @@ const SIGNALS = {
   accel: (r) => ({ values: r.accelMps2, threshold: null, unit: 'm/s²' }),
 };
 
+const SIGNAL_LABELS = { statistic: 'detector statistic', gyro: '|ω|', accel: '|a|' };
+const trace = new Trace($('trace'));
 function drawTrace() {
-  const c = $('trace');
-  const ctx = c.getContext('2d');
-  const { time, stance } = current;
   const { values, threshold, unit } = SIGNALS[$('trace-signal').value](current);
-  const n = time.length;
-  let lo = Infinity, hi = -Infinity;
-  for (let i = 0; i < n; i++) { lo = Math.min(lo, values[i]); hi = Math.max(hi, values[i]); }
-  const pad = { l: 44, r: 8, t: 8, b: 22 };
-  const t0 = time[0], t1 = time[n - 1];
-  const X = (t) => pad.l + ((t - t0) / (t1 - t0 || 1)) * (c.width - pad.l - pad.r);
-  const Y = (v) => c.height - pad.b - ((v - lo) / (hi - lo || 1)) * (c.height - pad.t - pad.b);
-  ctx.fillStyle = cssVar('--panel'); ctx.fillRect(0, 0, c.width, c.height);
-  ctx.fillStyle = cssVar('--stance');
-  for (let i = 0; i < n;) {
-    if (!stance[i]) { i++; continue; }
-    let j = i; while (j < n && stance[j]) j++;
-    ctx.fillRect(X(time[i]), pad.t, Math.max(1, X(time[j - 1]) - X(time[i])), c.height - pad.t - pad.b);
-    i = j;
-  }
-  // One vertical min-max segment per pixel column, so no peak is lost however long the recording.
-  const series = (v) => {
-    ctx.beginPath();
-    let col = -1, mn = 0, mx = 0;
-    const flush = () => { if (col >= 0) { ctx.moveTo(col + 0.5, Y(mn)); ctx.lineTo(col + 0.5, Y(mx) - 0.5); } };
-    for (let i = 0; i < n; i++) {
-      const x = Math.floor(X(time[i]));
-      if (x !== col) { flush(); if (col >= 0) ctx.lineTo(x + 0.5, Y(v[i])); col = x; mn = mx = v[i]; }
-      else { mn = Math.min(mn, v[i]); mx = Math.max(mx, v[i]); }
-    }
-    flush();
-    ctx.stroke();
-  };
-  ctx.lineWidth = 1; ctx.strokeStyle = cssVar('--path');
-  series(values);
-  if (threshold) {
-    // The threshold changes slowly: one point per pixel column keeps the dashes visible.
-    ctx.setLineDash([5, 4]); ctx.strokeStyle = cssVar('--end'); ctx.beginPath();
-    let col = -1;
-    for (let i = 0; i < n; i++) {
-      const x = Math.floor(X(time[i]));
-      if (x === col) continue;
-      if (col < 0) ctx.moveTo(x, Y(threshold[i])); else ctx.lineTo(x, Y(threshold[i]));
-      col = x;
-    }
-    ctx.stroke(); ctx.setLineDash([]);
-  }
-  ctx.fillStyle = cssVar('--muted'); ctx.font = '12px system-ui';
-  ctx.fillText(`${fmt(hi, 1)}`, 4, pad.t + 10); ctx.fillText(`${fmt(lo, 1)}`, 4, c.height - pad.b);
-  for (let k = 0; k <= 5; k++) { const t = t0 + ((t1 - t0) * k) / 5; ctx.fillText(`${fmt(t - t0, 1)} s`, X(t) - (k === 5 ? 34 : 0), c.height - 6); }
-  ctx.fillText(unit, 4, pad.t + 24);
+  trace.show({ time: current.time, values, threshold, stance: current.stance, unit, label: SIGNAL_LABELS[$('trace-signal').value] });
 }
 $('trace-signal').addEventListener('change', () => current && drawTrace());
 
@@ -353,7 +308,7 @@ async function loadDemo() {
   process('short_walk.csv (demo: x-io, MIT)', new Uint8Array(await res.arrayBuffer()), null);
 }
 $('demo-button').addEventListener('click', loadDemo);
-window.addEventListener('resize', () => { if (current) { drawTrajectory(); drawTrace(); } });
+window.addEventListener('resize', () => { if (current) drawTrajectory(); });
 matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => { if (current) { drawTrajectory(); drawTrace(); } });
 function request(message) {
   const id = nextId++;

@@ -22,11 +22,32 @@ test('the page opens with the demo walk processed and drawn', async () => {
   assert.ok(inked > 2000, `trajectory canvas has ${inked} drawn pixels`);
   await page.screenshot({ path: `${OUTPUT}demo.png`, fullPage: true });
   // The trace can show the angular rate instead of the detector statistic.
-  const before = await page.evaluate(() => document.getElementById('trace').toDataURL());
+  const trace = () => page.evaluate(() => document.querySelector('#trace canvas').toDataURL());
+  const before = await trace();
   await page.selectOption('#trace-signal', 'gyro');
-  const after = await page.evaluate(() => document.getElementById('trace').toDataURL());
-  assert.notEqual(after, before);
+  await page.waitForFunction((b) => document.querySelector('#trace canvas').toDataURL() !== b, before);
   await page.locator('#trace').screenshot({ path: `${OUTPUT}trace-gyro.png` });
+  // Zoom and pan (uPlot): drag across a third of the plot, then the arrow keys, the wheel, and Home.
+  const range = () => page.evaluate(() => [Number(document.getElementById('trace').dataset.xmin), Number(document.getElementById('trace').dataset.xmax)]);
+  const [full0, full1] = await range();
+  const box = await page.locator('#trace .u-over').boundingBox();
+  await page.mouse.move(box.x + box.width * 0.3, box.y + box.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width * 0.6, box.y + box.height / 2, { steps: 5 });
+  await page.mouse.up();
+  const [z0, z1] = await range();
+  assert.ok(z1 - z0 < 0.45 * (full1 - full0) && z0 > full0, `zoomed to ${z0}..${z1} of ${full0}..${full1}`);
+  await page.locator('#trace').screenshot({ path: `${OUTPUT}trace-zoomed.png` });
+  await page.focus('#trace');
+  await page.keyboard.press('ArrowRight');
+  const [p0, p1] = await range();
+  assert.ok(p0 > z0 && Math.abs((p1 - p0) - (z1 - z0)) < 1e-6, 'the arrow key pans');
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.wheel(0, -200);
+  const [w0, w1] = await range();
+  assert.ok(w1 - w0 < p1 - p0, 'the wheel zooms in');
+  await page.keyboard.press('Home');
+  assert.deepEqual(await range(), [full0, full1]);
   assert.deepEqual(problems, []);
   await context.close();
 });

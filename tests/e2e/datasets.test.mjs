@@ -1,0 +1,65 @@
+// Each recording format in ../shared/data opened on the page the way a person would: self-describing files
+// directly, the others through the column dialog (the choices from docs/column-maps/). Skips, saying so, when
+// ../shared/data is absent.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { existsSync, readFileSync } from 'node:fs';
+import { start, openPage, OUTPUT } from './helpers.mjs';
+
+const DATA = new URL('../../../shared/data/', import.meta.url).pathname;
+const have = existsSync(DATA);
+const map = (name) => JSON.parse(readFileSync(new URL(`../../docs/column-maps/${name}`, import.meta.url), 'utf8'));
+
+// file, the column map to pick in the dialog (null: opens directly), what the status must say.
+const CASES = [
+  ['xio-gait-tracking/long_walk.csv', null, /long_walk\.csv: [\d,]+ samples/],
+  ['gdins-footprints/SensorConnectData_32.csv', map('gdins-sensorconnect.json'), /SensorConnectData_32\.csv: [\d,]+ samples/],
+  ['gaitmap-example/imu_sample.csv', map('gaitmap-left.json'), /imu_sample\.csv: [\d,]+ samples/],
+  ['imucal-ferraris/example_ferraris_session.csv', map('imucal-ferraris.json'), /example_ferraris_session\.csv: [\d,]+ samples/],
+];
+
+let env;
+before(async () => { if (have) env = await start(); });
+after(async () => { if (env) { await env.browser.close(); env.server.close(); } });
+
+async function pickColumns(page, m) {
+  await page.waitForSelector('#columns-dialog[open]', { timeout: 30000 });
+  if (m.time.sample_rate_hz) {
+    await page.selectOption('#time-source', 'rate');
+    await page.fill('#rate', String(m.time.sample_rate_hz));
+  } else {
+    await page.selectOption('#time-source', 'column');
+    await page.selectOption('#time-column', m.time.column);
+    await page.selectOption('#time-unit', m.time.unit);
+  }
+  const imu = m.imus[0];
+  for (const [i, a] of ['x', 'y', 'z'].entries()) {
+    await page.selectOption(`#a${a}`, imu.accel[i]);
+    await page.selectOption(`#g${a}`, imu.gyro[i]);
+  }
+  await page.selectOption('#accel-unit', imu.accel_unit);
+  await page.selectOption('#gyro-unit', imu.gyro_unit);
+}
+
+for (const [file, m, status] of CASES) {
+  test(`${file} opens on the page${m ? ' through the column dialog' : ''}`, { skip: have ? false : `${DATA} is absent` }, async () => {
+    const { page, problems, context } = await openPage(env.browser, env.url);
+    await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
+    await page.evaluate(() => { delete document.body.dataset.state; });
+    const name = file.split('/').pop();
+    await page.setInputFiles('#file-input', { name, mimeType: 'text/csv', buffer: readFileSync(DATA + file) });
+    if (m) {
+      await pickColumns(page, m);
+      if (name === 'imu_sample.csv') await page.locator('#columns-dialog').screenshot({ path: `${OUTPUT}columns-gaitmap.png` });
+      await page.click('#columns-ok');
+    }
+    await page.waitForSelector('body[data-state="processed"]', { timeout: 60000 });
+    assert.match(await page.textContent('#status'), status);
+    const steps = Number(/Steps\s*(\d+)/.exec(await page.textContent('#summary'))[1]);
+    assert.ok(Number.isFinite(steps));
+    console.log(`${file}: ${steps} steps; ${(await page.textContent('#status')).trim()}`);
+    await page.screenshot({ path: `${OUTPUT}dataset-${name.replace(/\.csv$/, '')}.png` });
+    assert.deepEqual(problems, []);
+    await context.close();
+  });
+}

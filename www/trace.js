@@ -1,0 +1,131 @@
+// The sensor trace with uPlot (MIT, www/vendor/, copied from node_modules by scripts/build-wasm.sh): stance
+// phases shaded, the detector's threshold dashed, zoom by dragging or the wheel, pan by shift + drag or the
+// arrow keys, double-click or Home to see everything. The visible range is kept in data-xmin / data-xmax.
+import uPlot from './vendor/uPlot.esm.js';
+
+const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
+
+/** Stance runs as [start, end] times, s, from per-sample flags. */
+function stanceRuns(time, stance) {
+  const runs = [];
+  for (let i = 0; i < stance.length;) {
+    if (!stance[i]) { i++; continue; }
+    let j = i;
+    while (j < stance.length && stance[j]) j++;
+    runs.push([time[i], time[j - 1]]);
+    i = j;
+  }
+  return runs;
+}
+
+export class Trace {
+  constructor(el) {
+    this.el = el;
+    this.plot = null;
+    this.full = [0, 1];
+    el.addEventListener('wheel', (e) => this.wheel(e), { passive: false });
+    el.addEventListener('keydown', (e) => this.key(e));
+    new ResizeObserver(() => this.plot?.setSize(this.size())).observe(el);
+  }
+
+  size() { return { width: Math.max(300, this.el.clientWidth), height: 220 }; }
+
+  /** Draw `values` (and `threshold`, or null) against `time` (s, from the recording's start), `unit` on y. */
+  show({ time, values, threshold, stance, unit, label }) {
+    const t0 = time[0] ?? 0;
+    const x = Float64Array.from(time, (t) => t - t0);
+    this.runs = stanceRuns(x, stance);
+    this.full = [x[0] ?? 0, x[x.length - 1] ?? 1];
+    const keep = this.plot && this.plot.scales.x.min !== undefined && this.unit === unit
+      ? [this.plot.scales.x.min, this.plot.scales.x.max] : null;
+    this.unit = unit;
+    this.plot?.destroy();
+    const axis = { stroke: css('--muted'), grid: { stroke: css('--grid'), width: 1 }, ticks: { stroke: css('--grid'), width: 1 } };
+    const series = [{ label: 'time (s)', value: (u, v) => (v == null ? '–' : v.toFixed(2)) },
+      { label, stroke: css('--path'), width: 1, value: (u, v) => (v == null ? '–' : v.toFixed(2)) }];
+    const data = [x, values];
+    if (threshold) {
+      series.push({ label: 'threshold', stroke: css('--end'), width: 1, dash: [5, 4], value: (u, v) => (v == null ? '–' : v.toFixed(2)) });
+      data.push(threshold);
+    }
+    const opts = {
+      ...this.size(),
+      scales: { x: { time: false } },
+      series,
+      axes: [{ ...axis, label: 'time (s)' }, { ...axis, label: unit, size: 60 }],
+      cursor: {
+        drag: { x: true, y: false, setScale: true },
+        // Shift + drag pans instead of selecting a range to zoom into.
+        bind: { mousedown: (u, target, handler) => (e) => { if (e.shiftKey) { this.panStart(e); return null; } return handler(e); } },
+      },
+      hooks: {
+        drawClear: [(u) => this.shade(u)],
+        setScale: [(u, key) => { if (key === 'x') { this.el.dataset.xmin = u.scales.x.min; this.el.dataset.xmax = u.scales.x.max; } }],
+      },
+    };
+    this.plot = new uPlot(opts, data, this.el);
+    if (keep) this.setX(...keep);
+  }
+
+  /** Fill the stance phases behind the series. */
+  shade(u) {
+    const ctx = u.ctx;
+    const { left, top, width, height } = u.bbox;
+    ctx.save();
+    ctx.fillStyle = css('--stance');
+    for (const [a, b] of this.runs) {
+      const x0 = Math.max(left, u.valToPos(a, 'x', true));
+      const x1 = Math.min(left + width, u.valToPos(b, 'x', true));
+      if (x1 >= x0) ctx.fillRect(x0, top, Math.max(1, x1 - x0), height);
+    }
+    ctx.restore();
+  }
+
+  setX(min, max) {
+    const [lo, hi] = this.full;
+    const span = Math.min(hi - lo, Math.max(max - min, 1e-3));
+    const a = Math.max(lo, Math.min(min, hi - span));
+    this.plot.setScale('x', { min: a, max: a + span });
+  }
+
+  range() { return [this.plot.scales.x.min, this.plot.scales.x.max]; }
+
+  zoomAt(x, factor) {
+    const [mn, mx] = this.range();
+    this.setX(x - (x - mn) * factor, x + (mx - x) * factor);
+  }
+
+  wheel(e) {
+    if (!this.plot) return;
+    e.preventDefault();
+    const rect = this.plot.over.getBoundingClientRect();
+    const x = this.plot.posToVal(e.clientX - rect.left, 'x');
+    this.zoomAt(x, e.deltaY < 0 ? 0.8 : 1.25);
+  }
+
+  key(e) {
+    if (!this.plot) return;
+    const [mn, mx] = this.range();
+    const span = mx - mn;
+    const moves = {
+      ArrowLeft: () => this.setX(mn - 0.1 * span, mx - 0.1 * span),
+      ArrowRight: () => this.setX(mn + 0.1 * span, mx + 0.1 * span),
+      '+': () => this.zoomAt((mn + mx) / 2, 0.8),
+      '=': () => this.zoomAt((mn + mx) / 2, 0.8),
+      '-': () => this.zoomAt((mn + mx) / 2, 1.25),
+      Home: () => this.setX(...this.full),
+    };
+    if (moves[e.key]) { e.preventDefault(); moves[e.key](); }
+  }
+
+  panStart(e) {
+    const u = this.plot;
+    const [mn, mx] = this.range();
+    const perPx = (mx - mn) / u.over.clientWidth;
+    const x0 = e.clientX;
+    const move = (m) => this.setX(mn - (m.clientX - x0) * perPx, mx - (m.clientX - x0) * perPx);
+    const up = () => { window.removeEventListener('mousemove', move); window.removeEventListener('mouseup', up); };
+    window.addEventListener('mousemove', move);
+    window.addEventListener('mouseup', up);
+  }
+}
