@@ -100,6 +100,7 @@ function setStatus(text, isError = false) {
 function fmt(v, digits = 2) { return Number.isFinite(v) ? v.toFixed(digits) : '–'; }
 
 function show(r) {
+  if (current?.name !== r.name) topView = null;
   current = r;
   const s = r.summary;
   setStatus(`${r.name}: ${r.report.samples.toLocaleString()} samples processed${r.calibrated ? ', with the stored calibration' : ''}.${nextNote}`);
@@ -123,6 +124,9 @@ function show(r) {
   for (const id of ['columns-button', 'download-trajectory', 'download-steps', 'download-geojson', 'download-png']) $(id).disabled = false;
   drawTrajectory();
   drawTrace();
+  drawHeight();
+  // Milliseconds from navigation start to the first trajectory on screen (read by the e2e tests).
+  document.body.dataset.firstShownMs ??= String(Math.round(performance.now()));
   document.body.dataset.state = 'processed';
 }
 
@@ -135,6 +139,7 @@ function niceStep(span) {
 }
 
 let view = null; // world-to-canvas mapping of the trajectory
+let topView = null; // null: fit the walk; else { cx, cy, scale } after zoom or pan
 function drawTrajectory() {
   const c = $('trajectory');
   const ctx = c.getContext('2d');
@@ -150,12 +155,15 @@ function drawTrajectory() {
     minX = Math.min(minX, x); maxX = Math.max(maxX, x); minY = Math.min(minY, y); maxY = Math.max(maxY, y);
   }
   const pad = 36;
-  const span = Math.max(maxX - minX, maxY - minY, 1);
-  const scale = Math.min((c.width - 2 * pad) / Math.max(maxX - minX, 1e-3), (c.height - 2 * pad) / Math.max(maxY - minY, 1e-3));
-  const cx = (minX + maxX) / 2, cy = (minY + maxY) / 2;
+  const fitScale = Math.min((c.width - 2 * pad) / Math.max(maxX - minX, 1e-3), (c.height - 2 * pad) / Math.max(maxY - minY, 1e-3));
+  // The fitted view, or the one the person zoomed and panned to (topView).
+  const { cx, cy, scale } = topView ?? { cx: (minX + maxX) / 2, cy: (minY + maxY) / 2, scale: fitScale };
+  const span = Math.max(Math.min(c.width, c.height) / scale, 1e-3);
   const px = (x) => c.width / 2 + (x - cx) * scale;
   const py = (y) => c.height / 2 - (y - cy) * scale; // y up
-  view = { px, py, scale };
+  view = { px, py, scale, cx, cy, fitScale };
+  c.dataset.scale = scale.toFixed(3);
+  c.dataset.centre = `${cx.toFixed(3)},${cy.toFixed(3)}`;
   ctx.fillStyle = cssVar('--panel'); ctx.fillRect(0, 0, c.width, c.height);
   // grid
   const g = niceStep(span);
@@ -201,6 +209,19 @@ function drawTrace() {
 }
 $('trace-signal').addEventListener('change', () => current && drawTrace());
 
+// Height against the horizontal distance walked: stairs and ramps show as slopes, level walking as a flat line.
+const heightPlot = new Trace($('height'));
+function drawHeight() {
+  const { positions } = current;
+  const n = positions.length / 3;
+  const dist = new Float64Array(n), z = new Float64Array(n);
+  for (let i = 0; i < n; i++) {
+    z[i] = positions[3 * i + 2] - positions[2];
+    if (i > 0) dist[i] = dist[i - 1] + Math.hypot(positions[3 * i] - positions[3 * i - 3], positions[3 * i + 1] - positions[3 * i - 2]);
+  }
+  heightPlot.show({ time: dist, values: z, threshold: null, stance: null, unit: 'height (m)', label: 'height', xLabel: 'distance walked (m)' });
+}
+
 $('trajectory').addEventListener('mousemove', (e) => {
   const tip = $('tooltip');
   if (!current || !view) return;
@@ -219,6 +240,46 @@ $('trajectory').addEventListener('mousemove', (e) => {
   }
 });
 $('trajectory').addEventListener('mouseleave', () => { $('tooltip').hidden = true; });
+
+// Top view zoom and pan: the wheel zooms at the cursor, dragging pans, double-click or Home fits the walk again;
+// with the view focused, arrow keys pan and + / − zoom.
+function canvasPoint(e) {
+  const c = $('trajectory'), rect = c.getBoundingClientRect();
+  return [((e.clientX - rect.left) / rect.width) * c.width, ((e.clientY - rect.top) / rect.height) * c.height];
+}
+function zoomTop(factor, at) {
+  if (!current || !view) return;
+  const c = $('trajectory');
+  const [mx, my] = at ?? [c.width / 2, c.height / 2];
+  // The world point under the cursor stays put.
+  const wx = view.cx + (mx - c.width / 2) / view.scale, wy = view.cy - (my - c.height / 2) / view.scale;
+  const scale = Math.min(Math.max(view.scale * factor, view.fitScale / 20), view.fitScale * 500);
+  topView = { cx: wx - (mx - c.width / 2) / scale, cy: wy + (my - c.height / 2) / scale, scale };
+  drawTrajectory();
+}
+function panTop(dxPx, dyPx) {
+  if (!current || !view) return;
+  topView = { cx: view.cx - dxPx / view.scale, cy: view.cy + dyPx / view.scale, scale: view.scale };
+  drawTrajectory();
+}
+function fitTop() { topView = null; if (current) drawTrajectory(); }
+$('trajectory').addEventListener('wheel', (e) => { e.preventDefault(); zoomTop(e.deltaY < 0 ? 1.25 : 0.8, canvasPoint(e)); }, { passive: false });
+$('trajectory').addEventListener('dblclick', fitTop);
+$('trajectory').addEventListener('mousedown', (e) => {
+  let [lx, ly] = canvasPoint(e);
+  const move = (m) => { const [x, y] = canvasPoint(m); panTop(x - lx, y - ly); [lx, ly] = [x, y]; };
+  const up = () => { window.removeEventListener('mousemove', move); window.removeEventListener('mouseup', up); };
+  window.addEventListener('mousemove', move);
+  window.addEventListener('mouseup', up);
+});
+$('trajectory').addEventListener('keydown', (e) => {
+  const step = 40;
+  const keys = {
+    ArrowLeft: () => panTop(step, 0), ArrowRight: () => panTop(-step, 0), ArrowUp: () => panTop(0, step), ArrowDown: () => panTop(0, -step),
+    '+': () => zoomTop(1.25), '=': () => zoomTop(1.25), '-': () => zoomTop(0.8), Home: fitTop,
+  };
+  if (keys[e.key]) { e.preventDefault(); keys[e.key](); }
+});
 
 // Column-map dialog
 function fillSelect(select, header, preferred) {
@@ -309,7 +370,7 @@ async function loadDemo() {
 }
 $('demo-button').addEventListener('click', loadDemo);
 window.addEventListener('resize', () => { if (current) drawTrajectory(); });
-matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => { if (current) { drawTrajectory(); drawTrace(); } });
+matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => { if (current) { drawTrajectory(); drawTrace(); drawHeight(); } });
 function request(message) {
   const id = nextId++;
   requested.add(id);

@@ -30,18 +30,19 @@ export class Trace {
 
   size() { return { width: Math.max(300, this.el.clientWidth), height: 220 }; }
 
-  /** Draw `values` (and `threshold`, or null) against `time` (s, from the recording's start), `unit` on y. */
-  show({ time, values, threshold, stance, unit, label }) {
+  /** Draw `values` (and `threshold`, or null) against `time` (s, from the recording's start; or any x with
+   * `xLabel`), `unit` on y, with the `stance` flags shaded when given. */
+  show({ time, values, threshold, stance, unit, label, xLabel = 'time (s)' }) {
     const t0 = time[0] ?? 0;
     const x = Float64Array.from(time, (t) => t - t0);
-    this.runs = stanceRuns(x, stance);
+    this.runs = stance ? stanceRuns(x, stance) : [];
     this.full = [x[0] ?? 0, x[x.length - 1] ?? 1];
     const keep = this.plot && this.plot.scales.x.min !== undefined && this.unit === unit
       ? [this.plot.scales.x.min, this.plot.scales.x.max] : null;
     this.unit = unit;
     this.plot?.destroy();
     const axis = { stroke: css('--muted'), grid: { stroke: css('--grid'), width: 1 }, ticks: { stroke: css('--grid'), width: 1 } };
-    const series = [{ label: 'time (s)', value: (u, v) => (v == null ? '–' : v.toFixed(2)) },
+    const series = [{ label: xLabel, value: (u, v) => (v == null ? '–' : v.toFixed(2)) },
       { label, stroke: css('--path'), width: 1, value: (u, v) => (v == null ? '–' : v.toFixed(2)) }];
     const data = [x, values];
     if (threshold) {
@@ -52,7 +53,7 @@ export class Trace {
       ...this.size(),
       scales: { x: { time: false } },
       series,
-      axes: [{ ...axis, label: 'time (s)' }, { ...axis, label: unit, size: 60 }],
+      axes: [{ ...axis, label: xLabel }, { ...axis, label: unit, size: 60 }],
       cursor: {
         drag: { x: true, y: false, setScale: true },
         // Shift + drag pans instead of selecting a range to zoom into.

@@ -13,6 +13,8 @@ test('the page opens with the demo walk processed and drawn', async () => {
   const { page, problems, context } = await openPage(env.browser, env.url);
   await processed(page);
   const summary = await page.textContent('#summary');
+  // Reported, not asserted (timings belong to benchmarks): navigation start to the demo's trajectory drawn.
+  console.log(`first trajectory on screen ${await page.getAttribute('body', 'data-first-shown-ms')} ms after navigation start`);
   const steps = Number(/Steps\s*(\d+)/.exec(summary)[1]);
   // About 16 strides round a 23 m loop, plus the partial first and last ones.
   assert.ok(steps >= 15 && steps <= 22, `demo steps ${steps}`);
@@ -20,6 +22,9 @@ test('the page opens with the demo walk processed and drawn', async () => {
   // The trajectory canvas is not blank: count non-background pixels.
   const inked = await inkedPixels(page, 'trajectory');
   assert.ok(inked > 2000, `trajectory canvas has ${inked} drawn pixels`);
+  // Height against distance: over the whole walk, from 0 m.
+  const h = await page.evaluate(() => [Number(document.getElementById('height').dataset.xmin), Number(document.getElementById('height').dataset.xmax)]);
+  assert.ok(h[0] === 0 && h[1] > 20, `height plot over ${h[0]}..${h[1]} m`);
   await page.screenshot({ path: `${OUTPUT}demo.png`, fullPage: true });
   // The trace can show the angular rate instead of the detector statistic.
   const trace = () => page.evaluate(() => document.querySelector('#trace canvas').toDataURL());
@@ -48,6 +53,23 @@ test('the page opens with the demo walk processed and drawn', async () => {
   assert.ok(w1 - w0 < p1 - p0, 'the wheel zooms in');
   await page.keyboard.press('Home');
   assert.deepEqual(await range(), [full0, full1]);
+  // The top view zooms at the cursor, pans by dragging, and fits again on double-click.
+  const top = () => page.evaluate(() => ({ ...document.getElementById('trajectory').dataset }));
+  const fit = await top();
+  await page.locator('#trajectory').scrollIntoViewIfNeeded();
+  const tb = await page.locator('#trajectory').boundingBox();
+  await page.mouse.move(tb.x + tb.width * 0.3, tb.y + tb.height * 0.4);
+  await page.mouse.wheel(0, -300);
+  await page.waitForFunction((s) => document.getElementById('trajectory').dataset.scale !== s, fit.scale);
+  const zoomed = await top();
+  assert.ok(Number(zoomed.scale) > 1.2 * Number(fit.scale), `zoomed ${fit.scale} -> ${zoomed.scale}`);
+  await page.mouse.down();
+  await page.mouse.move(tb.x + tb.width * 0.5, tb.y + tb.height * 0.5, { steps: 4 });
+  await page.mouse.up();
+  assert.notEqual((await top()).centre, zoomed.centre);
+  await page.locator('#trajectory').screenshot({ path: `${OUTPUT}trajectory-zoomed.png` });
+  await page.dblclick('#trajectory');
+  assert.equal((await top()).scale, fit.scale);
   assert.deepEqual(problems, []);
   await context.close();
 });
