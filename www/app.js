@@ -23,6 +23,7 @@ function process(name, source, columnMap) {
   const id = nextId++;
   lastInput = { name, bytes: source, run: (map) => process(name, source, map) };
   lastRecording = lastInput;
+  lastOpened.set(name, () => process(name, source, columnMap));
   setStatus(`Processing ${name}…`);
   showProgress(id, 'reading', 0, 1);
   const input = source instanceof Blob ? { file: source } : { bytes: source.slice(0) };
@@ -99,9 +100,45 @@ function setStatus(text, isError = false) {
 
 function fmt(v, digits = 2) { return Number.isFinite(v) ? v.toFixed(digits) : '–'; }
 
+// Every recording opened in this visit, for the comparison: { name, positions, steps, summary, visible }.
+// The current one has all its arrays; the others keep only what the top view and the table need.
+const recordings = [];
+const PALETTE = ['#d9730d', '#7b3fb5', '#1f9d3a', '#c62828', '#8a6d00', '#00838f'];
+function remember(r) {
+  const i = recordings.findIndex((x) => x.name === r.name);
+  const entry = { name: r.name, positions: r.positions, steps: r.steps, summary: r.summary, visible: true };
+  if (i >= 0) recordings[i] = { ...entry, visible: recordings[i].visible, colour: recordings[i].colour };
+  else recordings.push({ ...entry, colour: PALETTE[recordings.length % PALETTE.length] });
+  if (recordings.length > 12) recordings.shift();
+}
+function showRecordings() {
+  const rows = recordings.map((r, k) => {
+    const tr = document.createElement('tr');
+    tr.classList.toggle('current', r.name === current?.name);
+    const m = r.summary.misclosure;
+    const show = Object.assign(document.createElement('input'), { type: 'checkbox', checked: r.visible, ariaLabel: `Show ${r.name} on the top view` });
+    show.addEventListener('change', () => { r.visible = show.checked; drawTrajectory(); });
+    const swatch = Object.assign(document.createElement('span'), { className: 'swatch' });
+    swatch.style.background = r.name === current?.name ? cssVar('--path') : r.colour;
+    const pick = Object.assign(document.createElement('button'), { type: 'button', className: 'link', textContent: r.name, title: 'Show this recording\'s details' });
+    pick.addEventListener('click', () => { if (r.name !== current?.name) lastOpened.get(r.name)?.(); });
+    const remove = Object.assign(document.createElement('button'), { type: 'button', textContent: 'Remove', ariaLabel: `Remove ${r.name} from the comparison` });
+    remove.disabled = r.name === current?.name;
+    remove.addEventListener('click', () => { recordings.splice(k, 1); showRecordings(); drawTrajectory(); });
+    const cells = [[show, swatch], [pick], [`${fmt(r.summary.distance_m)} m`], [`${r.summary.steps}`], [`${fmt(m.horizontal_m, 3)} m (${fmt(m.horizontal_percent)} %)`], [remove]];
+    tr.append(...cells.map((c) => { const td = document.createElement('td'); td.append(...c); return td; }));
+    return tr;
+  });
+  $('recordings-body').replaceChildren(...rows);
+  $('recordings').hidden = recordings.length < 2;
+}
+// How to re-open each recording (its source and column map), so the table can switch between them.
+const lastOpened = new Map();
+
 function show(r) {
   if (current?.name !== r.name) topView = null;
   current = r;
+  remember(r);
   const s = r.summary;
   setStatus(`${r.name}: ${r.report.samples.toLocaleString()} samples processed${r.calibrated ? ', with the stored calibration' : ''}.${nextNote}`);
   nextNote = '';
@@ -122,6 +159,7 @@ function show(r) {
     Object.assign(document.createElement('dd'), { textContent: v }),
   ]));
   for (const id of ['columns-button', 'download-trajectory', 'download-steps', 'download-geojson', 'download-png']) $(id).disabled = false;
+  showRecordings();
   drawTrajectory();
   drawTrace();
   drawHeight();
@@ -149,10 +187,15 @@ function drawTrajectory() {
   const xy = [];
   for (let k = 0; k < steps.length; k += 8) xy.push([Math.round(steps[k + 2] * 1000), Math.round(steps[k + 3] * 1000)]);
   c.dataset.steps = JSON.stringify(xy);
+  // The other recordings shown beside this one (the comparison table's checkboxes), each in its frame.
+  const others = recordings.filter((r) => r.visible && r.name !== current.name);
+  c.dataset.overlays = String(others.length);
   let [minX, maxX, minY, maxY] = [Infinity, -Infinity, Infinity, -Infinity];
-  for (let i = 0; i < n; i++) {
-    const x = positions[3 * i], y = positions[3 * i + 1];
-    minX = Math.min(minX, x); maxX = Math.max(maxX, x); minY = Math.min(minY, y); maxY = Math.max(maxY, y);
+  for (const p of [positions, ...others.map((r) => r.positions)]) {
+    for (let i = 0; i < p.length / 3; i++) {
+      const x = p[3 * i], y = p[3 * i + 1];
+      minX = Math.min(minX, x); maxX = Math.max(maxX, x); minY = Math.min(minY, y); maxY = Math.max(maxY, y);
+    }
   }
   const pad = 36;
   const fitScale = Math.min((c.width - 2 * pad) / Math.max(maxX - minX, 1e-3), (c.height - 2 * pad) / Math.max(maxY - minY, 1e-3));
@@ -175,6 +218,14 @@ function drawTrajectory() {
   ctx.strokeStyle = cssVar('--fg'); ctx.fillStyle = cssVar('--fg'); ctx.lineWidth = 2; ctx.beginPath();
   ctx.moveTo(16, c.height - 16); ctx.lineTo(16 + g * scale, c.height - 16); ctx.stroke();
   ctx.font = '13px system-ui'; ctx.fillText(`${g} m`, 16, c.height - 22);
+  // the other recordings, thinner, under this one
+  for (const r of others) {
+    const p = r.positions, m = p.length / 3, st = Math.max(1, Math.floor(m / 20000));
+    ctx.strokeStyle = r.colour; ctx.lineWidth = 1.5; ctx.beginPath();
+    for (let i = 0; i < m; i += st) { if (i === 0) ctx.moveTo(px(p[0]), py(p[1])); else ctx.lineTo(px(p[3 * i]), py(p[3 * i + 1])); }
+    ctx.stroke();
+    ctx.fillStyle = r.colour; ctx.beginPath(); ctx.arc(px(p[0]), py(p[1]), 5, 0, 2 * Math.PI); ctx.fill();
+  }
   // path
   ctx.strokeStyle = cssVar('--path'); ctx.lineWidth = 2; ctx.beginPath();
   const stride = Math.max(1, Math.floor(n / 20000));
@@ -330,18 +381,19 @@ $('columns-dialog').addEventListener('close', () => {
 $('columns-button').addEventListener('click', () => current && openColumns(current.header, null, current.columnMap));
 
 // Files
-function openFile(file) {
-  process(file.name, file, null);
+/** Open files one after another; each joins the comparison, the last stays on show. */
+async function openFiles(files) {
+  for (const f of files) await process(f.name, f, null);
 }
-$('file-input').addEventListener('change', (e) => { const f = e.target.files?.[0]; if (f) openFile(f); e.target.value = ''; });
+$('file-input').addEventListener('change', (e) => { const fs = [...(e.target.files ?? [])]; e.target.value = ''; if (fs.length) openFiles(fs); });
 const zone = document.body;
 zone.addEventListener('dragover', (e) => { e.preventDefault(); $('drop-zone').classList.add('dragging'); });
 zone.addEventListener('dragleave', () => $('drop-zone').classList.remove('dragging'));
 zone.addEventListener('drop', (e) => {
   e.preventDefault();
   $('drop-zone').classList.remove('dragging');
-  const f = e.dataTransfer?.files?.[0];
-  if (f) openFile(f);
+  const fs = [...(e.dataTransfer?.files ?? [])];
+  if (fs.length) openFiles(fs);
 });
 
 function download(name, content, type = 'text/csv') {
