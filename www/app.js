@@ -154,6 +154,13 @@ function show(r) {
     ['Stance', `${fmt((100 * d.stance_samples) / Math.max(1, d.samples), 1)} % of samples`],
     ['Updates', `${d.zupt_updates.toLocaleString()} ZUPT, ${d.hdr_updates} HDR`],
   ];
+  if (r.usSummary) {
+    const u = r.usSummary;
+    rows.push(['IMU/US distance', `${fmt(u.distance_m)} m`],
+      ['IMU/US misclosure', `${fmt(u.misclosure.horizontal_m, 3)} m (${fmt(u.misclosure.horizontal_percent)} %)`],
+      ['Ultrasound', `${u.usedSteps} of ${u.stepsWithUs} steps`]);
+  }
+  $('us-legend').hidden = !r.usPositions;
   $('summary').replaceChildren(...rows.flatMap(([k, v]) => [
     Object.assign(document.createElement('dt'), { textContent: k }),
     Object.assign(document.createElement('dd'), { textContent: v }),
@@ -225,6 +232,15 @@ function drawTrajectory() {
     for (let i = 0; i < m; i += st) { if (i === 0) ctx.moveTo(px(p[0]), py(p[1])); else ctx.lineTo(px(p[3 * i]), py(p[3 * i + 1])); }
     ctx.stroke();
     ctx.fillStyle = r.colour; ctx.beginPath(); ctx.arc(px(p[0]), py(p[1]), 5, 0, 2 * Math.PI); ctx.fill();
+  }
+  // the IMU/US path of this recording, when it has ultrasound and the toggle is on
+  const usp = current.usPositions;
+  c.dataset.imuUs = usp && $('show-imu-us').checked ? 'drawn' : 'none';
+  if (c.dataset.imuUs === 'drawn') {
+    ctx.strokeStyle = cssVar('--us'); ctx.lineWidth = 2; ctx.setLineDash([6, 4]); ctx.beginPath();
+    const m = usp.length / 3, st = Math.max(1, Math.floor(m / 20000));
+    for (let i = 0; i < m; i += st) { if (i === 0) ctx.moveTo(px(usp[0]), py(usp[1])); else ctx.lineTo(px(usp[3 * i]), py(usp[3 * i + 1])); }
+    ctx.stroke(); ctx.setLineDash([]);
   }
   // path
   ctx.strokeStyle = cssVar('--path'); ctx.lineWidth = 2; ctx.beginPath();
@@ -314,6 +330,7 @@ function panTop(dxPx, dyPx) {
   drawTrajectory();
 }
 function fitTop() { topView = null; if (current) drawTrajectory(); }
+$('show-imu-us').addEventListener('change', () => current && drawTrajectory());
 $('trajectory').addEventListener('wheel', (e) => { e.preventDefault(); zoomTop(e.deltaY < 0 ? 1.25 : 0.8, canvasPoint(e)); }, { passive: false });
 $('trajectory').addEventListener('dblclick', fitTop);
 $('trajectory').addEventListener('mousedown', (e) => {

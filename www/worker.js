@@ -159,8 +159,17 @@ self.onmessage = async (event) => {
     };
     const gyroDps = norms(rec.gyroRadps(0), 180 / Math.PI);
     const accelMps2 = norms(rec.accelMps2(0), 1);
+    // With ultrasound between the feet, the IMU/US system too (§2.5, the default fusion), for the top view.
+    let usPositions = null, usSummary = null;
+    if (rec.ultrasoundCount > 0) {
+      const us = rec.trackImuUs(settings ?? null, null, 'fusion', calibration ?? undefined);
+      usPositions = us.positionsM();
+      const used = us.ultrasoundSteps().filter((x) => x.used).length;
+      usSummary = { ...us.summary(), usedSteps: used, stepsWithUs: us.ultrasoundSteps().length };
+      us.free();
+    }
     const result = {
-      id, type: 'result', name, header, columnMap: map, report,
+      id, type: 'result', name, header, columnMap: map, report, usPositions, usSummary,
       summary: t.summary(),
       time: t.timeS(), positions: t.positionsM(), stance: t.stance(),
       statistic: t.stanceStatistic(), threshold: t.stanceThreshold(), steps: t.steps(), gyroDps, accelMps2,

@@ -28,6 +28,12 @@ test('two recordings opened together are compared on one view and one table', as
   assert.equal(rows.length, 3, rows.join(' | '));
   assert.match(rows[2], /walk-b\.csv/);
   assert.equal(await page.getAttribute('#trajectory', 'data-overlays'), '2');
+  // The simulated recording carries ultrasound: its IMU/US path is drawn too, with a toggle.
+  assert.equal(await page.getAttribute('#trajectory', 'data-imu-us'), 'drawn');
+  assert.match(await page.textContent('#summary'), /Ultrasound\s*\d+ of 25 steps/);
+  await page.uncheck('#show-imu-us');
+  assert.equal(await page.getAttribute('#trajectory', 'data-imu-us'), 'none');
+  await page.check('#show-imu-us');
   await page.evaluate(() => window.scrollTo(0, 0));
   await page.screenshot({ path: `${OUTPUT}compare.png` });
   await page.locator('#recordings').screenshot({ path: `${OUTPUT}compare-table.png` });
@@ -39,6 +45,7 @@ test('two recordings opened together are compared on one view and one table', as
   await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
   assert.match(await page.textContent('#status'), /walk-a\.csv/);
   assert.match(await page.textContent('#recordings-body tr.current'), /walk-a\.csv/);
+  assert.ok(await page.isHidden('#us-legend'), 'the demo has no ultrasound');
   // Remove walk-b from the comparison.
   await page.locator('#recordings-body tr', { hasText: 'walk-b.csv' }).locator('button', { hasText: 'Remove' }).click();
   assert.equal((await page.$$('#recordings-body tr')).length, 2);

@@ -188,6 +188,11 @@ impl RawRecording {
     pub fn imu_count(&self) -> usize {
         self.rec.imus.len()
     }
+    /// Number of ultrasound pulses (0 when the recording has none; `trackImuUs` needs some).
+    #[wasm_bindgen(getter, js_name = ultrasoundCount)]
+    pub fn ultrasound_count(&self) -> usize {
+        self.rec.ultrasound.len()
+    }
     /// Sample times, s.
     #[wasm_bindgen(js_name = timeS)]
     pub fn time_s(&self) -> Float64Array {
