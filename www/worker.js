@@ -162,7 +162,7 @@ self.onmessage = async (event) => {
     // With ultrasound between the feet, the IMU/US system too (§2.5, the default fusion), for the top view.
     let usPositions = null, usSummary = null;
     if (rec.ultrasoundCount > 0) {
-      const us = rec.trackImuUs(settings ?? null, null, 'fusion', calibration ?? undefined);
+      const us = rec.imuUsFusion(t, null);
       usPositions = us.positionsM();
       const used = us.ultrasoundSteps().filter((x) => x.used).length;
       usSummary = { ...us.summary(), usedSteps: used, stepsWithUs: us.ultrasoundSteps().length };

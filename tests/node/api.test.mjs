@@ -116,6 +116,8 @@ test('IMU/US on a recording: the fusion and the EKF range updates, with errors t
   const used = steps.filter((s) => s.used);
   assert.ok(used.length >= 8, `${used.length} steps used ultrasound`);
   assert.ok(steps.filter((s) => !s.used).every((s) => typeof s.reason === 'string' && s.reason.length > 0));
+  // Fusing an existing track gives the same walk without tracking again.
+  assert.deepEqual(Array.from(rec.imuUsFusion(imu, null).positionsM()), Array.from(fused.positionsM()));
   // The paper's weighting is a setting away, and gives a different walk.
   const paper = rec.trackImuUs(null, { fusion: 'paper' }, 'fusion', undefined);
   assert.notDeepEqual(Array.from(paper.positionsM()), Array.from(fused.positionsM()));

@@ -303,10 +303,10 @@ fn window_fix(
         .iter()
         .filter(|f| (Vector2::from(f.pos_m) - m).norm() <= settings.cluster_radius_m)
         .collect();
-    let n = settings.settled_fixes.min(kept.len());
+    let keep = settings.settled_fixes.min(kept.len());
     match still_at {
-        StillAt::End => kept.drain(..kept.len() - n),
-        StillAt::Start => kept.drain(n..),
+        StillAt::End => kept.drain(..kept.len() - keep),
+        StillAt::Start => kept.drain(keep..),
     };
     // Inverse-covariance weighted mean.
     let mut info = Matrix2::zeros();

@@ -17,15 +17,24 @@ fn to_js<T: Serialize>(v: &T) -> Result<JsValue, JsError> {
 }
 
 fn settings_from(v: JsValue) -> Result<TrackerSettings, JsError> {
-    if v.is_undefined() || v.is_null() {
-        return Ok(TrackerSettings::default());
-    }
-    let s: TrackerSettings = from_json_value(&v, "settings")?;
+    let s: TrackerSettings = optional_json(&v, "settings")?;
     s.validate().map_err(js_err)?;
     Ok(s)
 }
 
 /// Through JSON text, so unknown fields are rejected (serde-wasm-bindgen skips them) and messages say where.
+/// `v` as settings of type `T`, or the defaults when it is `null` or `undefined`.
+fn optional_json<T: serde::de::DeserializeOwned + Default>(
+    v: &JsValue,
+    what: &str,
+) -> Result<T, JsError> {
+    if v.is_undefined() || v.is_null() {
+        Ok(T::default())
+    } else {
+        from_json_value(v, what)
+    }
+}
+
 fn from_json_value<T: serde::de::DeserializeOwned>(v: &JsValue, what: &str) -> Result<T, JsError> {
     let text: String = js_sys::JSON::stringify(v)
         .map_err(|_| js_err(format!("{what}: not JSON-serialisable")))?
@@ -176,6 +185,30 @@ pub fn recording_from_arrays(
     })
 }
 
+impl RawRecording {
+    /// The step fusion of this recording's ultrasound on its tracked walk `t`.
+    fn fuse(
+        &self,
+        t: &Trajectory,
+        us: &crate::ultrasound::UltrasoundSettings,
+    ) -> Result<RawTrajectory, JsError> {
+        if self.rec.ultrasound.is_empty() {
+            return Err(js_err("IMU/US: the recording has no ultrasound frames"));
+        }
+        let (t, steps) =
+            crate::ultrasound::apply_ultrasound(t, &self.rec.ultrasound, us).map_err(js_err)?;
+        Ok(RawTrajectory { t, us: Some(steps) })
+    }
+    /// The samples calibrated with `calibration` (a calibration file's JSON text) when given, and averaged.
+    fn calibrated(&self, calibration: Option<String>) -> Result<ImuSamples, JsError> {
+        let cal = match calibration {
+            Some(text) => Some(CalibrationFile::from_json("calibration", &text).map_err(js_err)?),
+            None => None,
+        };
+        calibrate_and_average(&self.rec, cal.as_ref()).map_err(js_err)
+    }
+}
+
 #[wasm_bindgen]
 impl RawRecording {
     /// Number of IMU samples.
@@ -242,11 +275,7 @@ impl RawRecording {
     /// Calibrate from this recording as a calibration session (§2.1). `settings` is optional.
     pub fn calibrate(&self, settings: JsValue) -> Result<RawCalibration, JsError> {
         let settings: crate::calibration::CalibrationSettings =
-            if settings.is_undefined() || settings.is_null() {
-                Default::default()
-            } else {
-                from_json_value(&settings, "calibration settings")?
-            };
+            optional_json(&settings, "calibration settings")?;
         let cal = crate::calibration::calibrate_session(&self.rec, &settings).map_err(js_err)?;
         Ok(RawCalibration { cal })
     }
@@ -257,11 +286,7 @@ impl RawRecording {
         calibration: Option<String>,
     ) -> Result<RawTrajectory, JsError> {
         let settings = settings_from(settings)?;
-        let cal = match calibration {
-            Some(text) => Some(CalibrationFile::from_json("calibration", &text).map_err(js_err)?),
-            None => None,
-        };
-        let samples: ImuSamples = calibrate_and_average(&self.rec, cal.as_ref()).map_err(js_err)?;
+        let samples = self.calibrated(calibration)?;
         let t = track(&samples, self.rec.proximity.as_ref(), &settings).map_err(js_err)?;
         Ok(RawTrajectory { t, us: None })
     }
@@ -275,11 +300,7 @@ impl RawRecording {
         progress: &js_sys::Function,
     ) -> Result<RawTrajectory, JsError> {
         let settings = settings_from(settings)?;
-        let cal = match calibration {
-            Some(text) => Some(CalibrationFile::from_json("calibration", &text).map_err(js_err)?),
-            None => None,
-        };
-        let samples: ImuSamples = calibrate_and_average(&self.rec, cal.as_ref()).map_err(js_err)?;
+        let samples = self.calibrated(calibration)?;
         let t = crate::tracker::track_with_progress(
             &samples,
             self.rec.proximity.as_ref(),
@@ -296,6 +317,19 @@ impl RawRecording {
         .map_err(js_err)?;
         Ok(RawTrajectory { t, us: None })
     }
+    /// The IMU/US step fusion (§2.5) on `trajectory`, this recording's IMU-system track (from `track` or
+    /// `trackWithProgress`): the same as `trackImuUs(settings, ultrasoundSettings, "fusion")` without tracking
+    /// again. `ultrasoundSettings` is optional.
+    #[wasm_bindgen(js_name = imuUsFusion)]
+    pub fn imu_us_fusion(
+        &self,
+        trajectory: &RawTrajectory,
+        ultrasound_settings: JsValue,
+    ) -> Result<RawTrajectory, JsError> {
+        let us: crate::ultrasound::UltrasoundSettings =
+            optional_json(&ultrasound_settings, "ultrasound settings")?;
+        self.fuse(&trajectory.t, &us)
+    }
     /// Run the IMU/US system (§2.5). `method` is `"fusion"` (a step from two fixes fused with the IMU step;
     /// `ultrasoundSettings.fusion` picks the weighting) or `"ekf"` (the inter-foot ranges as EKF updates).
     /// `settings`, `ultrasoundSettings` and `calibration` are optional. Errors when the recording has no
@@ -310,27 +344,17 @@ impl RawRecording {
     ) -> Result<RawTrajectory, JsError> {
         let settings = settings_from(settings)?;
         let us: crate::ultrasound::UltrasoundSettings =
-            if ultrasound_settings.is_undefined() || ultrasound_settings.is_null() {
-                Default::default()
-            } else {
-                from_json_value(&ultrasound_settings, "ultrasound settings")?
-            };
+            optional_json(&ultrasound_settings, "ultrasound settings")?;
         us.validate().map_err(js_err)?;
         if self.rec.ultrasound.is_empty() {
             return Err(js_err("IMU/US: the recording has no ultrasound frames"));
         }
-        let cal = match calibration {
-            Some(text) => Some(CalibrationFile::from_json("calibration", &text).map_err(js_err)?),
-            None => None,
-        };
-        let samples: ImuSamples = calibrate_and_average(&self.rec, cal.as_ref()).map_err(js_err)?;
+        let samples = self.calibrated(calibration)?;
         let prox = self.rec.proximity.as_ref();
         match method {
             "fusion" => {
                 let t = track(&samples, prox, &settings).map_err(js_err)?;
-                let (t, steps) = crate::ultrasound::apply_ultrasound(&t, &self.rec.ultrasound, &us)
-                    .map_err(js_err)?;
-                Ok(RawTrajectory { t, us: Some(steps) })
+                self.fuse(&t, &us)
             }
             "ekf" => {
                 let t = crate::tracker::track_with_range_updates(

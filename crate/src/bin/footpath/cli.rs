@@ -296,12 +296,20 @@ fn print_calibration(cal: &footpath::calibration::SessionCalibration) {
     }
 }
 
-fn load_settings(config: &Option<PathBuf>) -> Result<TrackerSettings, String> {
-    match config {
+/// A settings file (`what` names it in errors, with file:line:column), or the defaults without one.
+fn load_json<T: serde::de::DeserializeOwned + Default>(
+    path: &Option<PathBuf>,
+    what: &str,
+) -> Result<T, String> {
+    match path {
         Some(p) => serde_json::from_slice(&read(p)?)
-            .map_err(|e| format!("{}:{}:{}: settings: {e}", p.display(), e.line(), e.column())),
-        None => Ok(TrackerSettings::default()),
+            .map_err(|e| format!("{}:{}:{}: {what}: {e}", p.display(), e.line(), e.column())),
+        None => Ok(T::default()),
     }
+}
+
+fn load_settings(config: &Option<PathBuf>) -> Result<TrackerSettings, String> {
+    load_json(config, "settings")
 }
 
 fn run(cli: Cli) -> Result<(), String> {
@@ -400,17 +408,7 @@ fn run(cli: Cli) -> Result<(), String> {
             use footpath::simulator::calibration_session::{
                 simulate_calibration_session, CalibrationSessionSettings,
             };
-            let settings: CalibrationSessionSettings = match &config {
-                Some(p) => serde_json::from_slice(&read(p)?).map_err(|e| {
-                    format!(
-                        "{}:{}:{}: session settings: {e}",
-                        p.display(),
-                        e.line(),
-                        e.column()
-                    )
-                })?,
-                None => CalibrationSessionSettings::default(),
-            };
+            let settings: CalibrationSessionSettings = load_json(&config, "session settings")?;
             let sensors = footpath::simulator::scene::SensorSettings::default();
             let s = simulate_calibration_session(&settings, &sensors, seed)
                 .map_err(|e| e.to_string())?;
@@ -492,17 +490,8 @@ fn run(cli: Cli) -> Result<(), String> {
             device,
             out,
         } => {
-            let settings: footpath::calibration::CalibrationSettings = match &config {
-                Some(p) => serde_json::from_slice(&read(p)?).map_err(|e| {
-                    format!(
-                        "{}:{}:{}: calibration settings: {e}",
-                        p.display(),
-                        e.line(),
-                        e.column()
-                    )
-                })?,
-                None => Default::default(),
-            };
+            let settings: footpath::calibration::CalibrationSettings =
+                load_json(&config, "calibration settings")?;
             let columns = load_columns(&columns)?;
             let name = file.display().to_string();
             let (rec, report) =
@@ -548,17 +537,8 @@ fn run(cli: Cli) -> Result<(), String> {
             seed,
         } => {
             let settings = load_settings(&config)?;
-            let us_settings: footpath::ultrasound::UltrasoundSettings = match &us_config {
-                Some(p) => serde_json::from_slice(&read(p)?).map_err(|e| {
-                    format!(
-                        "{}:{}:{}: ultrasound settings: {e}",
-                        p.display(),
-                        e.line(),
-                        e.column()
-                    )
-                })?,
-                None => Default::default(),
-            };
+            let us_settings: footpath::ultrasound::UltrasoundSettings =
+                load_json(&us_config, "ultrasound settings")?;
             let (rec, calibration) = load_input(&input)?;
             let samples =
                 calibrate_and_average(&rec, calibration.as_ref()).map_err(|e| e.to_string())?;
@@ -762,15 +742,7 @@ fn load_iup_inputs(
         ));
     };
     plan.validate(&name).map_err(|e| e.to_string())?;
-    let ps: footpath::map::particles::ParticleSettings = match pf_config {
-        Some(p) => {
-            let n = p.display().to_string();
-            let text = std::fs::read_to_string(p).map_err(|e| format!("{n}: {e}"))?;
-            serde_json::from_str(&text)
-                .map_err(|e| format!("{n}:{}:{}: {e}", e.line(), e.column()))?
-        }
-        None => Default::default(),
-    };
+    let ps: footpath::map::particles::ParticleSettings = load_json(pf_config, "particle settings")?;
     ps.validate().map_err(|e| e.to_string())?;
     Ok((plan, start, ps))
 }
