@@ -118,7 +118,16 @@ pub struct WallIndex {
     /// to the nearest wall, m² (capped at one index cell): a step from inside it shorter than that cannot reach
     /// a wall, so most steps need no segment test.
     clearance_m2: Vec<f64>,
+    /// Per fine cell, the walls within one index cell of some point in it:
+    /// `near_walls[near_start[k]..near_start[k + 1]]`. A step from inside the cell no longer than one index cell
+    /// can only meet these, so they alone decide it (usually one or two).
+    near_start: Vec<u32>,
+    near_walls: Vec<u32>,
+    fine_cols: usize,
+    fine_rows: usize,
     inv_fine: f64,
+    /// One index cell, squared, m²: the longest step the near-wall lists decide.
+    near_reach_m2: f64,
 }
 
 const CLEARANCE_SUBDIVISION: usize = 4;
@@ -222,6 +231,11 @@ impl WallIndex {
             cell_start: Vec::new(),
             cell_walls: Vec::new(),
             clearance_m2: Vec::new(),
+            near_start: Vec::new(),
+            near_walls: Vec::new(),
+            fine_cols: cols * CLEARANCE_SUBDIVISION,
+            fine_rows: rows * CLEARANCE_SUBDIVISION,
+            near_reach_m2: cell_m * cell_m,
             inv_fine: CLEARANCE_SUBDIVISION as f64 / cell_m,
         };
         let mut cells: Vec<Vec<u32>> = vec![Vec::new(); cols * rows];
@@ -239,32 +253,48 @@ impl WallIndex {
             index.cell_walls.extend(c);
             index.cell_start.push(index.cell_walls.len() as u32);
         }
-        // Clearance on a grid 4x finer: for each fine cell, the distance from its centre to the nearest wall
-        // among the 5 x 5 index cells around it, less half the fine cell's diagonal (so it holds for every
-        // point in it), capped at one index cell (the reach of that search).
+        // On a grid 4x finer, for each fine cell: the distance from its centre to the nearest wall among the
+        // 5 x 5 index cells around it, less half the fine cell's diagonal (so it holds for every point in it),
+        // capped at one index cell (the reach of that search); and the walls within one index cell plus that
+        // half diagonal of the centre, which are all the walls within one index cell of a point in the cell (the
+        // 5 x 5 search reaches at least 1.5 cells from the centre, so it finds them all).
         let fine = cell_m / CLEARANCE_SUBDIVISION as f64;
         let half_diag = fine * std::f64::consts::FRAC_1_SQRT_2;
-        let (fcols, frows) = (cols * CLEARANCE_SUBDIVISION, rows * CLEARANCE_SUBDIVISION);
-        index.clearance_m2 = (0..frows * fcols)
-            .map(|k| {
-                let (fc, fr) = (k % fcols, k / fcols);
-                let (c, r) = (fc / CLEARANCE_SUBDIVISION, fr / CLEARANCE_SUBDIVISION);
-                let centre = [
-                    lo[0] + (fc as f64 + 0.5) * fine,
-                    lo[1] + (fr as f64 + 0.5) * fine,
-                ];
-                let mut d2 = f64::INFINITY;
-                for rr in r.saturating_sub(2)..(r + 3).min(rows) {
-                    for cc in c.saturating_sub(2)..(c + 3).min(cols) {
-                        for &w in &cells[rr * cols + cc] {
-                            d2 = d2.min(point_segment_distance2(centre, &index.walls[w as usize]));
+        // (1 + 1e-9): rounding must not drop a wall at the edge of the reach.
+        let near_m = (cell_m + half_diag) * (1.0 + 1e-9);
+        let (fcols, frows) = (index.fine_cols, index.fine_rows);
+        index.clearance_m2.reserve_exact(frows * fcols);
+        index.near_start.reserve_exact(frows * fcols + 1);
+        index.near_start.push(0);
+        let mut near: Vec<u32> = Vec::new();
+        for k in 0..frows * fcols {
+            let (fc, fr) = (k % fcols, k / fcols);
+            let (c, r) = (fc / CLEARANCE_SUBDIVISION, fr / CLEARANCE_SUBDIVISION);
+            let centre = [
+                lo[0] + (fc as f64 + 0.5) * fine,
+                lo[1] + (fr as f64 + 0.5) * fine,
+            ];
+            let mut d2_min = f64::INFINITY;
+            near.clear();
+            for rr in r.saturating_sub(2)..(r + 3).min(rows) {
+                for cc in c.saturating_sub(2)..(c + 3).min(cols) {
+                    for &w in &cells[rr * cols + cc] {
+                        let d2 = point_segment_distance2(centre, &index.walls[w as usize]);
+                        d2_min = d2_min.min(d2);
+                        if d2 <= near_m * near_m {
+                            near.push(w);
                         }
                     }
                 }
-                let d = (d2.sqrt() - half_diag).clamp(0.0, cell_m);
-                d * d
-            })
-            .collect();
+            }
+            // A wall spanning several index cells was met once per cell.
+            near.sort_unstable();
+            near.dedup();
+            index.near_walls.extend(&near);
+            index.near_start.push(index.near_walls.len() as u32);
+            let d = (d2_min.sqrt() - half_diag).clamp(0.0, cell_m);
+            index.clearance_m2.push(d * d);
+        }
         index
     }
 
@@ -277,30 +307,32 @@ impl WallIndex {
         (c, r)
     }
 
-    /// Does the step from `a` to `b` cross a wall? Tests the walls of every cell in the step's bounding box
-    /// (a step is shorter than a cell, so that is a handful of cells).
+    /// Does the step from `a` to `b` cross a wall? A step shorter than the clearance of the fine cell it starts
+    /// in meets none; a step up to one index cell long is tested exactly against that fine cell's near walls;
+    /// a longer one (or one from off the grid) against the walls of every index cell in its bounding box.
     #[inline]
     pub fn crosses(&self, a: [f64; 2], b: [f64; 2]) -> bool {
-        // Fast path: the step is shorter than the clearance of the fine cell it starts in.
         let (fx, fy) = (
             (a[0] - self.origin[0]) * self.inv_fine,
             (a[1] - self.origin[1]) * self.inv_fine,
         );
-        let fcols = self.cols * CLEARANCE_SUBDIVISION;
-        if fx >= 0.0
-            && fy >= 0.0
-            && fx < fcols as f64
-            && fy < (self.rows * CLEARANCE_SUBDIVISION) as f64
-        {
-            let l2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2);
-            if l2 < self.clearance_m2[fy as usize * fcols + fx as usize] {
-                return false;
-            }
-        }
         let (lo, hi) = (
             [lesser(a[0], b[0]), lesser(a[1], b[1])],
             [greater(a[0], b[0]), greater(a[1], b[1])],
         );
+        if fx >= 0.0 && fy >= 0.0 && fx < self.fine_cols as f64 && fy < self.fine_rows as f64 {
+            let k = fy as usize * self.fine_cols + fx as usize;
+            let l2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2);
+            if l2 < self.clearance_m2[k] {
+                return false;
+            }
+            if l2 <= self.near_reach_m2 {
+                let near = self.near_start[k] as usize..self.near_start[k + 1] as usize;
+                return self.near_walls[near]
+                    .iter()
+                    .any(|&w| self.crosses_wall(w as usize, a, b, lo, hi));
+            }
+        }
         let (c0, r0) = self.cell_of(lo);
         let (c1, r1) = self.cell_of(hi);
         for r in r0..=r1 {
@@ -308,19 +340,25 @@ impl WallIndex {
                 let k = r * self.cols + c;
                 let range = self.cell_start[k] as usize..self.cell_start[k + 1] as usize;
                 for &w in &self.cell_walls[range] {
-                    let bb = &self.wall_boxes[w as usize];
-                    // Bounding boxes apart: no intersection (the common case, four comparisons).
-                    if bb[0] > hi[0] || bb[2] < lo[0] || bb[1] > hi[1] || bb[3] < lo[1] {
-                        continue;
-                    }
-                    let w = self.walls[w as usize];
-                    if segments_intersect(a, b, [w[0], w[1]], [w[2], w[3]]) {
+                    if self.crosses_wall(w as usize, a, b, lo, hi) {
                         return true;
                     }
                 }
             }
         }
         false
+    }
+
+    /// Does the step a→b, with bounding box (lo, hi), meet wall `w`?
+    #[inline]
+    fn crosses_wall(&self, w: usize, a: [f64; 2], b: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> bool {
+        let bb = &self.wall_boxes[w];
+        // Bounding boxes apart: no intersection (the common case, four comparisons).
+        if bb[0] > hi[0] || bb[2] < lo[0] || bb[1] > hi[1] || bb[3] < lo[1] {
+            return false;
+        }
+        let w = self.walls[w];
+        segments_intersect(a, b, [w[0], w[1]], [w[2], w[3]])
     }
 
     /// The plain test over every wall (the reference for the index).
@@ -897,16 +935,27 @@ mod tests {
             plan.walls.push([x, y, x + l * a.cos(), y + l * a.sin()]);
         }
         let index = WallIndex::new(&plan, 1.0);
-        for _ in 0..5000 {
-            let a = [rng.random::<f64>() * 30.0, rng.random::<f64>() * 20.0];
+        let mut crossings = 0;
+        for k in 0..20_000 {
+            // Starts a little beyond the plan too (off the grid), and steps below, at and above one index
+            // cell (the near-wall lists' reach), so every path of `crosses` is taken.
+            let a = [
+                rng.random::<f64>() * 34.0 - 2.0,
+                rng.random::<f64>() * 24.0 - 2.0,
+            ];
             let h: f64 = rng.random::<f64>() * std::f64::consts::TAU;
-            let b = [a[0] + 0.8 * h.cos(), a[1] + 0.8 * h.sin()];
-            assert_eq!(
-                index.crosses(a, b),
-                index.crosses_any(a, b),
-                "{a:?} -> {b:?}"
-            );
+            let l = [0.3, 0.8, 1.0, 1.6][k % 4];
+            let mut b = [a[0] + l * h.cos(), a[1] + l * h.sin()];
+            if k % 50 == 0 {
+                // A step ending exactly on a wall's end: touching counts.
+                let w = plan.walls[k % plan.walls.len()];
+                b = [w[0], w[1]];
+            }
+            let expected = index.crosses_any(a, b);
+            crossings += expected as usize;
+            assert_eq!(index.crosses(a, b), expected, "{a:?} -> {b:?}");
         }
+        assert!(crossings > 2000, "only {crossings} crossing steps tested");
     }
 
     #[test]
