@@ -1,7 +1,7 @@
 // The page: file loading, the column-map dialog, and drawing. All computation happens in worker.js.
 import { initSimulate } from './simulate.js';
 import { initLive } from './live.js';
-import { initMapEditor } from './mapedit.js';
+import { initMapEditor, walkChanged } from './mapedit.js';
 import { initCalibrate, storedCalibration } from './calibrate.js';
 import { initSettings, storedSettings } from './settings.js';
 import { Trace } from './trace.js';
@@ -170,6 +170,7 @@ function show(r) {
   drawTrajectory();
   drawTrace();
   drawHeight();
+  walkChanged();
   // Milliseconds from navigation start to the first trajectory on screen (read by the e2e tests).
   document.body.dataset.firstShownMs ??= String(Math.round(performance.now()));
   document.body.dataset.state = 'processed';
@@ -451,7 +452,7 @@ const calibrateFromSession = initCalibrate(request, download, (header, reason, r
   openColumns(header, reason, null);
 });
 initLive(download, calibrateFromSession);
-initMapEditor(download);
+initMapEditor(download, request, () => current && { name: current.name, positions: current.positions, usPositions: current.usPositions });
 loadDemo();
 initSettings(request, download, async (values) => {
   const check = await request({ kind: 'check-settings', settings: values });

@@ -1,6 +1,7 @@
 // The floor-plan editor: draw, move and delete walls with the mouse, set the start pose, load JSON or SVG (with
 // its scale) and save the plan as JSON (docs/MAPS.md). Coordinates are metres, snapped to 5 cm.
 import init, { parseFloorPlan } from './pkg/footpath.js';
+import { scrubber } from './scrubber.js';
 
 const $ = (id) => document.getElementById(id);
 const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
@@ -11,6 +12,10 @@ let plan = { walls: [], landmarks: [], start: null };
 let view = { cx: 8, cy: 4, scale: 40 }; // metres at the centre, pixels per metre
 let drag = null;     // what the mouse is doing
 let selected = null; // index of the selected wall
+// The recording on show, put on the plan by the IUP run: { name, imu, us, iup, steps, summary, particles,
+// particleCounts } (paths as flat [x, y, z, ...] in the plan's frame), or null.
+let walk = null;
+let walkSource = () => null; // the app's recording on show: { name, positions, usPositions } or null
 
 const snap = (v) => Math.round(v / SNAP_M) * SNAP_M;
 const round = (v) => Math.round(v * 1000) / 1000;
@@ -44,6 +49,7 @@ function fit() {
   const xs = [], ys = [];
   for (const w of plan.walls) { xs.push(w[0], w[2]); ys.push(w[1], w[3]); }
   if (plan.start) { xs.push(plan.start.x_m); ys.push(plan.start.y_m); }
+  for (const p of walk ? [walk.imu, walk.iup] : []) for (let i = 0; i < p.length; i += 30) { xs.push(p[i]); ys.push(p[i + 1]); }
   if (!xs.length) return;
   const c = $('map-canvas');
   const [x0, x1, y0, y1] = [Math.min(...xs), Math.max(...xs), Math.min(...ys), Math.max(...ys)];
@@ -66,6 +72,8 @@ function draw() {
     const [a, b] = [toPx(c, w[0], w[1]), toPx(c, w[2], w[3])];
     ctx.beginPath(); ctx.moveTo(...a); ctx.lineTo(...b); ctx.stroke();
   });
+  if (walk && walk.planKey !== planKey()) dropWalk('The plan changed: press "Constrain the walk" to run the filter again.');
+  if (walk) drawWalk(c, ctx);
   if (drag?.kind === 'draw') {
     ctx.strokeStyle = css('--accent'); ctx.setLineDash([6, 4]); ctx.lineWidth = 2;
     ctx.beginPath(); ctx.moveTo(...toPx(c, drag.from[0], drag.from[1])); ctx.lineTo(...toPx(c, drag.to[0], drag.to[1])); ctx.stroke();
@@ -90,6 +98,102 @@ function draw() {
     + (s ? `; start at (${s.x_m.toFixed(2)}, ${s.y_m.toFixed(2)}) m heading ${s.heading_deg.toFixed(0)}°` : '; no start set')
     + (selected !== null ? `; selected wall ${selected + 1}: (${plan.walls[selected].map((v) => v.toFixed(2)).join(', ')})` : '');
   $('map-canvas').dataset.walls = String(plan.walls.length);
+  syncIupButton();
+}
+
+/** The walk on the plan: IMU, IMU/US (dashed), the particle cloud after the scrubber's step, and IUP. */
+function drawWalk(c, ctx) {
+  const path = (p, colour, dash) => {
+    ctx.strokeStyle = colour; ctx.lineWidth = 2; ctx.setLineDash(dash); ctx.beginPath();
+    const n = p.length / 3, stride = Math.max(1, Math.floor(n / 20000));
+    for (let i = 0; i < n; i += stride) { const [X, Y] = toPx(c, p[3 * i], p[3 * i + 1]); if (i === 0) ctx.moveTo(X, Y); else ctx.lineTo(X, Y); }
+    ctx.stroke(); ctx.setLineDash([]);
+  };
+  if ($('map-show-imu').checked) path(walk.imu, css('--path'), []);
+  if (walk.us && $('map-show-us').checked) path(walk.us, css('--us'), [6, 4]);
+  if (!$('map-show-iup').checked) return;
+  const k = Number($('map-step').value);
+  const counts = walk.particleCounts;
+  if (counts.length > k) {
+    let off = 0;
+    for (let j = 0; j < k; j++) off += 2 * counts[j];
+    ctx.fillStyle = css('--particle');
+    const n = counts[k], stride = Math.max(1, Math.floor(n / 3000));
+    for (let i = 0; i < n; i += stride) { const [X, Y] = toPx(c, walk.particles[off + 2 * i], walk.particles[off + 2 * i + 1]); ctx.fillRect(X - 1, Y - 1, 2, 2); }
+  }
+  path(walk.iup, css('--iup'), []);
+  ctx.fillStyle = css('--iup');
+  for (const st of walk.steps) { const [X, Y] = toPx(c, st.outcome.estimate_m[0], st.outcome.estimate_m[1]); ctx.beginPath(); ctx.arc(X, Y, 3, 0, 2 * Math.PI); ctx.fill(); }
+  const e = k > 0 ? walk.steps[k - 1].outcome.estimate_m : [walk.iup[0], walk.iup[1]];
+  const [X, Y] = toPx(c, e[0], e[1]);
+  ctx.strokeStyle = css('--iup'); ctx.lineWidth = 2.5; ctx.beginPath(); ctx.arc(X, Y, 8, 0, 2 * Math.PI); ctx.stroke();
+}
+
+function stepInfo() {
+  if (!walk) return;
+  const k = Number($('map-step').value);
+  if (k === 0) { $('map-step-info').textContent = `start: ${walk.particleCounts[0] ?? '–'} particles`; return; }
+  const o = walk.steps[k - 1].outcome;
+  $('map-step-info').textContent = `step ${k} of ${walk.steps.length}: ${o.particles} particles, spread ${Math.sqrt(o.covariance_m2[0] + o.covariance_m2[2]).toFixed(2)} m, `
+    + `${o.blocked} hit a wall${o.all_blocked ? ' (all: step held back)' : ''}`;
+}
+
+const planKey = () => JSON.stringify([plan.walls, plan.start]);
+
+/** Put a path in the input's frame onto the plan: p_map = R(yaw) (p − pivot) + to. */
+function onPlan(p, m) {
+  if (!p) return null;
+  const out = new Float64Array(p.length), c = Math.cos(m.yaw_rad), s = Math.sin(m.yaw_rad);
+  for (let i = 0; i < p.length; i += 3) {
+    const x = p[i] - m.pivot_m[0], y = p[i + 1] - m.pivot_m[1];
+    out[i] = c * x - s * y + m.to_m[0]; out[i + 1] = s * x + c * y + m.to_m[1]; out[i + 2] = p[i + 2];
+  }
+  return out;
+}
+
+function showWalk(r, source) {
+  walk = {
+    name: source.name, imu: onPlan(source.positions, r.mapFromInput), us: onPlan(source.usPositions, r.mapFromInput),
+    planKey: planKey(), iup: r.positions, steps: r.steps, summary: r.summary, particles: r.particles, particleCounts: r.particleCounts,
+  };
+  const u = r.summary, [through, outside] = u.map_violations;
+  $('map-walk').hidden = false;
+  $('map-show-us-label').hidden = !walk.us;
+  const slider = $('map-step');
+  slider.max = String(Math.max(0, r.particleCounts.length - 1));
+  slider.value = slider.max;
+  $('map-scrubber').hidden = r.particleCounts.length === 0;
+  $('map-iup-summary').textContent = `IUP on ${source.name}: ${u.steps} steps, ${u.distance_m.toFixed(2)} m; `
+    + `particles stopped by a wall in ${u.steps_with_blocked_particles} of them, ${u.all_blocked_steps} held back; `
+    + `estimates through a wall: ${through}, outside the plan: ${outside}; cloud spread ${u.final_spread_m.toFixed(2)} m at the end (at most ${u.max_spread_m.toFixed(2)} m).`
+    + (r.particleCounts.length ? '' : ' The walk is too long to keep every particle cloud, so there is no scrubber.');
+  fit();
+  draw();
+  stepInfo();
+  $('map-canvas').dataset.iup = String(u.steps);
+}
+
+/** The plan changed, or another recording is on show: the walk drawn no longer matches. */
+function dropWalk(note) {
+  if (!walk) return;
+  walk = null;
+  $('map-walk').hidden = true;
+  delete $('map-canvas').dataset.iup;
+  if (note) status(note);
+}
+
+function syncIupButton() {
+  const r = walkSource();
+  const b = $('map-iup');
+  b.disabled = !(r && plan.start && plan.walls.length);
+  b.title = !r ? 'Open a recording first' : !plan.start ? 'Set the start first (Start tool)' : !plan.walls.length ? 'Draw or open a plan first' : `Run ${r.name} through the particle filter on this plan`;
+}
+
+/** The app's recording on show changed (a new one, or processed again). */
+export function walkChanged() {
+  if (walk && walk.name !== walkSource()?.name) dropWalk();
+  else if (walk) dropWalk(`The recording was processed again: press "Constrain the walk" to run the filter on it.`);
+  syncIupButton();
 }
 
 function status(text, isError = false) {
@@ -102,13 +206,16 @@ function mode() { return document.querySelector('input[name="map-mode"]:checked'
 function setPlan(p, note) {
   plan = { walls: p.walls ?? [], landmarks: p.landmarks ?? [], start: p.start ?? null };
   selected = null;
+  dropWalk();
   fit();
   draw();
   status(note);
 }
 
-/** Wire the editor; `download(name, text, type)` saves a file. */
-export function initMapEditor(download) {
+/** Wire the editor; `download(name, text, type)` saves a file, `request(message)` asks the worker, and
+ * `source()` gives the recording on show. */
+export function initMapEditor(download, request, source) {
+  walkSource = source;
   const c = $('map-canvas');
   c.addEventListener('pointerdown', (e) => {
     const p = toWorld(c, e);
@@ -181,6 +288,22 @@ export function initMapEditor(download) {
     const scene = await res.json();
     setPlan({ ...scene.map, start: { x_m: 1, y_m: 0.09, heading_deg: 0, position_std_m: 0.05, heading_std_deg: 2 } }, 'The Type 2 example: a corridor with three rooms.');
   });
+  $('map-demo').addEventListener('click', async () => {
+    const res = await fetch('demo/short_walk.plan.json');
+    setPlan(await res.json(), 'A plan drawn around the demo walk (illustrative: the dataset has no floor plan). Load the demo walk and press "Constrain the walk".');
+  });
+  $('map-iup').addEventListener('click', async () => {
+    const r = walkSource();
+    if (!r || !plan.start) return;
+    status(`Running ${r.name} through the particle filter…`);
+    $('map-iup').disabled = true;
+    const reply = await request({ kind: 'iup', plan, particleSettings: null, seed: 1 });
+    syncIupButton();
+    if (reply.type === 'iup-result') { showWalk(reply, r); status(`${r.name} on the plan: blue IMU, purple IUP, with the particle cloud after the step the slider shows.`); }
+    else status(`Could not run the particle filter: ${reply.message}`, true);
+  });
+  for (const id of ['map-show-imu', 'map-show-us', 'map-show-iup']) $(id).addEventListener('change', draw);
+  scrubber($('map-step'), $('map-play'), () => { draw(); stepInfo(); });
   $('map-clear').addEventListener('click', () => setPlan({ walls: [], landmarks: [], start: null }, 'Cleared.'));
   $('map-save').addEventListener('click', () => {
     const out = { walls: plan.walls, landmarks: plan.landmarks };

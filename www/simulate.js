@@ -1,4 +1,6 @@
 // The "Simulate a walk" panel: runs a scene in the worker and draws truth, estimate and the per-step errors.
+import { scrubber } from './scrubber.js';
+
 const $ = (id) => document.getElementById(id);
 const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
 const fmt = (v, d = 2) => (Number.isFinite(v) ? v.toFixed(d) : '–');
@@ -188,25 +190,6 @@ function redraw() {
   drawSeries($('sim-pct'), current.report.errors.percent, '%', 1, us?.percent, iup?.percent);
 }
 
-let playing = null;
-function play() {
-  const slider = $('sim-step');
-  if (playing) {
-    clearInterval(playing);
-    playing = null;
-    $('sim-play').textContent = '▶ Play';
-    return;
-  }
-  if (Number(slider.value) >= Number(slider.max)) slider.value = '0';
-  $('sim-play').textContent = '⏸ Pause';
-  // About two steps a second, a walker's pace.
-  playing = setInterval(() => {
-    slider.value = String(Number(slider.value) + 1);
-    redraw();
-    if (Number(slider.value) >= Number(slider.max)) play();
-  }, 500);
-}
-
 /** Wire the panel to `request(message) -> Promise<reply>` (the worker) and `download(name, text)`. */
 export function initSimulate(request, download) {
   const run = async () => {
@@ -237,8 +220,7 @@ export function initSimulate(request, download) {
   $('sim-download-truth').addEventListener('click', () => current && download(`${current.report.scene}-seed${current.seed}.truth.csv`, current.truthCsv));
   $('sim-show-us').addEventListener('change', redraw);
   $('sim-show-iup').addEventListener('change', redraw);
-  $('sim-step').addEventListener('input', redraw);
-  $('sim-play').addEventListener('click', play);
+  scrubber($('sim-step'), $('sim-play'), redraw);
   window.addEventListener('resize', redraw);
   matchMedia('(prefers-color-scheme: dark)').addEventListener('change', redraw);
   return run;

@@ -15,6 +15,7 @@ const FILES = [
   'mapedit.js',
   'settings.js',
   'simulate.js',
+  'scrubber.js',
   'worker.js',
   'pkg/footpath.js',
   'pkg/footpath_bg.wasm',
@@ -22,6 +23,7 @@ const FILES = [
   'vendor/uPlot.min.css',
   'vendor/uPlot-LICENSE.txt',
   'demo/short_walk.csv',
+  'demo/short_walk.plan.json',
   'scenes/type1-gait-lab.json',
   'scenes/type2-rooms.json',
 ];

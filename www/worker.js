@@ -124,7 +124,28 @@ function exportRequest({ id, format }) {
   else self.postMessage({ id, type: 'export', text });
 }
 
+/** The IUP system (§2.6) on the recording on show, with a floor plan that has a start. */
+function iupRequest({ id, plan, particleSettings, seed }) {
+  if (!shown) { self.postMessage({ id, type: 'error', message: 'open a recording first' }); return; }
+  try {
+    const steps = shown.steps().length / 8;
+    const particles = particleSettings?.particles ?? 1000;
+    // Every cloud kept for the scrubber while that stays under ~20 MB (8 bytes a particle a step).
+    const keep = steps * particles <= 2_500_000;
+    const run = shown.iup(plan, particleSettings ?? null, seed, keep);
+    const result = {
+      id, type: 'iup-result', positions: run.positionsM(), mapFromInput: run.mapFromInput(), steps: run.steps(),
+      summary: run.summary(), particles: run.particlesXyM(), particleCounts: run.particleCounts(),
+    };
+    run.free();
+    self.postMessage(result, [result.positions.buffer, result.particles.buffer, result.particleCounts.buffer]);
+  } catch (e) {
+    self.postMessage({ id, type: 'error', message: e?.message ?? String(e) });
+  }
+}
+
 self.onmessage = async (event) => {
+  if (event.data.kind === 'iup') { iupRequest(event.data); return; }
   if (event.data.kind === 'defaults' || event.data.kind === 'check-settings') { settingsRequest(event.data); return; }
   if (event.data.kind === 'export') { exportRequest(event.data); return; }
   if (event.data.kind === 'simulate') { simulate(event.data); return; }

@@ -57,3 +57,43 @@ test('draw, move, delete, set the start, save and reopen a floor plan; open an S
   assert.deepEqual(problems, []);
   await context.close();
 });
+
+test('the demo walk through the particle filter on the demo plan: IUP path, cloud and scrubber', async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  await processed(page);
+  assert.equal(await page.isDisabled('#map-iup'), true, 'no plan yet: nothing to constrain');
+  await page.click('#map-demo');
+  await page.waitForFunction(() => document.getElementById('map-canvas').dataset.walls === '9');
+  assert.equal(await page.isDisabled('#map-iup'), false);
+  await page.click('#map-iup');
+  await page.waitForFunction(() => document.getElementById('map-canvas').dataset.iup, null, { timeout: 30000 });
+  const summary = await page.textContent('#map-iup-summary');
+  assert.match(summary, /IUP on short_walk\.csv .*: 19 steps, 2\d\.\d\d m;/);
+  assert.match(summary, /estimates through a wall: 0, outside the plan: 0/);
+  // The scrubber: back to the start, then one step.
+  assert.equal(await page.getAttribute('#map-step', 'max'), '19');
+  await page.fill('#map-step', '0');
+  await page.dispatchEvent('#map-step', 'input');
+  assert.match(await page.textContent('#map-step-info'), /start: 1000 particles/);
+  await page.focus('#map-step');
+  await page.keyboard.press('ArrowRight');
+  assert.match(await page.textContent('#map-step-info'), /step 1 of 19: 1000 particles, spread \d\.\d\d m/);
+  await page.fill('#map-step', '10');
+  await page.dispatchEvent('#map-step', 'input');
+  await page.locator('#map-editor').screenshot({ path: `${OUTPUT}map-iup-demo.png` });
+  // Editing the plan drops the run, and says so.
+  await page.check('input[name="map-mode"][value="delete"]');
+  await page.keyboard.press('Escape');
+  const canvas = page.locator('#map-canvas');
+  const box = await canvas.boundingBox();
+  await page.check('input[name="map-mode"][value="draw"]');
+  await page.mouse.move(box.x + 0.05 * box.width, box.y + 0.05 * box.height);
+  await page.mouse.down();
+  await page.mouse.move(box.x + 0.2 * box.width, box.y + 0.05 * box.height, { steps: 4 });
+  await page.mouse.up();
+  await page.waitForFunction(() => !document.getElementById('map-canvas').dataset.iup);
+  assert.match(await page.textContent('#map-status'), /The plan changed/);
+  assert.equal(await page.isHidden('#map-walk'), true);
+  assert.deepEqual(problems, []);
+  await context.close();
+});

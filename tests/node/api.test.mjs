@@ -131,3 +131,36 @@ test('IMU/US on a recording: the fusion and the EKF range updates, with errors t
   const demo = footpath.importCsv('short_walk.csv', demoBytes(), null);
   assert.throws(() => demo.trackImuUs(null, null, 'fusion', undefined), /no ultrasound frames/);
 });
+
+test('IUP on a recording: the demo walk on its plan, deterministic, with errors that name the setting', async () => {
+  const { readFileSync } = await import('node:fs');
+  const plan = JSON.parse(readFileSync(new URL('../../www/demo/short_walk.plan.json', import.meta.url), 'utf8'));
+  const t = footpath.importCsv('short_walk.csv', demoBytes(), null).track(null, undefined);
+  const run = t.iup(plan, null, 1, true);
+  const s = run.summary();
+  assert.equal(s.steps, t.summary().steps);
+  assert.deepEqual(s.map_violations, [0, 0]);
+  assert.ok(Math.abs(s.distance_m - t.summary().distance_m) < 1, `IUP ${s.distance_m} m`);
+  const pos = run.positionsM();
+  assert.equal(pos.length, 3 * t.length);
+  assert.ok(pos.every(Number.isFinite));
+  // Every cloud, the start first; 1000 particles each (the default, not adaptive).
+  const counts = run.particleCounts();
+  assert.equal(counts.length, s.steps + 1);
+  assert.ok(counts.every((c) => c === 1000));
+  assert.equal(run.particlesXyM().length, 2 * 1000 * counts.length);
+  // The transform puts the IMU walk's first step on the plan's start.
+  const m = run.mapFromInput();
+  assert.deepEqual(m.to_m, [plan.start.x_m, plan.start.y_m]);
+  assert.equal(run.steps().length, s.steps);
+  // Same seed, same run; no clouds kept when not asked.
+  const again = t.iup(plan, null, 1, false);
+  assert.deepEqual(Array.from(again.positionsM()), Array.from(pos));
+  assert.equal(again.particleCounts().length, 0);
+  assert.match(run.toCsv().split('\n')[0], /^time \(s\),x \(m\),y \(m\)/);
+  // Errors name the place.
+  assert.throws(() => t.iup({ ...plan, start: undefined }, null, 1, false), /map\.start: the plan has no start/);
+  assert.throws(() => t.iup({ walls: [[0, 0, 0, 0]], start: plan.start }, null, 1, false), /map\.walls\[0\]/);
+  assert.throws(() => t.iup(plan, { particles: 0 }, 1, false), /particles\.particles/);
+  assert.throws(() => t.iup(plan, { partikles: 10 }, 1, false), /particles: unknown field `partikles`/);
+});

@@ -22,11 +22,45 @@ pub struct IupStep {
     pub outcome: StepOutcome,
 }
 
+/// How the input walk was put on the plan: p_map = R(yaw_rad) (p_input − pivot_m) + to_m (horizontal; heights
+/// unchanged), as [`Trajectory::transformed`]. Other paths in the input's frame (IMU/US) go onto the plan the
+/// same way.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MapFromInput {
+    /// Rotation about the vertical, rad.
+    pub yaw_rad: f64,
+    /// The input's first stance, m (input frame).
+    pub pivot_m: [f64; 2],
+    /// Where it lands: the plan's start, m (map frame).
+    pub to_m: [f64; 2],
+}
+
+/// Totals over an IUP run, for a summary line.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct IupSummary {
+    /// Steps through the filter (the standing start excluded).
+    pub steps: usize,
+    /// Steps where at least one particle hit a wall.
+    pub steps_with_blocked_particles: usize,
+    /// Steps where every particle hit a wall, so the step was held back.
+    pub all_blocked_steps: usize,
+    /// Steps whose estimate was moved to a reachable particle (a split cloud).
+    pub moved_around_wall: usize,
+    /// Horizontal distance of the filtered footsteps, m.
+    pub distance_m: f64,
+    /// The cloud's spread after the last step, m (RMS distance from its mean).
+    pub final_spread_m: f64,
+    /// The largest spread over the run, m.
+    pub max_spread_m: f64,
+}
+
 /// The IUP system's output.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IupRun {
     /// The input walk in the map frame, each stance moved to the filter's estimate.
     pub trajectory: Trajectory,
+    /// How the input was put on the plan.
+    pub map_from_input: MapFromInput,
     /// Per step (the standing start excluded).
     pub steps: Vec<IupStep>,
     /// When asked for: the cloud after each step (the start first), x y interleaved, m.
@@ -36,6 +70,33 @@ pub struct IupRun {
 }
 
 impl IupRun {
+    /// Totals over the run.
+    pub fn summary(&self) -> IupSummary {
+        let spreads = self.steps.iter().map(|s| s.outcome.spread_m());
+        let xy: Vec<[f64; 3]> = self
+            .trajectory
+            .steps
+            .iter()
+            .map(|s| s.pos_in_nav_m)
+            .collect();
+        IupSummary {
+            steps: self.steps.len(),
+            steps_with_blocked_particles: self
+                .steps
+                .iter()
+                .filter(|s| s.outcome.blocked > 0)
+                .count(),
+            all_blocked_steps: self.steps.iter().filter(|s| s.outcome.all_blocked).count(),
+            moved_around_wall: self.steps.iter().filter(|s| s.moved_around_wall).count(),
+            distance_m: xy
+                .windows(2)
+                .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+                .sum(),
+            final_spread_m: self.steps.last().map_or(0.0, |s| s.outcome.spread_m()),
+            max_spread_m: spreads.fold(0.0, f64::max),
+        }
+    }
+
     /// Steps whose estimate moved through a wall from the previous estimate, and estimates outside the plan's
     /// bounding box. Both are zero for a good run.
     pub fn wall_violations(&self, plan: &FloorPlan, walls: &WallIndex) -> (usize, usize) {
@@ -75,11 +136,15 @@ pub fn run_iup(
             "the walk has no stance, so there is no step to filter",
         ));
     };
-    let yaw = start.heading_deg.to_radians() - first.heading_rad;
+    let map_from_input = MapFromInput {
+        yaw_rad: start.heading_deg.to_radians() - first.heading_rad,
+        pivot_m: [first.pos_in_nav_m[0], first.pos_in_nav_m[1]],
+        to_m: [start.x_m, start.y_m],
+    };
     let in_map = input.transformed(
-        yaw,
-        [first.pos_in_nav_m[0], first.pos_in_nav_m[1]],
-        [start.x_m, start.y_m],
+        map_from_input.yaw_rad,
+        map_from_input.pivot_m,
+        map_from_input.to_m,
     );
     let walls = WallIndex::new(plan, settings.grid_cell_m);
     let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
@@ -92,6 +157,7 @@ pub fn run_iup(
     )?;
     let mut run = IupRun {
         trajectory: Trajectory::default(),
+        map_from_input,
         steps: Vec::with_capacity(in_map.steps.len()),
         particles_xy_m: Vec::new(),
         particle_counts: Vec::new(),
@@ -245,6 +311,16 @@ mod tests {
             (last[0] - 2.0).abs() < 1e-9 && (last[1] - 4.4).abs() < 1e-9,
             "{last:?}"
         );
+        // The transform reported puts the input's last step where the run has it.
+        let m = run.map_from_input;
+        assert!((m.yaw_rad - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        let (sn, cs) = m.yaw_rad.sin_cos();
+        let (x, y) = (1.4 - m.pivot_m[0], -m.pivot_m[1]);
+        assert!((cs * x - sn * y + m.to_m[0] - last[0]).abs() < 1e-9);
+        assert!((sn * x + cs * y + m.to_m[1] - last[1]).abs() < 1e-9);
+        let summary = run.summary();
+        assert_eq!((summary.steps, summary.all_blocked_steps), (2, 0));
+        assert!((summary.distance_m - 1.4).abs() < 1e-9, "{summary:?}");
         let lost = StartPose {
             heading_deg: f64::NAN,
             ..start.clone()

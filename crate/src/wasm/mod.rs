@@ -394,6 +394,60 @@ fn steps_flat(steps: &[Step]) -> Float64Array {
     Float64Array::from(&v[..])
 }
 
+/// The IUP system (§2.6) on a tracked walk: its steps through the map-constrained particle filter.
+#[wasm_bindgen]
+pub struct IupResult {
+    run: crate::map::iup::IupRun,
+    violations: (usize, usize),
+}
+
+#[wasm_bindgen]
+impl IupResult {
+    /// IUP positions per sample, map frame, [x0, y0, z0, ...], m.
+    #[wasm_bindgen(js_name = positionsM)]
+    pub fn positions_m(&self) -> Float64Array {
+        flat3(&self.run.trajectory.pos_in_nav_m)
+    }
+    /// How the input walk was put on the plan, `{yaw_rad, pivot_m, to_m}`: p_map = R(yaw) (p − pivot) + to.
+    #[wasm_bindgen(js_name = mapFromInput)]
+    pub fn map_from_input(&self) -> Result<JsValue, JsError> {
+        to_js(&self.run.map_from_input)
+    }
+    /// Per filter step: the outcome (estimate, covariance, blocked particles, particle count), plain objects.
+    pub fn steps(&self) -> Result<JsValue, JsError> {
+        to_js(&self.run.steps)
+    }
+    /// Totals (blocked and held-back steps, distance, spread) and `map_violations`: [estimates that moved
+    /// through a wall, estimates outside the plan].
+    pub fn summary(&self) -> Result<JsValue, JsError> {
+        #[derive(Serialize)]
+        struct Out {
+            #[serde(flatten)]
+            totals: crate::map::iup::IupSummary,
+            map_violations: (usize, usize),
+        }
+        to_js(&Out {
+            totals: self.run.summary(),
+            map_violations: self.violations,
+        })
+    }
+    /// Every particle cloud, the start first: x y interleaved, m (empty unless kept); `particleCounts()` splits it.
+    #[wasm_bindgen(js_name = particlesXyM)]
+    pub fn particles_xy_m(&self) -> Float32Array {
+        Float32Array::from(&self.run.particles_xy_m[..])
+    }
+    /// Particles in each cloud of `particlesXyM()`.
+    #[wasm_bindgen(js_name = particleCounts)]
+    pub fn particle_counts(&self) -> Uint32Array {
+        Uint32Array::from(&self.run.particle_counts[..])
+    }
+    /// The IUP trajectory as CSV (the `toCsv` layout, map frame).
+    #[wasm_bindgen(js_name = toCsv)]
+    pub fn to_csv(&self) -> String {
+        crate::output::trajectory_csv(&self.run.trajectory)
+    }
+}
+
 /// A tracked trajectory.
 #[wasm_bindgen]
 pub struct RawTrajectory {
@@ -503,6 +557,39 @@ impl RawTrajectory {
     #[wasm_bindgen(js_name = toGeojson)]
     pub fn to_geojson(&self, max_path_points: usize) -> String {
         crate::output::trajectory_geojson(&self.t, max_path_points)
+    }
+    /// The IUP system on this walk: `plan` is a floor plan object (docs/MAPS.md) with a `start`;
+    /// `particleSettings` null for the defaults; the same `seed` gives the same run. With `keepParticles`, every
+    /// cloud is kept for display (8 bytes a particle a step). Errors name the setting (`map.walls[3]`,
+    /// `particles.particles`, `map.start`).
+    pub fn iup(
+        &self,
+        plan: JsValue,
+        particle_settings: JsValue,
+        seed: u32,
+        keep_particles: bool,
+    ) -> Result<IupResult, JsError> {
+        let plan: crate::map::FloorPlan = from_json_value(&plan, "map")?;
+        plan.validate("map").map_err(js_err)?;
+        let Some(start) = plan.start.clone() else {
+            return Err(js_err(
+                "map.start: the plan has no start; set where the walk starts and the way it faces",
+            ));
+        };
+        let settings: crate::map::particles::ParticleSettings =
+            optional_json(&particle_settings, "particles")?;
+        let run = crate::map::iup::run_iup(
+            &self.t,
+            &plan,
+            &start,
+            &settings,
+            seed.into(),
+            keep_particles,
+        )
+        .map_err(js_err)?;
+        let walls = crate::map::particles::WallIndex::new(&plan, settings.grid_cell_m);
+        let violations = run.wall_violations(&plan, &walls);
+        Ok(IupResult { run, violations })
     }
 }
 
