@@ -1,9 +1,10 @@
 // The page: file loading, the column-map dialog, and drawing. All computation happens in worker.js.
 import { initSimulate } from './simulate.js';
 import { initLive } from './live.js';
-import { initMapEditor, walkChanged } from './mapedit.js';
-import { initCalibrate, storedCalibration } from './calibrate.js';
-import { initSettings, storedSettings } from './settings.js';
+import { initMapEditor, walkChanged, currentPlan, iupSummary, loadPlan, constrainWalk } from './mapedit.js';
+import { initCalibrate, storedCalibration, useCalibration } from './calibrate.js';
+import { initSettings, storedSettings, useSettings, defaultSettingsValues } from './settings.js';
+import { FORMAT, VERSION, recordingEntry, embeddedBytes, parseExperiment, resultFigures, compareFigures, sha256 } from './experiment.js';
 import { Trace } from './trace.js';
 
 const $ = (id) => document.getElementById(id);
@@ -16,11 +17,13 @@ let current = null; // last result
 let lastInput = null; // { name, bytes } for re-processing with another column map
 let lastRecording = null; // the recording on show, for re-processing with other settings
 let settingsInUse = storedSettings(); // null: the paper's defaults
+const sources = new Map(); // recording name -> its bytes or File, for the experiment file
 
 /** Process a recording: `source` is its bytes, or a File the worker streams in (large files never pass
  * through the page's thread). */
 function process(name, source, columnMap) {
   const id = nextId++;
+  sources.set(name, source);
   lastInput = { name, bytes: source, run: (map) => process(name, source, map) };
   lastRecording = lastInput;
   lastOpened.set(name, () => process(name, source, columnMap));
@@ -165,7 +168,7 @@ function show(r) {
     Object.assign(document.createElement('dt'), { textContent: k }),
     Object.assign(document.createElement('dd'), { textContent: v }),
   ]));
-  for (const id of ['columns-button', 'download-trajectory', 'download-steps', 'download-geojson', 'download-png']) $(id).disabled = false;
+  for (const id of ['download-experiment', 'columns-button', 'download-trajectory', 'download-steps', 'download-geojson', 'download-png']) $(id).disabled = false;
   showRecordings();
   drawTrajectory();
   drawTrace();
@@ -401,7 +404,17 @@ $('columns-button').addEventListener('click', () => current && openColumns(curre
 // Files
 /** Open files one after another; each joins the comparison, the last stays on show. */
 async function openFiles(files) {
-  for (const f of files) await process(f.name, f, null);
+  for (const f of files) {
+    if (/\.experiment\.json$/i.test(f.name)) { await openExperiment(f); continue; }
+    if (pendingExperiment) {
+      const { doc, file } = pendingExperiment;
+      pendingExperiment = null;
+      const bytes = new Uint8Array(await f.arrayBuffer());
+      if ((await sha256(bytes)) === doc.recording.sha256) { await finishExperiment(doc, file, bytes); continue; }
+      nextNote = ` This is not the recording of ${file} (its SHA-256 differs), so it opened as a new recording.`;
+    }
+    await process(f.name, f, null);
+  }
 }
 $('file-input').addEventListener('change', (e) => { const fs = [...(e.target.files ?? [])]; e.target.value = ''; if (fs.length) openFiles(fs); });
 const zone = document.body;
@@ -433,6 +446,63 @@ $('download-steps').addEventListener('click', () => exportAs('steps-csv', `${bas
 $('download-geojson').addEventListener('click', () => exportAs('geojson', `${base()}.geojson`, 'application/geo+json'));
 $('download-png').addEventListener('click', () => current && $('trajectory').toBlob((png) => png && download(`${base()}-trajectory.png`, png), 'image/png'));
 
+// The experiment file (experiment.js, docs/EXPERIMENT.md): save the piece of work on show, and reopen one.
+async function saveExperiment() {
+  if (!current) return;
+  const source = sources.get(current.name);
+  const bytes = source instanceof Blob ? new Uint8Array(await source.arrayBuffer()) : source;
+  const calibration = storedCalibration();
+  const doc = {
+    format: FORMAT, version: VERSION, saved: new Date().toISOString(), footpath_version: footpathVersion,
+    recording: await recordingEntry(current.name, bytes, current.columnMap),
+    settings: settingsInUse ?? defaultSettingsValues(),
+    calibration: calibration ? JSON.parse(calibration) : null,
+    map: currentPlan(),
+    results: resultFigures(current.summary, current.usSummary, iupSummary()),
+  };
+  download(`${base()}.experiment.json`, JSON.stringify(doc, null, 1), 'application/json');
+  setStatus(`Saved the experiment: ${current.name}${doc.recording.text || doc.recording.base64 ? ' (embedded)' : ' (referenced by its SHA-256; too large to embed)'}, settings, ${doc.calibration ? 'calibration, ' : ''}${doc.map ? 'floor plan, ' : ''}and results.`);
+}
+let footpathVersion = null;
+let pendingExperiment = null; // an experiment waiting for its recording, when it was too large to embed
+
+async function openExperiment(file) {
+  let doc;
+  try { doc = parseExperiment(file.name, await file.text()); } catch (e) { setStatus(`Could not open the experiment: ${e.message}`, true); return; }
+  if (doc.settings) {
+    const check = await request({ kind: 'check-settings', settings: doc.settings });
+    if (check.type !== 'settings-ok') { setStatus(`Could not open the experiment: ${file.name}: settings: ${check.message}`, true); return; }
+  }
+  settingsInUse = doc.settings ?? null;
+  useSettings(settingsInUse);
+  useCalibration(doc.calibration ? JSON.stringify(doc.calibration) : null);
+  loadPlan(doc.map ?? { walls: [], landmarks: [], start: null }, doc.map ? `The floor plan of ${file.name}.` : '');
+  const bytes = embeddedBytes(doc.recording);
+  if (!bytes) {
+    pendingExperiment = { doc, file: file.name };
+    setStatus(`${file.name}: settings${doc.calibration ? ', calibration' : ''}${doc.map ? ' and floor plan' : ''} restored. Now open ${doc.recording.name} (${doc.recording.bytes.toLocaleString()} bytes) to finish.`);
+    return;
+  }
+  await finishExperiment(doc, file.name, bytes);
+}
+
+async function finishExperiment(doc, fileName, bytes) {
+  const r = doc.recording;
+  if ((await sha256(bytes)) !== r.sha256) { setStatus(`${fileName}: the recording's bytes do not match its SHA-256 (${r.sha256.slice(0, 12)}…): not reopened.`, true); return; }
+  const reply = await process(r.name, bytes, r.column_map);
+  if (reply.type !== 'result') return; // the status already says why
+  let iup = null;
+  if (doc.map?.start && doc.results?.iup) iup = await constrainWalk();
+  const differences = compareFigures(doc.results, resultFigures(current.summary, current.usSummary, iup));
+  const what = `${r.name} with its settings${doc.calibration ? ', calibration' : ''}${doc.map ? ', floor plan' : ''}${iup ? ' and IUP run' : ''}`;
+  if (differences.length) setStatus(`Reopened ${fileName}: ${what}. These results differ from the saved ones (saved by Footpath ${doc.footpath_version ?? '?'}): ${differences.join('; ')}.`, true);
+  else setStatus(`Reopened ${fileName}: ${what}. The results match the saved ones.`);
+  document.body.dataset.experiment = differences.length ? 'differs' : 'matches';
+}
+
+$('download-experiment').addEventListener('click', saveExperiment);
+$('experiment-open').addEventListener('change', (e) => { const f = e.target.files?.[0]; e.target.value = ''; if (f) openExperiment(f); });
+
 async function loadDemo() {
   const res = await fetch('demo/short_walk.csv');
   if (!res.ok) { setStatus('The demo walk could not be loaded.', true); return; }
@@ -447,6 +517,7 @@ function request(message) {
   return new Promise((resolve) => { pending.set(id, resolve); worker.postMessage({ ...message, id }); });
 }
 initSimulate(request, download);
+request({ kind: 'defaults' }).then((r) => { footpathVersion = r.version; });
 const calibrateFromSession = initCalibrate(request, download, (header, reason, run) => {
   lastInput = { name: 'session', bytes: null, run };
   openColumns(header, reason, null);

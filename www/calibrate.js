@@ -11,6 +11,12 @@ export function storedCalibration() {
   try { return localStorage.getItem(STORAGE_KEY); } catch { return null; }
 }
 
+/** Keep `text` (a calibration file's JSON) for processing, or forget the calibration when null. */
+export function useCalibration(text) {
+  try { if (text) localStorage.setItem(STORAGE_KEY, text); else localStorage.removeItem(STORAGE_KEY); } catch { /* storage unavailable */ }
+  showCalibrationState();
+}
+
 export function showCalibrationState() {
   const text = storedCalibration();
   const state = $('calibration-state');

@@ -196,6 +196,28 @@ export function walkChanged() {
   syncIupButton();
 }
 
+let requestWorker = null;
+
+/** Run the recording on show through the particle filter on the plan; resolves to the run's summary, or null. */
+export async function constrainWalk() {
+  const r = walkSource();
+  if (!r || !plan.start) return null;
+  status(`Running ${r.name} through the particle filter…`);
+  $('map-iup').disabled = true;
+  const reply = await requestWorker({ kind: 'iup', plan, particleSettings: null, seed: 1 });
+  syncIupButton();
+  if (reply.type !== 'iup-result') { status(`Could not run the particle filter: ${reply.message}`, true); return null; }
+  showWalk(reply, r);
+  status(`${r.name} on the plan: blue IMU, purple IUP, with the particle cloud after the step the slider shows.`);
+  return reply.summary;
+}
+
+/** The plan being edited (null when it has no walls), and the IUP run's summary on it (null when none). */
+export function currentPlan() { return plan.walls.length ? structuredClone(plan) : null; }
+export function iupSummary() { return walk?.summary ?? null; }
+/** Show `p` (a floor plan object), as opening a file does. */
+export function loadPlan(p, note) { setPlan(p, note); }
+
 function status(text, isError = false) {
   $('map-status').textContent = text;
   $('map-status').classList.toggle('error', isError);
@@ -216,6 +238,7 @@ function setPlan(p, note) {
  * `source()` gives the recording on show. */
 export function initMapEditor(download, request, source) {
   walkSource = source;
+  requestWorker = request;
   const c = $('map-canvas');
   c.addEventListener('pointerdown', (e) => {
     const p = toWorld(c, e);
@@ -292,16 +315,7 @@ export function initMapEditor(download, request, source) {
     const res = await fetch('demo/short_walk.plan.json');
     setPlan(await res.json(), 'A plan drawn around the demo walk (illustrative: the dataset has no floor plan). Load the demo walk and press "Constrain the walk".');
   });
-  $('map-iup').addEventListener('click', async () => {
-    const r = walkSource();
-    if (!r || !plan.start) return;
-    status(`Running ${r.name} through the particle filter…`);
-    $('map-iup').disabled = true;
-    const reply = await request({ kind: 'iup', plan, particleSettings: null, seed: 1 });
-    syncIupButton();
-    if (reply.type === 'iup-result') { showWalk(reply, r); status(`${r.name} on the plan: blue IMU, purple IUP, with the particle cloud after the step the slider shows.`); }
-    else status(`Could not run the particle filter: ${reply.message}`, true);
-  });
+  $('map-iup').addEventListener('click', constrainWalk);
   for (const id of ['map-show-imu', 'map-show-us', 'map-show-iup']) $(id).addEventListener('change', draw);
   scrubber($('map-step'), $('map-play'), () => { draw(); stepInfo(); });
   $('map-clear').addEventListener('click', () => setPlan({ walls: [], landmarks: [], start: null }, 'Cleared.'));

@@ -87,6 +87,15 @@ function field(group, key, value) {
   return row;
 }
 
+/** Show and keep `values` (null: the defaults), as opening an experiment does; the caller has checked them. */
+export function useSettings(values) {
+  try { if (values) localStorage.setItem(SETTINGS_KEY, JSON.stringify(values)); else localStorage.removeItem(SETTINGS_KEY); } catch { /* kept for this page only */ }
+  if (defaults) { render(values ?? defaults); markChanged(); }
+}
+
+/** The paper's defaults as the worker gave them (null before the panel is ready). */
+export function defaultSettingsValues() { return defaults; }
+
 function render(values) {
   const box = $('settings-fields');
   box.replaceChildren(...Object.keys(defaults).map((group) => {

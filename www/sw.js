@@ -15,6 +15,7 @@ const FILES = [
   'mapedit.js',
   'settings.js',
   'simulate.js',
+  'experiment.js',
   'scrubber.js',
   'worker.js',
   'pkg/footpath.js',

@@ -1,5 +1,5 @@
 // Processing runs here, off the main thread: import, track, and hand back flat typed arrays.
-import init, { importCsv, importCapture, readHeader, detectColumnMap, simulateTrial, simulateCalibrationSession, defaultSettings, StreamTracker } from './pkg/footpath.js';
+import init, { importCsv, importCapture, readHeader, detectColumnMap, simulateTrial, simulateCalibrationSession, defaultSettings, StreamTracker, version } from './pkg/footpath.js';
 
 // A byte capture of the board's serial stream (docs/PROTOCOL.md): COBS frames hold zero bytes, text never does.
 const isCapture = (name, data) => /\.bin$/i.test(name) || data.subarray(0, 4096).includes(0);
@@ -73,7 +73,7 @@ async function calibrate({ id, name, bytes, columnMap, simulatedSeed }) {
 /** The defaults, or whether `settings` are valid (the core's message names the setting). */
 async function settingsRequest({ id, kind, settings }) {
   await ready;
-  if (kind === 'defaults') { self.postMessage({ id, type: 'defaults', settings: defaultSettings() }); return; }
+  if (kind === 'defaults') { self.postMessage({ id, type: 'defaults', settings: defaultSettings(), version: version() }); return; }
   try {
     new StreamTracker(settings, 200).free();
     self.postMessage({ id, type: 'settings-ok' });

@@ -47,6 +47,12 @@ fn flat3(v: &[[f64; 3]]) -> Float64Array {
     Float64Array::from(v.as_flattened())
 }
 
+/// This build's version (the crate's), for files that record what made them.
+#[wasm_bindgen]
+pub fn version() -> String {
+    env!("CARGO_PKG_VERSION").to_string()
+}
+
 /// The paper's default settings as a plain object.
 #[wasm_bindgen(js_name = defaultSettings)]
 pub fn default_settings() -> Result<JsValue, JsError> {
