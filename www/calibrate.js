@@ -1,7 +1,8 @@
 // The "Calibrate the IMUs" panel: a session file goes to the worker, which segments it and solves Eqs. 3 and 5;
 // the page shows the segments, the before/after tables, and keeps the calibration in browser storage.
+import { Trace } from './trace.js';
+
 const $ = (id) => document.getElementById(id);
-const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
 const fmt = (v, d = 2) => (Number.isFinite(v) ? v.toFixed(d) : '–');
 export const STORAGE_KEY = 'footpath.calibration';
 let current = null;
@@ -35,43 +36,24 @@ export function showCalibrationState() {
 
 /** Before any session: say what will appear here instead of an empty box. */
 function drawEmpty() {
-  const c = $('cal-trace');
-  const ctx = c.getContext('2d');
-  ctx.fillStyle = css('--panel'); ctx.fillRect(0, 0, c.width, c.height);
-  ctx.fillStyle = css('--muted'); ctx.font = '15px system-ui'; ctx.textAlign = 'center';
-  ctx.fillText('No session yet. Open a calibration session, or try a simulated one: its angular rate appears here,', c.width / 2, c.height / 2 - 10);
-  ctx.fillText('with the still poses shaded.', c.width / 2, c.height / 2 + 14);
-  ctx.textAlign = 'left';
+  const el = $('cal-trace');
+  if (el.querySelector('.trace-empty') || calTrace?.plot) return;
+  el.append(Object.assign(document.createElement('p'), {
+    className: 'trace-empty',
+    textContent: 'No session yet. Open a calibration session, or try a simulated one: its angular rate appears here, with the still poses shaded.',
+  }));
 }
 
+let calTrace = null;
+/** The session's angular rate with the still poses shaded and the turns numbered (uPlot: zoom and pan as in the
+ * sensor trace). */
 function drawTrace() {
-  const c = $('cal-trace');
-  const ctx = c.getContext('2d');
-  const { time, gyroDps, isStatic, segments } = current;
-  const n = time.length;
-  const pad = { l: 44, r: 8, t: 8, b: 22 };
-  let hi = 1;
-  for (let i = 0; i < n; i++) hi = Math.max(hi, gyroDps[i]);
-  const t0 = time[0], t1 = time[n - 1];
-  const X = (t) => pad.l + ((t - t0) / (t1 - t0 || 1)) * (c.width - pad.l - pad.r);
-  const Y = (v) => c.height - pad.b - (v / hi) * (c.height - pad.t - pad.b);
-  ctx.fillStyle = css('--panel'); ctx.fillRect(0, 0, c.width, c.height);
-  ctx.fillStyle = css('--stance');
-  for (const p of segments.poses) ctx.fillRect(X(time[p.first]), pad.t, Math.max(1, X(time[p.last]) - X(time[p.first])), c.height - pad.t - pad.b);
-  ctx.strokeStyle = css('--path'); ctx.lineWidth = 1; ctx.beginPath();
-  let col = -1, mn = 0, mx = 0;
-  const flush = () => { if (col >= 0) { ctx.moveTo(col + 0.5, Y(mn)); ctx.lineTo(col + 0.5, Y(mx) - 0.5); } };
-  for (let i = 0; i < n; i++) {
-    const x = Math.floor(X(time[i]));
-    if (x !== col) { flush(); col = x; mn = mx = gyroDps[i]; } else { mn = Math.min(mn, gyroDps[i]); mx = Math.max(mx, gyroDps[i]); }
-  }
-  flush(); ctx.stroke();
-  ctx.fillStyle = css('--fg'); ctx.font = '12px system-ui';
-  segments.motions.forEach((m, k) => ctx.fillText(`${k + 1}`, X((time[m.first] + time[m.last]) / 2) - 3, pad.t + 12));
-  ctx.fillStyle = css('--muted');
-  ctx.fillText(`${fmt(hi, 0)}`, 4, pad.t + 10); ctx.fillText('0', 4, c.height - pad.b); ctx.fillText('|ω| °/s', 4, pad.t + 24);
-  for (let k = 0; k <= 5; k++) { const t = t0 + ((t1 - t0) * k) / 5; ctx.fillText(`${fmt(t - t0, 0)} s`, X(t) - (k === 5 ? 30 : 0), c.height - 6); }
-  void isStatic;
+  const { time, gyroDps, segments } = current;
+  const still = new Uint8Array(time.length);
+  for (const p of segments.poses) still.fill(1, p.first, p.last + 1);
+  const marks = segments.motions.map((m, k) => [(time[m.first] + time[m.last]) / 2, `${k + 1}`]);
+  calTrace ??= new Trace($('cal-trace'));
+  calTrace.show({ time, values: gyroDps, threshold: null, stance: still, unit: '|ω| (°/s)', label: '|ω|', marks });
 }
 
 function cell(text, cls) { return Object.assign(document.createElement('td'), { textContent: text, className: cls ?? '' }); }
@@ -152,8 +134,7 @@ export function initCalibrate(request, download, askColumns) {
     try { localStorage.removeItem(STORAGE_KEY); } catch { /* nothing stored */ }
     showCalibrationState();
   });
-  window.addEventListener('resize', () => current && drawTrace());
-  matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => (current ? drawTrace() : drawEmpty()));
+  matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => current && drawTrace());
   drawEmpty();
   showCalibrationState();
   // For the Live panel's wizard: solve from a session recorded live and keep the result.

@@ -2,6 +2,7 @@
 // through the wasm LiveSession; live sensor plots with stance shading, the live trajectory, and the counters.
 import init, { LiveSession } from './pkg/footpath.js';
 import { storedCalibration } from './calibrate.js';
+import { LiveTrace } from './trace.js';
 
 const $ = (id) => document.getElementById(id);
 const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
@@ -138,33 +139,23 @@ function draw() {
   drawTrack();
 }
 
+let liveTrace = null;
+/** The last WINDOW_S seconds of |a| and |ω| (uPlot), stance shaded from the tracker (which lags by its window). */
 function drawSensors() {
-  const c = $('live-sensors');
-  const ctx = c.getContext('2d');
-  ctx.fillStyle = css('--panel'); ctx.fillRect(0, 0, c.width, c.height);
   if (sensors.length < 2) return;
-  const t1 = sensors.at(-1)[0], t0 = Math.max(sensors[0][0], t1 - WINDOW_S);
-  const span = Math.max(t1 - t0, 1e-3);
-  const X = (t) => 40 + ((t - t0) / span) * (c.width - 50);
-  // Stance (from the tracker, which lags by its window) shaded, one rectangle per stance phase.
-  ctx.fillStyle = css('--stance');
-  let from = null;
-  for (const r of track) {
-    if (r[4] && from === null) from = r[0];
-    if (!r[4] && from !== null) { if (r[0] >= t0) ctx.fillRect(X(Math.max(from, t0)), 18, X(r[0]) - X(Math.max(from, t0)), c.height - 38); from = null; }
+  const t1 = sensors.at(-1)[0], t0 = t1 - WINDOW_S;
+  // Stance runs [start, end] in the window, walking back from the newest tracked sample.
+  const runs = [];
+  let end = null;
+  let i = track.length - 1;
+  for (; i >= 0 && track[i][0] >= t0; i--) {
+    const [t, , , , stance] = track[i];
+    if (stance && end === null) end = t;
+    if (stance && (i === 0 || !track[i - 1][4])) { runs.push([t, end]); end = null; }
   }
-  if (from !== null) ctx.fillRect(X(Math.max(from, t0)), 18, X(track.at(-1)[0]) - X(Math.max(from, t0)), c.height - 38);
-  const line = (k, scale, colour) => {
-    ctx.strokeStyle = colour; ctx.lineWidth = 1.5; ctx.beginPath();
-    sensors.forEach((r, i) => { const y = c.height - 20 - r[k] * scale; if (i === 0) ctx.moveTo(X(r[0]), y); else ctx.lineTo(X(r[0]), y); });
-    ctx.stroke();
-  };
-  line(1, (c.height - 30) / 40, css('--path'));                   // |a|, 0-40 m/s²
-  line(2, (c.height - 30) / 10, css('--us'));                     // |ω|, 0-10 rad/s
-  ctx.fillStyle = css('--muted'); ctx.font = '12px system-ui';
-  ctx.fillText(`last ${WINDOW_S} s: |a| (blue, 0–40 m/s²), |ω| (orange, 0–10 rad/s); shaded: stance`, 44, 14);
-  ctx.fillText(`${t0.toFixed(1)} s`, 40, c.height - 4);
-  ctx.fillText(`${t1.toFixed(1)} s`, c.width - 50, c.height - 4);
+  if (end !== null) runs.push([t0, end]);
+  liveTrace ??= new LiveTrace($('live-sensors'));
+  liveTrace.update(sensors.map((r) => r[0]), sensors.map((r) => r[1]), sensors.map((r) => r[2]), runs);
 }
 
 function drawTrack() {

@@ -18,6 +18,20 @@ function stanceRuns(time, stance) {
   return runs;
 }
 
+/** Fill [start, end] runs of x across the plot area. */
+function shadeRuns(u, runs) {
+  const ctx = u.ctx;
+  const { left, top, width, height } = u.bbox;
+  ctx.save();
+  ctx.fillStyle = css('--stance');
+  for (const [a, b] of runs) {
+    const x0 = Math.max(left, u.valToPos(a, 'x', true));
+    const x1 = Math.min(left + width, u.valToPos(b, 'x', true));
+    if (x1 >= x0) ctx.fillRect(x0, top, Math.max(1, x1 - x0), height);
+  }
+  ctx.restore();
+}
+
 export class Trace {
   constructor(el) {
     this.el = el;
@@ -31,11 +45,14 @@ export class Trace {
   size() { return { width: Math.max(300, this.el.clientWidth), height: 220 }; }
 
   /** Draw `values` (and `threshold`, or null) against `time` (s, from the recording's start; or any x with
-   * `xLabel`), `unit` on y, with the `stance` flags shaded when given. */
-  show({ time, values, threshold, stance, unit, label, xLabel = 'time (s)' }) {
+   * `xLabel`), `unit` on y, with the `stance` flags shaded when given and `marks` ([time, text], same time base
+   * as `time`) written along the top. */
+  show({ time, values, threshold, stance, unit, label, xLabel = 'time (s)', marks = [] }) {
     const t0 = time[0] ?? 0;
     const x = Float64Array.from(time, (t) => t - t0);
     this.runs = stance ? stanceRuns(x, stance) : [];
+    this.marks = marks.map(([t, text]) => [t - t0, text]);
+    this.el.querySelector('.trace-empty')?.remove();
     this.full = [x[0] ?? 0, x[x.length - 1] ?? 1];
     const keep = this.plot && this.plot.scales.x.min !== undefined && this.unit === unit
       ? [this.plot.scales.x.min, this.plot.scales.x.max] : null;
@@ -68,16 +85,19 @@ export class Trace {
     if (keep) this.setX(...keep);
   }
 
-  /** Fill the stance phases behind the series. */
+  /** Fill the stance phases behind the series, and write the marks. */
   shade(u) {
+    shadeRuns(u, this.runs);
+    if (!this.marks?.length) return;
     const ctx = u.ctx;
-    const { left, top, width, height } = u.bbox;
+    const { left, top, width } = u.bbox;
     ctx.save();
-    ctx.fillStyle = css('--stance');
-    for (const [a, b] of this.runs) {
-      const x0 = Math.max(left, u.valToPos(a, 'x', true));
-      const x1 = Math.min(left + width, u.valToPos(b, 'x', true));
-      if (x1 >= x0) ctx.fillRect(x0, top, Math.max(1, x1 - x0), height);
+    ctx.fillStyle = css('--fg');
+    ctx.font = `${12 * devicePixelRatio}px system-ui`;
+    ctx.textAlign = 'center';
+    for (const [t, text] of this.marks) {
+      const x = u.valToPos(t, 'x', true);
+      if (x >= left && x <= left + width) ctx.fillText(text, x, top + 14 * devicePixelRatio);
     }
     ctx.restore();
   }
@@ -128,5 +148,35 @@ export class Trace {
     const up = () => { window.removeEventListener('mousemove', move); window.removeEventListener('mouseup', up); };
     window.addEventListener('mousemove', move);
     window.addEventListener('mouseup', up);
+  }
+}
+
+/** The Live panel's rolling plot: |a| (m/s², left axis) and |ω| (rad/s, right axis) over the last seconds, with
+ * stance runs shaded; `update` replaces the data (call it at most once an animation frame). */
+export class LiveTrace {
+  constructor(el) {
+    this.el = el;
+    this.runs = [];
+    const axis = { stroke: css('--muted'), grid: { stroke: css('--grid'), width: 1 }, ticks: { stroke: css('--grid'), width: 1 } };
+    const value = (u, v) => (v == null ? '–' : v.toFixed(2));
+    this.plot = new uPlot({
+      width: Math.max(300, el.clientWidth), height: 220,
+      scales: { x: { time: false }, a: { range: [0, 40] }, w: { range: [0, 10] } },
+      series: [{ label: 'time (s)', value },
+        { label: '|a| (m/s²)', scale: 'a', stroke: css('--path'), width: 1.5, value },
+        { label: '|ω| (rad/s)', scale: 'w', stroke: css('--us'), width: 1.5, value }],
+      axes: [{ ...axis, label: 'time (s)' }, { ...axis, scale: 'a', label: '|a| (m/s²)', size: 50 },
+        { ...axis, scale: 'w', side: 1, label: '|ω| (rad/s)', size: 50, grid: { show: false } }],
+      cursor: { drag: { x: false, y: false } },
+      hooks: { drawClear: [(u) => shadeRuns(u, this.runs)] },
+    }, [[], [], []], el);
+    new ResizeObserver(() => this.plot.setSize({ width: Math.max(300, el.clientWidth), height: 220 })).observe(el);
+  }
+
+  /** `time`, `accel`, `gyro`: arrays of the window's samples; `runs`: stance [start, end] times. */
+  update(time, accel, gyro, runs) {
+    this.runs = runs;
+    this.plot.setData([time, accel, gyro]);
+    this.el.dataset.points = String(time.length);
   }
 }
