@@ -312,8 +312,8 @@ $('trajectory').addEventListener('mousemove', (e) => {
 });
 $('trajectory').addEventListener('mouseleave', () => { $('tooltip').hidden = true; });
 
-// Top view zoom and pan: the wheel zooms at the cursor, dragging pans, double-click or Home fits the walk again;
-// with the view focused, arrow keys pan and + / − zoom.
+// Top view zoom and pan: the wheel or a pinch zooms, dragging (mouse or finger) pans, double-click or Home fits the
+// walk again; with the view focused, arrow keys pan and + / − zoom.
 function canvasPoint(e) {
   const c = $('trajectory'), rect = c.getBoundingClientRect();
   return [((e.clientX - rect.left) / rect.width) * c.width, ((e.clientY - rect.top) / rect.height) * c.height];
@@ -337,13 +337,27 @@ function fitTop() { topView = null; if (current) drawTrajectory(); }
 $('show-imu-us').addEventListener('change', () => current && drawTrajectory());
 $('trajectory').addEventListener('wheel', (e) => { e.preventDefault(); zoomTop(e.deltaY < 0 ? 1.25 : 0.8, canvasPoint(e)); }, { passive: false });
 $('trajectory').addEventListener('dblclick', fitTop);
-$('trajectory').addEventListener('mousedown', (e) => {
-  let [lx, ly] = canvasPoint(e);
-  const move = (m) => { const [x, y] = canvasPoint(m); panTop(x - lx, y - ly); [lx, ly] = [x, y]; };
-  const up = () => { window.removeEventListener('mousemove', move); window.removeEventListener('mouseup', up); };
-  window.addEventListener('mousemove', move);
-  window.addEventListener('mouseup', up);
+// Pointers (mouse, pen, touch): one drags the view, two pinch it (zoom about their midpoint, pan with it).
+const touches = new Map();
+$('trajectory').addEventListener('pointerdown', (e) => {
+  try { e.currentTarget.setPointerCapture(e.pointerId); } catch { /* a synthetic pointer cannot be captured */ }
+  touches.set(e.pointerId, canvasPoint(e));
 });
+$('trajectory').addEventListener('pointermove', (e) => {
+  const last = touches.get(e.pointerId);
+  if (!last) return;
+  const p = canvasPoint(e);
+  if (touches.size === 1) panTop(p[0] - last[0], p[1] - last[1]);
+  else if (touches.size === 2) {
+    const [other] = [...touches].filter(([id]) => id !== e.pointerId).map(([, q]) => q);
+    const d0 = Math.hypot(last[0] - other[0], last[1] - other[1]), d1 = Math.hypot(p[0] - other[0], p[1] - other[1]);
+    const m0 = [(last[0] + other[0]) / 2, (last[1] + other[1]) / 2], m1 = [(p[0] + other[0]) / 2, (p[1] + other[1]) / 2];
+    panTop(m1[0] - m0[0], m1[1] - m0[1]);
+    if (d0 > 1) zoomTop(d1 / d0, m1);
+  }
+  touches.set(e.pointerId, p);
+});
+for (const type of ['pointerup', 'pointercancel']) $('trajectory').addEventListener(type, (e) => touches.delete(e.pointerId));
 $('trajectory').addEventListener('keydown', (e) => {
   const step = 40;
   const keys = {
@@ -535,6 +549,18 @@ initSettings(request, download, async (values) => {
   }
   return null;
 });
+
+// File pickers are labels styled as buttons (the inputs are hidden): make them reachable and usable from the
+// keyboard, as buttons are.
+for (const label of document.querySelectorAll('label.button[for]')) {
+  label.tabIndex = 0;
+  label.setAttribute('role', 'button');
+  label.addEventListener('keydown', (e) => {
+    if (e.key !== 'Enter' && e.key !== ' ') return;
+    e.preventDefault();
+    document.getElementById(label.htmlFor)?.click();
+  });
+}
 
 // Offline use: a service worker keeps the page's files (sw.js). Pages opened from file:// have none.
 if ('serviceWorker' in navigator && location.protocol.startsWith('http')) {
