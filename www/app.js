@@ -140,7 +140,10 @@ const lastOpened = new Map();
 
 function show(r) {
   if (current?.name !== r.name) topView = null;
+  // Footprints belong to one recording: keep them when the same one is processed again (other settings).
+  const truth = current?.name === r.name ? current.truth : null;
   current = r;
+  current.truth = truth;
   remember(r);
   const s = r.summary;
   setStatus(`${r.name}: ${r.report.samples.toLocaleString()} samples processed${r.calibrated ? ', with the stored calibration' : ''}.${nextNote}`);
@@ -174,6 +177,7 @@ function show(r) {
   drawTrace();
   drawHeight();
   walkChanged();
+  if (truth) requestTruth(truth.files); else { $('truth').hidden = true; $('truth-legend').hidden = true; }
   // Milliseconds from navigation start to the first trajectory on screen (read by the e2e tests).
   document.body.dataset.firstShownMs ??= String(Math.round(performance.now()));
   document.body.dataset.state = 'processed';
@@ -246,6 +250,19 @@ function drawTrajectory() {
     for (let i = 0; i < m; i += st) { if (i === 0) ctx.moveTo(px(usp[0]), py(usp[1])); else ctx.lineTo(px(usp[3 * i]), py(usp[3 * i + 1])); }
     ctx.stroke(); ctx.setLineDash([]);
   }
+  // measured footprints, in this walk's frame, with a line from each to where the walk has it
+  const tr = current.truth?.errors;
+  if (tr) {
+    ctx.strokeStyle = cssVar('--muted'); ctx.lineWidth = 1.5; ctx.setLineDash([5, 4]); ctx.beginPath();
+    tr.truth_in_nav_m.forEach((p, k) => (k === 0 ? ctx.moveTo(px(p[0]), py(p[1])) : ctx.lineTo(px(p[0]), py(p[1]))));
+    ctx.stroke(); ctx.setLineDash([]);
+    ctx.strokeStyle = cssVar('--end'); ctx.lineWidth = 1; ctx.beginPath();
+    tr.truth_in_nav_m.forEach((p, k) => { const e = tr.estimate_in_nav_m[k]; ctx.moveTo(px(p[0]), py(p[1])); ctx.lineTo(px(e[0]), py(e[1])); });
+    ctx.stroke();
+    ctx.strokeStyle = cssVar('--muted'); ctx.lineWidth = 1.5;
+    for (const p of tr.truth_in_nav_m) ctx.strokeRect(px(p[0]) - 4, py(p[1]) - 4, 8, 8);
+  }
+  c.dataset.truth = tr ? String(tr.truth_in_nav_m.length) : '0';
   // path
   ctx.strokeStyle = cssVar('--path'); ctx.lineWidth = 2; ctx.beginPath();
   const stride = Math.max(1, Math.floor(n / 20000));
@@ -365,6 +382,55 @@ $('trajectory').addEventListener('keydown', (e) => {
     '+': () => zoomTop(1.25), '=': () => zoomTop(1.25), '-': () => zoomTop(0.8), Home: fitTop,
   };
   if (keys[e.key]) { e.preventDefault(); keys[e.key](); }
+});
+
+// Ground truth for the recording on show: measured footprints (gdins), errors per step as in §3.
+const truthAbs = new Trace($('truth-abs'));
+const truthPct = new Trace($('truth-pct'));
+/** `files`: one or two { name, bytes } (gdins: the stride-index file, and `_gcp.csv` for the floor positions). */
+async function requestTruth(files) {
+  const name = files.map((f) => f.name).join(' and ');
+  const reply = await request({ kind: 'truth', files: files.map((f) => ({ name: f.name, bytes: f.bytes.slice(0) })) });
+  if (reply.type !== 'truth-result') {
+    setStatus(`Could not compare with ${name}: ${reply.message}`, true);
+    current.truth = null;
+    return;
+  }
+  current.truth = { name, files, errors: reply.errors };
+  const e = reply.errors.first_step;
+  setStatus(`${current.name} against ${name}: mean error per step ${fmt(e.mean_m, 3)} m, final ${fmt(e.final_percent)} % of the distance walked.`);
+  showTruth();
+  drawTrajectory();
+}
+function showTruth() {
+  const { name, errors } = current.truth;
+  const e = errors.first_step, b = errors.best_fit;
+  $('truth').hidden = false;
+  $('truth-legend').hidden = false;
+  $('truth-status').textContent = `${name}: ${e.absolute_m.length} footprints (the start and ${e.absolute_m.length - 1} steps) against ${current.name}.`;
+  const walked = e.travelled_m.at(-1) ?? 0;
+  const rows = [
+    ['Distance walked (truth)', `${fmt(walked)} m`],
+    ['Mean error', `${fmt(e.mean_m, 3)} m`],
+    ['Largest error', `${fmt(e.max_m, 3)} m`],
+    ['Final error', `${fmt(e.final_m, 3)} m (${fmt(e.final_percent)} %)`],
+    ['Cumulative error (Table 1)', `${fmt(e.cumulative_m)} m, ${fmt(e.cumulative_percent, 1)} %`],
+    ['Mean error, best-fit rotation', `${fmt(b.mean_m, 3)} m`],
+  ];
+  $('truth-summary').replaceChildren(...rows.flatMap(([k, v]) => [
+    Object.assign(document.createElement('dt'), { textContent: k }),
+    Object.assign(document.createElement('dd'), { textContent: v }),
+  ]));
+  const stepNo = Float64Array.from(e.absolute_m, (_, k) => k);
+  truthAbs.show({ time: stepNo, values: Float64Array.from(e.absolute_m), threshold: null, stance: null, unit: 'error (m)', label: 'error', xLabel: 'footstep' });
+  truthPct.show({ time: stepNo, values: Float64Array.from(e.percent), threshold: null, stance: null, unit: 'error (%)', label: 'error', xLabel: 'footstep' });
+  $('truth').dataset.mean = e.mean_m.toFixed(4);
+}
+$('truth-file').addEventListener('change', async (e) => {
+  const fs = [...(e.target.files ?? [])].slice(0, 2);
+  e.target.value = '';
+  if (!fs.length || !current) return;
+  requestTruth(await Promise.all(fs.map(async (f) => ({ name: f.name, bytes: new Uint8Array(await f.arrayBuffer()) }))));
 });
 
 // Column-map dialog

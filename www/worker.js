@@ -144,7 +144,20 @@ function iupRequest({ id, plan, particleSettings, seed }) {
   }
 }
 
+/** Per-step errors of the recording on show against a footprints file. */
+function truthRequest({ id, files }) {
+  if (!shown) { self.postMessage({ id, type: 'error', message: 'open a recording first' }); return; }
+  try {
+    const [a, b] = files;
+    const errors = shown.footprintErrors(a.name, new Uint8Array(a.bytes), b?.name, b ? new Uint8Array(b.bytes) : undefined);
+    self.postMessage({ id, type: 'truth-result', errors });
+  } catch (e) {
+    self.postMessage({ id, type: 'error', message: e?.message ?? String(e) });
+  }
+}
+
 self.onmessage = async (event) => {
+  if (event.data.kind === 'truth') { truthRequest(event.data); return; }
   if (event.data.kind === 'iup') { iupRequest(event.data); return; }
   if (event.data.kind === 'defaults' || event.data.kind === 'check-settings') { settingsRequest(event.data); return; }
   if (event.data.kind === 'export') { exportRequest(event.data); return; }

@@ -63,3 +63,34 @@ for (const [file, m, status] of CASES) {
     await context.close();
   });
 }
+
+test('gdins walk 32 with its measured footprints: the errors per step and the footprints on the top view', { skip: have ? false : `${DATA} is absent` }, async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
+  await page.evaluate(() => { delete document.body.dataset.state; });
+  const dir = `${DATA}gdins-footprints/`;
+  await page.setInputFiles('#file-input', { name: 'SensorConnectData_32.csv', mimeType: 'text/csv', buffer: readFileSync(`${dir}SensorConnectData_32.csv`) });
+  await pickColumns(page, map('gdins-sensorconnect.json'));
+  await page.click('#columns-ok');
+  await page.waitForSelector('body[data-state="processed"]', { timeout: 60000 });
+  // A file without stride indices is refused by name, and the page keeps working.
+  await page.setInputFiles('#truth-file', { name: 'SensorConnectData_32_gcp.csv', mimeType: 'text/csv', buffer: readFileSync(`${dir}SensorConnectData_32_gcp.csv`) });
+  await page.waitForFunction(() => /Could not compare with SensorConnectData_32_gcp\.csv: .*no column `strideIndex`/.test(document.getElementById('status').textContent));
+  // Both gdins files: the stride indices, and the measured floor positions.
+  const truthFile = 'SensorConnectData_32_strideIndex_timestamp_gcpX_gcpY.csv';
+  await page.setInputFiles('#truth-file', [truthFile, 'SensorConnectData_32_gcp.csv'].map((name) => ({ name, mimeType: 'text/csv', buffer: readFileSync(dir + name) })));
+  await page.waitForSelector('#truth:not([hidden])', { timeout: 30000 });
+  assert.match(await page.textContent('#status'), /SensorConnectData_32\.csv against .*: mean error per step 0\.\d+ m/);
+  const footprints = readFileSync(dir + truthFile, 'utf8').trim().split('\n').length - 1;
+  assert.equal(await page.getAttribute('#trajectory', 'data-truth'), String(footprints));
+  const mean = Number(await page.getAttribute('#truth', 'data-mean'));
+  // The same figure as `cargo test --test datasets` (gdins 32: 0.256 m), within the reporting tolerance.
+  assert.ok(mean > 0.15 && mean < 0.35, `mean per-step error ${mean} m`);
+  assert.match(await page.textContent('#truth-summary'), /Cumulative error \(Table 1\)/);
+  console.log(`gdins 32 against its footprints on the page: mean per-step error ${mean} m`);
+  await page.evaluate(() => window.scrollTo(0, 0));
+  await page.screenshot({ path: `${OUTPUT}dataset-gdins32-truth.png`, fullPage: false });
+  await page.locator('#truth').screenshot({ path: `${OUTPUT}dataset-gdins32-errors.png` });
+  assert.deepEqual(problems, []);
+  await context.close();
+});

@@ -164,3 +164,23 @@ test('IUP on a recording: the demo walk on its plan, deterministic, with errors 
   assert.throws(() => t.iup(plan, { particles: 0 }, 1, false), /particles\.particles/);
   assert.throws(() => t.iup(plan, { partikles: 10 }, 1, false), /particles: unknown field `partikles`/);
 });
+
+test('footprint errors: a walk against its own footsteps is exact, and bad files are named', () => {
+  const t = footpath.importCsv('short_walk.csv', demoBytes(), null).track(null, undefined);
+  const steps = t.steps();
+  const pos = t.positionsM();
+  // Footprints where the walk itself has them, turned by 90° and moved: the §3.1 alignment undoes that.
+  let idx = 'strideIndex,timestamp\n', gcp = 'stride_no,gcp_x_m,gcp_y_m\n';
+  for (let k = 0; k < steps.length / STEP_FIELDS; k++) {
+    const i = steps[k * STEP_FIELDS];
+    idx += `${i},${steps[k * STEP_FIELDS + 1]}\n`;
+    gcp += `${k},${5 - pos[3 * i + 1]},${2 + pos[3 * i]}\n`;
+  }
+  const enc = (s) => new TextEncoder().encode(s);
+  const e = t.footprintErrors('idx.csv', enc(idx), 'gcp.csv', enc(gcp));
+  assert.ok(e.first_step.max_m < 1e-9, `max ${e.first_step.max_m}`);
+  assert.equal(e.truth_in_nav_m.length, steps.length / STEP_FIELDS);
+  assert.ok(Math.abs(e.truth_in_nav_m[3][0] - pos[3 * steps[3 * STEP_FIELDS]]) < 1e-9);
+  assert.throws(() => t.footprintErrors('gcp.csv', enc(gcp), undefined, undefined), /no column `strideIndex`/);
+  assert.throws(() => t.footprintErrors('idx.csv', enc('strideIndex,gcpX,gcpY\n99999999,0,0\n1,1,1\n'), undefined, undefined), /footprint 0 is at sample 99999999/);
+});

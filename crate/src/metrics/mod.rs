@@ -16,6 +16,13 @@ pub struct Alignment2d {
 }
 
 impl Alignment2d {
+    /// The point that `apply` maps to `q`.
+    pub fn invert(&self, q: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.rotation_rad.sin_cos();
+        let (x, y) = (q[0] - self.translation_m[0], q[1] - self.translation_m[1]);
+        [c * x + s * y, -s * x + c * y]
+    }
+
     /// Apply to a point.
     pub fn apply(&self, p: [f64; 2]) -> [f64; 2] {
         let (s, c) = self.rotation_rad.sin_cos();
@@ -175,6 +182,10 @@ pub struct FootprintErrors {
     pub first_step: StepErrors,
     /// Aligned on the start with the best-fit rotation.
     pub best_fit: StepErrors,
+    /// The footprints in the estimate's frame (the §3.1 alignment undone), m, for drawing them over the walk.
+    pub truth_in_nav_m: Vec<[f64; 2]>,
+    /// The estimate at each footprint's stance sample, m, nav frame.
+    pub estimate_in_nav_m: Vec<[f64; 2]>,
 }
 
 /// Compare the estimated positions at each footprint's stance sample with the measured footprints
@@ -219,5 +230,75 @@ pub fn footprint_errors(
     Ok(FootprintErrors {
         first_step: step_errors(&estimate, footprints, &first),
         best_fit: step_errors(&estimate, footprints, &best),
+        truth_in_nav_m: footprints.iter().map(|&p| first.invert(p)).collect(),
+        estimate_in_nav_m: estimate,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn footprints_in_another_frame_come_back_onto_a_perfect_walk() {
+        // The walk in its nav frame; the footprints are the same points turned by 30° and moved.
+        let walk: Vec<[f64; 3]> = (0..5)
+            .map(|k| [0.7 * k as f64, 0.1 * (k * k) as f64, 0.0])
+            .collect();
+        let turn = Alignment2d {
+            rotation_rad: 30f64.to_radians(),
+            translation_m: [2.0, -1.0],
+        };
+        let feet: Vec<[f64; 2]> = walk.iter().map(|p| turn.apply([p[0], p[1]])).collect();
+        let back = turn.invert(turn.apply([0.3, -0.4]));
+        assert!((back[0] - 0.3).abs() < 1e-12 && (back[1] + 0.4).abs() < 1e-12);
+        let e = footprint_errors(&walk, &feet, &[0, 1, 2, 3, 4]).unwrap();
+        assert!(
+            e.first_step.max_m < 1e-9 && e.best_fit.max_m < 1e-9,
+            "{e:?}"
+        );
+        for (t, p) in e.truth_in_nav_m.iter().zip(&walk) {
+            assert!((t[0] - p[0]).abs() < 1e-9 && (t[1] - p[1]).abs() < 1e-9);
+        }
+        assert!(footprint_errors(&walk, &feet, &[0, 1, 2, 3, 9])
+            .unwrap_err()
+            .to_string()
+            .contains("footprint 4 is at sample 9, but the walk has 5 samples"));
+    }
+
+    #[test]
+    fn indexed_footprints_take_indices_and_floor_positions_from_their_files_and_name_problems() {
+        let idx = "strideIndex,timestamp,gcpX,gcpY\n286,1.4,0,0\n498,2.5,-0.645,0.108\n";
+        let gcp = "stride_no,gcp_x_m,gcp_y_m\n0,0,0\n1,0.654,-0.004\n";
+        // One file: its own coordinates.
+        let (xy, i) = truth::indexed_footprints(&[("s.csv", idx.as_bytes())]).unwrap();
+        assert_eq!(i, vec![286, 498]);
+        assert_eq!(xy[1], [-0.645, 0.108]);
+        // With the floor positions beside it, in either order: those positions.
+        for files in [
+            [("s.csv", idx.as_bytes()), ("g.csv", gcp.as_bytes())],
+            [("g.csv", gcp.as_bytes()), ("s.csv", idx.as_bytes())],
+        ] {
+            let (xy, i) = truth::indexed_footprints(&files).unwrap();
+            assert_eq!((xy[1], i[1]), ([0.654, -0.004], 498));
+        }
+        let bad = "strideIndex,gcpX,gcpY\n286,0,0\nx,1,1\n";
+        let e = truth::indexed_footprints(&[("s.csv", bad.as_bytes())])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("s.csv:3:1"), "{e}");
+        let e = truth::indexed_footprints(&[("g.csv", gcp.as_bytes())])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no column `strideIndex`"), "{e}");
+        let short = "stride_no,gcp_x_m,gcp_y_m\n0,0,0\n";
+        let e =
+            truth::indexed_footprints(&[("s.csv", idx.as_bytes()), ("g.csv", short.as_bytes())])
+                .unwrap_err()
+                .to_string();
+        assert!(
+            e.contains("s.csv has 2 stride indices but g.csv has 1 footprints"),
+            "{e}"
+        );
+    }
 }

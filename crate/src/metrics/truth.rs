@@ -70,6 +70,71 @@ pub fn footprint_indices(file: &str, bytes: &[u8]) -> Result<Vec<usize>> {
     Ok(rows.iter().map(|r| r[i].max(0.0) as usize).collect())
 }
 
+/// Footprints with the sample index of each one's stance, from one or two files: the indices from the file with
+/// a `strideIndex` column, the positions from `gcp_x_m, gcp_y_m` (the measured floor positions, gdins `_gcp.csv`)
+/// when a file has them, else from `gcpX, gcpY` (gdins's stride-index file: the footprints in the authors' own
+/// INS frame, which is mirrored against ours, so errors against it are not the floor's).
+pub fn indexed_footprints(files: &[(&str, &[u8])]) -> Result<(Vec<[f64; 2]>, Vec<usize>)> {
+    let names = files.iter().map(|f| f.0).collect::<Vec<_>>().join(", ");
+    let tables = files
+        .iter()
+        .map(|(name, bytes)| Ok((*name, numeric_table(name, bytes, 1)?)))
+        .collect::<Result<Vec<_>>>()?;
+    let has = |h: &[String], c: &str| h.iter().any(|x| x == c);
+    let Some((idx_file, (ih, irows))) = tables.iter().find(|(_, (h, _))| has(h, "strideIndex"))
+    else {
+        return Err(Error::File {
+            file: names,
+            message: "no column `strideIndex` (the sample of each footprint's stance)".into(),
+        });
+    };
+    let pick = ["gcp_x_m", "gcpX"].iter().find_map(|x| {
+        let y = if *x == "gcpX" { "gcpY" } else { "gcp_y_m" };
+        tables
+            .iter()
+            .find(|(_, (h, _))| has(h, x) && has(h, y))
+            .map(|(f, (h, rows))| (*f, h, rows, *x, y))
+    });
+    let Some((xy_file, h, rows, xc, yc)) = pick else {
+        return Err(Error::File {
+            file: names,
+            message: "no footprint columns (`gcp_x_m, gcp_y_m` or `gcpX, gcpY`)".into(),
+        });
+    };
+    let (i, x, y) = (
+        column(idx_file, ih, "strideIndex")?,
+        column(xy_file, h, xc)?,
+        column(xy_file, h, yc)?,
+    );
+    if irows.len() != rows.len() {
+        return Err(Error::File {
+            file: names,
+            message: format!(
+                "{idx_file} has {} stride indices but {xy_file} has {} footprints",
+                irows.len(),
+                rows.len()
+            ),
+        });
+    }
+    let mut xy = Vec::with_capacity(rows.len());
+    let mut idx = Vec::with_capacity(rows.len());
+    for (k, (ir, r)) in irows.iter().zip(rows).enumerate() {
+        let cell = |row: &Vec<f64>, c: usize| row.get(c).copied().unwrap_or(f64::NAN);
+        let (sample, px, py) = (cell(ir, i), cell(r, x), cell(r, y));
+        if !(sample.is_finite() && sample >= 0.0 && px.is_finite() && py.is_finite()) {
+            return Err(Error::File {
+                file: names,
+                message: format!(
+                    "footprint {k}: the stride index and both coordinates must be numbers (index ≥ 0)"
+                ),
+            });
+        }
+        xy.push([px, py]);
+        idx.push(sample as usize);
+    }
+    Ok((xy, idx))
+}
+
 /// gaitmap stride borders for one foot: (start, end) IMU sample indices.
 pub fn stride_borders(file: &str, bytes: &[u8], foot: &str) -> Result<Vec<(usize, usize)>> {
     let text = String::from_utf8_lossy(bytes);

@@ -564,6 +564,28 @@ impl RawTrajectory {
     pub fn to_geojson(&self, max_path_points: usize) -> String {
         crate::output::trajectory_geojson(&self.t, max_path_points)
     }
+    /// Per-step errors against measured footprints (§3), from one CSV or two (`file2`, `bytes2` may be
+    /// undefined): the stride indices from the file with `strideIndex` (the sample of each footprint's stance),
+    /// the positions from `gcp_x_m, gcp_y_m` (gdins `_gcp.csv`) or else `gcpX, gcpY`. Returns
+    /// `{first_step, best_fit, truth_in_nav_m, estimate_in_nav_m}`: the errors under the §3.1 alignment and the
+    /// best-fit rotation, the footprints put in this walk's frame, and the walk at each footprint.
+    #[wasm_bindgen(js_name = footprintErrors)]
+    pub fn footprint_errors(
+        &self,
+        file: &str,
+        bytes: &[u8],
+        file2: Option<String>,
+        bytes2: Option<Vec<u8>>,
+    ) -> Result<JsValue, JsError> {
+        let mut files = vec![(file, bytes)];
+        if let (Some(f), Some(b)) = (&file2, &bytes2) {
+            files.push((f.as_str(), b.as_slice()));
+        }
+        let (xy, idx) = crate::metrics::truth::indexed_footprints(&files).map_err(js_err)?;
+        let e = crate::metrics::footprint_errors(&self.t.pos_in_nav_m, &xy, &idx)
+            .map_err(|e| js_err(format!("{file}: {e}")))?;
+        to_js(&e)
+    }
     /// The IUP system on this walk: `plan` is a floor plan object (docs/MAPS.md) with a `start`;
     /// `particleSettings` null for the defaults; the same `seed` gives the same run. With `keepParticles`, every
     /// cloud is kept for display (8 bytes a particle a step). Errors name the setting (`map.walls[3]`,
