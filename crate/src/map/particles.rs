@@ -312,6 +312,9 @@ impl WallIndex {
     /// a longer one (or one from off the grid) against the walls of every index cell in its bounding box.
     #[inline]
     pub fn crosses(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        if self.walls.is_empty() {
+            return false;
+        }
         let (fx, fy) = (
             (a[0] - self.origin[0]) * self.inv_fine,
             (a[1] - self.origin[1]) * self.inv_fine,
