@@ -19,21 +19,26 @@ let lastRecording = null; // the recording on show, for re-processing with other
 let settingsInUse = storedSettings(); // null: the paper's defaults
 const sources = new Map(); // recording name -> its bytes or File, for the experiment file
 
-/** Process a recording: `source` is its bytes, or a File the worker streams in (large files never pass
- * through the page's thread). */
-function process(name, source, columnMap) {
-  const id = nextId++;
+/** Note request `id` as the recording on show-to-be (re-opening, the comparison, the experiment file) and wait
+ * for its reply. */
+function begin(id, name, source, columnMap) {
   sources.set(name, source);
   lastInput = { name, bytes: source, run: (map) => process(name, source, map) };
   lastRecording = lastInput;
   lastOpened.set(name, () => process(name, source, columnMap));
   setStatus(`Processing ${name}…`);
   showProgress(id, 'reading', 0, 1);
+  return new Promise((resolve) => pending.set(id, resolve));
+}
+
+/** Process a recording: `source` is its bytes, or a File the worker streams in (large files never pass
+ * through the page's thread). */
+function process(name, source, columnMap) {
+  const id = nextId++;
+  const done = begin(id, name, source, columnMap);
   const input = source instanceof Blob ? { file: source } : { bytes: source.slice(0) };
-  return new Promise((resolve) => {
-    pending.set(id, resolve);
-    worker.postMessage({ id, name, ...input, columnMap, settings: settingsInUse, calibration: storedCalibration() });
-  });
+  worker.postMessage({ id, name, ...input, columnMap, settings: settingsInUse, calibration: storedCalibration() });
+  return done;
 }
 
 // Progress of the recording being processed, with Cancel.
@@ -72,9 +77,12 @@ function onWorkerMessage(event) {
   }
   else if (msg.type === 'error') setStatus(`Could not process ${msg.name}: ${msg.message}`, true);
 }
+// The first worker is boot.js's, already compiling the wasm and processing the demo; later ones (after Cancel)
+// are new.
+let boot = window.footpathBoot ?? null;
 function startWorker() {
-  worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
-  worker.onmessage = onWorkerMessage;
+  worker = boot?.worker ?? new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+  if (!boot) worker.onmessage = onWorkerMessage;
   worker.onerror = (e) => { hideProgress(); setStatus(`The processing worker failed: ${e.message}`, true); };
 }
 startWorker();
@@ -583,6 +591,17 @@ async function finishExperiment(doc, fileName, bytes) {
 $('download-experiment').addEventListener('click', saveExperiment);
 $('experiment-open').addEventListener('change', (e) => { const f = e.target.files?.[0]; e.target.value = ''; if (f) openExperiment(f); });
 
+/** Take over boot.js's demo request, then hear the worker's replies, the early ones first. */
+async function adoptBootDemo() {
+  const { worker: w, early, demo } = boot;
+  const bytes = await demo.ready;
+  if (bytes) begin(demo.id, demo.name, bytes, null);
+  boot = null;
+  w.onmessage = onWorkerMessage;
+  for (const event of early.splice(0)) onWorkerMessage(event);
+  if (!bytes) loadDemo();
+}
+
 async function loadDemo() {
   const res = await fetch('demo/short_walk.csv');
   if (!res.ok) { setStatus('The demo walk could not be loaded.', true); return; }
@@ -604,7 +623,7 @@ const calibrateFromSession = initCalibrate(request, download, (header, reason, r
 });
 initLive(download, calibrateFromSession);
 initMapEditor(download, request, () => current && { name: current.name, positions: current.positions, usPositions: current.usPositions });
-loadDemo();
+if (boot) adoptBootDemo(); else loadDemo();
 initSettings(request, download, async (values) => {
   const check = await request({ kind: 'check-settings', settings: values });
   if (check.type !== 'settings-ok') return check.message;

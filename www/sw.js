@@ -9,6 +9,7 @@ const FILES = [
   'index.html',
   'style.css',
   'trace.js',
+  'boot.js',
   'app.js',
   'calibrate.js',
   'live.js',
