@@ -6,6 +6,7 @@ import { initCalibrate, storedCalibration, useCalibration } from './calibrate.js
 import { initSettings, storedSettings, useSettings, defaultSettingsValues } from './settings.js';
 import { FORMAT, VERSION, recordingEntry, embeddedBytes, parseExperiment, resultFigures, compareFigures, sha256 } from './experiment.js';
 import { Trace } from './trace.js';
+import { fillDefinitions } from './ui.js';
 
 const $ = (id) => document.getElementById(id);
 const STEP_FIELDS = 8; // index, time, x, y, z, heading, length, heading change (docs/API.md)
@@ -175,10 +176,7 @@ function show(r) {
       ['Ultrasound', `${u.usedSteps} of ${u.stepsWithUs} steps`]);
   }
   $('us-legend').hidden = !r.usPositions;
-  $('summary').replaceChildren(...rows.flatMap(([k, v]) => [
-    Object.assign(document.createElement('dt'), { textContent: k }),
-    Object.assign(document.createElement('dd'), { textContent: v }),
-  ]));
+  fillDefinitions($('summary'), rows);
   for (const id of ['download-experiment', 'columns-button', 'download-trajectory', 'download-steps', 'download-geojson', 'download-png']) $(id).disabled = false;
   showRecordings();
   drawTrajectory();
@@ -425,10 +423,7 @@ function showTruth() {
     ['Cumulative error (Table 1)', `${fmt(e.cumulative_m)} m, ${fmt(e.cumulative_percent, 1)} %`],
     ['Mean error, best-fit rotation', `${fmt(b.mean_m, 3)} m`],
   ];
-  $('truth-summary').replaceChildren(...rows.flatMap(([k, v]) => [
-    Object.assign(document.createElement('dt'), { textContent: k }),
-    Object.assign(document.createElement('dd'), { textContent: v }),
-  ]));
+  fillDefinitions($('truth-summary'), rows);
   const stepNo = Float64Array.from(e.absolute_m, (_, k) => k);
   truthAbs.show({ time: stepNo, values: Float64Array.from(e.absolute_m), threshold: null, stance: null, unit: 'error (m)', label: 'error', xLabel: 'footstep' });
   truthPct.show({ time: stepNo, values: Float64Array.from(e.percent), threshold: null, stance: null, unit: 'error (%)', label: 'error', xLabel: 'footstep' });

@@ -1,7 +1,7 @@
 // The floor-plan editor: draw, move and delete walls with the mouse, set the start pose, load JSON or SVG (with
 // its scale) and save the plan as JSON (docs/MAPS.md). Coordinates are metres, snapped to 5 cm.
 import init, { parseFloorPlan } from './pkg/footpath.js';
-import { scrubber } from './scrubber.js';
+import { scrubber } from './ui.js';
 
 const $ = (id) => document.getElementById(id);
 const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();

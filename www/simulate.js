@@ -1,5 +1,5 @@
 // The "Simulate a walk" panel: runs a scene in the worker and draws truth, estimate and the per-step errors.
-import { scrubber } from './scrubber.js';
+import { scrubber, fillDefinitions } from './ui.js';
 
 const $ = (id) => document.getElementById(id);
 const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
@@ -156,10 +156,7 @@ function showSimulation(r) {
       ['Steps with ultrasound', us.ultrasound_steps ? `${us.ultrasound_steps[0]} of ${us.ultrasound_steps[1]}` : '–'],
     );
   }
-  $('sim-summary').replaceChildren(...rows.flatMap(([k, v]) => [
-    Object.assign(document.createElement('dt'), { textContent: k }),
-    Object.assign(document.createElement('dd'), { textContent: v }),
-  ]));
+  fillDefinitions($('sim-summary'), rows);
   $('sim-download-recording').disabled = false;
   $('sim-download-truth').disabled = false;
   redraw();

@@ -17,7 +17,7 @@ const FILES = [
   'settings.js',
   'simulate.js',
   'experiment.js',
-  'scrubber.js',
+  'ui.js',
   'worker.js',
   'pkg/footpath.js',
   'pkg/footpath_bg.wasm',

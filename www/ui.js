@@ -1,7 +1,8 @@
-// A step scrubber: a range input and a Play/Pause button that advances it at about two steps a second (a
-// walker's pace). Used by the Simulate panel and the floor plan editor for the particle cloud.
+// Small pieces the panels share: the step scrubber (the Simulate panel and the floor plan editor's particle
+// cloud) and the summaries' definition lists.
 
-/** Wire `slider` and `button`; `onChange()` redraws. Returns `{ stop }`. */
+/** A range input and a Play/Pause button that advances it at about two steps a second (a walker's pace). Wire
+ * `slider` and `button`; `onChange()` redraws. Returns `{ stop }`. */
 export function scrubber(slider, button, onChange) {
   let playing = null;
   const stop = () => {
@@ -22,4 +23,12 @@ export function scrubber(slider, button, onChange) {
   });
   slider.addEventListener('input', onChange);
   return { stop };
+}
+
+/** Fill a <dl> with [term, value] rows (the summaries of the panels). */
+export function fillDefinitions(dl, rows) {
+  dl.replaceChildren(...rows.flatMap(([k, v]) => [
+    Object.assign(document.createElement('dt'), { textContent: k }),
+    Object.assign(document.createElement('dd'), { textContent: v }),
+  ]));
 }
