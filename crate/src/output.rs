@@ -112,6 +112,46 @@ pub fn trajectory_geojson(t: &Trajectory, max_path_points: usize) -> String {
     out
 }
 
+/// The IUP run per filter step (§2.6), CSV with units: the estimate, the cloud's covariance and spread, its size,
+/// the particles a wall stopped, and whether the step was held back or the estimate moved round a wall.
+pub fn iup_steps_csv(run: &crate::map::iup::IupRun) -> String {
+    let mut out = String::from(
+        "step,estimate x (m),estimate y (m),cov xx (m^2),cov xy (m^2),cov yy (m^2),spread (m),particles,\
+         blocked particles,all blocked,moved around a wall\n",
+    );
+    for s in &run.steps {
+        let o = &s.outcome;
+        let c = o.covariance_m2;
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{}\n",
+            s.step,
+            o.estimate_m[0],
+            o.estimate_m[1],
+            c[0],
+            c[1],
+            c[2],
+            o.spread_m(),
+            o.particles,
+            o.blocked,
+            u8::from(o.all_blocked),
+            u8::from(s.moved_around_wall)
+        ));
+    }
+    out
+}
+
+/// Every particle cloud the run kept (the start is step 0), one particle a row, CSV with units.
+pub fn particles_csv(run: &crate::map::iup::IupRun) -> String {
+    let mut out = String::from("step,x (m),y (m)\n");
+    let mut xy = run.particles_xy_m.chunks_exact(2);
+    for (step, &n) in run.particle_counts.iter().enumerate() {
+        for p in xy.by_ref().take(n as usize) {
+            out.push_str(&format!("{step},{},{}\n", p[0], p[1]));
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

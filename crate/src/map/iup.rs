@@ -277,6 +277,18 @@ mod tests {
             assert!(s.pos_in_nav_m[0] < 5.0, "estimate {:?}", s.pos_in_nav_m);
         }
         assert_eq!(run.particle_counts.len(), pts.len());
+        // The CSV faces: one row a filter step; one row a particle of every kept cloud.
+        let steps_csv = crate::output::iup_steps_csv(&run);
+        assert!(steps_csv.starts_with("step,estimate x (m),estimate y (m),"));
+        assert_eq!(steps_csv.lines().count(), 1 + run.steps.len());
+        let cloud_csv = crate::output::particles_csv(&run);
+        let total: u32 = run.particle_counts.iter().sum();
+        assert_eq!(cloud_csv.lines().count(), 1 + total as usize);
+        assert!(cloud_csv
+            .lines()
+            .last()
+            .unwrap()
+            .starts_with(&format!("{},", pts.len() - 1)));
         // Deterministic for a seed.
         let again = run_iup(
             &walk(&pts),

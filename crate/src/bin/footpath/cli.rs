@@ -77,6 +77,14 @@ enum Command {
         /// Write the per-step CSV here.
         #[arg(long)]
         steps: Option<PathBuf>,
+        /// With --mode iup: write the filter's per-step CSV here (estimate, covariance, spread, particles,
+        /// blocked particles, held-back steps).
+        #[arg(long)]
+        iup_steps: Option<PathBuf>,
+        /// With --mode iup: write every particle cloud here (`step, x (m), y (m)`, the start as step 0; 8 bytes a
+        /// particle a step in memory, about 30 on disk).
+        #[arg(long)]
+        particles_out: Option<PathBuf>,
         /// Measured footprints (`stride_no, gcp_x_m, gcp_y_m`, as gdins `_gcp.csv`): print per-step errors.
         #[arg(long, requires = "footprint_samples")]
         footprints: Option<PathBuf>,
@@ -524,6 +532,8 @@ fn run(cli: Cli) -> Result<(), String> {
             config,
             out,
             steps,
+            iup_steps,
+            particles_out,
             footprints,
             footprint_samples,
             mode,
@@ -542,6 +552,9 @@ fn run(cli: Cli) -> Result<(), String> {
             let (rec, calibration) = load_input(&input)?;
             let samples =
                 calibrate_and_average(&rec, calibration.as_ref()).map_err(|e| e.to_string())?;
+            if mode != "iup" && (iup_steps.is_some() || particles_out.is_some()) {
+                return Err("--iup-steps and --particles-out need --mode iup".into());
+            }
             let wants_us = mode == "imu-us" || (mode == "iup" && iup_input == "imu-us");
             if wants_us && rec.ultrasound.is_empty() {
                 return Err(format!(
@@ -592,8 +605,27 @@ fn run(cli: Cli) -> Result<(), String> {
                 t = corrected;
             }
             if let Some((plan, start, ps)) = iup {
-                let run = footpath::map::iup::run_iup(&t, &plan, &start, &ps, seed, false)
-                    .map_err(|e| e.to_string())?;
+                let run = footpath::map::iup::run_iup(
+                    &t,
+                    &plan,
+                    &start,
+                    &ps,
+                    seed,
+                    particles_out.is_some(),
+                )
+                .map_err(|e| e.to_string())?;
+                for (path, text) in [
+                    (
+                        &iup_steps,
+                        footpath::output::iup_steps_csv as fn(&_) -> String,
+                    ),
+                    (&particles_out, footpath::output::particles_csv),
+                ] {
+                    if let Some(p) = path {
+                        std::fs::write(p, text(&run))
+                            .map_err(|e| format!("{}: {e}", p.display()))?;
+                    }
+                }
                 let blocked = run.steps.iter().filter(|s| s.outcome.all_blocked).count();
                 let around = run.steps.iter().filter(|s| s.moved_around_wall).count();
                 let spread = run.steps.iter().map(|s| s.outcome.spread_m()).sum::<f64>()
