@@ -3,7 +3,7 @@
 //! systems that exist are evaluated; the IMU/US and IUP columns join as those stages land.
 use crate::calibration::calibrate_and_average;
 use crate::map::iup::{run_iup, IupRun};
-use crate::map::particles::{ParticleSettings, WallIndex};
+use crate::map::particles::ParticleSettings;
 use crate::map::StartPose;
 use crate::metrics::{self, LandmarkVisit, Misclosure, StepErrors};
 use crate::simulator::{simulate, Scene, Simulation};
@@ -258,12 +258,10 @@ pub fn iup_trial(
         .ok_or_else(|| setting("iup", "the tracked walk has no step"))?;
     let run = run_iup(input, &scene.map, &start, settings, seed, keep_particles)?;
     let mut report = evaluate_in_map_frame(scene, seed, "IUP", sim, &run.trajectory)?;
-    let walls = WallIndex::new(&scene.map, settings.grid_cell_m);
-    let (through, outside) = run.wall_violations(&scene.map, &walls);
+    let summary = run.summary();
+    let (through, outside) = summary.map_violations;
     report.map_violations = Some([through, outside]);
-    report.mean_spread_m = Some(
-        run.steps.iter().map(|s| s.outcome.spread_m()).sum::<f64>() / run.steps.len().max(1) as f64,
-    );
+    report.mean_spread_m = Some(summary.mean_spread_m);
     Ok(Some((run, report)))
 }
 

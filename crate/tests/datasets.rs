@@ -106,9 +106,9 @@ fn gdins_footprints_mean_error_and_final_error() {
         let dir = d.join("gdins-footprints");
         let t = run(&dir.join(format!("SensorConnectData_{n}.csv")), Some(&map));
         let f = |s: &str| std::fs::read(dir.join(format!("SensorConnectData_{n}{s}"))).unwrap();
-        let truth_xy = truth::footprints("gcp", &f("_gcp.csv")).unwrap();
-        let idx =
-            truth::footprint_indices("idx", &f("_strideIndex_timestamp_gcpX_gcpY.csv")).unwrap();
+        let (gcp, idx) = (f("_gcp.csv"), f("_strideIndex_timestamp_gcpX_gcpY.csv"));
+        let (truth_xy, idx) =
+            truth::indexed_footprints(&[("gcp", &gcp[..]), ("idx", &idx[..])]).unwrap();
         let errors = footpath::metrics::footprint_errors(&t.pos_in_nav_m, &truth_xy, &idx).unwrap();
         let (e, eb) = (errors.first_step, errors.best_fit);
         println!(

@@ -50,8 +50,13 @@ pub struct IupSummary {
     pub distance_m: f64,
     /// The cloud's spread after the last step, m (RMS distance from its mean).
     pub final_spread_m: f64,
+    /// The mean spread over the run's steps, m.
+    pub mean_spread_m: f64,
     /// The largest spread over the run, m.
     pub max_spread_m: f64,
+    /// Estimates that moved through a wall from the previous estimate, and estimates outside the plan's
+    /// bounding box. Both are zero for a good run.
+    pub map_violations: (usize, usize),
 }
 
 /// The IUP system's output.
@@ -67,53 +72,47 @@ pub struct IupRun {
     pub particles_xy_m: Vec<f32>,
     /// Particles in each snapshot of `particles_xy_m`.
     pub particle_counts: Vec<u32>,
+    /// See [`IupSummary::map_violations`].
+    pub map_violations: (usize, usize),
 }
 
 impl IupRun {
     /// Totals over the run.
     pub fn summary(&self) -> IupSummary {
         let spreads = self.steps.iter().map(|s| s.outcome.spread_m());
-        let xy: Vec<[f64; 3]> = self
-            .trajectory
-            .steps
-            .iter()
-            .map(|s| s.pos_in_nav_m)
-            .collect();
+        let count = |f: fn(&IupStep) -> bool| self.steps.iter().filter(|s| f(s)).count();
         IupSummary {
             steps: self.steps.len(),
-            steps_with_blocked_particles: self
+            steps_with_blocked_particles: count(|s| s.outcome.blocked > 0),
+            all_blocked_steps: count(|s| s.outcome.all_blocked),
+            moved_around_wall: count(|s| s.moved_around_wall),
+            distance_m: self
+                .trajectory
                 .steps
-                .iter()
-                .filter(|s| s.outcome.blocked > 0)
-                .count(),
-            all_blocked_steps: self.steps.iter().filter(|s| s.outcome.all_blocked).count(),
-            moved_around_wall: self.steps.iter().filter(|s| s.moved_around_wall).count(),
-            distance_m: xy
                 .windows(2)
-                .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+                .map(|w| {
+                    let (a, b) = (w[0].pos_in_nav_m, w[1].pos_in_nav_m);
+                    (b[0] - a[0]).hypot(b[1] - a[1])
+                })
                 .sum(),
             final_spread_m: self.steps.last().map_or(0.0, |s| s.outcome.spread_m()),
+            mean_spread_m: spreads.clone().sum::<f64>() / self.steps.len().max(1) as f64,
             max_spread_m: spreads.fold(0.0, f64::max),
+            map_violations: self.map_violations,
         }
     }
+}
 
-    /// Steps whose estimate moved through a wall from the previous estimate, and estimates outside the plan's
-    /// bounding box. Both are zero for a good run.
-    pub fn wall_violations(&self, plan: &FloorPlan, walls: &WallIndex) -> (usize, usize) {
-        let xy: Vec<[f64; 2]> = self
-            .trajectory
-            .steps
-            .iter()
-            .map(|s| [s.pos_in_nav_m[0], s.pos_in_nav_m[1]])
-            .collect();
-        let through = xy.windows(2).filter(|w| walls.crosses(w[0], w[1])).count();
-        let outside = plan.bounds_m().map_or(0, |b| {
-            xy.iter()
-                .filter(|p| !(p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3]))
-                .count()
-        });
-        (through, outside)
-    }
+/// Steps whose estimate (`xy`, one per step) moved through a wall from the previous one, and estimates outside
+/// the plan's bounding box.
+fn wall_violations(xy: &[[f64; 2]], plan: &FloorPlan, walls: &WallIndex) -> (usize, usize) {
+    let through = xy.windows(2).filter(|w| walls.crosses(w[0], w[1])).count();
+    let outside = plan.bounds_m().map_or(0, |b| {
+        xy.iter()
+            .filter(|p| !(p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3]))
+            .count()
+    });
+    (through, outside)
 }
 
 /// Run the particle filter over the steps of `input` (any frame; its first stance is put on `start`, turned so
@@ -161,6 +160,7 @@ pub fn run_iup(
         steps: Vec::with_capacity(in_map.steps.len()),
         particles_xy_m: Vec::new(),
         particle_counts: Vec::new(),
+        map_violations: (0, 0),
     };
     let keep = |cloud: &Particles, run: &mut IupRun| {
         if keep_particles {
@@ -205,6 +205,13 @@ pub fn run_iup(
         keep(&cloud, &mut run);
     }
     run.trajectory = in_map.moved_to_steps(&corrected);
+    let estimates: Vec<[f64; 2]> = run
+        .trajectory
+        .steps
+        .iter()
+        .map(|s| [s.pos_in_nav_m[0], s.pos_in_nav_m[1]])
+        .collect();
+    run.map_violations = wall_violations(&estimates, plan, &walls);
     Ok(run)
 }
 
@@ -271,8 +278,7 @@ mod tests {
             true,
         )
         .unwrap();
-        let walls = WallIndex::new(&plan, 1.0);
-        assert_eq!(run.wall_violations(&plan, &walls), (0, 0));
+        assert_eq!(run.map_violations, (0, 0));
         for s in &run.trajectory.steps {
             assert!(s.pos_in_nav_m[0] < 5.0, "estimate {:?}", s.pos_in_nav_m);
         }

@@ -1,4 +1,4 @@
-//! Readers for ground-truth files, from bytes (no file system): footprints, footprint sample indices,
+//! Readers for ground-truth files, from bytes (no file system): footprints with their stance samples,
 //! gaitmap stride borders and motion-capture markers.
 use crate::error::{Error, Location, Result};
 
@@ -54,20 +54,6 @@ fn column(file: &str, header: &[String], name: &str) -> Result<usize> {
             file: file.into(),
             message: format!("no column `{name}`; the columns are: {}", header.join(", ")),
         })
-}
-
-/// Footprints: `stride_no, gcp_x_m, gcp_y_m` (gdins `_gcp.csv`), in metres.
-pub fn footprints(file: &str, bytes: &[u8]) -> Result<Vec<[f64; 2]>> {
-    let (h, rows) = numeric_table(file, bytes, 1)?;
-    let (x, y) = (column(file, &h, "gcp_x_m")?, column(file, &h, "gcp_y_m")?);
-    Ok(rows.iter().map(|r| [r[x], r[y]]).collect())
-}
-
-/// Sample index of each footprint's stance (gdins `strideIndex` column), 0-based data rows.
-pub fn footprint_indices(file: &str, bytes: &[u8]) -> Result<Vec<usize>> {
-    let (h, rows) = numeric_table(file, bytes, 1)?;
-    let i = column(file, &h, "strideIndex")?;
-    Ok(rows.iter().map(|r| r[i].max(0.0) as usize).collect())
 }
 
 /// Footprints with the sample index of each one's stance, from one or two files: the indices from the file with

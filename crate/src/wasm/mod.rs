@@ -404,7 +404,6 @@ fn steps_flat(steps: &[Step]) -> Float64Array {
 #[wasm_bindgen]
 pub struct IupResult {
     run: crate::map::iup::IupRun,
-    violations: (usize, usize),
 }
 
 #[wasm_bindgen]
@@ -426,16 +425,7 @@ impl IupResult {
     /// Totals (blocked and held-back steps, distance, spread) and `map_violations`: [estimates that moved
     /// through a wall, estimates outside the plan].
     pub fn summary(&self) -> Result<JsValue, JsError> {
-        #[derive(Serialize)]
-        struct Out {
-            #[serde(flatten)]
-            totals: crate::map::iup::IupSummary,
-            map_violations: (usize, usize),
-        }
-        to_js(&Out {
-            totals: self.run.summary(),
-            map_violations: self.violations,
-        })
+        to_js(&self.run.summary())
     }
     /// Every particle cloud, the start first: x y interleaved, m (empty unless kept); `particleCounts()` splits it.
     #[wasm_bindgen(js_name = particlesXyM)]
@@ -615,9 +605,7 @@ impl RawTrajectory {
             keep_particles,
         )
         .map_err(js_err)?;
-        let walls = crate::map::particles::WallIndex::new(&plan, settings.grid_cell_m);
-        let violations = run.wall_violations(&plan, &walls);
-        Ok(IupResult { run, violations })
+        Ok(IupResult { run })
     }
 }
 

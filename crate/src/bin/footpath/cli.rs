@@ -626,15 +626,15 @@ fn run(cli: Cli) -> Result<(), String> {
                             .map_err(|e| format!("{}: {e}", p.display()))?;
                     }
                 }
-                let blocked = run.steps.iter().filter(|s| s.outcome.all_blocked).count();
-                let around = run.steps.iter().filter(|s| s.moved_around_wall).count();
-                let spread = run.steps.iter().map(|s| s.outcome.spread_m()).sum::<f64>()
-                    / run.steps.len().max(1) as f64;
+                let u = run.summary();
                 println!(
-                    "particles     {} on {} walls; mean cloud spread {spread:.3} m; {blocked} steps fully blocked, \
-                     {around} estimates kept out of a wall",
+                    "particles     {} on {} walls; mean cloud spread {:.3} m; {} steps fully blocked, \
+                     {} estimates kept out of a wall",
                     ps.particles,
-                    plan.walls.len()
+                    plan.walls.len(),
+                    u.mean_spread_m,
+                    u.all_blocked_steps,
+                    u.moved_around_wall
                 );
                 t = run.trajectory;
             }
@@ -668,10 +668,13 @@ fn run(cli: Cli) -> Result<(), String> {
                 );
             }
             if let (Some(fp), Some(fs)) = (&footprints, &footprint_samples) {
-                let truth = metrics::truth::footprints(&fp.display().to_string(), &read(fp)?)
-                    .map_err(|e| e.to_string())?;
-                let idx = metrics::truth::footprint_indices(&fs.display().to_string(), &read(fs)?)
-                    .map_err(|e| e.to_string())?;
+                let (fp_name, fs_name) = (fp.display().to_string(), fs.display().to_string());
+                let (fp_bytes, fs_bytes) = (read(fp)?, read(fs)?);
+                let (truth, idx) = metrics::truth::indexed_footprints(&[
+                    (&fp_name, &fp_bytes),
+                    (&fs_name, &fs_bytes),
+                ])
+                .map_err(|e| e.to_string())?;
                 let e = metrics::footprint_errors(&t.pos_in_nav_m, &truth, &idx)
                     .map_err(|e| e.to_string())?;
                 for (name, s) in [
