@@ -1,7 +1,7 @@
 // The floor-plan editor: draw, move and delete walls with the mouse, set the start pose, load JSON or SVG (with
 // its scale) and save the plan as JSON (docs/MAPS.md). Coordinates are metres, snapped to 5 cm.
 import init, { parseFloorPlan } from './pkg/footpath.js';
-import { scrubber } from './ui.js';
+import { scrubber, particleStepText, drawCloud } from './ui.js';
 
 const $ = (id) => document.getElementById(id);
 const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
@@ -113,14 +113,8 @@ function drawWalk(c, ctx) {
   if (walk.us && $('map-show-us').checked) path(walk.us, css('--us'), [6, 4]);
   if (!$('map-show-iup').checked) return;
   const k = Number($('map-step').value);
-  const counts = walk.particleCounts;
-  if (counts.length > k) {
-    let off = 0;
-    for (let j = 0; j < k; j++) off += 2 * counts[j];
-    ctx.fillStyle = css('--particle');
-    const n = counts[k], stride = Math.max(1, Math.floor(n / 3000));
-    for (let i = 0; i < n; i += stride) { const [X, Y] = toPx(c, walk.particles[off + 2 * i], walk.particles[off + 2 * i + 1]); ctx.fillRect(X - 1, Y - 1, 2, 2); }
-  }
+  ctx.fillStyle = css('--particle');
+  drawCloud(ctx, walk.particles, walk.particleCounts, k, (x, y) => toPx(c, x, y));
   path(walk.iup, css('--iup'), []);
   ctx.fillStyle = css('--iup');
   for (const st of walk.steps) { const [X, Y] = toPx(c, st.outcome.estimate_m[0], st.outcome.estimate_m[1]); ctx.beginPath(); ctx.arc(X, Y, 3, 0, 2 * Math.PI); ctx.fill(); }
@@ -131,11 +125,7 @@ function drawWalk(c, ctx) {
 
 function stepInfo() {
   if (!walk) return;
-  const k = Number($('map-step').value);
-  if (k === 0) { $('map-step-info').textContent = `start: ${walk.particleCounts[0] ?? '–'} particles`; return; }
-  const o = walk.steps[k - 1].outcome;
-  $('map-step-info').textContent = `step ${k} of ${walk.steps.length}: ${o.particles} particles, spread ${Math.sqrt(o.covariance_m2[0] + o.covariance_m2[2]).toFixed(2)} m, `
-    + `${o.blocked} hit a wall${o.all_blocked ? ' (all: step held back)' : ''}`;
+  $('map-step-info').textContent = particleStepText(Number($('map-step').value), walk.steps, walk.particleCounts);
 }
 
 const planKey = () => JSON.stringify([plan.walls, plan.start]);

@@ -1,5 +1,5 @@
 // The "Simulate a walk" panel: runs a scene in the worker and draws truth, estimate and the per-step errors.
-import { scrubber, fillDefinitions } from './ui.js';
+import { scrubber, fillDefinitions, particleStepText, drawCloud } from './ui.js';
 
 const $ = (id) => document.getElementById(id);
 const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
@@ -49,12 +49,8 @@ function drawMap() {
   if (iupReport && $('sim-show-iup').checked) {
     // The cloud after the scrubber's step (0 = the start), then the IUP path up to that step.
     const k = Number($('sim-step').value);
-    let off = 0;
-    for (let j = 0; j < k; j++) off += 2 * particleCounts[j];
-    const n = particleCounts[k] ?? 0;
     ctx.fillStyle = css('--particle');
-    const stride = Math.max(1, Math.floor(n / 3000));
-    for (let i = 0; i < n; i += stride) ctx.fillRect(px(particles[off + 2 * i]) - 1, py(particles[off + 2 * i + 1]) - 1, 2, 2);
+    drawCloud(ctx, particles, particleCounts, k, (x, y) => [px(x), py(y)]);
     path(iupEstimate, css('--iup'), 2, []);
     ctx.fillStyle = css('--iup');
     for (const p of iupReport.estimate_xy) { ctx.beginPath(); ctx.arc(px(p[0]), py(p[1]), 3, 0, 2 * Math.PI); ctx.fill(); }
@@ -166,15 +162,7 @@ function showSimulation(r) {
 function stepInfo() {
   const k = Number($('sim-step').value);
   if (!current?.iupSteps) return;
-  const counts = current.particleCounts;
-  if (k === 0) {
-    $('sim-step-info').textContent = `start: ${counts[0]} particles`;
-    return;
-  }
-  const o = current.iupSteps[k - 1].outcome;
-  const spread = Math.sqrt(o.covariance_m2[0] + o.covariance_m2[2]);
-  $('sim-step-info').textContent = `step ${k} of ${counts.length - 1}: ${o.particles} particles, spread ${fmt(spread)} m, `
-    + `${o.blocked} hit a wall${o.all_blocked ? ' (all: step held back)' : ''}`;
+  $('sim-step-info').textContent = particleStepText(k, current.iupSteps, current.particleCounts);
 }
 
 function redraw() {

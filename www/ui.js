@@ -32,3 +32,25 @@ export function fillDefinitions(dl, rows) {
     Object.assign(document.createElement('dd'), { textContent: v }),
   ]));
 }
+
+/** What the particle filter did at scrubber step `k` (0 = the start): `steps` are the IUP steps' outcomes
+ * (wasm `iupSteps()` / `steps()`), `counts` the particles of each kept cloud. */
+export function particleStepText(k, steps, counts) {
+  if (k === 0) return `start: ${counts[0] ?? '–'} particles`;
+  const o = steps[k - 1].outcome;
+  const spread = Math.sqrt(o.covariance_m2[0] + o.covariance_m2[2]);
+  return `step ${k} of ${steps.length}: ${o.particles} particles, spread ${spread.toFixed(2)} m, `
+    + `${o.blocked} hit a wall${o.all_blocked ? ' (all: step held back)' : ''}`;
+}
+
+/** Draw the cloud after step `k` from the flat x y array of every cloud: every particle, or every so many above
+ * 3000; `toPx(x, y)` gives canvas pixels. */
+export function drawCloud(ctx, particles, counts, k, toPx) {
+  let off = 0;
+  for (let j = 0; j < k; j++) off += 2 * counts[j];
+  const n = counts[k] ?? 0, stride = Math.max(1, Math.floor(n / 3000));
+  for (let i = 0; i < n; i += stride) {
+    const [X, Y] = toPx(particles[off + 2 * i], particles[off + 2 * i + 1]);
+    ctx.fillRect(X - 1, Y - 1, 2, 2);
+  }
+}
