@@ -26,9 +26,11 @@ if (missing.length || stale.length) {
   console.error(`[dist] www/sw.js FILES is out of date: missing ${JSON.stringify(missing)}, not in www/ ${JSON.stringify(stale)}`);
   process.exit(1);
 }
-if (!served.includes('pkg/footpath_bg.wasm')) {
-  console.error('[dist] www/pkg/footpath_bg.wasm is missing: run scripts/build-wasm.sh first');
-  process.exit(1);
+for (const w of ['pkg/footpath_core_bg.wasm', 'pkg/footpath_bg.wasm']) {
+  if (!served.includes(w)) {
+    console.error(`[dist] www/${w} is missing: run scripts/build-wasm.sh first`);
+    process.exit(1);
+  }
 }
 const hash = createHash('sha256');
 for (const f of served) hash.update(f).update(readFileSync(join(www, f)));
@@ -39,5 +41,5 @@ mkdirSync(out, { recursive: true });
 cpSync(www, out, { recursive: true });
 writeFileSync(join(out, 'sw.js'), sw.replace("const VERSION = 'dev';", `const VERSION = '${version}';`));
 const bytes = served.reduce((n, f) => n + statSync(join(out, f)).size, 0);
-const wasm = statSync(join(out, 'pkg/footpath_bg.wasm')).size;
-console.log(`[dist] ${out}: ${served.length + 1} files, ${(bytes / 1024).toFixed(0)} KiB (wasm ${(wasm / 1024).toFixed(0)} KiB), cache version ${version}`);
+const kib = (f) => (statSync(join(out, f)).size / 1024).toFixed(0);
+console.log(`[dist] ${out}: ${served.length + 1} files, ${(bytes / 1024).toFixed(0)} KiB (wasm: first module ${kib('pkg/footpath_core_bg.wasm')} KiB, whole API ${kib('pkg/footpath_bg.wasm')} KiB), cache version ${version}`);

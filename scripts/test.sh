@@ -12,6 +12,8 @@ step "clippy (native)"
 cargo clippy --quiet --all-targets -- -D warnings
 step "clippy (wasm32)"
 cargo clippy --quiet --target wasm32-unknown-unknown --lib --test '*' -- -D warnings
+step "clippy (wasm32, the page's first module: no lab feature)"
+cargo clippy --quiet --target wasm32-unknown-unknown --lib --no-default-features -- -D warnings
 step "native tests"
 cargo test --quiet --release
 step "wasm tests in Node and headless Chromium"

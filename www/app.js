@@ -28,6 +28,8 @@ function begin(id, name, source, columnMap) {
   lastRecording = lastInput;
   lastOpened.set(name, () => process(name, source, columnMap));
   setStatus(`Processing ${name}…`);
+  // `processing` until this request ends (read by the e2e tests, with `processed` from show()).
+  document.body.dataset.state = 'processing';
   showProgress(id, 'reading', 0, 1);
   return new Promise((resolve) => pending.set(id, resolve));
 }
@@ -58,6 +60,7 @@ $('cancel').addEventListener('click', () => {
   for (const [id, resolve] of pending) { requested.delete(id); resolve({ id, type: 'error', message: 'cancelled' }); }
   pending.clear();
   hideProgress();
+  document.body.dataset.state = current ? 'processed' : 'idle';
   startWorker();
   setStatus(current ? `Cancelled. Still showing ${current.name}.` : 'Cancelled.');
 });
@@ -69,7 +72,10 @@ function onWorkerMessage(event) {
   pending.get(msg.id)?.(msg);
   pending.delete(msg.id);
   if (requested.delete(msg.id)) return;
-  if (msg.id === inFlight) hideProgress();
+  if (msg.id === inFlight) {
+    hideProgress();
+    if (msg.type !== 'result') document.body.dataset.state = current ? 'processed' : 'idle';
+  }
   if (msg.type === 'result') show(msg);
   else if (msg.type === 'needs-columns') {
     const known = rememberedMap(msg.header);

@@ -19,6 +19,8 @@ const FILES = [
   'experiment.js',
   'ui.js',
   'worker.js',
+  'pkg/footpath_core.js',
+  'pkg/footpath_core_bg.wasm',
   'pkg/footpath.js',
   'pkg/footpath_bg.wasm',
   'vendor/uPlot.esm.js',

@@ -1,14 +1,26 @@
 // Processing runs here, off the main thread: import, track, and hand back flat typed arrays.
-import init, { importCsv, importCapture, readHeader, detectColumnMap, simulateTrial, simulateCalibrationSession, defaultSettings, StreamTracker, version } from './pkg/footpath.js';
+// Two builds of the same core (scripts/build-wasm.sh): `footpath_core` (import, tracking, IMU/US, exports) is
+// loaded at once, so the first trajectory waits only for it; the whole API (simulator, calibration, IUP, truth,
+// captures) is loaded on first use.
+import initCore, * as core from './pkg/footpath_core.js';
 
 // A byte capture of the board's serial stream (docs/PROTOCOL.md): COBS frames hold zero bytes, text never does.
 const isCapture = (name, data) => /\.bin$/i.test(name) || data.subarray(0, 4096).includes(0);
 
-const ready = init({ module_or_path: new URL('./pkg/footpath_bg.wasm', import.meta.url) });
+const ready = initCore({ module_or_path: new URL('./pkg/footpath_core_bg.wasm', import.meta.url) });
+let labModule = null;
+/** The whole API, compiled once on first use. */
+function lab() {
+  labModule ??= import('./pkg/footpath.js').then(async (m) => {
+    await m.default({ module_or_path: new URL('./pkg/footpath_bg.wasm', import.meta.url) });
+    return m;
+  });
+  return labModule;
+}
 
 async function simulate({ id, name, sceneText, seed, settings }) {
   try {
-    await ready;
+    const { simulateTrial } = await lab();
     const trial = simulateTrial(name, sceneText, seed, settings ?? null);
     const result = {
       id, type: 'sim-result', name, seed, report: trial.report(), landmarks: trial.landmarks(),
@@ -32,25 +44,25 @@ async function simulate({ id, name, sceneText, seed, settings }) {
 }
 
 /** Import a session file; posts `needs-columns` and returns null when its columns are not self-describing. */
-function importSession(id, name, data, columnMap) {
+function importSession(api, id, name, data, columnMap) {
   let map = columnMap ?? null;
   if (!map) {
-    try { map = detectColumnMap(name, data); } catch (e) {
+    try { map = api.detectColumnMap(name, data); } catch (e) {
       let header = [];
-      try { header = readHeader(name, data); } catch { /* the import reports it */ }
+      try { header = api.readHeader(name, data); } catch { /* the import reports it */ }
       self.postMessage({ id, type: 'needs-columns', name, header, reason: e.message });
       return null;
     }
   }
-  return importCsv(name, data, map);
+  return api.importCsv(name, data, map);
 }
 
 async function calibrate({ id, name, bytes, columnMap, simulatedSeed }) {
   try {
-    await ready;
+    const api = await lab();
     const rec = simulatedSeed !== undefined
-      ? simulateCalibrationSession(simulatedSeed)
-      : importSession(id, name, new Uint8Array(bytes), columnMap);
+      ? api.simulateCalibrationSession(simulatedSeed)
+      : importSession(api, id, name, new Uint8Array(bytes), columnMap);
     if (!rec) return;
     let cal;
     try { cal = rec.calibrate(null); } catch (e) { rec.free(); throw e; }
@@ -73,17 +85,33 @@ async function calibrate({ id, name, bytes, columnMap, simulatedSeed }) {
 /** The defaults, or whether `settings` are valid (the core's message names the setting). */
 async function settingsRequest({ id, kind, settings }) {
   await ready;
-  if (kind === 'defaults') { self.postMessage({ id, type: 'defaults', settings: defaultSettings(), version: version() }); return; }
+  if (kind === 'defaults') { self.postMessage({ id, type: 'defaults', settings: core.defaultSettings(), version: core.version() }); return; }
   try {
-    new StreamTracker(settings, 200).free();
+    new core.StreamTracker(settings, 200).free();
     self.postMessage({ id, type: 'settings-ok' });
   } catch (e) {
     self.postMessage({ id, type: 'settings-error', message: e?.message ?? String(e) });
   }
 }
 
-// The last recording's trajectory stays here, so its exports are made only when asked for.
+// The last recording's trajectory stays here, so its exports are made only when asked for: `t` from module
+// `api`, and the `job` that made it, to make it again in the whole API when IUP or truth is asked for.
 let shown = null;
+
+/** The trajectory on show, from the whole API (tracked again there, the same walk, when core made it). */
+async function shownInLab() {
+  const api = await lab();
+  if (shown.api !== api) {
+    const { name, data, map, settings, calibration } = shown.job;
+    const rec = api.importCsv(name, data, map);
+    try {
+      const t = rec.track(settings ?? null, calibration ?? undefined);
+      shown.t.free();
+      shown = { ...shown, t, api };
+    } finally { rec.free(); }
+  }
+  return shown.t;
+}
 
 /** Progress of request `id` for the page's bar: phase, done and total (bytes or samples), at most ~50 a phase. */
 function progressReporter(id, phase) {
@@ -117,22 +145,24 @@ async function readFile(id, file) {
 
 function exportRequest({ id, format }) {
   if (!shown) { self.postMessage({ id, type: 'error', message: 'nothing processed yet' }); return; }
-  const text = format === 'trajectory-csv' ? shown.toCsv()
-    : format === 'steps-csv' ? shown.stepsCsv()
-      : format === 'geojson' ? shown.toGeojson(20000) : null;
+  const t = shown.t;
+  const text = format === 'trajectory-csv' ? t.toCsv()
+    : format === 'steps-csv' ? t.stepsCsv()
+      : format === 'geojson' ? t.toGeojson(20000) : null;
   if (text === null) self.postMessage({ id, type: 'error', message: `unknown export "${format}"` });
   else self.postMessage({ id, type: 'export', text });
 }
 
 /** The IUP system (§2.6) on the recording on show, with a floor plan that has a start. */
-function iupRequest({ id, plan, particleSettings, seed }) {
+async function iupRequest({ id, plan, particleSettings, seed }) {
   if (!shown) { self.postMessage({ id, type: 'error', message: 'open a recording first' }); return; }
   try {
-    const steps = shown.steps().length / 8;
+    const t = await shownInLab();
+    const steps = t.steps().length / 8;
     const particles = particleSettings?.particles ?? 1000;
     // Every cloud kept for the scrubber while that stays under ~20 MB (8 bytes a particle a step).
     const keep = steps * particles <= 2_500_000;
-    const run = shown.iup(plan, particleSettings ?? null, seed, keep);
+    const run = t.iup(plan, particleSettings ?? null, seed, keep);
     const result = {
       id, type: 'iup-result', positions: run.positionsM(), mapFromInput: run.mapFromInput(), steps: run.steps(),
       summary: run.summary(), particles: run.particlesXyM(), particleCounts: run.particleCounts(),
@@ -145,11 +175,11 @@ function iupRequest({ id, plan, particleSettings, seed }) {
 }
 
 /** Per-step errors of the recording on show against a footprints file. */
-function truthRequest({ id, files }) {
+async function truthRequest({ id, files }) {
   if (!shown) { self.postMessage({ id, type: 'error', message: 'open a recording first' }); return; }
   try {
     const [a, b] = files;
-    const errors = shown.footprintErrors(a.name, new Uint8Array(a.bytes), b?.name, b ? new Uint8Array(b.bytes) : undefined);
+    const errors = (await shownInLab()).footprintErrors(a.name, new Uint8Array(a.bytes), b?.name, b ? new Uint8Array(b.bytes) : undefined);
     self.postMessage({ id, type: 'truth-result', errors });
   } catch (e) {
     self.postMessage({ id, type: 'error', message: e?.message ?? String(e) });
@@ -170,18 +200,19 @@ self.onmessage = async (event) => {
     self.postMessage({ id, type: 'progress', phase: 'importing', done: 0, total: 1 });
     let header = [];
     let map = columnMap ?? null;
-    let rec;
+    let rec, api = core;
     if (isCapture(name, data)) {
-      rec = importCapture(name, data);
+      api = await lab();
+      rec = api.importCapture(name, data);
     } else {
-      try { header = readHeader(name, data); } catch { /* reported by importCsv below */ }
+      try { header = core.readHeader(name, data); } catch { /* reported by importCsv below */ }
       if (!map) {
-        try { map = detectColumnMap(name, data); } catch (e) {
+        try { map = core.detectColumnMap(name, data); } catch (e) {
           self.postMessage({ id, type: 'needs-columns', name, header, reason: e.message });
           return;
         }
       }
-      rec = importCsv(name, data, map);
+      rec = core.importCsv(name, data, map);
     }
     const report = rec.report();
     const t = rec.trackWithProgress(settings ?? null, calibration ?? undefined, progressReporter(id, 'tracking'));
@@ -210,8 +241,8 @@ self.onmessage = async (event) => {
       detector: (settings ?? {}).stance?.detector ?? 'adaptive', calibrated: Boolean(calibration),
     };
     rec.free();
-    shown?.free();
-    shown = t;
+    shown?.t.free();
+    shown = { t, api, job: { name, data, map, settings, calibration } };
     const transfer = [result.time, result.positions, result.stance, result.statistic, result.threshold, result.steps,
       result.gyroDps, result.accelMps2]
       .map((a) => a.buffer);

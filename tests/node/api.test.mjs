@@ -184,3 +184,34 @@ test('footprint errors: a walk against its own footsteps is exact, and bad files
   assert.throws(() => t.footprintErrors('gcp.csv', enc(gcp), undefined, undefined), /no column `strideIndex`/);
   assert.throws(() => t.footprintErrors('idx.csv', enc('strideIndex,gcpX,gcpY\n99999999,0,0\n1,1,1\n'), undefined, undefined), /footprint 0 is at sample 99999999/);
 });
+
+test('the page\'s first module (core) gives the whole API\'s results, bit for bit, and has no lab exports', async () => {
+  const { loadCore } = await import('./wasm-package.mjs');
+  const core = await loadCore();
+  const whole = footpath.importCsv('short_walk.csv', demoBytes(), null).track(null, undefined);
+  const first = core.importCsv('short_walk.csv', demoBytes(), null).track(null, undefined);
+  assert.deepEqual(Array.from(first.positionsM()), Array.from(whole.positionsM()));
+  assert.deepEqual(Array.from(first.steps()), Array.from(whole.steps()));
+  assert.deepEqual(first.summary(), whole.summary());
+  assert.equal(first.toCsv(), whole.toCsv());
+  assert.deepEqual(core.defaultSettings(), footpath.defaultSettings());
+  assert.equal(core.version(), footpath.version());
+  // IMU/US, on a simulated walk passed as a Footpath CSV (captures are read by the whole API only).
+  const { readFileSync } = await import('node:fs');
+  const scene = readFileSync(new URL('../../www/scenes/type1-gait-lab.json', import.meta.url), 'utf8');
+  const csv = new TextEncoder().encode(
+    footpath.importCapture('walk.bin', footpath.simulatedCapture('type1-gait-lab.json', scene, 1, 0)).toFootpathCsv());
+  const fuse = (api) => {
+    const rec = api.importCsv('walk.csv', csv, null);
+    return Array.from(rec.imuUsFusion(rec.track(null, undefined), null).positionsM());
+  };
+  assert.deepEqual(fuse(core), fuse(footpath));
+  // Errors name the place in either.
+  assert.throws(() => core.importCsv('bad.csv', new TextEncoder().encode('Time (s),x\n0,1\n'), null), /bad\.csv/);
+  for (const name of ['simulateTrial', 'simulatedCapture', 'simulateCalibrationSession', 'parseFloorPlan', 'importCapture',
+    'LiveSession', 'ParticleBench', 'BenchInput']) {
+    assert.equal(core[name], undefined, `${name} is not in the first module`);
+  }
+  assert.equal(core.RawTrajectory.prototype.iup, undefined);
+  assert.equal(core.RawRecording.prototype.calibrate, undefined);
+});

@@ -15,7 +15,7 @@ test('the production build is one static folder whose service worker caches ever
     const version = /const VERSION = '([0-9a-f]{12})';/.exec(sw);
     assert.ok(version, 'the version is stamped');
     const files = [...sw.matchAll(/^\s+'([^']+)',$/gm)].map((m) => m[1]);
-    assert.ok(files.includes('pkg/footpath_bg.wasm') && files.includes('index.html'));
+    assert.ok(['pkg/footpath_core_bg.wasm', 'pkg/footpath_bg.wasm', 'index.html'].every((f) => files.includes(f)));
     for (const f of files.filter((f) => f !== './')) assert.ok(existsSync(join(out, f)), `${f} is in the build`);
     // The same inputs give the same version.
     const again = execFileSync('node', [new URL('../../scripts/build-dist.mjs', import.meta.url).pathname, out], { encoding: 'utf8' });
