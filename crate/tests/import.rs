@@ -184,3 +184,19 @@ fn footpath_format_round_trips_bit_for_bit() {
         "ultrasound frames differ"
     );
 }
+
+#[test]
+fn spaces_around_fields_and_whitespace_only_lines_are_ignored() {
+    let spaced = rows(5)
+        .replace(',', " , ")
+        .replace("\n0.02 ", "\n  \t \n0.02 ")
+        .replace("Time (s)", " Time (s)");
+    let (rec, report) = import_csv("walk.csv", spaced.as_bytes(), None).unwrap();
+    let (plain, _) = import_csv("walk.csv", rows(5).as_bytes(), None).unwrap();
+    assert_eq!(rec.time_s, plain.time_s);
+    assert_eq!(rec.imus, plain.imus);
+    assert_eq!(report.blank_lines, 1);
+    // A space-only number is empty, and named as such.
+    let text = rows(5).replace("\n0.02,1,", "\n0.02,  ,");
+    assert_eq!(err(&text), "walk.csv:4:2: `Gyroscope X (deg/s)` is empty");
+}

@@ -155,11 +155,10 @@ fn reader(bytes: &[u8]) -> csv::Reader<&[u8]> {
         .has_headers(false)
         .flexible(true)
         .comment(Some(b'#'))
-        .trim(csv::Trim::All)
         .from_reader(bytes)
 }
 
-type Records<'a> = csv::ByteRecordsIter<'a, &'a [u8]>;
+type Records<'r, 'a> = csv::ByteRecordsIter<'r, &'a [u8]>;
 
 fn csv_error(file: &str, e: csv::Error) -> Error {
     let line = e.position().map(|p| p.line()).unwrap_or(0);
@@ -173,8 +172,19 @@ fn csv_error(file: &str, e: csv::Error) -> Error {
     }
 }
 
+/// Field `i` without surrounding ASCII whitespace (empty when missing). Trimmed here, not by the reader,
+/// whose trimming copies every record.
+fn field(record: &csv::ByteRecord, i: usize) -> &[u8] {
+    record.get(i).unwrap_or(b"").trim_ascii()
+}
+
+/// Every field empty or whitespace.
+fn is_blank(record: &csv::ByteRecord) -> bool {
+    record.iter().all(|f| f.trim_ascii().is_empty())
+}
+
 fn field_text(record: &csv::ByteRecord, i: usize) -> String {
-    String::from_utf8_lossy(record.get(i).unwrap_or(b"")).into_owned()
+    String::from_utf8_lossy(field(record, i)).into_owned()
 }
 
 fn is_number(text: &str) -> bool {
@@ -184,7 +194,7 @@ fn is_number(text: &str) -> bool {
 /// Returns the names and, if the first data row was read while detecting a second header row, that row.
 fn header_names(
     file: &str,
-    records: &mut Records<'_>,
+    records: &mut Records<'_, '_>,
     header_rows: Option<usize>,
 ) -> Result<(Vec<String>, Option<csv::ByteRecord>)> {
     let first = loop {
@@ -196,7 +206,7 @@ fn header_names(
                 })
             }
             Some(Err(e)) => return Err(csv_error(file, e)),
-            Some(Ok(r)) if r.iter().all(|f| f.is_empty()) => continue,
+            Some(Ok(r)) if is_blank(&r) => continue,
             Some(Ok(r)) => break r,
         }
     };
@@ -629,17 +639,28 @@ pub fn import_csv(
     let mut row_index = 0usize;
     let mut values = vec![0.0f64; names.len()];
 
-    let mut pending = pending.map(Ok);
-    let mut iter = std::iter::from_fn(|| pending.take().or_else(|| records.next())).peekable();
-    while let Some(record) = iter.next() {
-        let record = record.map_err(|e| csv_error(file, e))?;
+    drop(records);
+    // Two records, reused, one read ahead so the last line is known: no allocation per row. A read error of
+    // the next line is raised when that line's turn comes, after this line's own errors.
+    let mut record = csv::ByteRecord::new();
+    let mut next = csv::ByteRecord::new();
+    let mut next_read: std::result::Result<bool, csv::Error> = match pending {
+        Some(r) => {
+            next = r;
+            Ok(true)
+        }
+        None => rdr.read_byte_record(&mut next),
+    };
+    while next_read.map_err(|e| csv_error(file, e))? {
+        std::mem::swap(&mut record, &mut next);
+        next_read = rdr.read_byte_record(&mut next);
         let line = record.position().map(|p| p.line()).unwrap_or(0);
-        if record.iter().all(|f| f.is_empty()) {
+        if is_blank(&record) {
             report.blank_lines += 1;
             continue;
         }
         report.rows += 1;
-        let is_last = iter.peek().is_none();
+        let is_last = matches!(next_read, Ok(false));
         if record.len() < needed {
             if is_last {
                 report.truncated_last_line = true;
@@ -664,7 +685,7 @@ pub fn import_csv(
             });
         }
         let parse = |i: usize, values: &mut [f64]| -> Result<Option<f64>> {
-            let raw = record.get(i).unwrap_or(b"");
+            let raw = field(&record, i);
             if raw.is_empty() {
                 return Ok(None);
             }
@@ -741,7 +762,7 @@ pub fn import_csv(
             let c = imu_cols
                 .iter()
                 .copied()
-                .find(|&c| record.get(c).unwrap_or(b"").is_empty())
+                .find(|&c| field(&record, c).is_empty())
                 .unwrap_or(0);
             return Err(Error::Parse {
                 at: Location {
