@@ -1,7 +1,7 @@
 // Processing runs here, off the main thread: import, track, and hand back flat typed arrays.
-// Two builds of the same core (scripts/build-wasm.sh): `footpath_core` (import, tracking, IMU/US, exports) is
-// loaded at once, so the first trajectory waits only for it; the whole API (simulator, calibration, IUP, truth,
-// captures) is loaded on first use.
+// Two builds of the same core (scripts/build-wasm.sh): `footpath_core` (CSV import, tracking, exports) is
+// loaded at once, so the first trajectory waits only for it; the whole API (calibration files, ultrasound,
+// captures, simulator, IUP, truth) is loaded on first use.
 import initCore, * as core from './pkg/footpath_core.js';
 
 // A byte capture of the board's serial stream (docs/PROTOCOL.md): COBS frames hold zero bytes, text never does.
@@ -212,7 +212,9 @@ self.onmessage = async (event) => {
           return;
         }
       }
-      rec = core.importCsv(name, data, map);
+      // The first module tracks IMU-only recordings; a calibration or ultrasound needs the whole API.
+      if (calibration || map.ultrasound) api = await lab();
+      rec = api.importCsv(name, data, map);
     }
     const report = rec.report();
     const t = rec.trackWithProgress(settings ?? null, calibration ?? undefined, progressReporter(id, 'tracking'));

@@ -196,16 +196,8 @@ test('the page\'s first module (core) gives the whole API\'s results, bit for bi
   assert.equal(first.toCsv(), whole.toCsv());
   assert.deepEqual(core.defaultSettings(), footpath.defaultSettings());
   assert.equal(core.version(), footpath.version());
-  // IMU/US, on a simulated walk passed as a Footpath CSV (captures are read by the whole API only).
-  const { readFileSync } = await import('node:fs');
-  const scene = readFileSync(new URL('../../www/scenes/type1-gait-lab.json', import.meta.url), 'utf8');
-  const csv = new TextEncoder().encode(
-    footpath.importCapture('walk.bin', footpath.simulatedCapture('type1-gait-lab.json', scene, 1, 0)).toFootpathCsv());
-  const fuse = (api) => {
-    const rec = api.importCsv('walk.csv', csv, null);
-    return Array.from(rec.imuUsFusion(rec.track(null, undefined), null).positionsM());
-  };
-  assert.deepEqual(fuse(core), fuse(footpath));
+  // Calibration files and ultrasound are the whole API's: the first module says so, naming the setting.
+  assert.throws(() => core.importCsv('short_walk.csv', demoBytes(), null).track(null, '{}'), /^Error: calibration: footpath_core/);
   // Errors name the place in either.
   assert.throws(() => core.importCsv('bad.csv', new TextEncoder().encode('Time (s),x\n0,1\n'), null), /bad\.csv/);
   for (const name of ['simulateTrial', 'simulatedCapture', 'simulateCalibrationSession', 'parseFloorPlan', 'importCapture',
@@ -213,5 +205,6 @@ test('the page\'s first module (core) gives the whole API\'s results, bit for bi
     assert.equal(core[name], undefined, `${name} is not in the first module`);
   }
   assert.equal(core.RawTrajectory.prototype.iup, undefined);
-  assert.equal(core.RawRecording.prototype.calibrate, undefined);
+  for (const m of ['calibrate', 'imuUsFusion', 'trackImuUs', 'toFootpathCsv']) assert.equal(core.RawRecording.prototype[m], undefined, m);
+  assert.equal(core.RawTrajectory.prototype.ultrasoundSteps, undefined);
 });

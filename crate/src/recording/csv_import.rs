@@ -281,7 +281,7 @@ enum Kind {
 
 /// Recognise `group`, kind and axis from a header name such as `imu0 accel x`, `Accelerometer X`, `gyr_z`.
 fn classify(name: &str) -> Option<(String, Kind, usize)> {
-    let lower = name.to_lowercase();
+    let lower = name.to_ascii_lowercase();
     let tokens: Vec<&str> = lower
         .split(|c: char| !c.is_alphanumeric())
         .filter(|t| !t.is_empty())
@@ -333,7 +333,7 @@ pub fn detect_column_map(file: &str, names: &[String]) -> Result<ColumnMap> {
     let mut us_tof: Vec<(usize, usize)> = Vec::new();
     for (i, header) in names.iter().enumerate() {
         let (name, unit) = split_unit(header);
-        let lower = name.to_lowercase();
+        let lower = name.to_ascii_lowercase();
         if time.is_none() && (lower == "time" || lower == "timestamp" || lower == "t") {
             let unit = unit.ok_or_else(|| missing_unit(header, Quantity::Time))?;
             time = Some(TimeSource::Column {

@@ -29,7 +29,7 @@ pub struct Unit {
 pub fn parse_unit(quantity: Quantity, text: &str) -> Option<Unit> {
     let t: String = text
         .trim()
-        .to_lowercase()
+        .to_ascii_lowercase()
         .chars()
         .filter(|c| !c.is_whitespace())
         .collect();

@@ -1,7 +1,8 @@
-//! The lab half of the wasm edge (feature `lab`): the simulator, calibration, floor plans and the IUP system,
-//! truth, live sessions and the benchmarks. The page loads it on first use; the core half in `mod.rs` is what
-//! the first trajectory needs.
+//! The lab half of the wasm edge (feature `lab`): calibration, ultrasound (IMU/US), captures, the simulator,
+//! floor plans and the IUP system, truth, live sessions and the benchmarks. The page loads it on first use; the
+//! core half in `mod.rs` is what the first trajectory needs.
 use super::*;
+use crate::recording::write_footpath_csv;
 use js_sys::{Float32Array, Uint32Array};
 
 /// A simulated walk as the board would stream it (docs/PROTOCOL.md): `laps` overrides the scene's (0 keeps it).
@@ -111,8 +112,42 @@ pub fn import_capture(file: &str, bytes: &[u8]) -> Result<RawRecording, JsError>
     Ok(RawRecording { rec, report })
 }
 
+impl RawRecording {
+    /// The step fusion of this recording's ultrasound on its tracked walk `t`.
+    fn fuse(
+        &self,
+        t: &Trajectory,
+        us: &crate::ultrasound::UltrasoundSettings,
+    ) -> Result<RawTrajectory, JsError> {
+        if self.rec.ultrasound.is_empty() {
+            return Err(js_err("IMU/US: the recording has no ultrasound frames"));
+        }
+        let (t, steps) =
+            crate::ultrasound::apply_ultrasound(t, &self.rec.ultrasound, us).map_err(js_err)?;
+        Ok(RawTrajectory { t, us: Some(steps) })
+    }
+}
+
 #[wasm_bindgen]
 impl RawRecording {
+    /// The IMU/US step fusion (§2.5) on `trajectory`, this recording's IMU-system track (from `track` or
+    /// `trackWithProgress`): the same as `trackImuUs(settings, ultrasoundSettings, "fusion")` without tracking
+    /// again. `ultrasoundSettings` is optional.
+    #[wasm_bindgen(js_name = imuUsFusion)]
+    pub fn imu_us_fusion(
+        &self,
+        trajectory: &RawTrajectory,
+        ultrasound_settings: JsValue,
+    ) -> Result<RawTrajectory, JsError> {
+        let us: crate::ultrasound::UltrasoundSettings =
+            optional_json(&ultrasound_settings, "ultrasound settings")?;
+        self.fuse(&trajectory.t, &us)
+    }
+    /// The recording in the Footpath format.
+    #[wasm_bindgen(js_name = toFootpathCsv)]
+    pub fn to_footpath_csv(&self) -> String {
+        write_footpath_csv(&self.rec)
+    }
     /// The recording as the board would stream it (docs/PROTOCOL.md), for tests of the live path.
     #[wasm_bindgen(js_name = toCapture)]
     pub fn to_capture(&self) -> Vec<u8> {
@@ -174,6 +209,16 @@ impl RawRecording {
 
 #[wasm_bindgen]
 impl RawTrajectory {
+    /// The IMU/US fusion's steps (fixes, residuals, whether used and why not, the fused step), or `null` when
+    /// the trajectory did not come from `trackImuUs(..., "fusion")`. Range-update counters are in `summary()`'s
+    /// diagnostics (`range_aiding`).
+    #[wasm_bindgen(js_name = ultrasoundSteps)]
+    pub fn ultrasound_steps(&self) -> Result<JsValue, JsError> {
+        match &self.us {
+            Some(s) => to_js(s),
+            None => Ok(JsValue::NULL),
+        }
+    }
     /// Per-step errors against measured footprints (§3), from one CSV or two (`file2`, `bytes2` may be
     /// undefined): the stride indices from the file with `strideIndex` (the sample of each footprint's stance),
     /// the positions from `gcp_x_m, gcp_y_m` (gdins `_gcp.csv`) or else `gcpX, gcpY`. Returns

@@ -1,10 +1,11 @@
 //! The wasm edge: thin wrappers that convert at the boundary. Bulk data crosses as flat typed arrays
 //! (layouts in docs/API.md); settings and reports as plain JS objects; errors as JS `Error`.
 //!
-//! This file is the core half: import, tracking, IMU/US and exports, all the page's first trajectory needs.
-//! `lab.rs` (feature `lab`, on by default) adds the rest; without it the module is small enough to load first.
+//! This file is the core half: CSV import, tracking (batch, with progress, streaming) and the exports, what the
+//! page's first trajectory needs. `lab.rs` (feature `lab`, on by default) adds the rest: calibration files,
+//! ultrasound, captures, the simulator, floor plans, IUP, truth, live sessions and the benchmarks.
 use crate::calibration::{calibrate_and_average, CalibrationFile, ImuSamples};
-use crate::recording::{csv_import, import_csv, write_footpath_csv, ColumnMap, Recording};
+use crate::recording::{csv_import, import_csv, ColumnMap, Recording};
 use crate::tracker::{track, Step, TrackSample, Tracker, TrackerSettings, Trajectory};
 use js_sys::{Float64Array, Uint8Array};
 use serde::Serialize;
@@ -137,25 +138,9 @@ pub fn recording_from_arrays(
 }
 
 impl RawRecording {
-    /// The step fusion of this recording's ultrasound on its tracked walk `t`.
-    fn fuse(
-        &self,
-        t: &Trajectory,
-        us: &crate::ultrasound::UltrasoundSettings,
-    ) -> Result<RawTrajectory, JsError> {
-        if self.rec.ultrasound.is_empty() {
-            return Err(js_err("IMU/US: the recording has no ultrasound frames"));
-        }
-        let (t, steps) =
-            crate::ultrasound::apply_ultrasound(t, &self.rec.ultrasound, us).map_err(js_err)?;
-        Ok(RawTrajectory { t, us: Some(steps) })
-    }
     /// The samples calibrated with `calibration` (a calibration file's JSON text) when given, and averaged.
     fn calibrated(&self, calibration: Option<String>) -> Result<ImuSamples, JsError> {
-        let cal = match calibration {
-            Some(text) => Some(CalibrationFile::from_json("calibration", &text).map_err(js_err)?),
-            None => None,
-        };
+        let cal = calibration_from(calibration)?;
         calibrate_and_average(&self.rec, cal.as_ref()).map_err(js_err)
     }
 }
@@ -210,11 +195,6 @@ impl RawRecording {
     pub fn metadata(&self) -> Result<JsValue, JsError> {
         to_js(&self.rec.metadata)
     }
-    /// The recording in the Footpath format.
-    #[wasm_bindgen(js_name = toFootpathCsv)]
-    pub fn to_footpath_csv(&self) -> String {
-        write_footpath_csv(&self.rec)
-    }
     /// Run the IMU system. `settings` and `calibration` (a calibration file's JSON text) are optional.
     pub fn track(
         &self,
@@ -253,18 +233,23 @@ impl RawRecording {
         .map_err(js_err)?;
         Ok(RawTrajectory { t, us: None })
     }
-    /// The IMU/US step fusion (§2.5) on `trajectory`, this recording's IMU-system track (from `track` or
-    /// `trackWithProgress`): the same as `trackImuUs(settings, ultrasoundSettings, "fusion")` without tracking
-    /// again. `ultrasoundSettings` is optional.
-    #[wasm_bindgen(js_name = imuUsFusion)]
-    pub fn imu_us_fusion(
-        &self,
-        trajectory: &RawTrajectory,
-        ultrasound_settings: JsValue,
-    ) -> Result<RawTrajectory, JsError> {
-        let us: crate::ultrasound::UltrasoundSettings =
-            optional_json(&ultrasound_settings, "ultrasound settings")?;
-        self.fuse(&trajectory.t, &us)
+}
+
+/// A calibration file's JSON text, read.
+#[cfg(feature = "lab")]
+fn calibration_from(text: Option<String>) -> Result<Option<CalibrationFile>, JsError> {
+    text.map(|t| CalibrationFile::from_json("calibration", &t).map_err(js_err))
+        .transpose()
+}
+
+/// The first module has no calibration reader (the page sends calibrated work to the whole API).
+#[cfg(not(feature = "lab"))]
+fn calibration_from(text: Option<String>) -> Result<Option<CalibrationFile>, JsError> {
+    match text {
+        None => Ok(None),
+        Some(_) => Err(js_err(
+            "calibration: footpath_core does not read calibration files; use footpath.js, the whole API",
+        )),
     }
 }
 
@@ -292,7 +277,8 @@ fn steps_flat(steps: &[Step]) -> Float64Array {
 #[wasm_bindgen]
 pub struct RawTrajectory {
     t: Trajectory,
-    /// The IMU/US fusion's per-step record, when it made this trajectory.
+    /// The IMU/US fusion's per-step record, when it made this trajectory (always `None` without `lab`).
+    #[cfg_attr(not(feature = "lab"), allow(dead_code))]
     us: Option<Vec<crate::ultrasound::UltrasoundStep>>,
 }
 
@@ -354,16 +340,6 @@ impl RawTrajectory {
     #[wasm_bindgen(js_name = stepList)]
     pub fn step_list(&self) -> Result<JsValue, JsError> {
         to_js(&self.t.steps)
-    }
-    /// The IMU/US fusion's steps (fixes, residuals, whether used and why not, the fused step), or `null` when
-    /// the trajectory did not come from `trackImuUs(..., "fusion")`. Range-update counters are in `summary()`'s
-    /// diagnostics (`range_aiding`).
-    #[wasm_bindgen(js_name = ultrasoundSteps)]
-    pub fn ultrasound_steps(&self) -> Result<JsValue, JsError> {
-        match &self.us {
-            Some(s) => to_js(s),
-            None => Ok(JsValue::NULL),
-        }
     }
     /// Diagnostics and a summary: distance, steps, loop misclosure.
     pub fn summary(&self) -> Result<JsValue, JsError> {
