@@ -32,9 +32,11 @@ export async function openPage(browser, url, options = {}) {
   return { page, problems, context };
 }
 
-/** Pixels of a canvas that differ clearly from its top-left (background) pixel: "something is drawn". */
+/** Pixels of element `id`'s canvas (the element itself, or the first canvas inside it, as uPlot's) that differ
+ * clearly from its top-left (background) pixel: "something is drawn". */
 export const inkedPixels = (page, id) => page.evaluate((id) => {
-  const c = document.getElementById(id);
+  const el = document.getElementById(id);
+  const c = el instanceof HTMLCanvasElement ? el : el.querySelector('canvas');
   const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
   let n = 0;
   for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - d[0]) + Math.abs(d[i + 1] - d[1]) + Math.abs(d[i + 2] - d[2]) > 60) n++;

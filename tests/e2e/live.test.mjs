@@ -26,7 +26,7 @@ test('a capture replays as if live: counters, sensor plot and path', async () =>
   assert.match(stats, /200\.0 Hz measured/);
   assert.match(stats, / 0 lost frames · 0 CRC errors · 0 bad frames/);
   assert.ok(Number(await page.getAttribute('#live-sensors', 'data-points')) > 600, 'the live plot holds the 4 s capture');
-  assert.ok((await page.evaluate(() => { const c = document.querySelector('#live-sensors canvas'); const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data; let n = 0; for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - d[0]) + Math.abs(d[i + 1] - d[1]) + Math.abs(d[i + 2] - d[2]) > 60) n++; return n; })) > 300);
+  assert.ok((await inked(page, 'live-sensors')) > 300);
   assert.ok((await inked(page, 'live-track')) > 50);
   await page.locator('#live').screenshot({ path: `${OUTPUT}live.png` });
   const [download] = await Promise.all([page.waitForEvent('download'), page.click('#live-download-recording')]);

@@ -639,7 +639,6 @@ pub fn import_csv(
     let mut row_index = 0usize;
     let mut values = vec![0.0f64; names.len()];
 
-    drop(records);
     // Two records, reused, one read ahead so the last line is known: no allocation per row. A read error of
     // the next line is raised when that line's turn comes, after this line's own errors.
     let mut record = csv::ByteRecord::new();
