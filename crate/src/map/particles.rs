@@ -132,6 +132,27 @@ pub struct WallIndex {
 
 const CLEARANCE_SUBDIVISION: usize = 4;
 
+// The states of a fine cell in [`WallIndex::crosses_each`].
+const UNKNOWN: u8 = 0;
+const SAFE: u8 = 1;
+const TEST: u8 = 2;
+const ONE_WALL: u8 = 3;
+/// Padding for the rounding of positions in [`WallIndex::crosses_each`], m.
+const PAD_M: f64 = 1e-9;
+
+/// Buffers of [`WallIndex::crosses_each`], reused between calls.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CrossingScratch {
+    /// Per fine cell: not yet looked at, safe, test fully, or test one wall.
+    cell_state: Vec<u8>,
+    /// Per fine cell in the one-wall state: that wall.
+    cell_wall: Vec<u32>,
+    /// Per step: its fine cell.
+    step_cell: Vec<u32>,
+    /// The steps from cells that are not safe.
+    to_test: Vec<u32>,
+}
+
 /// Squared distance from point p to segment w, m².
 fn point_segment_distance2(p: [f64; 2], w: &[f64; 4]) -> f64 {
     let (dx, dy) = (w[2] - w[0], w[3] - w[1]);
@@ -162,6 +183,48 @@ fn greater(a: f64, b: f64) -> f64 {
     } else {
         b
     }
+}
+
+/// Least and greatest value, (+∞, −∞) for none. See [`min_max_of_difference`].
+fn min_max(v: &[f64]) -> (f64, f64) {
+    min_max_of_difference(&[], v)
+}
+
+/// Least and greatest of `b[i] − a[i]` (of `b[i]` when `a` is empty), in eight independent lanes so that the
+/// loop vectorises: a plain min/max reduction does not, without fast-math. (+∞, −∞) for no values.
+fn min_max_of_difference(a: &[f64], b: &[f64]) -> (f64, f64) {
+    const LANES: usize = 8;
+    let (mut lo, mut hi) = ([f64::INFINITY; LANES], [f64::NEG_INFINITY; LANES]);
+    let mut take = |j: usize, v: f64| {
+        lo[j] = lesser(lo[j], v);
+        hi[j] = greater(hi[j], v);
+    };
+    if a.is_empty() {
+        let mut chunks = b.chunks_exact(LANES);
+        for c in &mut chunks {
+            for (j, &v) in c.iter().enumerate() {
+                take(j, v);
+            }
+        }
+        for &v in chunks.remainder() {
+            take(0, v);
+        }
+    } else {
+        let b = &b[..a.len()];
+        let (mut ca, mut cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
+        for (c, d) in (&mut ca).zip(&mut cb) {
+            for j in 0..LANES {
+                take(j, d[j] - c[j]);
+            }
+        }
+        for (&u, &v) in ca.remainder().iter().zip(cb.remainder()) {
+            take(0, v - u);
+        }
+    }
+    (
+        lo.into_iter().fold(f64::INFINITY, lesser),
+        hi.into_iter().fold(f64::NEG_INFINITY, greater),
+    )
 }
 
 /// Exact test: do segments ab and cd intersect (touching counts)?
@@ -364,6 +427,134 @@ impl WallIndex {
         segments_intersect(a, b, [w[0], w[1]], [w[2], w[3]])
     }
 
+    /// Every particle's step at once: `crossed[i]` ← does the step from (x0[i], y0[i]) to (x1[i], y1[i]) cross
+    /// a wall; returns how many do. Same answers as [`WallIndex::crosses`] on each step, faster: the steps of a
+    /// filter step are one displacement turned and scaled a little, so their displacements lie in one small
+    /// box D. A fine cell from which no step with a displacement in D can reach a wall is marked safe once
+    /// (on first use, for this call), and its particles need no test. A cell is safe when no near wall's
+    /// bounding box meets the cell swept by D; a wall that met such a step would meet that box, since the box
+    /// holds the step's two ends and is convex. `scratch` is reused between calls.
+    pub fn crosses_each(
+        &self,
+        (x0, y0): (&[f64], &[f64]),
+        (x1, y1): (&[f64], &[f64]),
+        crossed: &mut Vec<bool>,
+        scratch: &mut CrossingScratch,
+    ) -> usize {
+        let CrossingScratch {
+            cell_state,
+            cell_wall,
+            step_cell,
+            to_test,
+        } = scratch;
+        let n = x0.len();
+        let (y0, x1, y1) = (&y0[..n], &x1[..n], &y1[..n]);
+        crossed.clear();
+        if self.walls.is_empty() {
+            crossed.resize(n, false);
+            return 0;
+        }
+        // The displacement box D (holding the zero displacement, so standing steps are in it)...
+        let ((dx_lo, dx_hi), (dy_lo, dy_hi)) =
+            (min_max_of_difference(x0, x1), min_max_of_difference(y0, y1));
+        let (d_lo, d_hi) = (
+            [lesser(dx_lo, 0.0), lesser(dy_lo, 0.0)],
+            [greater(dx_hi, 0.0), greater(dy_hi, 0.0)],
+        );
+        // One state per fine cell, and a last one, always TEST, for the steps off the grid.
+        let off_grid = self.fine_cols * self.fine_rows;
+        // ... and each step's fine cell (`off_grid` off the grid), in a loop that vectorises.
+        step_cell.clear();
+        step_cell.resize(n, 0);
+        let step_cell = &mut step_cell[..n];
+        let (fine_cols, fine_rows) = (self.fine_cols as f64, self.fine_rows as f64);
+        for i in 0..n {
+            let (fx, fy) = (
+                (x0[i] - self.origin[0]) * self.inv_fine,
+                (y0[i] - self.origin[1]) * self.inv_fine,
+            );
+            let on_grid = fx >= 0.0 && fy >= 0.0 && fx < fine_cols && fy < fine_rows;
+            step_cell[i] = if on_grid {
+                fy as u32 * self.fine_cols as u32 + fx as u32
+            } else {
+                off_grid as u32
+            };
+        }
+        // Padded for the rounding of the positions (1e-9 m).
+        let (d_lo, d_hi) = (
+            [d_lo[0] - PAD_M, d_lo[1] - PAD_M],
+            [d_hi[0] + PAD_M, d_hi[1] + PAD_M],
+        );
+        // The near-wall lists hold every wall a step up to one index cell long can meet.
+        let reach2 = d_lo[0].powi(2).max(d_hi[0].powi(2)) + d_lo[1].powi(2).max(d_hi[1].powi(2));
+        let near_decides = reach2 <= self.near_reach_m2;
+        cell_state.clear();
+        cell_state.resize(off_grid + 1, if near_decides { UNKNOWN } else { TEST });
+        cell_state[off_grid] = TEST;
+        // Read only where the state says ONE_WALL, after it was written: no need to clear it.
+        cell_wall.resize(off_grid + 1, 0);
+        // First the steps from safe cells (most of them) are answered, and the others listed...
+        crossed.clear();
+        crossed.resize(n, false);
+        to_test.clear();
+        for (i, &k) in step_cell.iter().enumerate() {
+            let k = k as usize;
+            if cell_state[k] == UNKNOWN {
+                (cell_state[k], cell_wall[k]) = self.swept_cell_state(k, d_lo, d_hi);
+            }
+            if cell_state[k] != SAFE {
+                to_test.push(i as u32);
+            }
+        }
+        // ... then those are tested.
+        let mut blocked = 0;
+        for &i in to_test.iter() {
+            let i = i as usize;
+            let k = step_cell[i] as usize;
+            let (a, b) = ([x0[i], y0[i]], [x1[i], y1[i]]);
+            let through = if cell_state[k] == ONE_WALL {
+                // The only wall such a step can meet.
+                let (lo, hi) = (
+                    [lesser(a[0], b[0]), lesser(a[1], b[1])],
+                    [greater(a[0], b[0]), greater(a[1], b[1])],
+                );
+                self.crosses_wall(cell_wall[k] as usize, a, b, lo, hi)
+            } else {
+                self.crosses(a, b)
+            };
+            crossed[i] = through;
+            blocked += through as usize;
+        }
+        blocked
+    }
+
+    /// The state of fine cell `k` for steps whose displacements lie in the box [d_lo, d_hi]: safe if no near
+    /// wall's bounding box meets the cell swept by the box, one wall (and which) if one does, else test fully.
+    #[cold]
+    #[inline(never)]
+    fn swept_cell_state(&self, k: usize, d_lo: [f64; 2], d_hi: [f64; 2]) -> (u8, u32) {
+        let fine_m = 1.0 / self.inv_fine;
+        let (fc, fr) = (k % self.fine_cols, k / self.fine_cols);
+        let lo = [
+            self.origin[0] + fc as f64 * fine_m + d_lo[0] - PAD_M,
+            self.origin[1] + fr as f64 * fine_m + d_lo[1] - PAD_M,
+        ];
+        let hi = [
+            self.origin[0] + (fc + 1) as f64 * fine_m + d_hi[0] + PAD_M,
+            self.origin[1] + (fr + 1) as f64 * fine_m + d_hi[1] + PAD_M,
+        ];
+        let near = self.near_start[k] as usize..self.near_start[k + 1] as usize;
+        let mut touching = self.near_walls[near].iter().filter(|&&w| {
+            let bb = &self.wall_boxes[w as usize];
+            !(bb[0] > hi[0] || bb[2] < lo[0] || bb[1] > hi[1] || bb[3] < lo[1])
+        });
+        match (touching.next(), touching.next()) {
+            (None, _) => (SAFE, 0),
+            (Some(&w), None) => (ONE_WALL, w),
+            _ => (TEST, 0),
+        }
+    }
+
     /// The plain test over every wall (the reference for the index).
     pub fn crosses_any(&self, a: [f64; 2], b: [f64; 2]) -> bool {
         self.walls
@@ -390,21 +581,41 @@ pub struct Particles {
     /// Normalised weights.
     pub weight: Vec<f64>,
     crossed: Vec<bool>,
+    crossing: CrossingScratch,
+    /// Scratch of the resampling: the particle each pointer chose.
+    chosen: Vec<u32>,
     scratch: [Vec<f64>; 4],
     bins: BinBuffers,
 }
 
-/// A standard normal draw, approximated by the Irwin–Hall sum of four uniforms from one 64-bit draw (four 16-bit
-/// parts), scaled to unit variance: branchless and about five times cheaper than the ziggurat in wasm. Its
-/// tails stop at ±√12 = ±3.46 sigma, which only trims the rarest particle moves.
-#[inline]
-pub fn fast_normal(rng: &mut impl Rng) -> f64 {
-    let u: u64 = rng.random();
-    let sum = (u & 0xffff) + ((u >> 16) & 0xffff) + ((u >> 32) & 0xffff) + (u >> 48);
-    // Each part is uniform on 0..65536 (mean 32767.5, variance (65536² − 1)/12); four of them have variance
-    // (65536² − 1)/3.
-    const MEAN: f64 = 4.0 * 32767.5;
-    const INV_STD: f64 = 1.0 / 37_837.227_237_206; // 1 / sqrt((65536² − 1) / 3)
+/// Largest |draw| of [`counter_normal`]: 510/147.8 = 3.45 (all four bytes at an end).
+pub const COUNTER_NORMAL_MAX: f64 = 510.0 / 147.800_541_270_998;
+
+/// A 32-bit integer hash with low bias (Wellons' "lowbias32": two multiply–xorshift rounds), a permutation of
+/// the u32s. Integer-only, so a loop over particles computes four at once in wasm SIMD.
+#[inline(always)]
+fn hash32(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb_352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846c_a68b);
+    x ^ (x >> 16)
+}
+
+/// The `k`-th standard normal of a counter-based stream keyed by `key` (one key a filter step, drawn from the
+/// seeded generator, so a run stays deterministic for its seed): the Irwin–Hall sum of the four bytes of a hash
+/// of the Weyl sequence k·φ + key, scaled to unit variance. No state passes from one particle to the next and
+/// all of it is 32-bit integer work, so the propagation loop vectorises (the ziggurat, one draw at a time from
+/// the generator, cost five times as much in wasm). Its values lie on a lattice of 1/148 sigma and its tails
+/// stop at ±3.45 sigma, which only trims the rarest particle moves.
+#[inline(always)]
+pub fn counter_normal(key: u32, k: u32) -> f64 {
+    const PHI: u32 = 0x9e37_79b9; // 2³² / golden ratio, odd
+    let h = hash32(k.wrapping_mul(PHI).wrapping_add(key));
+    let sum = (h & 0xff) + ((h >> 8) & 0xff) + ((h >> 16) & 0xff) + (h >> 24);
+    // Each byte: mean 127.5, variance (256² − 1)/12; four of them: variance (256² − 1)/3.
+    const MEAN: f64 = 4.0 * 127.5;
+    const INV_STD: f64 = 1.0 / 147.800_541_270_998; // 1 / sqrt((256² − 1) / 3)
     (sum as f64 - MEAN) * INV_STD
 }
 
@@ -414,18 +625,68 @@ pub fn fast_normal(rng: &mut impl Rng) -> f64 {
 #[inline]
 fn turn(c: f64, s: f64, a: f64) -> (f64, f64) {
     let (sa, ca) = if a.abs() < 0.5 {
-        // Multiplications by the reciprocals: a division in this loop costs as much as the rest of it.
-        let a2 = a * a;
-        (
-            a * (1.0 - a2 * (1.0 / 6.0) * (1.0 - a2 * (1.0 / 20.0))),
-            1.0 - a2 * 0.5 * (1.0 - a2 * (1.0 / 12.0) * (1.0 - a2 * (1.0 / 30.0))),
-        )
+        small_sin_cos(a)
     } else {
         a.sin_cos()
     };
+    rotate_unit(c, s, sa, ca)
+}
+
+/// sin and cos of |a| < 0.5 rad by their Taylor series (see [`turn`]). Multiplications by the reciprocals: a
+/// division in the particle loop costs as much as the rest of it.
+#[inline(always)]
+fn small_sin_cos(a: f64) -> (f64, f64) {
+    let a2 = a * a;
+    (
+        a * (1.0 - a2 * (1.0 / 6.0) * (1.0 - a2 * (1.0 / 20.0))),
+        1.0 - a2 * 0.5 * (1.0 - a2 * (1.0 / 12.0) * (1.0 - a2 * (1.0 / 30.0))),
+    )
+}
+
+/// (c, s) turned by the angle of sine `sa` and cosine `ca`, then one Newton step back onto the unit circle.
+#[inline(always)]
+fn rotate_unit(c: f64, s: f64, sa: f64, ca: f64) -> (f64, f64) {
     let (c1, s1) = (c * ca - s * sa, s * ca + c * sa);
     let k = 1.5 - 0.5 * (c1 * c1 + s1 * s1);
     (c1 * k, s1 * k)
+}
+
+/// The noise of one filter step: its key into the counter-based normals, and the sigmas.
+struct StepNoise {
+    key: u32,
+    /// Heading-change noise, 1-sigma, rad.
+    heading_sigma_rad: f64,
+    /// Step-length noise, 1-sigma, fraction of the step.
+    length_sigma: f64,
+}
+
+impl StepNoise {
+    /// Move every particle by its copy of the step: the heading offset random-walks, δ_i ← δ_i + σ_ψ·n₁, and the
+    /// length scales by (1 + σ_l·n₂), with n₁, n₂ the particle's two counter normals. `SMALL`: every turn is
+    /// below 0.5 rad, so the Taylor series replaces `sin_cos` and the loop has no branch.
+    #[inline(always)]
+    fn propagate<const SMALL: bool>(
+        &self,
+        [sx, sy]: [f64; 2],
+        (heading_cos, heading_sin): (&mut [f64], &mut [f64]),
+        (x_m, y_m): (&[f64], &[f64]),
+        (new_x, new_y): (&mut [f64], &mut [f64]),
+    ) {
+        let n = heading_cos.len();
+        let (heading_sin, x_m, y_m) = (&mut heading_sin[..n], &x_m[..n], &y_m[..n]);
+        let (new_x, new_y) = (&mut new_x[..n], &mut new_y[..n]);
+        for i in 0..n {
+            let k = 2 * i as u32;
+            let a = self.heading_sigma_rad * counter_normal(self.key, k);
+            let scale = 1.0 + self.length_sigma * counter_normal(self.key, k + 1);
+            let (sa, ca) = if SMALL { small_sin_cos(a) } else { a.sin_cos() };
+            let (cs, sn) = rotate_unit(heading_cos[i], heading_sin[i], sa, ca);
+            heading_cos[i] = cs;
+            heading_sin[i] = sn;
+            new_x[i] = x_m[i] + scale * (cs * sx - sn * sy);
+            new_y[i] = y_m[i] + scale * (sn * sx + cs * sy);
+        }
+    }
 }
 
 /// What one step did.
@@ -483,6 +744,8 @@ impl Particles {
             heading_sin: Vec::with_capacity(n),
             weight: vec![1.0 / n as f64; n],
             crossed: Vec::with_capacity(n),
+            crossing: CrossingScratch::default(),
+            chosen: Vec::with_capacity(n),
             scratch: Default::default(),
             bins: BinBuffers::default(),
         };
@@ -522,68 +785,80 @@ impl Particles {
     ) -> StepOutcome {
         let n = self.len();
         let sh = s.heading_std_deg.to_radians();
-        self.crossed.clear();
         // The moved positions go to scratch; they replace the old ones unless every particle is blocked.
         let [new_x, new_y, ..] = &mut self.scratch;
-        new_x.clear();
-        new_y.clear();
-        let mut blocked = 0;
-        let [sx, sy] = step_in_map_m;
-        for i in 0..n {
-            // Heading change with noise: δ_i ← δ_i + σ_ψ·n; length scaled by (1 + σ_l·n).
-            let (cs, sn) = turn(
-                self.heading_cos[i],
-                self.heading_sin[i],
-                sh * fast_normal(rng),
+        new_x.resize(n, 0.0);
+        new_y.resize(n, 0.0);
+        let noise = StepNoise {
+            key: rng.random(),
+            heading_sigma_rad: sh,
+            length_sigma: s.length_std,
+        };
+        // Tails stop at ±3.45 sigma, so below 0.144 rad (8.3°) a sigma keeps every turn in the series' range.
+        if COUNTER_NORMAL_MAX * sh < 0.5 {
+            noise.propagate::<true>(
+                step_in_map_m,
+                (&mut self.heading_cos, &mut self.heading_sin),
+                (&self.x_m, &self.y_m),
+                (new_x, new_y),
             );
-            let scale = 1.0 + s.length_std * fast_normal(rng);
-            let (x0, y0) = (self.x_m[i], self.y_m[i]);
-            let (x, y) = (
-                x0 + scale * (cs * sx - sn * sy),
-                y0 + scale * (sn * sx + cs * sy),
+        } else {
+            noise.propagate::<false>(
+                step_in_map_m,
+                (&mut self.heading_cos, &mut self.heading_sin),
+                (&self.x_m, &self.y_m),
+                (new_x, new_y),
             );
-            let through = walls.crosses([x0, y0], [x, y]);
-            blocked += through as usize;
-            self.crossed.push(through);
-            self.heading_cos[i] = cs;
-            self.heading_sin[i] = sn;
-            new_x.push(x);
-            new_y.push(y);
         }
+        // The wall tests, apart from the arithmetic above so that it vectorises.
+        let blocked = walls.crosses_each(
+            (&self.x_m, &self.y_m),
+            (new_x, new_y),
+            &mut self.crossed,
+            &mut self.crossing,
+        );
         let all_blocked = blocked == n && n > 0;
         if all_blocked {
             // Recovery: the map says this step cannot happen, so the IMU step is wrong (most often its
             // heading). The particles stay where they stood and their headings spread three times as fast, so
             // the next steps can find the way the walker really went. The estimate never passes a wall; a
             // plan missing a door holds the track back and shows as blocked steps.
-            for i in 0..n {
-                (self.heading_cos[i], self.heading_sin[i]) = turn(
-                    self.heading_cos[i],
-                    self.heading_sin[i],
-                    2.0 * sh * fast_normal(rng),
-                );
+            let key: u32 = rng.random();
+            for (i, (c, sn)) in self
+                .heading_cos
+                .iter_mut()
+                .zip(&mut self.heading_sin)
+                .enumerate()
+            {
+                (*c, *sn) = turn(*c, *sn, 2.0 * sh * counter_normal(key, i as u32));
             }
         } else {
             std::mem::swap(&mut self.x_m, &mut self.scratch[0]);
             std::mem::swap(&mut self.y_m, &mut self.scratch[1]);
         }
-        if blocked > 0 && !all_blocked {
+        // The weights are equal after every resampling; a step with no particle through a wall (or with every
+        // one, which is held back) leaves them equal.
+        let reweighted = blocked > 0 && !all_blocked;
+        if reweighted {
             // §2.6: w = 1/(10000 N) through a wall, 1/N otherwise.
             let (through_w, clear_w) = (s.wall_weight / n as f64, 1.0 / n as f64);
             for (weight, &through) in self.weight.iter_mut().zip(&self.crossed) {
                 *weight *= if through { through_w } else { clear_w };
             }
-        }
-        let inv_total = 1.0 / self.weight.iter().sum::<f64>();
-        for w in &mut self.weight {
-            *w *= inv_total;
+            let inv_total = 1.0 / self.weight.iter().sum::<f64>();
+            for w in &mut self.weight {
+                *w *= inv_total;
+            }
         }
         let target = if s.adaptive {
             kld_particle_count(self, s)
         } else {
             n
         };
-        self.resample_systematic(target, rng);
+        // Systematic resampling of equal weights to the same count keeps every particle once: skipped.
+        if reweighted || target != n {
+            self.resample_systematic(target, rng);
+        }
         // Large clouds: the binned potentials (cost independent of N²); small ones: the neighbour search.
         let k = if self.len() > 2000 {
             // The binning error (up to 0.24 per term at bins of r_a/10) dwarfs a 1e-3 truncation, which halves
@@ -634,11 +909,9 @@ impl Particles {
         let m_in = self.weight.len();
         let du = 1.0 / n as f64;
         let u0: f64 = rng.random::<f64>() * du;
-        let [x, y, hc, hs] = &mut self.scratch;
-        x.clear();
-        y.clear();
-        hc.clear();
-        hs.clear();
+        // First the chosen index for each of the n pointers, then one gather per array (simple loops).
+        let chosen = &mut self.chosen;
+        chosen.clear();
         let mut c = self.weight[0];
         let mut i = 0;
         for m in 0..n {
@@ -647,15 +920,21 @@ impl Particles {
                 i += 1;
                 c += self.weight[i];
             }
-            x.push(self.x_m[i]);
-            y.push(self.y_m[i]);
-            hc.push(self.heading_cos[i]);
-            hs.push(self.heading_sin[i]);
+            chosen.push(i as u32);
         }
-        std::mem::swap(&mut self.x_m, x);
-        std::mem::swap(&mut self.y_m, y);
-        std::mem::swap(&mut self.heading_cos, hc);
-        std::mem::swap(&mut self.heading_sin, hs);
+        for (from, to) in [
+            &mut self.x_m,
+            &mut self.y_m,
+            &mut self.heading_cos,
+            &mut self.heading_sin,
+        ]
+        .into_iter()
+        .zip(&mut self.scratch)
+        {
+            to.clear();
+            to.extend(chosen.iter().map(|&i| from[i as usize]));
+            std::mem::swap(from, to);
+        }
         self.weight.clear();
         self.weight.resize(n, 1.0 / n as f64);
     }
@@ -738,15 +1017,19 @@ pub fn cluster(x: &[f64], y: &[f64], radius_m: f64, cutoff: f64, cell_m: f64) ->
     best
 }
 
-/// Subtractive clustering on a grid, for large clouds: particles are counted in square bins of
-/// `bin_m`, and the potential of every bin comes from a separable convolution of the counts with
-/// exp(−4 d²/r_a²) = exp(−4 dx²/r_a²) · exp(−4 dy²/r_a²), truncated where a factor drops below ε. The particle
-/// nearest the best bin's centre is returned. Cost: bins × kernel width, independent of N². Bins grow when
-/// the cloud is wider than 255 of them.
+/// Subtractive clustering on a grid, for large clouds: particles are counted in square bins of `bin_m`, and a
+/// bin's potential is the separable convolution of the counts with exp(−4 d²/r_a²) = exp(−4 dx²/r_a²) ·
+/// exp(−4 dy²/r_a²), truncated where a factor drops below ε. The search is in two levels: the best bin of a
+/// grid [`COARSE_FACTOR`] times coarser, then the best fine bin within one coarse bin of it. The particle
+/// nearest that bin's centre is returned. Cost: N plus bins × kernel width / COARSE_FACTOR², independent of
+/// N². A cloud that would need more than 2²² bins goes to the neighbour search, [`cluster`].
+///
+/// The fine potentials are those of the whole fine grid; the coarse level only picks where to look. A
+/// test checks that this finds the best bin of the whole fine grid on split, wide and elongated clouds.
 ///
 /// Error bound: moving both ends of a pair by at most half a bin diagonal changes a term by at most
-/// √2 · bin · max|d/dd exp(−α d²)| = √2 · bin · √(2α/e), with α = 4/r_a²; with bin = r_a/10 (as in a filter step) that is 0.24 per
-/// term at worst. The truncation adds less than ε per term.
+/// √2 · bin · max|d/dd exp(−α d²)| = √2 · bin · √(2α/e), with α = 4/r_a²; with bin = r_a/10 (as in a filter
+/// step) that is 0.24 per term at worst. The truncation adds less than ε per term.
 pub fn cluster_binned(x: &[f64], y: &[f64], radius_m: f64, cutoff: f64, bin_m: f64) -> usize {
     cluster_binned_with(x, y, radius_m, cutoff, bin_m, &mut BinBuffers::default())
 }
@@ -754,6 +1037,8 @@ pub fn cluster_binned(x: &[f64], y: &[f64], radius_m: f64, cutoff: f64, bin_m: f
 /// Reusable buffers for [`cluster_binned_with`], so a filter step allocates nothing.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct BinBuffers {
+    coarse_counts: Vec<f64>,
+    coarse_kernel: Vec<f64>,
     bin_of: Vec<u32>,
     counts: Vec<f64>,
     along_x: Vec<f64>,
@@ -774,18 +1059,7 @@ pub fn cluster_binned_with(
     if n == 0 {
         return 0;
     }
-    let (mut x0, mut y0, mut x1, mut y1) = (
-        f64::INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for (&xi, &yi) in x.iter().zip(y) {
-        x0 = lesser(x0, xi);
-        y0 = lesser(y0, yi);
-        x1 = greater(x1, xi);
-        y1 = greater(y1, yi);
-    }
+    let ((x0, x1), (y0, y1)) = (min_max(x), min_max(y));
     let inv = 1.0 / bin_m;
     let (cols, rows) = (
         ((x1 - x0) * inv) as usize + 1,
@@ -796,62 +1070,68 @@ pub fn cluster_binned_with(
         return cluster(x, y, radius_m, cutoff, radius_m);
     }
     let cells = cols * rows;
+    // The bin of each particle (a loop that vectorises), then the counts (a scatter, one at a time).
+    buf.bin_of.clear();
+    let (last_col, last_row) = ((cols - 1) as u32, (rows - 1) as u32);
+    buf.bin_of.extend(x.iter().zip(y).map(|(&xi, &yi)| {
+        let c = (((xi - x0) * inv) as u32).min(last_col);
+        let r = (((yi - y0) * inv) as u32).min(last_row);
+        r * cols as u32 + c
+    }));
     buf.counts.clear();
     buf.counts.resize(cells, 0.0);
-    buf.bin_of.clear();
-    for (&xi, &yi) in x.iter().zip(y) {
-        let c = (((xi - x0) * inv) as usize).min(cols - 1);
-        let r = (((yi - y0) * inv) as usize).min(rows - 1);
-        let k = r * cols + c;
-        buf.bin_of.push(k as u32);
-        buf.counts[k] += 1.0;
+    for &k in &buf.bin_of {
+        buf.counts[k as usize] += 1.0;
     }
     let alpha = 4.0 / (radius_m * radius_m);
     let reach = ((cutoff.recip().ln() / alpha).sqrt() * inv).ceil() as usize;
+    // The kernel at offsets −reach..=reach bins.
+    let kernel_at = |reach: usize, spacing_m: f64| {
+        (0..=2 * reach)
+            .map(move |k| (-alpha * (k.abs_diff(reach) as f64 * spacing_m).powi(2)).exp())
+    };
     buf.kernel.clear();
-    buf.kernel
-        .extend((0..=reach).map(|k| (-alpha * (k as f64 * bin_m).powi(2)).exp()));
-    let kernel = &buf.kernel;
-    // Along x (each row), then along y (each column); zero bins contribute nothing and are skipped.
-    buf.along_x.clear();
-    buf.along_x.resize(cells, 0.0);
-    for r in 0..rows {
-        let src = &buf.counts[r * cols..(r + 1) * cols];
-        let out = &mut buf.along_x[r * cols..(r + 1) * cols];
-        for (i, &v) in src.iter().enumerate() {
-            if v == 0.0 {
-                continue;
-            }
-            let lo = i.saturating_sub(reach);
-            let hi = (i + reach).min(cols - 1);
-            for (j, o) in out[lo..=hi].iter_mut().enumerate() {
-                *o += v * kernel[(lo + j).abs_diff(i)];
-            }
+    buf.kernel.extend(kernel_at(reach, bin_m));
+    // First the best bin of a grid COARSE_FACTOR times coarser (its counts pooled from the fine ones)...
+    let (ccols, crows) = (cols.div_ceil(COARSE_FACTOR), rows.div_ceil(COARSE_FACTOR));
+    buf.coarse_counts.clear();
+    buf.coarse_counts.resize(ccols * crows, 0.0);
+    for (r, row) in buf.counts.chunks_exact(cols).enumerate() {
+        let coarse_row = &mut buf.coarse_counts[(r / COARSE_FACTOR) * ccols..][..ccols];
+        for (o, part) in coarse_row.iter_mut().zip(row.chunks(COARSE_FACTOR)) {
+            *o += part.iter().sum::<f64>();
         }
     }
-    buf.potential.clear();
-    buf.potential.resize(cells, 0.0);
-    for r in 0..rows {
-        let lo = r.saturating_sub(reach);
-        let hi = (r + reach).min(rows - 1);
-        let src = &buf.along_x[r * cols..(r + 1) * cols];
-        if src.iter().all(|&v| v == 0.0) {
-            continue;
-        }
-        for rr in lo..=hi {
-            let w = kernel[rr.abs_diff(r)];
-            let out = &mut buf.potential[rr * cols..(rr + 1) * cols];
-            for (o, &v) in out.iter_mut().zip(src) {
-                *o += w * v;
-            }
-        }
-    }
-    let mut best_bin = buf.bin_of[0] as usize;
-    for (k, (&p, &c)) in buf.potential.iter().zip(&buf.counts).enumerate() {
-        if c > 0.0 && p > buf.potential[best_bin] {
-            best_bin = k;
-        }
-    }
+    buf.coarse_kernel.clear();
+    buf.coarse_kernel.extend(kernel_at(
+        reach.div_ceil(COARSE_FACTOR),
+        bin_m * COARSE_FACTOR as f64,
+    ));
+    convolve_separable(
+        &buf.coarse_counts,
+        ccols,
+        &buf.coarse_kernel,
+        &mut buf.along_x,
+        &mut buf.potential,
+    );
+    let best_coarse = best_occupied(
+        &buf.potential,
+        &buf.coarse_counts,
+        0..crows,
+        0..ccols,
+        ccols,
+    );
+    // ... then the best fine bin within one coarse bin of it, from the fine counts.
+    let (cc, cr) = (best_coarse % ccols, best_coarse / ccols);
+    let window_cols = cc.saturating_sub(1) * COARSE_FACTOR..((cc + 2) * COARSE_FACTOR).min(cols);
+    let window_rows = cr.saturating_sub(1) * COARSE_FACTOR..((cr + 2) * COARSE_FACTOR).min(rows);
+    let best_bin = best_fine_bin(
+        &buf.counts,
+        cols,
+        &buf.kernel,
+        (window_rows, window_cols),
+        &mut buf.along_x,
+    );
     let (bc, br) = (best_bin % cols, best_bin / cols);
     let centre = [
         x0 + (bc as f64 + 0.5) * bin_m,
@@ -863,6 +1143,122 @@ pub fn cluster_binned_with(
             let d = (x[i] - centre[0]).powi(2) + (y[i] - centre[1]).powi(2);
             if d < best.1 {
                 best = (i, d);
+            }
+        }
+    }
+    best.0
+}
+
+/// [`cluster_binned_with`] searches a grid this many times coarser in each direction first, then the fine bins
+/// within one coarse bin of the best coarse one.
+pub const COARSE_FACTOR: usize = 3;
+
+/// The potential of every bin of a grid of `counts` (rows of `cols`), by a separable convolution with the
+/// kernel at offsets −reach..=reach bins: along x (each row), then along y (each column). Zero bins and rows
+/// contribute nothing and are skipped; a bin's spread along a row is one contiguous multiply-add.
+fn convolve_separable(
+    counts: &[f64],
+    cols: usize,
+    kernel: &[f64],
+    along_x: &mut Vec<f64>,
+    potential: &mut Vec<f64>,
+) {
+    let (cells, reach) = (counts.len(), kernel.len() / 2);
+    let rows = cells / cols;
+    along_x.clear();
+    along_x.resize(cells, 0.0);
+    for (src, out) in counts
+        .chunks_exact(cols)
+        .zip(along_x.chunks_exact_mut(cols))
+    {
+        for (i, &v) in src.iter().enumerate() {
+            if v == 0.0 {
+                continue;
+            }
+            let lo = i.saturating_sub(reach);
+            let hi = (i + reach).min(cols - 1);
+            for (o, &k) in out[lo..=hi].iter_mut().zip(&kernel[lo + reach - i..]) {
+                *o += v * k;
+            }
+        }
+    }
+    potential.clear();
+    potential.resize(cells, 0.0);
+    for r in 0..rows {
+        let src = &along_x[r * cols..(r + 1) * cols];
+        if src.iter().all(|&v| v == 0.0) {
+            continue;
+        }
+        for rr in r.saturating_sub(reach)..=(r + reach).min(rows - 1) {
+            let w = kernel[rr + reach - r];
+            for (o, &v) in potential[rr * cols..(rr + 1) * cols].iter_mut().zip(src) {
+                *o += w * v;
+            }
+        }
+    }
+}
+
+/// The bin of highest potential among the occupied bins of the given rows and columns (the first in row order
+/// on a tie). There is one if any bin there is occupied.
+fn best_occupied(
+    potential: &[f64],
+    counts: &[f64],
+    rows: std::ops::Range<usize>,
+    cols: std::ops::Range<usize>,
+    stride: usize,
+) -> usize {
+    let mut best = (usize::MAX, f64::NEG_INFINITY);
+    for r in rows {
+        for c in cols.clone() {
+            let k = r * stride + c;
+            if counts[k] > 0.0 && potential[k] > best.1 {
+                best = (k, potential[k]);
+            }
+        }
+    }
+    best.0
+}
+
+/// The fine bin of highest potential within `window` (rows, columns) of the grid of `counts` (rows of `cols`):
+/// the potentials of the window's occupied bins alone, from every bin within the kernel's reach. The same
+/// values as [`convolve_separable`] over the whole grid gives them, up to rounding.
+fn best_fine_bin(
+    counts: &[f64],
+    cols: usize,
+    kernel: &[f64],
+    (window_rows, window_cols): (std::ops::Range<usize>, std::ops::Range<usize>),
+    along_x: &mut Vec<f64>,
+) -> usize {
+    let (rows, reach) = (counts.len() / cols, kernel.len() / 2);
+    let source_rows = window_rows.start.saturating_sub(reach)..(window_rows.end + reach).min(rows);
+    let width = window_cols.len();
+    // Along x, for the window's columns, in every row that reaches the window.
+    along_x.clear();
+    for r in source_rows.clone() {
+        let row = &counts[r * cols..(r + 1) * cols];
+        along_x.extend(window_cols.clone().map(|c| {
+            let lo = c.saturating_sub(reach);
+            let hi = (c + reach).min(cols - 1);
+            row[lo..=hi]
+                .iter()
+                .zip(&kernel[lo + reach - c..])
+                .map(|(&v, &k)| v * k)
+                .sum::<f64>()
+        }));
+    }
+    // Along y, for the window's occupied bins; the best of them (the first in row order on a tie).
+    let mut best = (usize::MAX, f64::NEG_INFINITY);
+    for r in window_rows {
+        for (j, c) in window_cols.clone().enumerate() {
+            if counts[r * cols + c] == 0.0 {
+                continue;
+            }
+            let mut p = 0.0;
+            for rr in r.saturating_sub(reach)..=(r + reach).min(rows - 1) {
+                p += kernel[rr + reach - r] * along_x[(rr - source_rows.start) * width + j];
+            }
+            if p > best.1 {
+                best = (r * cols + c, p);
             }
         }
     }
@@ -962,6 +1358,85 @@ mod tests {
     }
 
     #[test]
+    fn counter_normals_have_unit_variance_and_independent_streams() {
+        let n = 400_000u32;
+        let (mut sum, mut sum2, mut cross, mut lag, mut max) = (0.0, 0.0, 0.0, 0.0, 0.0f64);
+        let mut prev = 0.0;
+        for k in 0..n {
+            let (a, b) = (counter_normal(17, k), counter_normal(18, k));
+            sum += a;
+            sum2 += a * a;
+            cross += a * b;
+            lag += a * prev;
+            prev = a;
+            max = max.max(a.abs());
+        }
+        let n = n as f64;
+        // Standard errors: 1/√n = 0.0016 for the mean and the correlations, √(2/n)·… for the variance.
+        assert!((sum / n).abs() < 0.01, "mean {}", sum / n);
+        assert!((sum2 / n - 1.0).abs() < 0.01, "variance {}", sum2 / n);
+        assert!(
+            (cross / n).abs() < 0.01,
+            "keys 17 and 18 correlate: {}",
+            cross / n
+        );
+        assert!(
+            (lag / n).abs() < 0.01,
+            "successive draws correlate: {}",
+            lag / n
+        );
+        assert!(max <= COUNTER_NORMAL_MAX && max > 3.0, "largest draw {max}");
+    }
+
+    #[test]
+    fn the_batch_wall_test_agrees_with_testing_every_wall() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let plan = crate::map::room_grid_500_walls();
+        let index = WallIndex::new(&plan, 1.0);
+        let (mut crossed, mut scratch) = (Vec::new(), CrossingScratch::default());
+        let mut crossings = 0;
+        // Clouds of steps like a filter step's (one displacement turned and scaled a little), of lengths below,
+        // at and above one index cell, some starting off the grid; and a batch with steps ending on wall ends.
+        for batch in 0..60 {
+            let centre = [
+                rng.random::<f64>() * 54.0 - 2.0,
+                rng.random::<f64>() * 54.0 - 2.0,
+            ];
+            let h: f64 = rng.random::<f64>() * std::f64::consts::TAU;
+            let l = [0.3, 0.7, 1.0, 1.6][batch % 4];
+            let n = 2000;
+            let (mut x0, mut y0, mut x1, mut y1) = (vec![], vec![], vec![], vec![]);
+            for i in 0..n {
+                let (x, y) = (
+                    centre[0] + 2.0 * (rng.random::<f64>() - 0.5),
+                    centre[1] + 2.0 * (rng.random::<f64>() - 0.5),
+                );
+                let a = h + 0.1 * (rng.random::<f64>() - 0.5);
+                let m = l * (1.0 + 0.05 * (rng.random::<f64>() - 0.5));
+                let mut b = [x + m * a.cos(), y + m * a.sin()];
+                if batch == 59 && i % 10 == 0 {
+                    let w = plan.walls[i % plan.walls.len()];
+                    b = [w[0], w[1]];
+                }
+                x0.push(x);
+                y0.push(y);
+                x1.push(b[0]);
+                y1.push(b[1]);
+            }
+            let blocked = index.crosses_each((&x0, &y0), (&x1, &y1), &mut crossed, &mut scratch);
+            let mut expected_blocked = 0;
+            for i in 0..n {
+                let expected = index.crosses_any([x0[i], y0[i]], [x1[i], y1[i]]);
+                expected_blocked += expected as usize;
+                assert_eq!(crossed[i], expected, "batch {batch}, step {i}");
+            }
+            assert_eq!(blocked, expected_blocked);
+            crossings += blocked;
+        }
+        assert!(crossings > 5000, "only {crossings} crossing steps tested");
+    }
+
+    #[test]
     fn clustering_picks_the_exact_highest_potential_particle_of_a_split_cloud() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         // 700 particles around (0, 0), 300 around (3, 0): the mean (0.9, 0) is in neither.
@@ -981,6 +1456,67 @@ mod tests {
             "the estimate {} lies in the bigger cloud",
             x[k]
         );
+    }
+
+    #[test]
+    fn binned_clustering_finds_the_best_bin_of_the_whole_fine_grid() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(6);
+        let (radius, cutoff) = (0.5, 1e-3);
+        let bin = radius / 10.0;
+        for case in 0..12 {
+            // Two clouds of 10,000 particles in all, their share, spreads and distance varying; some wide and
+            // elongated, as a filter's cloud after a long corridor.
+            let share = 0.5 + 0.04 * case as f64;
+            let (sx, sy) = (0.1 + 0.1 * (case % 4) as f64, 0.1 + 0.4 * (case % 3) as f64);
+            let apart = 0.5 * (case % 5) as f64;
+            let (mut x, mut y) = (Vec::new(), Vec::new());
+            for k in 0..10_000 {
+                let c = if (k as f64) < share * 10_000.0 {
+                    0.0
+                } else {
+                    apart
+                };
+                x.push(5.0 + c + sx * rng.sample::<f64, _>(StandardNormal));
+                y.push(-3.0 + sy * rng.sample::<f64, _>(StandardNormal));
+            }
+            let k = cluster_binned(&x, &y, radius, cutoff, bin);
+            // The reference: every bin of the fine grid.
+            let ((x0, x1), (y0, y1)) = (min_max(&x), min_max(&y));
+            let (cols, rows) = (
+                ((x1 - x0) / bin) as usize + 1,
+                ((y1 - y0) / bin) as usize + 1,
+            );
+            let bin_of = |i: usize| {
+                let c = (((x[i] - x0) / bin) as usize).min(cols - 1);
+                let r = (((y[i] - y0) / bin) as usize).min(rows - 1);
+                r * cols + c
+            };
+            let mut counts = vec![0.0; cols * rows];
+            for i in 0..x.len() {
+                counts[bin_of(i)] += 1.0;
+            }
+            let alpha = 4.0 / (radius * radius);
+            let reach = ((cutoff.recip().ln() / alpha).sqrt() / bin).ceil() as usize;
+            let kernel: Vec<f64> = (0..=2 * reach)
+                .map(|j| (-alpha * (j.abs_diff(reach) as f64 * bin).powi(2)).exp())
+                .collect();
+            let (mut along, mut potential) = (Vec::new(), Vec::new());
+            convolve_separable(&counts, cols, &kernel, &mut along, &mut potential);
+            let best = best_occupied(&potential, &counts, 0..rows, 0..cols, cols);
+            let chosen = potential[bin_of(k)];
+            assert!(
+                chosen >= potential[best] * (1.0 - 1e-12),
+                "case {case}: the chosen bin's potential {chosen} is below the best, {}",
+                potential[best]
+            );
+            if apart >= 1.0 && share >= 0.6 {
+                assert!(
+                    (x[k] - 5.0).abs() < apart / 2.0,
+                    "case {case}: the estimate {} is not in the larger cloud",
+                    x[k]
+                );
+            }
+        }
     }
 
     #[test]
