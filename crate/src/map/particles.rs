@@ -450,8 +450,8 @@ impl WallIndex {
         let n = x0.len();
         let (y0, x1, y1) = (&y0[..n], &x1[..n], &y1[..n]);
         crossed.clear();
+        crossed.resize(n, false);
         if self.walls.is_empty() {
-            crossed.resize(n, false);
             return 0;
         }
         // The displacement box D (holding the zero displacement, so standing steps are in it)...
@@ -494,8 +494,6 @@ impl WallIndex {
         // Read only where the state says ONE_WALL, after it was written: no need to clear it.
         cell_wall.resize(off_grid + 1, 0);
         // First the steps from safe cells (most of them) are answered, and the others listed...
-        crossed.clear();
-        crossed.resize(n, false);
         to_test.clear();
         for (i, &k) in step_cell.iter().enumerate() {
             let k = k as usize;
@@ -528,20 +526,21 @@ impl WallIndex {
         blocked
     }
 
-    /// The state of fine cell `k` for steps whose displacements lie in the box [d_lo, d_hi]: safe if no near
-    /// wall's bounding box meets the cell swept by the box, one wall (and which) if one does, else test fully.
+    /// The state of fine cell `k` for steps whose displacements lie in the box [d_lo, d_hi] (already padded for
+    /// rounding): safe if no near wall's bounding box meets the cell swept by the box, one wall (and which) if
+    /// one does, else test fully.
     #[cold]
     #[inline(never)]
     fn swept_cell_state(&self, k: usize, d_lo: [f64; 2], d_hi: [f64; 2]) -> (u8, u32) {
         let fine_m = 1.0 / self.inv_fine;
         let (fc, fr) = (k % self.fine_cols, k / self.fine_cols);
         let lo = [
-            self.origin[0] + fc as f64 * fine_m + d_lo[0] - PAD_M,
-            self.origin[1] + fr as f64 * fine_m + d_lo[1] - PAD_M,
+            self.origin[0] + fc as f64 * fine_m + d_lo[0],
+            self.origin[1] + fr as f64 * fine_m + d_lo[1],
         ];
         let hi = [
-            self.origin[0] + (fc + 1) as f64 * fine_m + d_hi[0] + PAD_M,
-            self.origin[1] + (fr + 1) as f64 * fine_m + d_hi[1] + PAD_M,
+            self.origin[0] + (fc + 1) as f64 * fine_m + d_hi[0],
+            self.origin[1] + (fr + 1) as f64 * fine_m + d_hi[1],
         ];
         let near = self.near_start[k] as usize..self.near_start[k + 1] as usize;
         let mut touching = self.near_walls[near].iter().filter(|&&w| {
@@ -795,21 +794,18 @@ impl Particles {
             length_sigma: s.length_std,
         };
         // Tails stop at ±3.45 sigma, so below 0.144 rad (8.3°) a sigma keeps every turn in the series' range.
-        if COUNTER_NORMAL_MAX * sh < 0.5 {
-            noise.propagate::<true>(
-                step_in_map_m,
-                (&mut self.heading_cos, &mut self.heading_sin),
-                (&self.x_m, &self.y_m),
-                (new_x, new_y),
-            );
+        let propagate = if COUNTER_NORMAL_MAX * sh < 0.5 {
+            StepNoise::propagate::<true>
         } else {
-            noise.propagate::<false>(
-                step_in_map_m,
-                (&mut self.heading_cos, &mut self.heading_sin),
-                (&self.x_m, &self.y_m),
-                (new_x, new_y),
-            );
-        }
+            StepNoise::propagate::<false>
+        };
+        propagate(
+            &noise,
+            step_in_map_m,
+            (&mut self.heading_cos, &mut self.heading_sin),
+            (&self.x_m, &self.y_m),
+            (new_x, new_y),
+        );
         // The wall tests, apart from the arithmetic above so that it vectorises.
         let blocked = walls.crosses_each(
             (&self.x_m, &self.y_m),
