@@ -139,14 +139,20 @@ impl Trajectory {
         }
     }
 
-    fn push(&mut self, s: &TrackSample) {
-        self.time_s.push(s.time_s);
-        self.pos_in_nav_m.push(s.pos_in_nav_m);
-        self.vel_in_nav_mps.push(s.vel_in_nav_mps);
-        self.nav_from_body_wxyz.push(s.nav_from_body_wxyz);
-        self.stance.push(s.stance.stance);
-        self.stance_statistic.push(s.stance.statistic);
-        self.stance_threshold.push(s.stance.threshold);
+    /// Append samples, one column at a time (each `extend` reserves once and runs a tight loop).
+    fn extend(&mut self, samples: &[TrackSample]) {
+        self.time_s.extend(samples.iter().map(|s| s.time_s));
+        self.pos_in_nav_m
+            .extend(samples.iter().map(|s| s.pos_in_nav_m));
+        self.vel_in_nav_mps
+            .extend(samples.iter().map(|s| s.vel_in_nav_mps));
+        self.nav_from_body_wxyz
+            .extend(samples.iter().map(|s| s.nav_from_body_wxyz));
+        self.stance.extend(samples.iter().map(|s| s.stance.stance));
+        self.stance_statistic
+            .extend(samples.iter().map(|s| s.stance.statistic));
+        self.stance_threshold
+            .extend(samples.iter().map(|s| s.stance.threshold));
     }
 
     /// The same walk with each stance moved horizontally to `corrected_xy_m[k]` (one per step): every stance
@@ -411,11 +417,12 @@ impl Tracker {
         if self.finished {
             return Err(setting("tracker", "push after finish"));
         }
-        let values = accel_in_body_mps2
-            .iter()
-            .chain(&gyro_in_body_radps)
-            .chain(toe_heel_m.iter().flatten());
-        if !time_s.is_finite() || values.clone().any(|v| !v.is_finite()) {
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !(time_s.is_finite()
+            && finite(&accel_in_body_mps2)
+            && finite(&gyro_in_body_radps)
+            && toe_heel_m.is_none_or(|p| finite(&p)))
+        {
             return Err(Error::Setting {
                 name: format!("samples[{index}]"),
                 message: "sample has a NaN or infinite value".into(),
@@ -722,9 +729,8 @@ fn track_inner(
             prox,
         )?;
         if tracker.out_samples.len() >= 4096 {
-            for s in tracker.drain_samples() {
-                out.push(&s);
-            }
+            out.extend(&tracker.out_samples);
+            tracker.out_samples.clear();
         }
         if i % 4096 == 4095 {
             progress(i + 1, n);
@@ -734,9 +740,8 @@ fn track_inner(
     if !n.is_multiple_of(4096) {
         progress(n, n);
     }
-    for s in tracker.drain_samples() {
-        out.push(&s);
-    }
+    out.extend(&tracker.out_samples);
+    tracker.out_samples.clear();
     out.steps = tracker.drain_steps();
     out.diagnostics = tracker.diagnostics();
     if let Some(i) = out

@@ -144,7 +144,8 @@ impl ErrorStateEkf {
         w.pos_vel += dt;
         w.pos_ab += w.vel_ab * dt;
         w.vel_att += b;
-        w.vel_gb += b * w.att_gb;
+        // B = −dt [f]×, so B Φ_att_gb is −dt f × each column.
+        w.vel_gb += skew_mul(&(lin.accel_in_nav_mps2 * -dt), &w.att_gb);
         w.vel_ab += d;
         w.att_gb += a;
         w.single = (a, lin.accel_in_nav_mps2 * -dt, d, dt);
@@ -156,16 +157,13 @@ impl ErrorStateEkf {
         let om = lin.gyro_in_body_radps;
         let f = lin.accel_in_body_mps2;
         let dt2 = dt * dt;
-        for i in 0..3 {
-            let col = c.column(i);
-            let gyro_var =
-                s.gyro_noise_std_radps.powi(2) + (s.gyro_scale_error_std * om[i]).powi(2);
-            let accel_var =
-                s.accel_noise_std_mps2.powi(2) + (s.accel_scale_error_std * f[i]).powi(2);
-            let outer = col * col.transpose();
-            w.q_att += outer * (gyro_var * dt2);
-            w.q_vel += outer * (accel_var * dt2);
-        }
+        let gyro_var = om
+            .map(|v| (s.gyro_noise_std_radps.powi(2) + (s.gyro_scale_error_std * v).powi(2)) * dt2);
+        let accel_var = f.map(|v| {
+            (s.accel_noise_std_mps2.powi(2) + (s.accel_scale_error_std * v).powi(2)) * dt2
+        });
+        add_rotated_diagonal(&mut w.q_att, &c, &gyro_var);
+        add_rotated_diagonal(&mut w.q_vel, &c, &accel_var);
         w.q_gyro_bias += s.gyro_bias_walk_std.powi(2) * dt;
         w.q_accel_bias += s.accel_bias_walk_std.powi(2) * dt;
         if w.steps >= s.covariance_window_samples.max(1) {
@@ -451,6 +449,22 @@ fn skew_mul(v: &Vector3<f64>, x: &Matrix3<f64>) -> Matrix3<f64> {
         v.cross(&x.column(1)),
         v.cross(&x.column(2)),
     ])
+}
+
+/// Q += C diag(v) Cᵀ, computed on the upper triangle (the result is symmetric) and mirrored.
+#[inline]
+fn add_rotated_diagonal(q: &mut Matrix3<f64>, c: &Matrix3<f64>, v: &Vector3<f64>) {
+    for j in 0..3 {
+        for i in 0..=j {
+            let e = c[(i, 0)] * v.x * c[(j, 0)]
+                + c[(i, 1)] * v.y * c[(j, 1)]
+                + c[(i, 2)] * v.z * c[(j, 2)];
+            q[(i, j)] += e;
+            if i != j {
+                q[(j, i)] += e;
+            }
+        }
+    }
 }
 
 /// X [v]×, row by row: x_iᵀ [v]× = (x_i × v)ᵀ.

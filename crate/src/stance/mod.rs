@@ -171,38 +171,51 @@ pub struct StanceDecision {
     pub threshold: f64,
 }
 
-/// Sliding minimum or maximum over a trailing window (monotonic deque, O(1) amortised).
+/// Sliding minimum (`MAX = false`) or maximum over a trailing window: a monotonic deque, O(1) amortised, kept
+/// in a ring of `window` + 1 slots (the deque never holds more, as entries older than the window leave it).
 #[derive(Debug, Clone)]
-struct SlidingExtreme {
-    keep_max: bool,
+struct SlidingExtreme<const MAX: bool> {
     window: usize,
-    deque: VecDeque<(usize, f64)>,
+    /// (sample index, value); live entries are `head..tail` (mod the ring's length).
+    ring: Vec<(usize, f64)>,
+    head: usize,
+    tail: usize,
+    len: usize,
 }
 
-impl SlidingExtreme {
-    fn new(window: usize, keep_max: bool) -> Self {
+impl<const MAX: bool> SlidingExtreme<MAX> {
+    fn new(window: usize) -> Self {
+        let window = window.max(1);
         Self {
-            keep_max,
-            window: window.max(1),
-            deque: VecDeque::new(),
+            window,
+            ring: vec![(0, 0.0); window + 1],
+            head: 0,
+            tail: 0,
+            len: 0,
         }
     }
     fn push(&mut self, index: usize, v: f64) -> f64 {
-        while let Some(&(_, back)) = self.deque.back() {
-            let dominated = if self.keep_max { back <= v } else { back >= v };
+        let n = self.ring.len();
+        // Drop entries that the new value dominates, from the back.
+        while self.len > 0 {
+            let back = if self.tail == 0 { n - 1 } else { self.tail - 1 };
+            let b = self.ring[back].1;
+            let dominated = if MAX { b <= v } else { b >= v };
             if !dominated {
                 break;
             }
-            self.deque.pop_back();
+            self.tail = back;
+            self.len -= 1;
         }
-        self.deque.push_back((index, v));
-        while let Some(&(i, _)) = self.deque.front() {
-            if i + self.window > index {
-                break;
-            }
-            self.deque.pop_front();
+        self.ring[self.tail] = (index, v);
+        self.tail = if self.tail + 1 == n { 0 } else { self.tail + 1 };
+        self.len += 1;
+        // Drop entries that left the window, from the front (the newest entry always stays).
+        while self.ring[self.head].0 + self.window <= index {
+            self.head = if self.head + 1 == n { 0 } else { self.head + 1 };
+            self.len -= 1;
         }
-        self.deque.front().map_or(v, |f| f.1)
+        self.ring[self.head].1
     }
 }
 
@@ -211,8 +224,8 @@ impl SlidingExtreme {
 pub struct StanceDetector {
     settings: StanceSettings,
     shoe: ShoeWindow,
-    floor: SlidingExtreme,
-    peak: SlidingExtreme,
+    floor: SlidingExtreme<false>,
+    peak: SlidingExtreme<true>,
     prox_init: Option<[f64; 2]>,
     prox_sum: [f64; 2],
     prox_count: usize,
@@ -245,8 +258,8 @@ impl StanceDetector {
                 settings.shoe_accel_std_mps2,
                 settings.shoe_gyro_std_dps.to_radians(),
             ),
-            floor: SlidingExtreme::new(memory, false),
-            peak: SlidingExtreme::new(memory, true),
+            floor: SlidingExtreme::new(memory),
+            peak: SlidingExtreme::new(memory),
             prox_init: None,
             prox_sum: [0.0; 2],
             prox_count: 0,
@@ -556,5 +569,26 @@ mod tests {
         let got: Vec<bool> = std::iter::from_fn(|| d.pop()).map(|x| x.stance).collect();
         // gyro 25 °/s fails C3; |a| 10.5 fails C2; a proximity range 7.5 % above D_init fails C1 (Eq. 8).
         assert_eq!(got, vec![true, true, false, false, false, true]);
+    }
+
+    #[test]
+    fn sliding_extremes_match_a_brute_force_window() {
+        // Values with runs, repeats and plateaus (a hash of the index, coarsely quantised).
+        let values: Vec<f64> = (0..2000u64)
+            .map(|i| ((i.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 58) as f64).min(40.0))
+            .collect();
+        for window in [1, 2, 3, 7, 64] {
+            let (mut lo, mut hi) = (
+                SlidingExtreme::<false>::new(window),
+                SlidingExtreme::<true>::new(window),
+            );
+            for (i, &v) in values.iter().enumerate() {
+                let past = &values[(i + 1).saturating_sub(window)..=i];
+                let want_lo = past.iter().copied().fold(f64::INFINITY, f64::min);
+                let want_hi = past.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                assert_eq!(lo.push(i, v), want_lo, "min, window {window}, sample {i}");
+                assert_eq!(hi.push(i, v), want_hi, "max, window {window}, sample {i}");
+            }
+        }
     }
 }

@@ -5,7 +5,6 @@
 //! over a centred window Ω_k of W samples. Running sums make it O(1) per sample:
 //! Σ|a_j − g u|² = Σ|a_j|² − 2 g |Σ a_j| + W g², with u = ā/|ā|.
 use super::DetectorInput;
-use std::collections::VecDeque;
 
 /// Gravity magnitude used by SHOE, m/s^2.
 const GRAVITY_MPS2: f64 = 9.80665;
@@ -16,7 +15,10 @@ pub struct ShoeWindow {
     half: usize,
     inv_var_accel: f64,
     inv_var_gyro: f64,
-    window: VecDeque<([f64; 3], f64, f64)>,
+    /// The window's samples (a, |a|², |ω|²) in a ring of 2 half + 1 slots; the oldest at `oldest`.
+    ring: Vec<([f64; 3], f64, f64)>,
+    oldest: usize,
+    len: usize,
     sum_accel: [f64; 3],
     sum_accel_sq: f64,
     sum_gyro_sq: f64,
@@ -31,7 +33,9 @@ impl ShoeWindow {
             half,
             inv_var_accel: 1.0 / (accel_std_mps2 * accel_std_mps2),
             inv_var_gyro: 1.0 / (gyro_std_radps * gyro_std_radps),
-            window: VecDeque::with_capacity(2 * half + 2),
+            ring: vec![([0.0; 3], 0.0, 0.0); 2 * half + 1],
+            oldest: 0,
+            len: 0,
             sum_accel: [0.0; 3],
             sum_accel_sq: 0.0,
             sum_gyro_sq: 0.0,
@@ -51,15 +55,21 @@ impl ShoeWindow {
         let a2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
         let w = s.gyro_in_body_radps;
         let w2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-        self.window.push_back((a, a2, w2));
-        self.add(a, a2, w2, 1.0);
-        self.pushed += 1;
-        // Keep samples [emitted - half, emitted + half].
-        if self.window.len() > 2 * self.half + 1 {
-            if let Some((a, a2, w2)) = self.window.pop_front() {
-                self.add(a, a2, w2, -1.0);
-            }
+        // Keep samples [emitted - half, emitted + half]: a full ring replaces its oldest sample (added first,
+        // then the oldest removed, so the sums round as they always have).
+        let n = self.ring.len();
+        if self.len == n {
+            let (old_a, old_a2, old_w2) = self.ring[self.oldest];
+            self.ring[self.oldest] = (a, a2, w2);
+            self.add(a, a2, w2, 1.0);
+            self.add(old_a, old_a2, old_w2, -1.0);
+            self.oldest = (self.oldest + 1) % n;
+        } else {
+            self.ring[(self.oldest + self.len) % n] = (a, a2, w2);
+            self.add(a, a2, w2, 1.0);
+            self.len += 1;
         }
+        self.pushed += 1;
         if self.pushed > self.emitted + self.half {
             return Some(self.emit());
         }
@@ -72,10 +82,11 @@ impl ShoeWindow {
             return None;
         }
         // Drop the oldest sample once the window reaches back more than `half`.
-        if self.emitted > self.half && self.window.len() + self.emitted > self.pushed + self.half {
-            if let Some((a, a2, w2)) = self.window.pop_front() {
-                self.add(a, a2, w2, -1.0);
-            }
+        if self.emitted > self.half && self.len + self.emitted > self.pushed + self.half {
+            let (a, a2, w2) = self.ring[self.oldest];
+            self.add(a, a2, w2, -1.0);
+            self.oldest = (self.oldest + 1) % self.ring.len();
+            self.len -= 1;
         }
         Some(self.emit())
     }
@@ -91,7 +102,7 @@ impl ShoeWindow {
     fn emit(&mut self) -> (usize, f64) {
         let index = self.emitted;
         self.emitted += 1;
-        let n = self.window.len() as f64;
+        let n = self.len as f64;
         let s = self.sum_accel;
         let sum_norm = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
         // Σ|a_j − g u|² = Σ|a_j|² − 2 g |Σ a_j| + W g²  (clamped: rounding can make it slightly negative)
