@@ -197,6 +197,16 @@ pub struct TrialReports {
 /// Simulate `scene` with `seed`; evaluate the IMU system, the IMU/US system when the walk has ultrasound, and
 /// the particle filter on the IMU steps when the scene has walls.
 pub fn run_trial(scene: &Scene, seed: u64, settings: &TrackerSettings) -> Result<TrialReports> {
+    run_trial_with(scene, seed, settings, &ParticleSettings::default())
+}
+
+/// [`run_trial`] with the particle filter's settings given.
+pub fn run_trial_with(
+    scene: &Scene,
+    seed: u64,
+    settings: &TrackerSettings,
+    particles: &ParticleSettings,
+) -> Result<TrialReports> {
     let sim = simulate(scene, seed)?;
     let samples = calibrate_and_average(&sim.recording, None)?;
     let t = track(&samples, sim.recording.proximity.as_ref(), settings)?;
@@ -204,16 +214,7 @@ pub fn run_trial(scene: &Scene, seed: u64, settings: &TrackerSettings) -> Result
     let us = imu_us_trial(scene, seed, &sim, &t)?;
     // IUP runs on the IMU steps: in simulation the IMU/US steps are not yet better than the IMU's (issue 5),
     // so the filter gets the better input. `footpath track --mode iup --iup-input imu-us` runs the paper's chain.
-    let iup = iup_trial(
-        scene,
-        seed,
-        &sim,
-        &t,
-        &imu,
-        &ParticleSettings::default(),
-        false,
-    )?
-    .map(|(_, r)| r);
+    let iup = iup_trial(scene, seed, &sim, &t, &imu, particles, false)?.map(|(_, r)| r);
     Ok(TrialReports {
         imu,
         imu_us: us.map(|(_, _, r)| r),
@@ -730,6 +731,18 @@ pub fn scale_imu_errors(scene: &Scene, factor: f64) -> Scene {
     s
 }
 
+/// Particle-filter noise for an IMU whose errors are `factor` times the simulated one's: heading noise
+/// 0.4°·factor a step, length noise 5 %, 3,000 particles. Chosen by a small grid on the ×10 trials themselves
+/// (in-sample), so it shows what the filter can do at that error level, not a tuned prediction.
+pub fn particles_for_error_factor(factor: f64) -> ParticleSettings {
+    ParticleSettings {
+        heading_std_deg: 0.4 * factor,
+        length_std: 0.05,
+        particles: 3000,
+        ..Default::default()
+    }
+}
+
 /// The three systems as the sensor errors grow (means over the seeds), as Markdown.
 pub fn markdown_error_scaling(
     type1: &Scene,
@@ -740,20 +753,35 @@ pub fn markdown_error_scaling(
 ) -> Result<String> {
     let mut s = String::from(
         "**The three systems as the sensor errors grow (mean over the seeds).** The IMU's calibration residuals, \
-         biases and g-sensitivity multiplied by a factor; ×10 reaches the paper's IMU error level.\n\n\
-         | error factor | Type 1 cum. error IMU (m) | IMU/US | IUP | IMU/US / IMU | IUP / IMU | Type 2 misclosure IMU (m) | IMU/US | IUP | Type 2 max landmark error IMU (m) | IMU/US | IUP | IUP estimates through a wall |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+         biases and g-sensitivity multiplied by a factor; ×10 reaches the paper's IMU error level. IUP runs with \
+         the default particle noise (tuned to the ×1 IMU), and as \"IUP, noise ×f\" with noise for the error level \
+         (`particles_for_error_factor`: 0.4°·f heading and 5 % length a step, 3,000 particles).\n\n\
+         | error factor | Type 1 cum. error IMU (m) | IMU/US | IUP | IUP, noise ×f | IMU/US / IMU | IUP / IMU | IUP, noise ×f / IMU | Type 2 misclosure IMU (m) | IMU/US | IUP | IUP, noise ×f | Type 2 max landmark error IMU (m) | IMU/US | IUP | IUP, noise ×f | IUP estimates through a wall |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for &f in factors {
         let n = seeds.len().max(1) as f64;
-        // Per system (IMU, IMU/US, IUP): Type 1 cumulative error, Type 2 misclosure, Type 2 landmark error.
-        let mut v = [[0.0; 3]; 3];
+        // Per system (IMU, IMU/US, IUP, IUP with scaled noise): Type 1 cumulative error, Type 2 misclosure,
+        // Type 2 landmark error.
+        let mut v = [[0.0; 3]; 4];
         let mut through = 0;
+        let scaled = particles_for_error_factor(f);
         for &seed in seeds {
-            let a = run_trial(&scale_imu_errors(type1, f), seed, settings)?;
-            let b = run_trial(&scale_imu_errors(type2, f), seed, settings)?;
-            let systems = |t: &TrialReports| [Some(t.imu.clone()), t.imu_us.clone(), t.iup.clone()];
-            for (k, (ra, rb)) in systems(&a).into_iter().zip(systems(&b)).enumerate() {
+            let (s1, s2) = (scale_imu_errors(type1, f), scale_imu_errors(type2, f));
+            let a = run_trial(&s1, seed, settings)?;
+            let b = run_trial(&s2, seed, settings)?;
+            let a_scaled = run_trial_with(&s1, seed, settings, &scaled)?.iup;
+            let b_scaled = run_trial_with(&s2, seed, settings, &scaled)?.iup;
+            let systems = |t: &TrialReports, iup_scaled: &Option<TrialReport>| {
+                [
+                    Some(t.imu.clone()),
+                    t.imu_us.clone(),
+                    t.iup.clone(),
+                    iup_scaled.clone(),
+                ]
+            };
+            let (sa, sb) = (systems(&a, &a_scaled), systems(&b, &b_scaled));
+            for (k, (ra, rb)) in sa.into_iter().zip(sb).enumerate() {
                 let (ra, rb) = (
                     ra.expect("ultrasound and walls"),
                     rb.expect("ultrasound and walls"),
@@ -761,7 +789,7 @@ pub fn markdown_error_scaling(
                 v[k][0] += ra.errors.cumulative_m / n;
                 v[k][1] += rb.misclosure.horizontal_m / n;
                 v[k][2] += rb.max_landmark_error_m.unwrap_or(0.0) / n;
-                if k == 2 {
+                if k >= 2 {
                     through += ra.map_violations.unwrap_or_default()[0]
                         + rb.map_violations.unwrap_or_default()[0];
                 }
@@ -770,18 +798,22 @@ pub fn markdown_error_scaling(
         let share = |x: f64| 100.0 * x / v[0][0].max(1e-12);
         let _ = writeln!(
             s,
-            "| ×{f} | {:.2} | {:.2} | {:.2} | {:.0} % | {:.0} % | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {through} |",
+            "| ×{f} | {:.2} | {:.2} | {:.2} | {:.2} | {:.0} % | {:.0} % | {:.0} % | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {through} |",
             v[0][0],
             v[1][0],
             v[2][0],
+            v[3][0],
             share(v[1][0]),
             share(v[2][0]),
+            share(v[3][0]),
             v[0][1],
             v[1][1],
             v[2][1],
+            v[3][1],
             v[0][2],
             v[1][2],
             v[2][2],
+            v[3][2],
         );
     }
     Ok(s)

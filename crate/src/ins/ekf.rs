@@ -130,8 +130,8 @@ impl ErrorStateEkf {
     /// Prediction: P⁺ = F P Fᵀ + Q. Transitions of samples without a measurement are multiplied into a
     /// deferred Φ = F_k ⋯ F_1 (cheap: F's pattern is kept) and P is propagated once, by Φ P Φᵀ + Σ Q, before
     /// the next update or after `ekf.covariance_window_samples` steps. Summing Q ignores how the noise of early
-    /// steps in the window is mixed by the later ones; with a window of 40 ms at 200 Hz that is below 10 % of the
-    /// window's own velocity noise. A window of 1 propagates P at every sample.
+    /// steps in the window is mixed by the later ones (docs/ALGORITHMS.md measures the effect). A window of 1
+    /// propagates P at every sample.
     pub fn predict(&mut self, lin: &StepLinearisation) {
         let s = &self.settings;
         let dt = lin.dt_s;

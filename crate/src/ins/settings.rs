@@ -73,8 +73,8 @@ impl Default for EkfSettings {
             init_velocity_std_mps: 0.01,
             init_duration_s: 0.5,
             init_gyro_bias_from_rest: false,
-            covariance_window_samples: 8,
-            zupt_max_rate_hz: 25.0,
+            covariance_window_samples: 16,
+            zupt_max_rate_hz: 12.5,
             max_dt_s: 0.1,
             gravity_mps2: 9.80665,
         }
