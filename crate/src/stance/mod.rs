@@ -172,14 +172,14 @@ pub struct StanceDecision {
 }
 
 /// Sliding minimum (`MAX = false`) or maximum over a trailing window: a monotonic deque, O(1) amortised, kept
-/// in a ring of `window` + 1 slots (the deque never holds more, as entries older than the window leave it).
+/// in a ring. The deque never holds more than `window` + 1 entries (older ones leave it); the ring grows to
+/// that only as needed, so a long window costs memory only when the data fill it.
 #[derive(Debug, Clone)]
 struct SlidingExtreme<const MAX: bool> {
     window: usize,
-    /// (sample index, value); live entries are `head..tail` (mod the ring's length).
+    /// (sample index, value); the live entries start at `head` and run `len` slots (mod the ring's length).
     ring: Vec<(usize, f64)>,
     head: usize,
-    tail: usize,
     len: usize,
 }
 
@@ -188,31 +188,41 @@ impl<const MAX: bool> SlidingExtreme<MAX> {
         let window = window.max(1);
         Self {
             window,
-            ring: vec![(0, 0.0); window + 1],
+            ring: vec![(0, 0.0); (window + 1).min(64)],
             head: 0,
-            tail: 0,
             len: 0,
         }
     }
+
+    fn slot(&self, k: usize) -> usize {
+        (self.head + k) % self.ring.len()
+    }
+
     fn push(&mut self, index: usize, v: f64) -> f64 {
-        let n = self.ring.len();
         // Drop entries that the new value dominates, from the back.
         while self.len > 0 {
-            let back = if self.tail == 0 { n - 1 } else { self.tail - 1 };
-            let b = self.ring[back].1;
+            let b = self.ring[self.slot(self.len - 1)].1;
             let dominated = if MAX { b <= v } else { b >= v };
             if !dominated {
                 break;
             }
-            self.tail = back;
             self.len -= 1;
         }
-        self.ring[self.tail] = (index, v);
-        self.tail = if self.tail + 1 == n { 0 } else { self.tail + 1 };
+        if self.len == self.ring.len() {
+            // Full: unroll into a ring twice as long (at most window + 1).
+            let bigger = (2 * self.ring.len()).min(self.window + 1);
+            let mut ring: Vec<(usize, f64)> =
+                (0..self.len).map(|k| self.ring[self.slot(k)]).collect();
+            ring.resize(bigger, (0, 0.0));
+            self.ring = ring;
+            self.head = 0;
+        }
+        let tail = self.slot(self.len);
+        self.ring[tail] = (index, v);
         self.len += 1;
         // Drop entries that left the window, from the front (the newest entry always stays).
         while self.ring[self.head].0 + self.window <= index {
-            self.head = if self.head + 1 == n { 0 } else { self.head + 1 };
+            self.head = self.slot(1);
             self.len -= 1;
         }
         self.ring[self.head].1
@@ -574,10 +584,13 @@ mod tests {
     #[test]
     fn sliding_extremes_match_a_brute_force_window() {
         // Values with runs, repeats and plateaus (a hash of the index, coarsely quantised).
-        let values: Vec<f64> = (0..2000u64)
+        let mut values: Vec<f64> = (0..2000u64)
             .map(|i| ((i.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 58) as f64).min(40.0))
             .collect();
-        for window in [1, 2, 3, 7, 64] {
+        // Long monotonic runs fill the deque, so its ring has to grow.
+        values.extend((0..300).map(|i| 100.0 - i as f64));
+        values.extend((0..300).map(|i| i as f64));
+        for window in [1, 2, 3, 7, 64, 200, 1000] {
             let (mut lo, mut hi) = (
                 SlidingExtreme::<false>::new(window),
                 SlidingExtreme::<true>::new(window),
@@ -590,5 +603,30 @@ mod tests {
                 assert_eq!(hi.push(i, v), want_hi, "max, window {window}, sample {i}");
             }
         }
+    }
+
+    #[test]
+    fn windows_longer_than_the_data_cost_no_memory_up_front() {
+        // 10^9 s windows at 200 Hz would be 10^11 samples; the buffers grow with the data instead.
+        let settings = StanceSettings {
+            window_s: 1e9,
+            adaptive_memory_s: 1e9,
+            ..Default::default()
+        };
+        let mut d = StanceDetector::new(&settings, 200.0).unwrap();
+        let still = DetectorInput {
+            accel_in_body_mps2: [0.0, 0.0, 9.81],
+            gyro_in_body_radps: [0.0; 3],
+            toe_heel_m: None,
+        };
+        for _ in 0..500 {
+            d.push(&still);
+        }
+        d.finish();
+        let decisions: Vec<StanceDecision> = std::iter::from_fn(|| d.pop()).collect();
+        assert_eq!(decisions.len(), 500);
+        assert!(decisions
+            .iter()
+            .all(|x| x.stance && x.statistic.is_finite()));
     }
 }

@@ -15,8 +15,10 @@ pub struct ShoeWindow {
     half: usize,
     inv_var_accel: f64,
     inv_var_gyro: f64,
-    /// The window's samples (a, |a|², |ω|²) in a ring of 2 half + 1 slots; the oldest at `oldest`.
+    /// The window's samples (a, |a|², |ω|²): a list until it holds 2 half + 1, then a ring with the oldest at
+    /// `oldest` (it grows with the data, so a long window costs memory only when the data fill it).
     ring: Vec<([f64; 3], f64, f64)>,
+    size: usize,
     oldest: usize,
     len: usize,
     sum_accel: [f64; 3],
@@ -33,7 +35,8 @@ impl ShoeWindow {
             half,
             inv_var_accel: 1.0 / (accel_std_mps2 * accel_std_mps2),
             inv_var_gyro: 1.0 / (gyro_std_radps * gyro_std_radps),
-            ring: vec![([0.0; 3], 0.0, 0.0); 2 * half + 1],
+            ring: Vec::new(),
+            size: 2 * half + 1,
             oldest: 0,
             len: 0,
             sum_accel: [0.0; 3],
@@ -57,15 +60,16 @@ impl ShoeWindow {
         let w2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
         // Keep samples [emitted - half, emitted + half]: a full ring replaces its oldest sample (added first,
         // then the oldest removed, so the sums round as they always have).
-        let n = self.ring.len();
-        if self.len == n {
+        if self.len == self.size {
             let (old_a, old_a2, old_w2) = self.ring[self.oldest];
             self.ring[self.oldest] = (a, a2, w2);
             self.add(a, a2, w2, 1.0);
             self.add(old_a, old_a2, old_w2, -1.0);
-            self.oldest = (self.oldest + 1) % n;
+            self.oldest = (self.oldest + 1) % self.size;
         } else {
-            self.ring[(self.oldest + self.len) % n] = (a, a2, w2);
+            // Filling: nothing has left the window yet, so the list is in order from index 0.
+            debug_assert!(self.oldest == 0 && self.ring.len() == self.len);
+            self.ring.push((a, a2, w2));
             self.add(a, a2, w2, 1.0);
             self.len += 1;
         }
