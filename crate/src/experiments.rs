@@ -194,29 +194,49 @@ pub struct TrialReports {
     pub iup: Option<TrialReport>,
 }
 
-/// Simulate `scene` with `seed`; evaluate the IMU system, the IMU/US system when the walk has ultrasound, and
-/// the particle filter on the IMU steps when the scene has walls.
-pub fn run_trial(scene: &Scene, seed: u64, settings: &TrackerSettings) -> Result<TrialReports> {
-    run_trial_with(scene, seed, settings, &ParticleSettings::default())
+/// A simulated walk tracked by the IMU system, with its evaluation: what the IMU/US and IUP systems start from.
+pub struct TrackedTrial {
+    /// The simulation (recording and truth).
+    pub sim: Simulation,
+    /// The IMU system's trajectory.
+    pub trajectory: Trajectory,
+    /// Its evaluation.
+    pub imu: TrialReport,
 }
 
-/// [`run_trial`] with the particle filter's settings given.
-pub fn run_trial_with(
-    scene: &Scene,
-    seed: u64,
-    settings: &TrackerSettings,
-    particles: &ParticleSettings,
-) -> Result<TrialReports> {
+/// Simulate `scene` with `seed` and track it with the IMU system.
+pub fn tracked_trial(scene: &Scene, seed: u64, settings: &TrackerSettings) -> Result<TrackedTrial> {
     let sim = simulate(scene, seed)?;
     let samples = calibrate_and_average(&sim.recording, None)?;
-    let t = track(&samples, sim.recording.proximity.as_ref(), settings)?;
-    let imu = evaluate(scene, seed, "IMU", &sim, &t)?;
-    let us = imu_us_trial(scene, seed, &sim, &t)?;
-    // IUP runs on the IMU steps: in simulation the IMU/US steps are not yet better than the IMU's (issue 5),
-    // so the filter gets the better input. `footpath track --mode iup --iup-input imu-us` runs the paper's chain.
-    let iup = iup_trial(scene, seed, &sim, &t, &imu, particles, false)?.map(|(_, r)| r);
-    Ok(TrialReports {
+    let trajectory = track(&samples, sim.recording.proximity.as_ref(), settings)?;
+    let imu = evaluate(scene, seed, "IMU", &sim, &trajectory)?;
+    Ok(TrackedTrial {
+        sim,
+        trajectory,
         imu,
+    })
+}
+
+/// The IUP system with `particles` on a tracked trial (`None` when the scene has no walls). It runs on the IMU
+/// steps: in simulation the IMU/US steps are not yet better than the IMU's (issue 5), so the filter gets the
+/// better input. `footpath track --mode iup --iup-input imu-us` runs the paper's chain.
+pub fn iup_report(
+    scene: &Scene,
+    seed: u64,
+    t: &TrackedTrial,
+    particles: &ParticleSettings,
+) -> Result<Option<TrialReport>> {
+    Ok(iup_trial(scene, seed, &t.sim, &t.trajectory, &t.imu, particles, false)?.map(|(_, r)| r))
+}
+
+/// Simulate `scene` with `seed`; evaluate the IMU system, the IMU/US system when the walk has ultrasound, and
+/// the particle filter (default settings) on the IMU steps when the scene has walls.
+pub fn run_trial(scene: &Scene, seed: u64, settings: &TrackerSettings) -> Result<TrialReports> {
+    let t = tracked_trial(scene, seed, settings)?;
+    let us = imu_us_trial(scene, seed, &t.sim, &t.trajectory)?;
+    let iup = iup_report(scene, seed, &t, &ParticleSettings::default())?;
+    Ok(TrialReports {
+        imu: t.imu,
         imu_us: us.map(|(_, _, r)| r),
         iup,
     })
@@ -766,26 +786,24 @@ pub fn markdown_error_scaling(
         let mut v = [[0.0; 3]; 4];
         let mut through = 0;
         let scaled = particles_for_error_factor(f);
+        let (s1, s2) = (scale_imu_errors(type1, f), scale_imu_errors(type2, f));
         for &seed in seeds {
-            let (s1, s2) = (scale_imu_errors(type1, f), scale_imu_errors(type2, f));
-            let a = run_trial(&s1, seed, settings)?;
-            let b = run_trial(&s2, seed, settings)?;
-            let a_scaled = run_trial_with(&s1, seed, settings, &scaled)?.iup;
-            let b_scaled = run_trial_with(&s2, seed, settings, &scaled)?.iup;
-            let systems = |t: &TrialReports, iup_scaled: &Option<TrialReport>| {
-                [
-                    Some(t.imu.clone()),
-                    t.imu_us.clone(),
-                    t.iup.clone(),
-                    iup_scaled.clone(),
-                ]
+            // Each walk is simulated and tracked once; the two filters run on the same steps.
+            let systems = |scene: &Scene| -> Result<[Option<TrialReport>; 4]> {
+                let t = tracked_trial(scene, seed, settings)?;
+                let us = imu_us_trial(scene, seed, &t.sim, &t.trajectory)?.map(|(_, _, r)| r);
+                let iup = iup_report(scene, seed, &t, &ParticleSettings::default())?;
+                let iup_scaled = iup_report(scene, seed, &t, &scaled)?;
+                Ok([Some(t.imu), us, iup, iup_scaled])
             };
-            let (sa, sb) = (systems(&a, &a_scaled), systems(&b, &b_scaled));
+            let (sa, sb) = (systems(&s1)?, systems(&s2)?);
             for (k, (ra, rb)) in sa.into_iter().zip(sb).enumerate() {
-                let (ra, rb) = (
-                    ra.expect("ultrasound and walls"),
-                    rb.expect("ultrasound and walls"),
-                );
+                let (Some(ra), Some(rb)) = (ra, rb) else {
+                    return Err(setting(
+                        "scenes",
+                        "the error-scaling table needs ultrasound and walls in both scenes",
+                    ));
+                };
                 v[k][0] += ra.errors.cumulative_m / n;
                 v[k][1] += rb.misclosure.horizontal_m / n;
                 v[k][2] += rb.max_landmark_error_m.unwrap_or(0.0) / n;

@@ -171,61 +171,40 @@ pub struct StanceDecision {
     pub threshold: f64,
 }
 
-/// Sliding minimum (`MAX = false`) or maximum over a trailing window: a monotonic deque, O(1) amortised, kept
-/// in a ring. The deque never holds more than `window` + 1 entries (older ones leave it); the ring grows to
-/// that only as needed, so a long window costs memory only when the data fill it.
+/// Sliding minimum (`MAX = false`) or maximum over a trailing window (monotonic deque, O(1) amortised; it
+/// grows with the entries it holds, at most `window` + 1).
 #[derive(Debug, Clone)]
 struct SlidingExtreme<const MAX: bool> {
     window: usize,
-    /// (sample index, value); the live entries start at `head` and run `len` slots (mod the ring's length).
-    ring: Vec<(usize, f64)>,
-    head: usize,
-    len: usize,
+    deque: VecDeque<(usize, f64)>,
 }
 
 impl<const MAX: bool> SlidingExtreme<MAX> {
     fn new(window: usize) -> Self {
-        let window = window.max(1);
         Self {
-            window,
-            ring: vec![(0, 0.0); (window + 1).min(64)],
-            head: 0,
-            len: 0,
+            window: window.max(1),
+            deque: VecDeque::new(),
         }
-    }
-
-    fn slot(&self, k: usize) -> usize {
-        (self.head + k) % self.ring.len()
     }
 
     fn push(&mut self, index: usize, v: f64) -> f64 {
         // Drop entries that the new value dominates, from the back.
-        while self.len > 0 {
-            let b = self.ring[self.slot(self.len - 1)].1;
-            let dominated = if MAX { b <= v } else { b >= v };
+        while let Some(&(_, back)) = self.deque.back() {
+            let dominated = if MAX { back <= v } else { back >= v };
             if !dominated {
                 break;
             }
-            self.len -= 1;
+            self.deque.pop_back();
         }
-        if self.len == self.ring.len() {
-            // Full: unroll into a ring twice as long (at most window + 1).
-            let bigger = (2 * self.ring.len()).min(self.window + 1);
-            let mut ring: Vec<(usize, f64)> =
-                (0..self.len).map(|k| self.ring[self.slot(k)]).collect();
-            ring.resize(bigger, (0, 0.0));
-            self.ring = ring;
-            self.head = 0;
-        }
-        let tail = self.slot(self.len);
-        self.ring[tail] = (index, v);
-        self.len += 1;
+        self.deque.push_back((index, v));
         // Drop entries that left the window, from the front (the newest entry always stays).
-        while self.ring[self.head].0 + self.window <= index {
-            self.head = self.slot(1);
-            self.len -= 1;
+        while let Some(&(i, _)) = self.deque.front() {
+            if i + self.window > index {
+                break;
+            }
+            self.deque.pop_front();
         }
-        self.ring[self.head].1
+        self.deque.front().map_or(v, |f| f.1)
     }
 }
 

@@ -5,6 +5,7 @@
 //! over a centred window Ω_k of W samples. Running sums make it O(1) per sample:
 //! Σ|a_j − g u|² = Σ|a_j|² − 2 g |Σ a_j| + W g², with u = ā/|ā|.
 use super::DetectorInput;
+use std::collections::VecDeque;
 
 /// Gravity magnitude used by SHOE, m/s^2.
 const GRAVITY_MPS2: f64 = 9.80665;
@@ -15,12 +16,7 @@ pub struct ShoeWindow {
     half: usize,
     inv_var_accel: f64,
     inv_var_gyro: f64,
-    /// The window's samples (a, |a|², |ω|²): a list until it holds 2 half + 1, then a ring with the oldest at
-    /// `oldest` (it grows with the data, so a long window costs memory only when the data fill it).
-    ring: Vec<([f64; 3], f64, f64)>,
-    size: usize,
-    oldest: usize,
-    len: usize,
+    window: VecDeque<([f64; 3], f64, f64)>,
     sum_accel: [f64; 3],
     sum_accel_sq: f64,
     sum_gyro_sq: f64,
@@ -35,10 +31,7 @@ impl ShoeWindow {
             half,
             inv_var_accel: 1.0 / (accel_std_mps2 * accel_std_mps2),
             inv_var_gyro: 1.0 / (gyro_std_radps * gyro_std_radps),
-            ring: Vec::new(),
-            size: 2 * half + 1,
-            oldest: 0,
-            len: 0,
+            window: VecDeque::new(),
             sum_accel: [0.0; 3],
             sum_accel_sq: 0.0,
             sum_gyro_sq: 0.0,
@@ -58,22 +51,15 @@ impl ShoeWindow {
         let a2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
         let w = s.gyro_in_body_radps;
         let w2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-        // Keep samples [emitted - half, emitted + half]: a full ring replaces its oldest sample (added first,
-        // then the oldest removed, so the sums round as they always have).
-        if self.len == self.size {
-            let (old_a, old_a2, old_w2) = self.ring[self.oldest];
-            self.ring[self.oldest] = (a, a2, w2);
-            self.add(a, a2, w2, 1.0);
-            self.add(old_a, old_a2, old_w2, -1.0);
-            self.oldest = (self.oldest + 1) % self.size;
-        } else {
-            // Filling: nothing has left the window yet, so the list is in order from index 0.
-            debug_assert!(self.oldest == 0 && self.ring.len() == self.len);
-            self.ring.push((a, a2, w2));
-            self.add(a, a2, w2, 1.0);
-            self.len += 1;
-        }
+        self.window.push_back((a, a2, w2));
+        self.add(a, a2, w2, 1.0);
         self.pushed += 1;
+        // Keep samples [emitted - half, emitted + half].
+        if self.window.len() > 2 * self.half + 1 {
+            if let Some((a, a2, w2)) = self.window.pop_front() {
+                self.add(a, a2, w2, -1.0);
+            }
+        }
         if self.pushed > self.emitted + self.half {
             return Some(self.emit());
         }
@@ -86,11 +72,10 @@ impl ShoeWindow {
             return None;
         }
         // Drop the oldest sample once the window reaches back more than `half`.
-        if self.emitted > self.half && self.len + self.emitted > self.pushed + self.half {
-            let (a, a2, w2) = self.ring[self.oldest];
-            self.add(a, a2, w2, -1.0);
-            self.oldest = (self.oldest + 1) % self.ring.len();
-            self.len -= 1;
+        if self.emitted > self.half && self.window.len() + self.emitted > self.pushed + self.half {
+            if let Some((a, a2, w2)) = self.window.pop_front() {
+                self.add(a, a2, w2, -1.0);
+            }
         }
         Some(self.emit())
     }
@@ -106,7 +91,7 @@ impl ShoeWindow {
     fn emit(&mut self) -> (usize, f64) {
         let index = self.emitted;
         self.emitted += 1;
-        let n = self.len as f64;
+        let n = self.window.len() as f64;
         let s = self.sum_accel;
         let sum_norm = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
         // Σ|a_j − g u|² = Σ|a_j|² − 2 g |Σ a_j| + W g²  (clamped: rounding can make it slightly negative)
