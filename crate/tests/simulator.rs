@@ -547,3 +547,23 @@ fn tracking_with_progress_reports_every_chunk_and_gives_the_batch_result() {
     assert_eq!(calls.last(), Some(&(n, n)));
     assert_eq!(t, track(&samples, prox, &settings).unwrap());
 }
+
+#[test]
+fn the_error_scaling_table_names_a_scene_without_walls_instead_of_panicking() {
+    let t1 = scene("type1-gait-lab");
+    let mut t2 = scene("type2-rooms");
+    t2.map.walls.clear();
+    let e = footpath::experiments::markdown_error_scaling(
+        &t1,
+        &t2,
+        &[1],
+        &[1.0],
+        &TrackerSettings::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("scenes") && e.contains("needs ultrasound and walls"),
+        "{e}"
+    );
+}
