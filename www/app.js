@@ -466,6 +466,10 @@ function openColumns(header, reason, map) {
   $('time-source').value = rate ? 'rate' : 'column';
   if (rate) $('rate').value = rate;
   syncTimeSource();
+  // `columns` while the dialog waits for the person: nothing is processed until it closes.
+  document.body.dataset.state = 'columns';
+  // Escape closes without a value, so the last Process must not linger.
+  $('columns-dialog').returnValue = '';
   $('columns-dialog').showModal();
 }
 function syncTimeSource() {
@@ -474,7 +478,10 @@ function syncTimeSource() {
 }
 $('time-source').addEventListener('change', syncTimeSource);
 $('columns-dialog').addEventListener('close', () => {
-  if ($('columns-dialog').returnValue !== 'ok' || !lastInput) return;
+  if ($('columns-dialog').returnValue !== 'ok' || !lastInput) {
+    document.body.dataset.state = current ? 'processed' : 'idle';
+    return;
+  }
   const time = $('time-source').value === 'rate'
     ? { sample_rate_hz: Number($('rate').value) }
     : { column: $('time-column').value, unit: $('time-unit').value };

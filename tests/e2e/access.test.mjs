@@ -53,8 +53,12 @@ test('every control is named, and the demo, the trace and the top view work from
   // The column dialog is a modal dialog: Escape closes it and focus returns to the page.
   await page.click('#columns-button');
   assert.equal(await page.isVisible('#columns-dialog'), true);
+  assert.equal(await page.getAttribute('body', 'data-state'), 'columns');
   await page.keyboard.press('Escape');
   assert.equal(await page.isVisible('#columns-dialog'), false);
+  // Closed without Process: the recording on show stays as it was, nothing is processed again.
+  await page.waitForSelector('body[data-state="processed"]');
+  assert.doesNotMatch(await page.textContent('#status'), /Processing/);
   assert.deepEqual(problems, []);
   await context.close();
 });
