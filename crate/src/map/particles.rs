@@ -454,21 +454,17 @@ impl WallIndex {
         if self.walls.is_empty() {
             return 0;
         }
-        // The displacement box D (holding the zero displacement, so standing steps are in it)...
-        let ((dx_lo, dx_hi), (dy_lo, dy_hi)) =
-            (min_max_of_difference(x0, x1), min_max_of_difference(y0, y1));
-        let (d_lo, d_hi) = (
-            [lesser(dx_lo, 0.0), lesser(dy_lo, 0.0)],
-            [greater(dx_hi, 0.0), greater(dy_hi, 0.0)],
-        );
         // One state per fine cell, and a last one, always TEST, for the steps off the grid.
         let off_grid = self.fine_cols * self.fine_rows;
-        // ... and each step's fine cell (`off_grid` off the grid), in a loop that vectorises.
+        // Each step's fine cell (`off_grid` off the grid), and the displacement box D (holding the zero
+        // displacement, so standing steps are in it), in one pass in lanes of four so that it vectorises.
         step_cell.clear();
         step_cell.resize(n, 0);
         let step_cell = &mut step_cell[..n];
         let (fine_cols, fine_rows) = (self.fine_cols as f64, self.fine_rows as f64);
-        for i in 0..n {
+        const LANES: usize = 4;
+        let (mut d_lo, mut d_hi) = ([[0.0; LANES]; 2], [[0.0; LANES]; 2]);
+        let mut take = |i: usize, j: usize| {
             let (fx, fy) = (
                 (x0[i] - self.origin[0]) * self.inv_fine,
                 (y0[i] - self.origin[1]) * self.inv_fine,
@@ -479,7 +475,25 @@ impl WallIndex {
             } else {
                 off_grid as u32
             };
+            let (dx, dy) = (x1[i] - x0[i], y1[i] - y0[i]);
+            d_lo[0][j] = lesser(d_lo[0][j], dx);
+            d_hi[0][j] = greater(d_hi[0][j], dx);
+            d_lo[1][j] = lesser(d_lo[1][j], dy);
+            d_hi[1][j] = greater(d_hi[1][j], dy);
+        };
+        let whole = n - n % LANES;
+        for i in (0..whole).step_by(LANES) {
+            for j in 0..LANES {
+                take(i + j, j);
+            }
         }
+        for i in whole..n {
+            take(i, 0);
+        }
+        let (d_lo, d_hi) = (
+            d_lo.map(|l| l.into_iter().fold(0.0, lesser)),
+            d_hi.map(|h| h.into_iter().fold(0.0, greater)),
+        );
         // Padded for the rounding of the positions (1e-9 m).
         let (d_lo, d_hi) = (
             [d_lo[0] - PAD_M, d_lo[1] - PAD_M],
@@ -577,7 +591,7 @@ pub struct Particles {
     pub heading_cos: Vec<f64>,
     /// Sine of the heading offset.
     pub heading_sin: Vec<f64>,
-    /// Normalised weights.
+    /// Normalised weights: equal after every step, which ends resampled.
     pub weight: Vec<f64>,
     crossed: Vec<bool>,
     crossing: CrossingScratch,
@@ -835,17 +849,6 @@ impl Particles {
         // The weights are equal after every resampling; a step with no particle through a wall (or with every
         // one, which is held back) leaves them equal.
         let reweighted = blocked > 0 && !all_blocked;
-        if reweighted {
-            // §2.6: w = 1/(10000 N) through a wall, 1/N otherwise.
-            let (through_w, clear_w) = (s.wall_weight / n as f64, 1.0 / n as f64);
-            for (weight, &through) in self.weight.iter_mut().zip(&self.crossed) {
-                *weight *= if through { through_w } else { clear_w };
-            }
-            let inv_total = 1.0 / self.weight.iter().sum::<f64>();
-            for w in &mut self.weight {
-                *w *= inv_total;
-            }
-        }
         let target = if s.adaptive {
             kld_particle_count(self, s)
         } else {
@@ -853,7 +856,10 @@ impl Particles {
         };
         // Systematic resampling of equal weights to the same count keeps every particle once: skipped.
         if reweighted || target != n {
-            self.resample_systematic(target, rng);
+            // §2.6: w = 1/(10000 N) through a wall, 1/N otherwise. The prior weights are equal, so relative to a
+            // clear particle's, a blocked one weighs `wall_weight`; the resampling normalises by their sum.
+            let through_w = if reweighted { s.wall_weight } else { 1.0 };
+            self.resample_two_level(target, through_w, rng);
         }
         // Large clouds: the binned potentials (cost independent of N²); small ones: the neighbour search.
         let k = if self.len() > 2000 {
@@ -900,21 +906,28 @@ impl Particles {
         c.map(|v| v / n)
     }
 
-    /// Systematic (low-variance) resampling to `n` particles: one uniform draw, n evenly spaced pointers.
-    pub fn resample_systematic(&mut self, n: usize, rng: &mut impl Rng) {
-        let m_in = self.weight.len();
-        let du = 1.0 / n as f64;
+    /// Systematic (low-variance) resampling to `n` particles after a step: one uniform draw, n evenly spaced
+    /// pointers over the cumulative weights. The weights before the step are equal (every step ends resampled),
+    /// so each particle's weight relative to a clear one is `through_w` if its step crossed a wall, else 1: the
+    /// scan reads the crossing flags and needs no weight array.
+    fn resample_two_level(&mut self, n: usize, through_w: f64, rng: &mut impl Rng) {
+        let crossed = &self.crossed[..self.len()];
+        let m_in = crossed.len();
+        let blocked = crossed.iter().filter(|&&c| c).count();
+        let total = (m_in - blocked) as f64 + blocked as f64 * through_w;
+        let weight_of = |i: usize| if crossed[i] { through_w } else { 1.0 };
+        let du = total / n as f64;
         let u0: f64 = rng.random::<f64>() * du;
         // First the chosen index for each of the n pointers, then one gather per array (simple loops).
         let chosen = &mut self.chosen;
         chosen.clear();
-        let mut c = self.weight[0];
+        let mut c = weight_of(0);
         let mut i = 0;
         for m in 0..n {
             let u = u0 + m as f64 * du;
             while u > c && i + 1 < m_in {
                 i += 1;
-                c += self.weight[i];
+                c += weight_of(i);
             }
             chosen.push(i as u32);
         }
@@ -931,8 +944,10 @@ impl Particles {
             to.extend(chosen.iter().map(|&i| from[i as usize]));
             std::mem::swap(from, to);
         }
-        self.weight.clear();
-        self.weight.resize(n, 1.0 / n as f64);
+        if self.weight.len() != n {
+            self.weight.clear();
+            self.weight.resize(n, 1.0 / n as f64);
+        }
     }
 }
 
