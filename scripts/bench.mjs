@@ -53,54 +53,61 @@ console.log(`  vs the paper's ~3,000 samples/s: ${Math.round(N / full / 3000)}x`
 // Live: a simulated 10-minute walk (Type 1, 65 laps) streamed as the board sends it, fed to LiveSession in
 // 20 ms chunks at full speed. Latency per step = stream time from the end of its stance (the first swing sample)
 // to the chunk whose feed produced the step, plus that feed's compute time. Drawing adds at most one animation
-// frame (16.7 ms). Memory: the wasm heap after each minute of stream.
+// frame (16.7 ms). Two latencies: to the tentative step (`tentativeStep()`, shown as soon as the stance ends)
+// and to the final step (`drainSteps()`, after the detector's 0.1 s flicker hold). Memory: the wasm heap after
+// each minute of stream.
 {
   const { readFileSync } = await import('node:fs');
   const scene = readFileSync(new URL('../www/scenes/type1-gait-lab.json', import.meta.url), 'utf8');
   const bytes = footpath.simulatedCapture('type1-gait-lab.json', scene, 1, 65);
-  // The defaults hold a stance's end for min_swing_s (0.1 s) to reject flicker; the second run shortens that hold.
-  const quick = footpath.defaultSettings();
-  quick.stance.min_swing_s = 0.02;
-  for (const [label, settings] of [['default settings', null], ['stance.min_swing_s = 0.02 s', quick]]) {
-    const live = new footpath.LiveSession(settings, null);
-    const rate = 9151; // bytes a second on the wire at 200 Hz (docs/PROTOCOL.md)
-    const chunk = Math.round(rate * 0.02);
-    const steps = []; // [mid-stance time, stream time when out, compute ms]
-    const track = [];
-    const heap = [];
-    let last = 0;
-    let nextMinute = 60;
-    const { wasmExports } = await import('../tests/node/wasm-package.mjs');
-    const wasmMemory = () => wasmExports.memory.buffer.byteLength;
-    const t0 = performance.now();
-    for (let at = 0; at < bytes.length; at += chunk) {
-      const c0 = performance.now();
-      live.feed(bytes.subarray(at, at + chunk));
-      const s = live.drainSensors();
-      const t = live.drainTrack();
-      const st = live.drainSteps();
-      const ms = performance.now() - c0;
-      if (s.length) last = s[s.length - 5];
-      for (let i = 0; i < t.length; i += 5) track.push(t[i], t[i + 4]);
-      for (let k = 0; k < st.length; k += 8) steps.push([st[k + 1], last, ms]);
-      if (last >= nextMinute) { heap.push([nextMinute / 60, wasmMemory()]); nextMinute += 60; }
+  const live = new footpath.LiveSession(null, null);
+  const rate = 9151; // bytes a second on the wire at 200 Hz (docs/PROTOCOL.md)
+  const chunk = Math.round(rate * 0.02);
+  const steps = []; // [mid-stance time, stream time when final, stream time when first tentative, compute ms]
+  const tentative = new Map(); // the step's 8 values joined -> [stream time first seen, compute ms]
+  const track = [];
+  const heap = [];
+  let last = 0;
+  let nextMinute = 60;
+  const { wasmExports } = await import('../tests/node/wasm-package.mjs');
+  const wasmMemory = () => wasmExports.memory.buffer.byteLength;
+  const t0 = performance.now();
+  for (let at = 0; at < bytes.length; at += chunk) {
+    const c0 = performance.now();
+    live.feed(bytes.subarray(at, at + chunk));
+    const s = live.drainSensors();
+    const t = live.drainTrack();
+    const st = live.drainSteps();
+    const tent = live.tentativeStep();
+    const ms = performance.now() - c0;
+    if (s.length) last = s[s.length - 5];
+    for (let i = 0; i < t.length; i += 5) track.push(t[i], t[i + 4]);
+    if (tent.length && !tentative.has(tent.join())) tentative.set(tent.join(), [last, ms]);
+    for (let k = 0; k < st.length; k += 8) {
+      const seen = tentative.get(st.subarray(k, k + 8).join());
+      steps.push([st[k + 1], last, ms, seen]);
     }
-    const wall = (performance.now() - t0) / 1000;
-    // End of each step's stance: the first tracked sample after mid-stance that is not stance.
-    const lat = [];
-    let j = 0;
-    for (const [mid, out, ms] of steps) {
-      while (j < track.length && !(track[j] > mid && track[j + 1] === 0)) j += 2;
-      if (j >= track.length) break;
-      lat.push((out - track[j]) * 1000 + ms);
-    }
-    lat.sort((a, b) => a - b);
-    const q = (p) => lat[Math.min(lat.length - 1, Math.floor(p * lat.length))];
-    const stats = live.stats();
-    console.log(`live stream, ${(bytes.length / 1e6).toFixed(1)} MB = ${(stats.duration_s / 60).toFixed(1)} min at 200 Hz, fed in ${chunk}-byte chunks at full speed, ${label}:`);
-    console.log(`  processed in ${wall.toFixed(2)} s (${(stats.duration_s / wall).toFixed(0)}x real time); ${stats.decoder.crc_errors} CRC errors, ${stats.decoder.lost_imu_frames} lost`);
-    console.log(`  latency end of stance -> step out (+ <= 16.7 ms to draw), ${lat.length} steps: median ${q(0.5).toFixed(1)} ms, p99 ${q(0.99).toFixed(1)} ms; target p99 < 50 ms`);
-    console.log(`  wasm memory by minute (MB): ${heap.map(([m, b]) => `${m}: ${(b / 1e6).toFixed(1)}`).join(', ')}`);
-    live.free();
+    if (last >= nextMinute) { heap.push([nextMinute / 60, wasmMemory()]); nextMinute += 60; }
   }
+  const wall = (performance.now() - t0) / 1000;
+  // End of each step's stance: the first tracked sample after mid-stance that is not stance.
+  const [latFinal, latTentative] = [[], []];
+  let j = 0;
+  let early = 0;
+  for (const [mid, out, ms, seen] of steps) {
+    while (j < track.length && !(track[j] > mid && track[j + 1] === 0)) j += 2;
+    if (j >= track.length) break;
+    latFinal.push((out - track[j]) * 1000 + ms);
+    // A step never shown tentatively counts at its final time.
+    if (seen) early++;
+    latTentative.push(seen ? (seen[0] - track[j]) * 1000 + seen[1] : (out - track[j]) * 1000 + ms);
+  }
+  const q = (lat, p) => { const s = [...lat].sort((a, b) => a - b); return s[Math.min(s.length - 1, Math.floor(p * s.length))]; };
+  const stats = live.stats();
+  console.log(`live stream, ${(bytes.length / 1e6).toFixed(1)} MB = ${(stats.duration_s / 60).toFixed(1)} min at 200 Hz, fed in ${chunk}-byte chunks at full speed, default settings:`);
+  console.log(`  processed in ${wall.toFixed(2)} s (${(stats.duration_s / wall).toFixed(0)}x real time); ${stats.decoder.crc_errors} CRC errors, ${stats.decoder.lost_imu_frames} lost`);
+  console.log(`  latency end of stance -> tentative step out (+ <= 16.7 ms to draw), ${latTentative.length} steps (${early} shown tentatively first, ${tentative.size - early} tentative steps withdrawn): median ${q(latTentative, 0.5).toFixed(1)} ms, p99 ${q(latTentative, 0.99).toFixed(1)} ms; target p99 < 50 ms`);
+  console.log(`  latency end of stance -> final step out, after the 0.1 s flicker hold: median ${q(latFinal, 0.5).toFixed(1)} ms, p99 ${q(latFinal, 0.99).toFixed(1)} ms`);
+  console.log(`  wasm memory by minute (MB): ${heap.map(([m, b]) => `${m}: ${(b / 1e6).toFixed(1)}`).join(', ')}`);
+  live.free();
 }

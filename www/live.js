@@ -14,6 +14,9 @@ let capture = [];       // raw bytes received, for the capture download
 let sensors = [];       // [t, |a|, |ω|, toe, heel]
 let track = [];         // [t, x, y, z, stance]
 let stepsXy = [];       // finalised steps, [x, y] in mm
+let tentativeXy = null; // the step of a stance that has just ended, before the flicker hold confirms it, m
+let tentativeKey = '';  // that step's values, to count each tentative step once
+let tentativeShown = 0; // tentative steps shown so far
 let paused = false;
 let port = null;
 let reader = null;
@@ -33,6 +36,9 @@ async function newSession() {
   sensors = [];
   track = [];
   stepsXy = [];
+  tentativeXy = null;
+  tentativeKey = '';
+  tentativeShown = 0;
   $('live-download-capture').disabled = true;
   $('live-download-recording').disabled = true;
 }
@@ -115,7 +121,15 @@ function feed(bytes) {
   for (let i = 0; i < t.length; i += 5) track.push([t[i], t[i + 1], t[i + 2], t[i + 3], t[i + 4]]);
   const st = session.drainSteps();
   for (let k = 0; k < st.length; k += 8) stepsXy.push([Math.round(st[k + 2] * 1000), Math.round(st[k + 3] * 1000)]);
-  $('live-track').dataset.steps = JSON.stringify(stepsXy);
+  // A stance that has just ended gives its step at once, drawn as tentative: the detector holds the step back
+  // 0.1 s in case the swing is flicker, then it drains unchanged (or the stance goes on and it is withdrawn).
+  const tent = session.tentativeStep();
+  tentativeXy = tent.length ? [tent[2], tent[3]] : null;
+  if (tent.length && tent.join() !== tentativeKey) tentativeShown++;
+  tentativeKey = tent.length ? tent.join() : '';
+  const trackEl = $('live-track');
+  trackEl.dataset.steps = JSON.stringify(stepsXy);
+  trackEl.dataset.tentativeShown = String(tentativeShown);
   // Keep the plots' window; the recording keeps everything.
   const cut = (rows) => { const t0 = (rows.at(-1)?.[0] ?? 0) - WINDOW_S; let k = 0; while (k < rows.length && rows[k][0] < t0) k++; return k; };
   sensors.splice(0, cut(sensors));
@@ -129,7 +143,7 @@ function showStats() {
   const d = st.decoder;
   const rate = sensors.length > 1 ? (sensors.length - 1) / (sensors.at(-1)[0] - sensors[0][0]) : 0;
   const hello = st.hello ? `board ${st.hello.board_id}, firmware ${st.hello.firmware.join('.')}, ${st.hello.imu_rate_hz} Hz announced` : 'waiting for the board\u2019s hello';
-  $('live-stats').textContent = `${hello} · ${rate.toFixed(1)} Hz measured · ${st.samples} samples (${st.duration_s.toFixed(1)} s) · ${stepsXy.length} step${stepsXy.length === 1 ? "" : "s"} · `
+  $('live-stats').textContent = `${hello} · ${rate.toFixed(1)} Hz measured · ${st.samples} samples (${st.duration_s.toFixed(1)} s) · ${stepsXy.length} step${stepsXy.length === 1 ? "" : "s"}${tentativeXy ? ' (+1 tentative)' : ''} · `
     + `${d.lost_imu_frames} lost frames · ${d.crc_errors} CRC errors · ${d.bad_frames} bad frames`
     + (st.tracking_error ? ` · tracking stopped: ${st.tracking_error}` : '');
 }
@@ -172,6 +186,13 @@ function drawTrack() {
   ctx.strokeStyle = css('--path'); ctx.lineWidth = 2; ctx.beginPath();
   track.forEach((r, i) => (i === 0 ? ctx.moveTo(px(r[1]), py(r[2])) : ctx.lineTo(px(r[1]), py(r[2]))));
   ctx.stroke();
+  // Steps: dots; the tentative one (its stance has just ended): a ring.
+  ctx.fillStyle = css('--path');
+  for (const [x, y] of stepsXy) { ctx.beginPath(); ctx.arc(px(x / 1000), py(y / 1000), 3, 0, 2 * Math.PI); ctx.fill(); }
+  if (tentativeXy) {
+    ctx.strokeStyle = css('--path'); ctx.lineWidth = 2;
+    ctx.beginPath(); ctx.arc(px(tentativeXy[0]), py(tentativeXy[1]), 5, 0, 2 * Math.PI); ctx.stroke();
+  }
   ctx.fillStyle = css('--start'); ctx.beginPath(); ctx.arc(px(track[0][1]), py(track[0][2]), 6, 0, 2 * Math.PI); ctx.fill();
   const last = track.at(-1);
   ctx.fillStyle = css('--end'); ctx.beginPath(); ctx.arc(px(last[1]), py(last[2]), 6, 0, 2 * Math.PI); ctx.fill();

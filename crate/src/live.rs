@@ -124,6 +124,13 @@ impl LiveSession {
         std::mem::take(&mut self.steps)
     }
 
+    /// The step of a stance that has just ended, before the detector's flicker hold confirms it
+    /// ([`Tracker::tentative_step`]); `None` when there is none. Draw it as tentative: it becomes final
+    /// unchanged, or is withdrawn.
+    pub fn tentative_step(&self) -> Option<Step> {
+        self.tracker.as_ref()?.tentative_step()
+    }
+
     /// Decoder counters.
     pub fn stats(&self) -> &DecoderStats {
         &self.decoder.stats

@@ -605,38 +605,92 @@ impl Tracker {
         let Some(f) = self.filter.as_mut() else {
             return;
         };
-        // The stance samples since the last ZUPT still carry theirs.
-        if self.zupt_pending > 0 {
-            let report = f.ekf.zupt_for(&mut f.nav, self.zupt_pending);
-            self.zupt_pending = 0;
-            self.nis_sum += report.nis;
+        let closed = close_stance(
+            f,
+            self.zupt_pending,
+            self.last_step.as_ref(),
+            (first, last),
+            &self.stance_times_s,
+            self.prev_time_s.unwrap_or(0.0),
+        );
+        self.zupt_pending = 0;
+        if let Some(nis) = closed.zupt_nis {
+            self.nis_sum += nis;
             self.diagnostics.zupt_updates += 1;
         }
-        let mut hdr_applied = false;
-        if let Some(prev) = &self.last_step {
-            if f.ekf.hdr(&mut f.nav, prev.heading_rad).is_some() {
-                hdr_applied = true;
-                self.diagnostics.hdr_updates += 1;
-            }
-        }
-        let pos = f.nav.pos_in_nav_m;
-        let heading = f.nav.yaw_rad();
-        let (length_m, heading_change_rad, number) = match &self.last_step {
-            Some(p) => (
-                ((pos.x - p.pos_in_nav_m[0]).powi(2) + (pos.y - p.pos_in_nav_m[1]).powi(2)).sqrt(),
-                wrap_angle(heading - p.heading_rad),
-                p.number + 1,
-            ),
-            None => ((pos.x.powi(2) + pos.y.powi(2)).sqrt(), 0.0, 0),
-        };
-        let mid = (first + last) / 2;
-        let time_s = self
-            .stance_times_s
-            .get(mid - first)
-            .copied()
-            .unwrap_or(self.prev_time_s.unwrap_or(0.0));
+        self.diagnostics.hdr_updates += usize::from(closed.step.hdr_applied);
         self.stance_times_s.clear();
-        let step = Step {
+        let step = closed.step;
+        self.last_step = Some(step);
+        self.out_steps.push(step);
+        if let (Some((aiding, _)), Some(t)) = (self.ranging.as_mut(), self.prev_time_s) {
+            aiding.stance_ended(t, step.pos_in_nav_m[2], step.heading_rad);
+        }
+    }
+
+    /// The step the current stance gives if the swing that has just begun lasts: a tentative step, for a live
+    /// display that cannot wait out the detector's `stance.min_swing_s` hold (the hold rejects flicker, a
+    /// swing that short inside a stance). `None` unless a stance has ended provisionally. If the swing lasts,
+    /// the step drained later is identical to this one; if it was flicker, the stance goes on and this step is
+    /// withdrawn (the next call gives `None`, or a later step). Costs one copy of the filter state.
+    pub fn tentative_step(&self) -> Option<Step> {
+        let first = self.stance_first?;
+        if !self.detector.stance_end_held() {
+            return None;
+        }
+        let mut f = self.filter.clone()?;
+        // The held swing starts at the first sample not yet processed.
+        let last = self.pending_start.checked_sub(1)?;
+        let closed = close_stance(
+            &mut f,
+            self.zupt_pending,
+            self.last_step.as_ref(),
+            (first, last),
+            &self.stance_times_s,
+            self.prev_time_s.unwrap_or(0.0),
+        );
+        Some(closed.step)
+    }
+}
+
+/// What closing a stance did.
+struct ClosedStance {
+    step: Step,
+    /// NIS of the stance's last ZUPT, if one was still due.
+    zupt_nis: Option<f64>,
+}
+
+/// Close the stance of samples `first..=last` on filter `f`: the ZUPT still due for the last `zupt_pending`
+/// stance samples, HDR (Eq. 7) against the previous step, then the step event at mid-stance.
+/// `stance_times_s` holds the stance's sample times; `fallback_time_s` stands in if they are missing.
+fn close_stance(
+    f: &mut Filter,
+    zupt_pending: usize,
+    previous: Option<&Step>,
+    (first, last): (usize, usize),
+    stance_times_s: &[f64],
+    fallback_time_s: f64,
+) -> ClosedStance {
+    // The stance samples since the last ZUPT still carry theirs.
+    let zupt_nis = (zupt_pending > 0).then(|| f.ekf.zupt_for(&mut f.nav, zupt_pending).nis);
+    let hdr_applied = previous.is_some_and(|p| f.ekf.hdr(&mut f.nav, p.heading_rad).is_some());
+    let pos = f.nav.pos_in_nav_m;
+    let heading = f.nav.yaw_rad();
+    let (length_m, heading_change_rad, number) = match previous {
+        Some(p) => (
+            ((pos.x - p.pos_in_nav_m[0]).powi(2) + (pos.y - p.pos_in_nav_m[1]).powi(2)).sqrt(),
+            wrap_angle(heading - p.heading_rad),
+            p.number + 1,
+        ),
+        None => ((pos.x.powi(2) + pos.y.powi(2)).sqrt(), 0.0, 0),
+    };
+    let mid = (first + last) / 2;
+    let time_s = stance_times_s
+        .get(mid - first)
+        .copied()
+        .unwrap_or(fallback_time_s);
+    ClosedStance {
+        step: Step {
             number,
             index: mid,
             stance_first: first,
@@ -647,12 +701,8 @@ impl Tracker {
             length_m,
             heading_change_rad,
             hdr_applied,
-        };
-        self.last_step = Some(step);
-        self.out_steps.push(step);
-        if let (Some((aiding, _)), Some(t)) = (self.ranging.as_mut(), self.prev_time_s) {
-            aiding.stance_ended(t, pos.z, heading);
-        }
+        },
+        zupt_nis,
     }
 }
 

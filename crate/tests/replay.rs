@@ -83,6 +83,69 @@ fn streaming_in_odd_chunks_equals_batch() {
     assert_eq!(steps, batch.steps);
 }
 
+/// Live displays show a tentative step as soon as a stance ends, before the detector's flicker hold
+/// (`stance.min_swing_s`) confirms it. Each final step must first appear as a tentative step equal to it, a hold
+/// earlier; the demo walk has flicker, so some tentative steps must also be withdrawn.
+#[test]
+fn tentative_steps_come_a_hold_early_and_equal_the_final_steps() {
+    let s = demo();
+    let settings = TrackerSettings::default();
+    let rate_hz = 1.0 / footpath::recording::median_dt_s(&s.time_s);
+    let hold = (settings.stance.min_swing_s * rate_hz).round() as usize;
+    let mut tracker = Tracker::new(&settings, rate_hz).unwrap();
+    // (push count when first seen, step) for each distinct tentative step; (push count, step) for final ones.
+    let (mut tentative, mut finals) = (Vec::new(), Vec::new());
+    for k in 0..s.time_s.len() {
+        tracker
+            .push(
+                s.time_s[k],
+                s.accel_in_body_mps2[k],
+                s.gyro_in_body_radps[k],
+                None,
+            )
+            .unwrap();
+        finals.extend(tracker.drain_steps().into_iter().map(|st| (k, st)));
+        if let Some(t) = tracker.tentative_step() {
+            if tentative.last().is_none_or(|(_, last)| *last != t) {
+                tentative.push((k, t));
+            }
+        }
+    }
+    tracker.finish();
+    let batch = track(&s, None, &settings).unwrap();
+    // The walk ends standing: the last stance closes at the end of the data, with no swing and no tentative step.
+    assert_eq!(
+        finals.len() + tracker.drain_steps().len(),
+        batch.steps.len()
+    );
+    let mut withdrawn = tentative.len();
+    for (k_final, step) in &finals {
+        let (k_seen, _) = tentative
+            .iter()
+            .find(|(_, t)| t == step)
+            .unwrap_or_else(|| panic!("step {} was never shown tentatively", step.number));
+        withdrawn -= 1;
+        assert!(
+            k_final - k_seen + 1 >= hold,
+            "step {}: tentative at sample {k_seen}, final at {k_final}, hold {hold}",
+            step.number
+        );
+    }
+    eprintln!(
+        "{} final steps, {} tentative, {withdrawn} withdrawn; hold {hold} samples",
+        finals.len(),
+        tentative.len()
+    );
+    assert!(
+        withdrawn > 0,
+        "the demo's flicker should withdraw some tentative steps"
+    );
+    // A withdrawn tentative step was a stance that went on: a final step with the same start exists.
+    for (_, t) in &tentative {
+        assert!(batch.steps.iter().any(|b| b.stance_first == t.stance_first));
+    }
+}
+
 #[test]
 fn bad_samples_and_settings_are_errors_not_panics() {
     let mut s = demo();

@@ -97,6 +97,9 @@ test('Web Serial: 250,000 baud, a large buffer, an unplug and replug mid-stream,
   assert.match(live, / 0 lost frames · 0 CRC errors · 0 bad frames/);
   assert.equal(await page.textContent('#live-connect'), 'Disconnect');
   const liveSteps = JSON.parse(await page.getAttribute('#live-track', 'data-steps'));
+  // Each step was drawn tentatively (a ring) as soon as its stance ended, before the flicker hold confirmed it.
+  const tentativeShown = Number(await page.getAttribute('#live-track', 'data-tentative-shown'));
+  assert.ok(tentativeShown >= liveSteps.length, `${tentativeShown} tentative steps shown for ${liveSteps.length} final ones`);
   // The same capture in file mode: the same steps (the live ones are those finalised so far), the same counters.
   await page.setInputFiles('#file-input', CAPTURE);
   await page.waitForFunction(() => /synthetic-capture/.test(document.getElementById('status').textContent), null, { timeout: 20000 });

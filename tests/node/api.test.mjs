@@ -60,6 +60,33 @@ test('streaming in chunks gives the batch result', () => {
   assert.deepEqual(streamed, batch.positionsM());
 });
 
+test('the streaming API shows each step tentatively before it drains, with the same values', () => {
+  const rec = footpath.importCsv('short_walk.csv', demoBytes(), null);
+  const batch = rec.track(null, undefined);
+  const [time, accel, gyro] = [rec.timeS(), rec.accelMps2(0), rec.gyroRadps(0)];
+  const stream = new footpath.StreamTracker(null, 1 / 0.0025);
+  const seen = new Set();
+  const drained = [];
+  // 10 ms chunks at 400 Hz, as a live feed delivers them.
+  for (let i = 0; i < time.length; i += 4) {
+    const j = Math.min(time.length, i + 4);
+    stream.push(time.subarray(i, j), accel.subarray(3 * i, 3 * j), gyro.subarray(3 * i, 3 * j));
+    const d = stream.drainSteps();
+    for (let k = 0; k < d.length; k += 8) drained.push(Array.from(d.subarray(k, k + 8)));
+    const t = stream.tentativeStep();
+    assert.ok(t.length === 0 || t.length === 8);
+    if (t.length) seen.add(Array.from(t).join());
+  }
+  stream.finish();
+  const d = stream.drainSteps();
+  for (let k = 0; k < d.length; k += 8) drained.push(Array.from(d.subarray(k, k + 8)));
+  assert.equal(drained.length * 8, batch.steps().length);
+  // Every step that ended with a swing was shown first; the last stance closes at the end of the data.
+  const early = drained.filter((s) => seen.has(s.join())).length;
+  assert.ok(early >= drained.length - 1, `${early} of ${drained.length} steps shown tentatively`);
+  assert.ok(seen.size > early, 'the demo walk has flicker: some tentative steps are withdrawn');
+});
+
 test('bad input throws a JS Error whose message names the place', () => {
   const header = 'Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g)';
   const bad = new TextEncoder().encode(`${header}\n0,1,2,3,0,0,1\n-1,1,2,3,0,0,1\n`);

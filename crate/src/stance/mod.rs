@@ -316,6 +316,14 @@ impl StanceDetector {
         self.ready.pop_front()
     }
 
+    /// A stance has ended, but only provisionally: a swing has begun after it and is still shorter than
+    /// `min_swing_s`, so the swing's decisions are held back (a swing that short inside a stance is flicker and
+    /// is filled). Every decision before the swing has been taken by [`StanceDetector::pop`].
+    pub fn stance_end_held(&self) -> bool {
+        let swing = &self.short_swing;
+        swing.other_seen && !swing.confirmed && !swing.held.is_empty() && self.ready.is_empty()
+    }
+
     fn paper_decision(&self, index: usize, s: &DetectorInput) -> StanceDecision {
         let st = &self.settings;
         let a = norm(s.accel_in_body_mps2);

@@ -378,6 +378,13 @@ impl LiveSession {
     pub fn drain_steps(&mut self) -> Float64Array {
         steps_flat(&self.inner.drain_steps())
     }
+    /// The step of a stance that has just ended, before the detector's flicker hold (`stance.min_swing_s`)
+    /// confirms it: 8 values as one row of `drainSteps`, or none. It later comes out of `drainSteps` unchanged,
+    /// or is withdrawn (the stance went on).
+    #[wasm_bindgen(js_name = tentativeStep)]
+    pub fn tentative_step(&self) -> Float64Array {
+        steps_flat(self.inner.tentative_step().as_slice())
+    }
     /// Counters `{bytes, frames, crc_errors, bad_frames, lost_imu_frames, ...}`, the hello (or null), the
     /// samples recorded and the tracking error (or null).
     pub fn stats(&self) -> Result<JsValue, JsError> {

@@ -437,4 +437,10 @@ impl StreamTracker {
     pub fn drain_steps(&mut self) -> Float64Array {
         steps_flat(&self.inner.drain_steps())
     }
+    /// The step of a stance that has just ended, before the detector's flicker hold confirms it: one row as
+    /// [`RawTrajectory::steps`], or empty. It later drains unchanged, or is withdrawn (the stance went on).
+    #[wasm_bindgen(js_name = tentativeStep)]
+    pub fn tentative_step(&self) -> Float64Array {
+        steps_flat(self.inner.tentative_step().as_slice())
+    }
 }
