@@ -186,16 +186,17 @@ function drawTrack() {
   ctx.strokeStyle = css('--path'); ctx.lineWidth = 2; ctx.beginPath();
   track.forEach((r, i) => (i === 0 ? ctx.moveTo(px(r[1]), py(r[2])) : ctx.lineTo(px(r[1]), py(r[2]))));
   ctx.stroke();
-  // Steps: dots; the tentative one (its stance has just ended): a ring.
+  // Steps: dots.
   ctx.fillStyle = css('--path');
   for (const [x, y] of stepsXy) { ctx.beginPath(); ctx.arc(px(x / 1000), py(y / 1000), 3, 0, 2 * Math.PI); ctx.fill(); }
-  if (tentativeXy) {
-    ctx.strokeStyle = css('--path'); ctx.lineWidth = 2;
-    ctx.beginPath(); ctx.arc(px(tentativeXy[0]), py(tentativeXy[1]), 5, 0, 2 * Math.PI); ctx.stroke();
-  }
   ctx.fillStyle = css('--start'); ctx.beginPath(); ctx.arc(px(track[0][1]), py(track[0][2]), 6, 0, 2 * Math.PI); ctx.fill();
   const last = track.at(-1);
   ctx.fillStyle = css('--end'); ctx.beginPath(); ctx.arc(px(last[1]), py(last[2]), 6, 0, 2 * Math.PI); ctx.fill();
+  // The tentative step (its stance has just ended, so it lies at the path's end): a ring around it.
+  if (tentativeXy) {
+    ctx.strokeStyle = css('--path'); ctx.lineWidth = 2;
+    ctx.beginPath(); ctx.arc(px(tentativeXy[0]), py(tentativeXy[1]), 10, 0, 2 * Math.PI); ctx.stroke();
+  }
   ctx.fillStyle = css('--muted'); ctx.font = '12px system-ui';
   ctx.fillText(`${span.toFixed(1)} m across`, 8, c.height - 8);
 }
