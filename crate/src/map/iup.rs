@@ -166,8 +166,8 @@ pub fn run_iup(
         if keep_particles {
             run.particle_counts.push(cloud.len() as u32);
             for (x, y) in cloud.x_m.iter().zip(&cloud.y_m) {
-                run.particles_xy_m.push(*x as f32);
-                run.particles_xy_m.push(*y as f32);
+                run.particles_xy_m.push(*x);
+                run.particles_xy_m.push(*y);
             }
         }
     };
@@ -187,11 +187,12 @@ pub fn run_iup(
         if moved_around_wall {
             let e = outcome.estimate_m;
             let mut order: Vec<usize> = (0..cloud.len()).collect();
-            let d2 = |i: usize| (cloud.x_m[i] - e[0]).powi(2) + (cloud.y_m[i] - e[1]).powi(2);
+            let xy = |i: usize| [f64::from(cloud.x_m[i]), f64::from(cloud.y_m[i])];
+            let d2 = |i: usize| (xy(i)[0] - e[0]).powi(2) + (xy(i)[1] - e[1]).powi(2);
             order.sort_by(|&a, &b| d2(a).total_cmp(&d2(b)));
             outcome.estimate_m = order
                 .into_iter()
-                .map(|i| [cloud.x_m[i], cloud.y_m[i]])
+                .map(xy)
                 .find(|&p| !walls.crosses(prev, p))
                 .unwrap_or(prev);
         }
@@ -325,8 +326,9 @@ mod tests {
         };
         let run = run_iup(&walk(&pts), &FloorPlan::default(), &start, &s, 1, false).unwrap();
         let last = run.trajectory.steps[2].pos_in_nav_m;
+        // The particles hold single-precision positions (spacing 0.5 µm at 4 m).
         assert!(
-            (last[0] - 2.0).abs() < 1e-9 && (last[1] - 4.4).abs() < 1e-9,
+            (last[0] - 2.0).abs() < 1e-6 && (last[1] - 4.4).abs() < 1e-6,
             "{last:?}"
         );
         // The transform reported puts the input's last step where the run has it.
@@ -334,11 +336,11 @@ mod tests {
         assert!((m.yaw_rad - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         let (sn, cs) = m.yaw_rad.sin_cos();
         let (x, y) = (1.4 - m.pivot_m[0], -m.pivot_m[1]);
-        assert!((cs * x - sn * y + m.to_m[0] - last[0]).abs() < 1e-9);
-        assert!((sn * x + cs * y + m.to_m[1] - last[1]).abs() < 1e-9);
+        assert!((cs * x - sn * y + m.to_m[0] - last[0]).abs() < 1e-6);
+        assert!((sn * x + cs * y + m.to_m[1] - last[1]).abs() < 1e-6);
         let summary = run.summary();
         assert_eq!((summary.steps, summary.all_blocked_steps), (2, 0));
-        assert!((summary.distance_m - 1.4).abs() < 1e-9, "{summary:?}");
+        assert!((summary.distance_m - 1.4).abs() < 1e-6, "{summary:?}");
         let lost = StartPose {
             heading_deg: f64::NAN,
             ..start.clone()

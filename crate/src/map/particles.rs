@@ -185,46 +185,33 @@ fn greater(a: f64, b: f64) -> f64 {
     }
 }
 
-/// Least and greatest value, (+∞, −∞) for none. See [`min_max_of_difference`].
-fn min_max(v: &[f64]) -> (f64, f64) {
-    min_max_of_difference(&[], v)
-}
-
-/// Least and greatest of `b[i] − a[i]` (of `b[i]` when `a` is empty), in eight independent lanes so that the
-/// loop vectorises: a plain min/max reduction does not, without fast-math. (+∞, −∞) for no values.
-fn min_max_of_difference(a: &[f64], b: &[f64]) -> (f64, f64) {
+/// Least and greatest value, (+∞, −∞) for none, in eight independent lanes so that the loop vectorises: a
+/// plain min/max reduction does not, without fast-math.
+fn min_max<T: Copy + Into<f64>>(v: &[T]) -> (f64, f64) {
     const LANES: usize = 8;
     let (mut lo, mut hi) = ([f64::INFINITY; LANES], [f64::NEG_INFINITY; LANES]);
     let mut take = |j: usize, v: f64| {
         lo[j] = lesser(lo[j], v);
         hi[j] = greater(hi[j], v);
     };
-    if a.is_empty() {
-        let mut chunks = b.chunks_exact(LANES);
-        for c in &mut chunks {
-            for (j, &v) in c.iter().enumerate() {
-                take(j, v);
-            }
+    let mut chunks = v.chunks_exact(LANES);
+    for c in &mut chunks {
+        for (j, &v) in c.iter().enumerate() {
+            take(j, v.into());
         }
-        for &v in chunks.remainder() {
-            take(0, v);
-        }
-    } else {
-        let b = &b[..a.len()];
-        let (mut ca, mut cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
-        for (c, d) in (&mut ca).zip(&mut cb) {
-            for j in 0..LANES {
-                take(j, d[j] - c[j]);
-            }
-        }
-        for (&u, &v) in ca.remainder().iter().zip(cb.remainder()) {
-            take(0, v - u);
-        }
+    }
+    for &v in chunks.remainder() {
+        take(0, v.into());
     }
     (
         lo.into_iter().fold(f64::INFINITY, lesser),
         hi.into_iter().fold(f64::NEG_INFINITY, greater),
     )
+}
+
+/// The values in double precision.
+fn to_f64<T: Copy + Into<f64>>(v: &[T]) -> Vec<f64> {
+    v.iter().map(|&x| x.into()).collect()
 }
 
 /// Exact test: do segments ab and cd intersect (touching counts)?
@@ -434,10 +421,10 @@ impl WallIndex {
     /// (on first use, for this call), and its particles need no test. A cell is safe when no near wall's
     /// bounding box meets the cell swept by D; a wall that met such a step would meet that box, since the box
     /// holds the step's two ends and is convex. `scratch` is reused between calls.
-    pub fn crosses_each(
+    pub fn crosses_each<T: Copy + Into<f64>>(
         &self,
-        (x0, y0): (&[f64], &[f64]),
-        (x1, y1): (&[f64], &[f64]),
+        (x0, y0): (&[T], &[T]),
+        (x1, y1): (&[T], &[T]),
         crossed: &mut Vec<bool>,
         scratch: &mut CrossingScratch,
     ) -> usize {
@@ -465,9 +452,10 @@ impl WallIndex {
         const LANES: usize = 4;
         let (mut d_lo, mut d_hi) = ([[0.0; LANES]; 2], [[0.0; LANES]; 2]);
         let mut take = |i: usize, j: usize| {
+            let (x0, y0, x1, y1) = (x0[i].into(), y0[i].into(), x1[i].into(), y1[i].into());
             let (fx, fy) = (
-                (x0[i] - self.origin[0]) * self.inv_fine,
-                (y0[i] - self.origin[1]) * self.inv_fine,
+                (x0 - self.origin[0]) * self.inv_fine,
+                (y0 - self.origin[1]) * self.inv_fine,
             );
             let on_grid = fx >= 0.0 && fy >= 0.0 && fx < fine_cols && fy < fine_rows;
             step_cell[i] = if on_grid {
@@ -475,7 +463,7 @@ impl WallIndex {
             } else {
                 off_grid as u32
             };
-            let (dx, dy) = (x1[i] - x0[i], y1[i] - y0[i]);
+            let (dx, dy) = (x1 - x0, y1 - y0);
             d_lo[0][j] = lesser(d_lo[0][j], dx);
             d_hi[0][j] = greater(d_hi[0][j], dx);
             d_lo[1][j] = lesser(d_lo[1][j], dy);
@@ -523,7 +511,7 @@ impl WallIndex {
         for &i in to_test.iter() {
             let i = i as usize;
             let k = step_cell[i] as usize;
-            let (a, b) = ([x0[i], y0[i]], [x1[i], y1[i]]);
+            let (a, b) = ([x0[i].into(), y0[i].into()], [x1[i].into(), y1[i].into()]);
             let through = if cell_state[k] == ONE_WALL {
                 // The only wall such a step can meet.
                 let (lo, hi) = (
@@ -582,22 +570,25 @@ impl WallIndex {
 /// have a direction (standing, shuffling).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Particles {
-    /// Positions x, m (map frame).
-    pub x_m: Vec<f64>,
+    /// Positions x, m (map frame). Single precision, as are the headings: four particles to a wasm SIMD
+    /// operation instead of two, and half the memory traffic. Its spacing is 4 µm at 50 m from the origin (0.1 mm
+    /// at 1 km); the wall tests and the clustering work in double precision on these values, so they are exact
+    /// for the positions held.
+    pub x_m: Vec<f32>,
     /// Positions y, m.
-    pub y_m: Vec<f64>,
+    pub y_m: Vec<f32>,
     /// Heading offset of each particle from the IMU heading, as its cosine (kept as cos and sin, so a step
     /// costs no trigonometry; [`Particles::heading_offset_rad`] gives the angle).
-    pub heading_cos: Vec<f64>,
+    pub heading_cos: Vec<f32>,
     /// Sine of the heading offset.
-    pub heading_sin: Vec<f64>,
+    pub heading_sin: Vec<f32>,
     /// Normalised weights: equal after every step, which ends resampled.
     pub weight: Vec<f64>,
     crossed: Vec<bool>,
     crossing: CrossingScratch,
     /// Scratch of the resampling: the particle each pointer chose.
     chosen: Vec<u32>,
-    scratch: [Vec<f64>; 4],
+    scratch: [Vec<f32>; 4],
     bins: BinBuffers,
 }
 
@@ -622,21 +613,22 @@ fn hash32(mut x: u32) -> u32 {
 /// the generator, cost five times as much in wasm). Its values lie on a lattice of 1/148 sigma and its tails
 /// stop at ±3.45 sigma, which only trims the rarest particle moves.
 #[inline(always)]
-pub fn counter_normal(key: u32, k: u32) -> f64 {
+pub fn counter_normal(key: u32, k: u32) -> f32 {
     const PHI: u32 = 0x9e37_79b9; // 2³² / golden ratio, odd
     let h = hash32(k.wrapping_mul(PHI).wrapping_add(key));
     let sum = (h & 0xff) + ((h >> 8) & 0xff) + ((h >> 16) & 0xff) + (h >> 24);
     // Each byte: mean 127.5, variance (256² − 1)/12; four of them: variance (256² − 1)/3.
-    const MEAN: f64 = 4.0 * 127.5;
-    const INV_STD: f64 = 1.0 / 147.800_541_270_998; // 1 / sqrt((256² − 1) / 3)
-    (sum as f64 - MEAN) * INV_STD
+    // The sum is an integer below 2²⁴, so it converts to f32 exactly.
+    const MEAN: f32 = 4.0 * 127.5;
+    const INV_STD: f32 = 1.0 / 147.800_54; // 1 / sqrt((256² − 1) / 3)
+    (sum as f32 - MEAN) * INV_STD
 }
 
 /// Turn the unit vector (c, s) by the small angle `a`, rad: (c, s) ← R(a)(c, s). For |a| < 0.5 rad the sine and
 /// cosine come from their Taylor series to a⁵ and a⁶ (error below 2e-7 and 3e-8), else from `sin_cos`; then one
 /// Newton step puts the vector back on the unit circle.
 #[inline]
-fn turn(c: f64, s: f64, a: f64) -> (f64, f64) {
+fn turn(c: f32, s: f32, a: f32) -> (f32, f32) {
     let (sa, ca) = if a.abs() < 0.5 {
         small_sin_cos(a)
     } else {
@@ -648,7 +640,7 @@ fn turn(c: f64, s: f64, a: f64) -> (f64, f64) {
 /// sin and cos of |a| < 0.5 rad by their Taylor series (see [`turn`]). Multiplications by the reciprocals: a
 /// division in the particle loop costs as much as the rest of it.
 #[inline(always)]
-fn small_sin_cos(a: f64) -> (f64, f64) {
+fn small_sin_cos(a: f32) -> (f32, f32) {
     let a2 = a * a;
     (
         a * (1.0 - a2 * (1.0 / 6.0) * (1.0 - a2 * (1.0 / 20.0))),
@@ -658,7 +650,7 @@ fn small_sin_cos(a: f64) -> (f64, f64) {
 
 /// (c, s) turned by the angle of sine `sa` and cosine `ca`, then one Newton step back onto the unit circle.
 #[inline(always)]
-fn rotate_unit(c: f64, s: f64, sa: f64, ca: f64) -> (f64, f64) {
+fn rotate_unit(c: f32, s: f32, sa: f32, ca: f32) -> (f32, f32) {
     let (c1, s1) = (c * ca - s * sa, s * ca + c * sa);
     let k = 1.5 - 0.5 * (c1 * c1 + s1 * s1);
     (c1 * k, s1 * k)
@@ -668,9 +660,9 @@ fn rotate_unit(c: f64, s: f64, sa: f64, ca: f64) -> (f64, f64) {
 struct StepNoise {
     key: u32,
     /// Heading-change noise, 1-sigma, rad.
-    heading_sigma_rad: f64,
+    heading_sigma_rad: f32,
     /// Step-length noise, 1-sigma, fraction of the step.
-    length_sigma: f64,
+    length_sigma: f32,
 }
 
 impl StepNoise {
@@ -680,10 +672,10 @@ impl StepNoise {
     #[inline(always)]
     fn propagate<const SMALL: bool>(
         &self,
-        [sx, sy]: [f64; 2],
-        (heading_cos, heading_sin): (&mut [f64], &mut [f64]),
-        (x_m, y_m): (&[f64], &[f64]),
-        (new_x, new_y): (&mut [f64], &mut [f64]),
+        [sx, sy]: [f32; 2],
+        (heading_cos, heading_sin): (&mut [f32], &mut [f32]),
+        (x_m, y_m): (&[f32], &[f32]),
+        (new_x, new_y): (&mut [f32], &mut [f32]),
     ) {
         let n = heading_cos.len();
         let (heading_sin, x_m, y_m) = (&mut heading_sin[..n], &x_m[..n], &y_m[..n]);
@@ -763,18 +755,18 @@ impl Particles {
             bins: BinBuffers::default(),
         };
         for _ in 0..n {
-            p.x_m.push(start[0] + position_std_m * g());
-            p.y_m.push(start[1] + position_std_m * g());
+            p.x_m.push((start[0] + position_std_m * g()) as f32);
+            p.y_m.push((start[1] + position_std_m * g()) as f32);
             let (sn, cs) = (heading_std_deg.to_radians() * g()).sin_cos();
-            p.heading_cos.push(cs);
-            p.heading_sin.push(sn);
+            p.heading_cos.push(cs as f32);
+            p.heading_sin.push(sn as f32);
         }
         Ok(p)
     }
 
     /// Heading offset of particle `i`, rad.
     pub fn heading_offset_rad(&self, i: usize) -> f64 {
-        self.heading_sin[i].atan2(self.heading_cos[i])
+        f64::from(self.heading_sin[i]).atan2(f64::from(self.heading_cos[i]))
     }
 
     /// Particles.
@@ -804,8 +796,8 @@ impl Particles {
         new_y.resize(n, 0.0);
         let noise = StepNoise {
             key: rng.random(),
-            heading_sigma_rad: sh,
-            length_sigma: s.length_std,
+            heading_sigma_rad: sh as f32,
+            length_sigma: s.length_std as f32,
         };
         // Tails stop at ±3.45 sigma, so below 0.144 rad (8.3°) a sigma keeps every turn in the series' range.
         let propagate = if COUNTER_NORMAL_MAX * sh < 0.5 {
@@ -815,7 +807,7 @@ impl Particles {
         };
         propagate(
             &noise,
-            step_in_map_m,
+            step_in_map_m.map(|v| v as f32),
             (&mut self.heading_cos, &mut self.heading_sin),
             (&self.x_m, &self.y_m),
             (new_x, new_y),
@@ -840,7 +832,7 @@ impl Particles {
                 .zip(&mut self.heading_sin)
                 .enumerate()
             {
-                (*c, *sn) = turn(*c, *sn, 2.0 * sh * counter_normal(key, i as u32));
+                (*c, *sn) = turn(*c, *sn, 2.0 * sh as f32 * counter_normal(key, i as u32));
             }
         } else {
             std::mem::swap(&mut self.x_m, &mut self.scratch[0]);
@@ -885,7 +877,7 @@ impl Particles {
         StepOutcome {
             blocked,
             all_blocked,
-            estimate_m: [self.x_m[k], self.y_m[k]],
+            estimate_m: [f64::from(self.x_m[k]), f64::from(self.y_m[k])],
             covariance_m2: self.covariance_m2(),
             particles: self.len(),
         }
@@ -894,11 +886,11 @@ impl Particles {
     /// Position covariance [xx, xy, yy] of the (equally weighted) cloud, m².
     pub fn covariance_m2(&self) -> [f64; 3] {
         let n = self.len() as f64;
-        let mx = self.x_m.iter().sum::<f64>() / n;
-        let my = self.y_m.iter().sum::<f64>() / n;
+        let mx = self.x_m.iter().map(|&v| f64::from(v)).sum::<f64>() / n;
+        let my = self.y_m.iter().map(|&v| f64::from(v)).sum::<f64>() / n;
         let mut c = [0.0; 3];
         for (x, y) in self.x_m.iter().zip(&self.y_m) {
-            let (dx, dy) = (x - mx, y - my);
+            let (dx, dy) = (f64::from(*x) - mx, f64::from(*y) - my);
             c[0] += dx * dx;
             c[1] += dx * dy;
             c[2] += dy * dy;
@@ -962,8 +954,8 @@ pub fn kld_particle_count(p: &Particles, s: &ParticleSettings) -> usize {
         .filter(|&i| all_blocked || !p.crossed.get(i).copied().unwrap_or(false))
         .map(|i| {
             (
-                (p.x_m[i] / s.kld_bin_m).floor() as i64,
-                (p.y_m[i] / s.kld_bin_m).floor() as i64,
+                (f64::from(p.x_m[i]) / s.kld_bin_m).floor() as i64,
+                (f64::from(p.y_m[i]) / s.kld_bin_m).floor() as i64,
                 (p.heading_offset_rad(i) / bin_h).floor() as i64,
             )
         })
@@ -984,8 +976,15 @@ pub fn kld_particle_count(p: &Particles, s: &ParticleSettings) -> usize {
 /// P_i = Σ_j exp(−4 |x_i − x_j|² / r_a²). Neighbours further than R_c = r_a √(ln(1/ε) / 4) are left out, where
 /// each term is below ε = `cutoff`; so every potential is under-estimated by less than N·ε. Neighbours are
 /// found on a grid of `cell_m` (at least R_c).
-pub fn cluster(x: &[f64], y: &[f64], radius_m: f64, cutoff: f64, cell_m: f64) -> usize {
+pub fn cluster<T: Copy + Into<f64>>(
+    x: &[T],
+    y: &[T],
+    radius_m: f64,
+    cutoff: f64,
+    cell_m: f64,
+) -> usize {
     let n = x.len();
+    let (x, y) = (to_f64(x), to_f64(&y[..n]));
     if n == 0 {
         return 0;
     }
@@ -1041,7 +1040,13 @@ pub fn cluster(x: &[f64], y: &[f64], radius_m: f64, cutoff: f64, cell_m: f64) ->
 /// Error bound: moving both ends of a pair by at most half a bin diagonal changes a term by at most
 /// √2 · bin · max|d/dd exp(−α d²)| = √2 · bin · √(2α/e), with α = 4/r_a²; with bin = r_a/10 (as in a filter
 /// step) that is 0.24 per term at worst. The truncation adds less than ε per term.
-pub fn cluster_binned(x: &[f64], y: &[f64], radius_m: f64, cutoff: f64, bin_m: f64) -> usize {
+pub fn cluster_binned<T: Copy + Into<f64>>(
+    x: &[T],
+    y: &[T],
+    radius_m: f64,
+    cutoff: f64,
+    bin_m: f64,
+) -> usize {
     cluster_binned_with(x, y, radius_m, cutoff, bin_m, &mut BinBuffers::default())
 }
 
@@ -1058,9 +1063,9 @@ pub struct BinBuffers {
 }
 
 /// [`cluster_binned`] with caller-owned buffers.
-pub fn cluster_binned_with(
-    x: &[f64],
-    y: &[f64],
+pub fn cluster_binned_with<T: Copy + Into<f64>>(
+    x: &[T],
+    y: &[T],
     radius_m: f64,
     cutoff: f64,
     bin_m: f64,
@@ -1085,8 +1090,8 @@ pub fn cluster_binned_with(
     buf.bin_of.clear();
     let (last_col, last_row) = ((cols - 1) as u32, (rows - 1) as u32);
     buf.bin_of.extend(x.iter().zip(y).map(|(&xi, &yi)| {
-        let c = (((xi - x0) * inv) as u32).min(last_col);
-        let r = (((yi - y0) * inv) as u32).min(last_row);
+        let c = (((xi.into() - x0) * inv) as u32).min(last_col);
+        let r = (((yi.into() - y0) * inv) as u32).min(last_row);
         r * cols as u32 + c
     }));
     buf.counts.clear();
@@ -1151,7 +1156,7 @@ pub fn cluster_binned_with(
     let mut best = (usize::MAX, f64::INFINITY);
     for (i, &k) in buf.bin_of.iter().enumerate() {
         if k as usize == best_bin {
-            let d = (x[i] - centre[0]).powi(2) + (y[i] - centre[1]).powi(2);
+            let d = (x[i].into() - centre[0]).powi(2) + (y[i].into() - centre[1]).powi(2);
             if d < best.1 {
                 best = (i, d);
             }
@@ -1277,7 +1282,8 @@ fn best_fine_bin(
 }
 
 /// The plain O(N²) potentials (the reference for [`cluster`]).
-pub fn potentials_exact(x: &[f64], y: &[f64], radius_m: f64) -> Vec<f64> {
+pub fn potentials_exact<T: Copy + Into<f64>>(x: &[T], y: &[T], radius_m: f64) -> Vec<f64> {
+    let (x, y) = (to_f64(x), to_f64(y));
     let alpha = 4.0 / (radius_m * radius_m);
     (0..x.len())
         .map(|i| {
@@ -1374,7 +1380,10 @@ mod tests {
         let (mut sum, mut sum2, mut cross, mut lag, mut max) = (0.0, 0.0, 0.0, 0.0, 0.0f64);
         let mut prev = 0.0;
         for k in 0..n {
-            let (a, b) = (counter_normal(17, k), counter_normal(18, k));
+            let (a, b) = (
+                f64::from(counter_normal(17, k)),
+                f64::from(counter_normal(18, k)),
+            );
             sum += a;
             sum2 += a * a;
             cross += a * b;
@@ -1556,10 +1565,10 @@ mod tests {
         let inside = p.y_m.iter().filter(|y| y.abs() < 0.5).count();
         assert!(inside as f64 > 0.95 * s.particles as f64, "{inside} inside");
         // Straight into the wall: every particle blocked; the cloud stays, no NaN, no collapse.
-        let before = p.y_m.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let before = p.y_m.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
         let o = p.step([0.0, 3.0], &index, &s, &mut rng);
         assert!(o.all_blocked);
-        assert!(p.y_m.iter().cloned().fold(f64::NEG_INFINITY, f64::max) <= before);
+        assert!(p.y_m.iter().cloned().fold(f32::NEG_INFINITY, f32::max) <= before);
         assert!(p.weight.iter().all(|w| w.is_finite()) && p.x_m.iter().all(|v| v.is_finite()));
     }
 
