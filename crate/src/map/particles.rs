@@ -421,10 +421,10 @@ impl WallIndex {
     /// (on first use, for this call), and its particles need no test. A cell is safe when no near wall's
     /// bounding box meets the cell swept by D; a wall that met such a step would meet that box, since the box
     /// holds the step's two ends and is convex. `scratch` is reused between calls.
-    pub fn crosses_each<T: Copy + Into<f64>>(
+    pub fn crosses_each(
         &self,
-        (x0, y0): (&[T], &[T]),
-        (x1, y1): (&[T], &[T]),
+        (x0, y0): (&[f32], &[f32]),
+        (x1, y1): (&[f32], &[f32]),
         crossed: &mut Vec<bool>,
         scratch: &mut CrossingScratch,
     ) -> usize {
@@ -444,44 +444,10 @@ impl WallIndex {
         // One state per fine cell, and a last one, always TEST, for the steps off the grid.
         let off_grid = self.fine_cols * self.fine_rows;
         // Each step's fine cell (`off_grid` off the grid), and the displacement box D (holding the zero
-        // displacement, so standing steps are in it), in one pass in lanes of four so that it vectorises.
+        // displacement, so standing steps are in it), in one pass.
         step_cell.clear();
         step_cell.resize(n, 0);
-        let step_cell = &mut step_cell[..n];
-        let (fine_cols, fine_rows) = (self.fine_cols as f64, self.fine_rows as f64);
-        const LANES: usize = 4;
-        let (mut d_lo, mut d_hi) = ([[0.0; LANES]; 2], [[0.0; LANES]; 2]);
-        let mut take = |i: usize, j: usize| {
-            let (x0, y0, x1, y1) = (x0[i].into(), y0[i].into(), x1[i].into(), y1[i].into());
-            let (fx, fy) = (
-                (x0 - self.origin[0]) * self.inv_fine,
-                (y0 - self.origin[1]) * self.inv_fine,
-            );
-            let on_grid = fx >= 0.0 && fy >= 0.0 && fx < fine_cols && fy < fine_rows;
-            step_cell[i] = if on_grid {
-                fy as u32 * self.fine_cols as u32 + fx as u32
-            } else {
-                off_grid as u32
-            };
-            let (dx, dy) = (x1 - x0, y1 - y0);
-            d_lo[0][j] = lesser(d_lo[0][j], dx);
-            d_hi[0][j] = greater(d_hi[0][j], dx);
-            d_lo[1][j] = lesser(d_lo[1][j], dy);
-            d_hi[1][j] = greater(d_hi[1][j], dy);
-        };
-        let whole = n - n % LANES;
-        for i in (0..whole).step_by(LANES) {
-            for j in 0..LANES {
-                take(i + j, j);
-            }
-        }
-        for i in whole..n {
-            take(i, 0);
-        }
-        let (d_lo, d_hi) = (
-            d_lo.map(|l| l.into_iter().fold(0.0, lesser)),
-            d_hi.map(|h| h.into_iter().fold(0.0, greater)),
-        );
+        let (d_lo, d_hi) = self.cells_and_box((x0, y0), (x1, y1), &mut step_cell[..n]);
         // Padded for the rounding of the positions (1e-9 m).
         let (d_lo, d_hi) = (
             [d_lo[0] - PAD_M, d_lo[1] - PAD_M],
@@ -511,7 +477,10 @@ impl WallIndex {
         for &i in to_test.iter() {
             let i = i as usize;
             let k = step_cell[i] as usize;
-            let (a, b) = ([x0[i].into(), y0[i].into()], [x1[i].into(), y1[i].into()]);
+            let (a, b) = (
+                [f64::from(x0[i]), f64::from(y0[i])],
+                [f64::from(x1[i]), f64::from(y1[i])],
+            );
             let through = if cell_state[k] == ONE_WALL {
                 // The only wall such a step can meet.
                 let (lo, hi) = (
@@ -526,6 +495,145 @@ impl WallIndex {
             blocked += through as usize;
         }
         blocked
+    }
+
+    /// The pass of [`WallIndex::crosses_each`] over every step: `step_cell[i]` ← the fine cell step i starts in
+    /// (`fine_cols · fine_rows` off the grid), and the box [d_lo, d_hi] of the displacements, holding zero. In
+    /// double precision, in lanes of four; the wasm build does it in SIMD with the same results
+    /// ([`WallIndex::cells_and_box_simd`]).
+    fn cells_and_box(
+        &self,
+        (x0, y0): (&[f32], &[f32]),
+        (x1, y1): (&[f32], &[f32]),
+        step_cell: &mut [u32],
+    ) -> ([f64; 2], [f64; 2]) {
+        let n = step_cell.len();
+        let (x0, y0, x1, y1) = (&x0[..n], &y0[..n], &x1[..n], &y1[..n]);
+        let off_grid = (self.fine_cols * self.fine_rows) as u32;
+        let (fine_cols, fine_rows) = (self.fine_cols as f64, self.fine_rows as f64);
+        const LANES: usize = 4;
+        // The wasm build does the first multiple of four in SIMD; the lanes start from its box.
+        #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+        let (start, mut d_lo, mut d_hi) = {
+            let (lo, hi, done) = self.cells_and_box_simd((x0, y0), (x1, y1), step_cell);
+            (
+                done,
+                [[lo[0]; LANES], [lo[1]; LANES]],
+                [[hi[0]; LANES], [hi[1]; LANES]],
+            )
+        };
+        #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+        let (start, mut d_lo, mut d_hi) = (0, [[0.0; LANES]; 2], [[0.0; LANES]; 2]);
+        let mut take = |i: usize, j: usize| {
+            let (x0, y0) = (f64::from(x0[i]), f64::from(y0[i]));
+            let (fx, fy) = (
+                (x0 - self.origin[0]) * self.inv_fine,
+                (y0 - self.origin[1]) * self.inv_fine,
+            );
+            let on_grid = fx >= 0.0 && fy >= 0.0 && fx < fine_cols && fy < fine_rows;
+            step_cell[i] = if on_grid {
+                fy as u32 * self.fine_cols as u32 + fx as u32
+            } else {
+                off_grid
+            };
+            let (dx, dy) = (f64::from(x1[i]) - x0, f64::from(y1[i]) - y0);
+            d_lo[0][j] = lesser(d_lo[0][j], dx);
+            d_hi[0][j] = greater(d_hi[0][j], dx);
+            d_lo[1][j] = lesser(d_lo[1][j], dy);
+            d_hi[1][j] = greater(d_hi[1][j], dy);
+        };
+        let whole = start + (n - start) / LANES * LANES;
+        for i in (start..whole).step_by(LANES) {
+            for j in 0..LANES {
+                take(i + j, j);
+            }
+        }
+        for i in whole..n {
+            take(i, 0);
+        }
+        (
+            d_lo.map(|l| l.into_iter().fold(0.0, lesser)),
+            d_hi.map(|h| h.into_iter().fold(0.0, greater)),
+        )
+    }
+
+    /// [`WallIndex::cells_and_box`] for the first multiple of four steps, four at a time in wasm SIMD (the
+    /// compiler does not vectorise the saturating float-to-integer casts): the same arithmetic in double
+    /// precision, so the same cells. Returns the box (holding zero) and how many steps it did.
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    fn cells_and_box_simd(
+        &self,
+        (x0, y0): (&[f32], &[f32]),
+        (x1, y1): (&[f32], &[f32]),
+        step_cell: &mut [u32],
+    ) -> ([f64; 2], [f64; 2], usize) {
+        use core::arch::wasm32::*;
+        let n = step_cell.len();
+        let (x0, y0, x1, y1) = (&x0[..n], &y0[..n], &x1[..n], &y1[..n]);
+        let (ox, oy) = (f64x2_splat(self.origin[0]), f64x2_splat(self.origin[1]));
+        let inv = f64x2_splat(self.inv_fine);
+        let (cols_f, rows_f) = (
+            f64x2_splat(self.fine_cols as f64),
+            f64x2_splat(self.fine_rows as f64),
+        );
+        let cols = u32x4_splat(self.fine_cols as u32);
+        let off_grid = u32x4_splat((self.fine_cols * self.fine_rows) as u32);
+        let zero = f64x2_splat(0.0);
+        let (mut dx_lo, mut dx_hi, mut dy_lo, mut dy_hi) = (zero, zero, zero, zero);
+        // Four f32 → two pairs of f64.
+        let halves = |v: v128| {
+            (
+                f64x2_promote_low_f32x4(v),
+                f64x2_promote_low_f32x4(i32x4_shuffle::<2, 3, 0, 1>(v, v)),
+            )
+        };
+        let whole = n / 4 * 4;
+        for i in (0..whole).step_by(4) {
+            // SAFETY: i + 4 <= n, each slice's length; v128_load needs no alignment.
+            let load = |v: &[f32]| unsafe { v128_load(v.as_ptr().add(i) as *const v128) };
+            let (ax, bx) = halves(load(x0));
+            let (ay, by) = halves(load(y0));
+            let (ax1, bx1) = halves(load(x1));
+            let (ay1, by1) = halves(load(y1));
+            // Per pair: the fine cell coordinates, whether on the grid (as a 64-bit lane mask), the displacement.
+            let mut cell = |px: v128, py: v128, qx: v128, qy: v128| {
+                let fx = f64x2_mul(f64x2_sub(px, ox), inv);
+                let fy = f64x2_mul(f64x2_sub(py, oy), inv);
+                let on = v128_and(
+                    v128_and(f64x2_ge(fx, zero), f64x2_ge(fy, zero)),
+                    v128_and(f64x2_lt(fx, cols_f), f64x2_lt(fy, rows_f)),
+                );
+                let (dx, dy) = (f64x2_sub(qx, px), f64x2_sub(qy, py));
+                dx_lo = f64x2_pmin(dx_lo, dx);
+                dx_hi = f64x2_pmax(dx_hi, dx);
+                dy_lo = f64x2_pmin(dy_lo, dy);
+                dy_hi = f64x2_pmax(dy_hi, dy);
+                // Saturating, as `as u32`: in lanes 0 and 1.
+                (
+                    u32x4_trunc_sat_f64x2_zero(fx),
+                    u32x4_trunc_sat_f64x2_zero(fy),
+                    on,
+                )
+            };
+            let (cxa, cya, ona) = cell(ax, ay, ax1, ay1);
+            let (cxb, cyb, onb) = cell(bx, by, bx1, by1);
+            let cx = i32x4_shuffle::<0, 1, 4, 5>(cxa, cxb);
+            let cy = i32x4_shuffle::<0, 1, 4, 5>(cya, cyb);
+            // A 64-bit mask lane is all ones or all zeros: its low 32 bits are the 32-bit mask.
+            let on = i32x4_shuffle::<0, 2, 4, 6>(ona, onb);
+            let k = i32x4_add(i32x4_mul(cy, cols), cx);
+            let out = v128_bitselect(k, off_grid, on);
+            // SAFETY: as for the loads.
+            unsafe { v128_store(step_cell.as_mut_ptr().add(i) as *mut v128, out) };
+        }
+        let pair = |lo: v128, hi: v128| {
+            (
+                lesser(f64x2_extract_lane::<0>(lo), f64x2_extract_lane::<1>(lo)),
+                greater(f64x2_extract_lane::<0>(hi), f64x2_extract_lane::<1>(hi)),
+            )
+        };
+        let ((xl, xh), (yl, yh)) = (pair(dx_lo, dx_hi), pair(dy_lo, dy_hi));
+        ([xl, yl], [xh, yh], whole)
     }
 
     /// The state of fine cell `k` for steps whose displacements lie in the box [d_lo, d_hi] (already padded for
@@ -1438,15 +1546,20 @@ mod tests {
                     let w = plan.walls[i % plan.walls.len()];
                     b = [w[0], w[1]];
                 }
-                x0.push(x);
-                y0.push(y);
-                x1.push(b[0]);
-                y1.push(b[1]);
+                // Single precision, as the particles hold them (the wall ends above are exact in it).
+                x0.push(x as f32);
+                y0.push(y as f32);
+                x1.push(b[0] as f32);
+                y1.push(b[1] as f32);
             }
             let blocked = index.crosses_each((&x0, &y0), (&x1, &y1), &mut crossed, &mut scratch);
             let mut expected_blocked = 0;
             for i in 0..n {
-                let expected = index.crosses_any([x0[i], y0[i]], [x1[i], y1[i]]);
+                let (a, b) = (
+                    [f64::from(x0[i]), f64::from(y0[i])],
+                    [f64::from(x1[i]), f64::from(y1[i])],
+                );
+                let expected = index.crosses_any(a, b);
                 expected_blocked += expected as usize;
                 assert_eq!(crossed[i], expected, "batch {batch}, step {i}");
             }
