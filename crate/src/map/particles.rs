@@ -559,7 +559,7 @@ impl WallIndex {
 
     /// [`WallIndex::cells_and_box`] for the first multiple of four steps, four at a time in wasm SIMD (the
     /// compiler does not vectorise the saturating float-to-integer casts): the same arithmetic in double
-    /// precision, so the same cells. Returns the box (holding zero) and how many steps it did.
+    /// precision, so the same cells (little-endian lanes, as wasm's). Returns the box (holding zero) and how many steps it did.
     #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
     fn cells_and_box_simd(
         &self,
@@ -579,6 +579,7 @@ impl WallIndex {
         let cols = u32x4_splat(self.fine_cols as u32);
         let off_grid = u32x4_splat((self.fine_cols * self.fine_rows) as u32);
         let zero = f64x2_splat(0.0);
+        let magic = f64x2_splat(4_503_599_627_370_496.0); // 2⁵²
         let (mut dx_lo, mut dx_hi, mut dy_lo, mut dy_hi) = (zero, zero, zero, zero);
         // Four f32 → two pairs of f64.
         let halves = |v: v128| {
@@ -608,17 +609,16 @@ impl WallIndex {
                 dx_hi = f64x2_pmax(dx_hi, dx);
                 dy_lo = f64x2_pmin(dy_lo, dy);
                 dy_hi = f64x2_pmax(dy_hi, dy);
-                // Saturating, as `as u32`: in lanes 0 and 1.
-                (
-                    u32x4_trunc_sat_f64x2_zero(fx),
-                    u32x4_trunc_sat_f64x2_zero(fy),
-                    on,
-                )
+                // floor(v) + 2⁵² holds floor(v) in the low 32 bits of its 64-bit lane, for 0 <= v < 2³² (the
+                // lanes on the grid; the others are masked). That is `v as u32` there, without the scalar
+                // conversions LLVM makes of a saturating vector cast.
+                let int_bits = |v: v128| f64x2_add(f64x2_floor(v), magic);
+                (int_bits(fx), int_bits(fy), on)
             };
             let (cxa, cya, ona) = cell(ax, ay, ax1, ay1);
             let (cxb, cyb, onb) = cell(bx, by, bx1, by1);
-            let cx = i32x4_shuffle::<0, 1, 4, 5>(cxa, cxb);
-            let cy = i32x4_shuffle::<0, 1, 4, 5>(cya, cyb);
+            let cx = i32x4_shuffle::<0, 2, 4, 6>(cxa, cxb);
+            let cy = i32x4_shuffle::<0, 2, 4, 6>(cya, cyb);
             // A 64-bit mask lane is all ones or all zeros: its low 32 bits are the 32-bit mask.
             let on = i32x4_shuffle::<0, 2, 4, 6>(ona, onb);
             let k = i32x4_add(i32x4_mul(cy, cols), cx);
