@@ -185,9 +185,136 @@ fn greater(a: f64, b: f64) -> f64 {
     }
 }
 
+/// Coordinates the clustering reads: the particles' single precision, or double. The two passes over every
+/// particle have a wasm SIMD form for f32 with the same results.
+pub trait Coord: Copy + Into<f64> {
+    /// Least and greatest value, (+∞, −∞) for none.
+    fn min_max(v: &[Self]) -> (f64, f64) {
+        min_max_lanes(v)
+    }
+
+    /// `out` ← the bin r·cols + c of each point, (c, r) = ⌊(p − origin)·inv⌋ with c ≤ `last[0]` and
+    /// r ≤ `last[1]`, for points at or beyond `origin` in both axes (the clustering's origin is the minimum).
+    fn bins(
+        (x, y): (&[Self], &[Self]),
+        origin: [f64; 2],
+        inv: f64,
+        cols: u32,
+        last: [u32; 2],
+        out: &mut Vec<u32>,
+    ) {
+        bins_scalar((x, y), origin, inv, cols, last, out);
+    }
+}
+
+impl Coord for f64 {}
+
+impl Coord for f32 {
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    fn min_max(v: &[f32]) -> (f64, f64) {
+        use core::arch::wasm32::*;
+        let whole = v.len() / 4 * 4;
+        let (mut lo, mut hi) = (f32x4_splat(f32::INFINITY), f32x4_splat(f32::NEG_INFINITY));
+        for i in (0..whole).step_by(4) {
+            // SAFETY: i + 4 <= v.len(); v128_load needs no alignment.
+            let x = unsafe { v128_load(v.as_ptr().add(i) as *const v128) };
+            lo = f32x4_pmin(lo, x);
+            hi = f32x4_pmax(hi, x);
+        }
+        let (mut l, mut h) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (a, b) in [
+            (f32x4_extract_lane::<0>(lo), f32x4_extract_lane::<0>(hi)),
+            (f32x4_extract_lane::<1>(lo), f32x4_extract_lane::<1>(hi)),
+            (f32x4_extract_lane::<2>(lo), f32x4_extract_lane::<2>(hi)),
+            (f32x4_extract_lane::<3>(lo), f32x4_extract_lane::<3>(hi)),
+        ] {
+            l = lesser(l, f64::from(a));
+            h = greater(h, f64::from(b));
+        }
+        let (tl, th) = min_max_lanes(&v[whole..]);
+        (lesser(l, tl), greater(h, th))
+    }
+
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    fn bins(
+        (x, y): (&[f32], &[f32]),
+        origin: [f64; 2],
+        inv: f64,
+        cols: u32,
+        last: [u32; 2],
+        out: &mut Vec<u32>,
+    ) {
+        use core::arch::wasm32::*;
+        let n = x.len();
+        let y = &y[..n];
+        let whole = n / 4 * 4;
+        out.clear();
+        out.resize(n, 0);
+        let (ox, oy, inv) = (
+            f64x2_splat(origin[0]),
+            f64x2_splat(origin[1]),
+            f64x2_splat(inv),
+        );
+        let magic = f64x2_splat(4_503_599_627_370_496.0); // 2⁵²
+        let (last_c, last_r, cols) = (
+            u32x4_splat(last[0]),
+            u32x4_splat(last[1]),
+            u32x4_splat(cols),
+        );
+        // ⌊(v − o)·inv⌋ of four f32 as u32: floor + 2⁵² holds it in the low 32 bits of each 64-bit lane (for
+        // values from 0 to 2³², as here), see `WallIndex::cells_and_box_simd`.
+        let floor4 = |v: v128, o: v128| {
+            let lo = f64x2_promote_low_f32x4(v);
+            let hi = f64x2_promote_low_f32x4(i32x4_shuffle::<2, 3, 0, 1>(v, v));
+            let f = |p: v128| f64x2_add(f64x2_floor(f64x2_mul(f64x2_sub(p, o), inv)), magic);
+            i32x4_shuffle::<0, 2, 4, 6>(f(lo), f(hi))
+        };
+        for i in (0..whole).step_by(4) {
+            // SAFETY: i + 4 <= n, each slice's length; loads and stores need no alignment.
+            let (vx, vy) = unsafe {
+                (
+                    v128_load(x.as_ptr().add(i) as *const v128),
+                    v128_load(y.as_ptr().add(i) as *const v128),
+                )
+            };
+            let c = u32x4_min(floor4(vx, ox), last_c);
+            let r = u32x4_min(floor4(vy, oy), last_r);
+            let k = i32x4_add(i32x4_mul(r, cols), c);
+            unsafe { v128_store(out.as_mut_ptr().add(i) as *mut v128, k) };
+        }
+        let mut tail = Vec::new();
+        bins_scalar(
+            (&x[whole..], &y[whole..]),
+            origin,
+            f64x2_extract_lane::<0>(inv),
+            u32x4_extract_lane::<0>(cols),
+            last,
+            &mut tail,
+        );
+        out[whole..].copy_from_slice(&tail);
+    }
+}
+
+/// [`Coord::bins`], one point at a time.
+fn bins_scalar<T: Copy + Into<f64>>(
+    (x, y): (&[T], &[T]),
+    origin: [f64; 2],
+    inv: f64,
+    cols: u32,
+    last: [u32; 2],
+    out: &mut Vec<u32>,
+) {
+    out.clear();
+    out.extend(x.iter().zip(y).map(|(&xi, &yi)| {
+        let c = (((xi.into() - origin[0]) * inv) as u32).min(last[0]);
+        let r = (((yi.into() - origin[1]) * inv) as u32).min(last[1]);
+        r * cols + c
+    }));
+}
+
 /// Least and greatest value, (+∞, −∞) for none, in eight independent lanes so that the loop vectorises: a
 /// plain min/max reduction does not, without fast-math.
-fn min_max<T: Copy + Into<f64>>(v: &[T]) -> (f64, f64) {
+fn min_max_lanes<T: Copy + Into<f64>>(v: &[T]) -> (f64, f64) {
     const LANES: usize = 8;
     let (mut lo, mut hi) = ([f64::INFINITY; LANES], [f64::NEG_INFINITY; LANES]);
     let mut take = |j: usize, v: f64| {
@@ -1084,13 +1211,7 @@ pub fn kld_particle_count(p: &Particles, s: &ParticleSettings) -> usize {
 /// P_i = Σ_j exp(−4 |x_i − x_j|² / r_a²). Neighbours further than R_c = r_a √(ln(1/ε) / 4) are left out, where
 /// each term is below ε = `cutoff`; so every potential is under-estimated by less than N·ε. Neighbours are
 /// found on a grid of `cell_m` (at least R_c).
-pub fn cluster<T: Copy + Into<f64>>(
-    x: &[T],
-    y: &[T],
-    radius_m: f64,
-    cutoff: f64,
-    cell_m: f64,
-) -> usize {
+pub fn cluster<T: Coord>(x: &[T], y: &[T], radius_m: f64, cutoff: f64, cell_m: f64) -> usize {
     let n = x.len();
     let (x, y) = (to_f64(x), to_f64(&y[..n]));
     if n == 0 {
@@ -1148,13 +1269,7 @@ pub fn cluster<T: Copy + Into<f64>>(
 /// Error bound: moving both ends of a pair by at most half a bin diagonal changes a term by at most
 /// √2 · bin · max|d/dd exp(−α d²)| = √2 · bin · √(2α/e), with α = 4/r_a²; with bin = r_a/10 (as in a filter
 /// step) that is 0.24 per term at worst. The truncation adds less than ε per term.
-pub fn cluster_binned<T: Copy + Into<f64>>(
-    x: &[T],
-    y: &[T],
-    radius_m: f64,
-    cutoff: f64,
-    bin_m: f64,
-) -> usize {
+pub fn cluster_binned<T: Coord>(x: &[T], y: &[T], radius_m: f64, cutoff: f64, bin_m: f64) -> usize {
     cluster_binned_with(x, y, radius_m, cutoff, bin_m, &mut BinBuffers::default())
 }
 
@@ -1171,7 +1286,7 @@ pub struct BinBuffers {
 }
 
 /// [`cluster_binned`] with caller-owned buffers.
-pub fn cluster_binned_with<T: Copy + Into<f64>>(
+pub fn cluster_binned_with<T: Coord>(
     x: &[T],
     y: &[T],
     radius_m: f64,
@@ -1183,7 +1298,7 @@ pub fn cluster_binned_with<T: Copy + Into<f64>>(
     if n == 0 {
         return 0;
     }
-    let ((x0, x1), (y0, y1)) = (min_max(x), min_max(y));
+    let ((x0, x1), (y0, y1)) = (T::min_max(x), T::min_max(y));
     let inv = 1.0 / bin_m;
     let (cols, rows) = (
         ((x1 - x0) * inv) as usize + 1,
@@ -1194,14 +1309,9 @@ pub fn cluster_binned_with<T: Copy + Into<f64>>(
         return cluster(x, y, radius_m, cutoff, radius_m);
     }
     let cells = cols * rows;
-    // The bin of each particle (a loop that vectorises), then the counts (a scatter, one at a time).
-    buf.bin_of.clear();
-    let (last_col, last_row) = ((cols - 1) as u32, (rows - 1) as u32);
-    buf.bin_of.extend(x.iter().zip(y).map(|(&xi, &yi)| {
-        let c = (((xi.into() - x0) * inv) as u32).min(last_col);
-        let r = (((yi.into() - y0) * inv) as u32).min(last_row);
-        r * cols as u32 + c
-    }));
+    // The bin of each particle, then the counts (a scatter, one at a time).
+    let last = [(cols - 1) as u32, (rows - 1) as u32];
+    T::bins((x, y), [x0, y0], inv, cols as u32, last, &mut buf.bin_of);
     buf.counts.clear();
     buf.counts.resize(cells, 0.0);
     for &k in &buf.bin_of {
@@ -1614,7 +1724,7 @@ mod tests {
             }
             let k = cluster_binned(&x, &y, radius, cutoff, bin);
             // The reference: every bin of the fine grid.
-            let ((x0, x1), (y0, y1)) = (min_max(&x), min_max(&y));
+            let ((x0, x1), (y0, y1)) = (<f64 as Coord>::min_max(&x), <f64 as Coord>::min_max(&y));
             let (cols, rows) = (
                 ((x1 - x0) / bin) as usize + 1,
                 ((y1 - y0) / bin) as usize + 1,

@@ -167,3 +167,26 @@ fn the_batch_wall_test_agrees_with_testing_every_wall_in_wasm() {
     }
     assert!(crossings > 2000, "only {crossings} crossing steps tested");
 }
+
+/// The clustering's passes over every particle run in wasm SIMD for the particles' f32 positions: the same
+/// particle as the scalar passes on the same values in f64, on split, wide and odd-sized clouds.
+#[wasm_bindgen_test]
+fn simd_clustering_picks_the_particle_the_scalar_passes_pick() {
+    use footpath::map::particles::cluster_binned;
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    for trial in 0..30 {
+        let n = 2001 + 37 * trial;
+        let spread = [0.05, 0.3, 2.0][trial % 3];
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        for k in 0..n {
+            let centre = if k % 3 == 0 { [40.0, -3.0] } else { [41.5, -2.0] };
+            x.push((centre[0] + spread * (rng.random::<f64>() - 0.5)) as f32);
+            y.push((centre[1] + spread * (rng.random::<f64>() - 0.5)) as f32);
+        }
+        let (x64, y64): (Vec<f64>, Vec<f64>) = (x.iter().map(|&v| v.into()).collect(), y.iter().map(|&v| v.into()).collect());
+        let simd = cluster_binned(&x, &y, 0.5, 1e-3, 0.05);
+        let scalar = cluster_binned(&x64, &y64, 0.5, 1e-3, 0.05);
+        assert_eq!(simd, scalar, "trial {trial}");
+    }
+}
