@@ -1118,19 +1118,42 @@ impl Particles {
         }
     }
 
-    /// Position covariance [xx, xy, yy] of the (equally weighted) cloud, m².
+    /// Position covariance [xx, xy, yy] of the (equally weighted) cloud, m²: the mean, then the centred sums,
+    /// each in four independent lanes so that the sums are not one chain of dependent additions.
     pub fn covariance_m2(&self) -> [f64; 3] {
-        let n = self.len() as f64;
-        let mx = self.x_m.iter().map(|&v| f64::from(v)).sum::<f64>() / n;
-        let my = self.y_m.iter().map(|&v| f64::from(v)).sum::<f64>() / n;
-        let mut c = [0.0; 3];
-        for (x, y) in self.x_m.iter().zip(&self.y_m) {
-            let (dx, dy) = (f64::from(*x) - mx, f64::from(*y) - my);
-            c[0] += dx * dx;
-            c[1] += dx * dy;
-            c[2] += dy * dy;
+        const LANES: usize = 4;
+        let n = self.len();
+        let (x, y) = (&self.x_m[..n], &self.y_m[..n]);
+        let whole = n / LANES * LANES;
+        let mut sum = [[0.0f64; LANES]; 2];
+        for i in (0..whole).step_by(LANES) {
+            for j in 0..LANES {
+                sum[0][j] += f64::from(x[i + j]);
+                sum[1][j] += f64::from(y[i + j]);
+            }
         }
-        c.map(|v| v / n)
+        for i in whole..n {
+            sum[0][0] += f64::from(x[i]);
+            sum[1][0] += f64::from(y[i]);
+        }
+        let inv_n = 1.0 / n as f64;
+        let [mx, my] = sum.map(|l| l.iter().sum::<f64>() * inv_n);
+        let mut c = [[0.0f64; LANES]; 3];
+        let mut take = |i: usize, j: usize| {
+            let (dx, dy) = (f64::from(x[i]) - mx, f64::from(y[i]) - my);
+            c[0][j] += dx * dx;
+            c[1][j] += dx * dy;
+            c[2][j] += dy * dy;
+        };
+        for i in (0..whole).step_by(LANES) {
+            for j in 0..LANES {
+                take(i + j, j);
+            }
+        }
+        for i in whole..n {
+            take(i, 0);
+        }
+        c.map(|l| l.iter().sum::<f64>() * inv_n)
     }
 
     /// Systematic (low-variance) resampling to `n` particles after a step: one uniform draw, n evenly spaced
