@@ -821,8 +821,7 @@ pub struct Particles {
     pub weight: Vec<f64>,
     crossed: Vec<bool>,
     crossing: CrossingScratch,
-    /// Scratch of the resampling: the particle each pointer chose.
-    chosen: Vec<u32>,
+    /// Scratch: the moved positions of a step, and the resampling's outputs.
     scratch: [Vec<f32>; 4],
     bins: BinBuffers,
 }
@@ -985,7 +984,6 @@ impl Particles {
             weight: vec![1.0 / n as f64; n],
             crossed: Vec::with_capacity(n),
             crossing: CrossingScratch::default(),
-            chosen: Vec::with_capacity(n),
             scratch: Default::default(),
             bins: BinBuffers::default(),
         };
@@ -1168,32 +1166,34 @@ impl Particles {
         let weight_of = |i: usize| if crossed[i] { through_w } else { 1.0 };
         let du = total / n as f64;
         let u0: f64 = rng.random::<f64>() * du;
-        // First the chosen index for each of the n pointers, then one gather per array (simple loops).
-        let chosen = &mut self.chosen;
-        chosen.clear();
+        // Each pointer's particle, copied at once into the four outputs.
+        let [ox, oy, oc, os] = &mut self.scratch;
+        for o in [&mut *ox, &mut *oy, &mut *oc, &mut *os] {
+            o.clear();
+            o.resize(n, 0.0);
+        }
+        let (x, y) = (&self.x_m[..m_in], &self.y_m[..m_in]);
+        let (hc, hs) = (&self.heading_cos[..m_in], &self.heading_sin[..m_in]);
         let mut c = weight_of(0);
         let mut i = 0;
-        for m in 0..n {
+        for (m, (((ox, oy), oc), os)) in ox
+            .iter_mut()
+            .zip(oy.iter_mut())
+            .zip(oc.iter_mut())
+            .zip(os.iter_mut())
+            .enumerate()
+        {
             let u = u0 + m as f64 * du;
             while u > c && i + 1 < m_in {
                 i += 1;
                 c += weight_of(i);
             }
-            chosen.push(i as u32);
+            (*ox, *oy, *oc, *os) = (x[i], y[i], hc[i], hs[i]);
         }
-        for (from, to) in [
-            &mut self.x_m,
-            &mut self.y_m,
-            &mut self.heading_cos,
-            &mut self.heading_sin,
-        ]
-        .into_iter()
-        .zip(&mut self.scratch)
-        {
-            to.clear();
-            to.extend(chosen.iter().map(|&i| from[i as usize]));
-            std::mem::swap(from, to);
-        }
+        std::mem::swap(&mut self.x_m, &mut self.scratch[0]);
+        std::mem::swap(&mut self.y_m, &mut self.scratch[1]);
+        std::mem::swap(&mut self.heading_cos, &mut self.scratch[2]);
+        std::mem::swap(&mut self.heading_sin, &mut self.scratch[3]);
         if self.weight.len() != n {
             self.weight.clear();
             self.weight.resize(n, 1.0 / n as f64);
