@@ -16,6 +16,12 @@ fn demo() -> footpath::calibration::ImuSamples {
     calibrate_and_average(&rec, None).unwrap()
 }
 
+/// Push sample `k` of `s` into the streaming tracker.
+fn push(tracker: &mut Tracker, s: &footpath::calibration::ImuSamples, k: usize) {
+    let (a, g) = (s.accel_in_body_mps2[k], s.gyro_in_body_radps[k]);
+    tracker.push(s.time_s[k], a, g, None).unwrap();
+}
+
 #[test]
 fn demo_walk_matches_committed_reference() {
     let t = track(&demo(), None, &TrackerSettings::default()).unwrap();
@@ -62,14 +68,7 @@ fn streaming_in_odd_chunks_equals_batch() {
     while i < s.time_s.len() {
         let end = (i + chunk).min(s.time_s.len());
         for k in i..end {
-            tracker
-                .push(
-                    s.time_s[k],
-                    s.accel_in_body_mps2[k],
-                    s.gyro_in_body_radps[k],
-                    None,
-                )
-                .unwrap();
+            push(&mut tracker, &s, k);
         }
         positions.extend(tracker.drain_samples().into_iter().map(|x| x.pos_in_nav_m));
         steps.extend(tracker.drain_steps());
@@ -96,14 +95,7 @@ fn tentative_steps_come_a_hold_early_and_equal_the_final_steps() {
     // (push count when first seen, step) for each distinct tentative step; (push count, step) for final ones.
     let (mut tentative, mut finals) = (Vec::new(), Vec::new());
     for k in 0..s.time_s.len() {
-        tracker
-            .push(
-                s.time_s[k],
-                s.accel_in_body_mps2[k],
-                s.gyro_in_body_radps[k],
-                None,
-            )
-            .unwrap();
+        push(&mut tracker, &s, k);
         finals.extend(tracker.drain_steps().into_iter().map(|st| (k, st)));
         if let Some(t) = tracker.tentative_step() {
             if tentative.last().is_none_or(|(_, last)| *last != t) {

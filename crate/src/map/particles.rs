@@ -1649,56 +1649,13 @@ mod tests {
         assert!(max <= COUNTER_NORMAL_MAX && max > 3.0, "largest draw {max}");
     }
 
+    // The check shared with the wasm tests (where the cell pass runs in SIMD).
+    use crate as footpath;
+    include!("../../tests/common/walls.rs");
+
     #[test]
     fn the_batch_wall_test_agrees_with_testing_every_wall() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
-        let plan = crate::map::room_grid_500_walls();
-        let index = WallIndex::new(&plan, 1.0);
-        let (mut crossed, mut scratch) = (Vec::new(), CrossingScratch::default());
-        let mut crossings = 0;
-        // Clouds of steps like a filter step's (one displacement turned and scaled a little), of lengths below,
-        // at and above one index cell, some starting off the grid; and a batch with steps ending on wall ends.
-        for batch in 0..60 {
-            let centre = [
-                rng.random::<f64>() * 54.0 - 2.0,
-                rng.random::<f64>() * 54.0 - 2.0,
-            ];
-            let h: f64 = rng.random::<f64>() * std::f64::consts::TAU;
-            let l = [0.3, 0.7, 1.0, 1.6][batch % 4];
-            let n = 2000;
-            let (mut x0, mut y0, mut x1, mut y1) = (vec![], vec![], vec![], vec![]);
-            for i in 0..n {
-                let (x, y) = (
-                    centre[0] + 2.0 * (rng.random::<f64>() - 0.5),
-                    centre[1] + 2.0 * (rng.random::<f64>() - 0.5),
-                );
-                let a = h + 0.1 * (rng.random::<f64>() - 0.5);
-                let m = l * (1.0 + 0.05 * (rng.random::<f64>() - 0.5));
-                let mut b = [x + m * a.cos(), y + m * a.sin()];
-                if batch == 59 && i % 10 == 0 {
-                    let w = plan.walls[i % plan.walls.len()];
-                    b = [w[0], w[1]];
-                }
-                // Single precision, as the particles hold them (the wall ends above are exact in it).
-                x0.push(x as f32);
-                y0.push(y as f32);
-                x1.push(b[0] as f32);
-                y1.push(b[1] as f32);
-            }
-            let blocked = index.crosses_each((&x0, &y0), (&x1, &y1), &mut crossed, &mut scratch);
-            let mut expected_blocked = 0;
-            for i in 0..n {
-                let (a, b) = (
-                    [f64::from(x0[i]), f64::from(y0[i])],
-                    [f64::from(x1[i]), f64::from(y1[i])],
-                );
-                let expected = index.crosses_any(a, b);
-                expected_blocked += expected as usize;
-                assert_eq!(crossed[i], expected, "batch {batch}, step {i}");
-            }
-            assert_eq!(blocked, expected_blocked);
-            crossings += blocked;
-        }
+        let crossings = check_batch_wall_test(4, 60, 2001);
         assert!(crossings > 5000, "only {crossings} crossing steps tested");
     }
 

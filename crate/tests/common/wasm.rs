@@ -122,49 +122,12 @@ fn a_bad_scene_is_a_js_error_with_its_position() {
     assert!(message(e).starts_with("s.json:3:"));
 }
 
-/// The batch wall test (its cell pass runs in wasm SIMD here) answers as the test against every wall, on clouds
-/// of filter-like steps all over the 500-wall plan, some off the grid and some ending on wall ends.
+include!("walls.rs");
+
+/// The batch wall test (its cell pass runs in wasm SIMD here) answers as the test against every wall.
 #[wasm_bindgen_test]
 fn the_batch_wall_test_agrees_with_testing_every_wall_in_wasm() {
-    use footpath::map::particles::{CrossingScratch, WallIndex};
-    use rand::{Rng, SeedableRng};
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-    let plan = footpath::map::room_grid_500_walls();
-    let index = WallIndex::new(&plan, 1.0);
-    let (mut crossed, mut scratch) = (Vec::new(), CrossingScratch::default());
-    let mut crossings = 0;
-    for batch in 0..40 {
-        let centre = [rng.random::<f64>() * 54.0 - 2.0, rng.random::<f64>() * 54.0 - 2.0];
-        let heading = rng.random::<f64>() * std::f64::consts::TAU;
-        let length = [0.3, 0.7, 1.0, 1.6][batch % 4];
-        // An odd count, so the scalar tail after the SIMD lanes runs too.
-        let n = 1001;
-        let (mut x0, mut y0, mut x1, mut y1) = (vec![], vec![], vec![], vec![]);
-        for i in 0..n {
-            let (x, y) = (centre[0] + 2.0 * (rng.random::<f64>() - 0.5), centre[1] + 2.0 * (rng.random::<f64>() - 0.5));
-            let a = heading + 0.1 * (rng.random::<f64>() - 0.5);
-            let mut b = [x + length * a.cos(), y + length * a.sin()];
-            if batch == 39 && i % 10 == 0 {
-                let w = plan.walls[i % plan.walls.len()];
-                b = [w[0], w[1]];
-            }
-            x0.push(x as f32);
-            y0.push(y as f32);
-            x1.push(b[0] as f32);
-            y1.push(b[1] as f32);
-        }
-        let blocked = index.crosses_each((&x0, &y0), (&x1, &y1), &mut crossed, &mut scratch);
-        let mut expected_blocked = 0;
-        for i in 0..n {
-            let a = [f64::from(x0[i]), f64::from(y0[i])];
-            let b = [f64::from(x1[i]), f64::from(y1[i])];
-            let expected = index.crosses_any(a, b);
-            expected_blocked += usize::from(expected);
-            assert_eq!(crossed[i], expected, "batch {batch}, step {i}");
-        }
-        assert_eq!(blocked, expected_blocked);
-        crossings += blocked;
-    }
+    let crossings = check_batch_wall_test(9, 40, 1001);
     assert!(crossings > 2000, "only {crossings} crossing steps tested");
 }
 
