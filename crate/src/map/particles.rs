@@ -250,6 +250,8 @@ impl Coord for f32 {
         let whole = n / 4 * 4;
         out.clear();
         out.resize(n, 0);
+        // Kept for the last few points, before the names go to the vectors.
+        let (inv_1, cols_1) = (inv, cols);
         let (ox, oy, inv) = (
             f64x2_splat(origin[0]),
             f64x2_splat(origin[1]),
@@ -282,16 +284,12 @@ impl Coord for f32 {
             let k = i32x4_add(i32x4_mul(r, cols), c);
             unsafe { v128_store(out.as_mut_ptr().add(i) as *mut v128, k) };
         }
-        let mut tail = Vec::new();
-        bins_scalar(
-            (&x[whole..], &y[whole..]),
-            origin,
-            f64x2_extract_lane::<0>(inv),
-            u32x4_extract_lane::<0>(cols),
-            last,
-            &mut tail,
-        );
-        out[whole..].copy_from_slice(&tail);
+        // The last few, one at a time (as `bins_scalar`).
+        for i in whole..n {
+            let c = (((f64::from(x[i]) - origin[0]) * inv_1) as u32).min(last[0]);
+            let r = (((f64::from(y[i]) - origin[1]) * inv_1) as u32).min(last[1]);
+            out[i] = r * cols_1 + c;
+        }
     }
 }
 
