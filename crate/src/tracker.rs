@@ -602,17 +602,11 @@ impl Tracker {
         let Some(first) = self.stance_first.take() else {
             return;
         };
-        let Some(f) = self.filter.as_mut() else {
+        let Some(mut f) = self.filter.take() else {
             return;
         };
-        let closed = close_stance(
-            f,
-            self.zupt_pending,
-            self.last_step.as_ref(),
-            (first, last),
-            &self.stance_times_s,
-            self.prev_time_s.unwrap_or(0.0),
-        );
+        let closed = self.close_stance(&mut f, first, last);
+        self.filter = Some(f);
         self.zupt_pending = 0;
         if let Some(nis) = closed.zupt_nis {
             self.nis_sum += nis;
@@ -641,15 +635,48 @@ impl Tracker {
         let mut f = self.filter.clone()?;
         // The held swing starts at the first sample not yet processed.
         let last = self.pending_start.checked_sub(1)?;
-        let closed = close_stance(
-            &mut f,
-            self.zupt_pending,
-            self.last_step.as_ref(),
-            (first, last),
-            &self.stance_times_s,
-            self.prev_time_s.unwrap_or(0.0),
-        );
-        Some(closed.step)
+        Some(self.close_stance(&mut f, first, last).step)
+    }
+
+    /// Close the stance of samples `first..=last` on filter `f` (the tracker's own, or a copy): the ZUPT still
+    /// due for the stance samples since the last one, HDR (Eq. 7) against the previous step, then the step event
+    /// at mid-stance.
+    fn close_stance(&self, f: &mut Filter, first: usize, last: usize) -> ClosedStance {
+        let zupt_nis =
+            (self.zupt_pending > 0).then(|| f.ekf.zupt_for(&mut f.nav, self.zupt_pending).nis);
+        let previous = self.last_step.as_ref();
+        let hdr_applied = previous.is_some_and(|p| f.ekf.hdr(&mut f.nav, p.heading_rad).is_some());
+        let pos = f.nav.pos_in_nav_m;
+        let heading = f.nav.yaw_rad();
+        let (length_m, heading_change_rad, number) = match previous {
+            Some(p) => (
+                ((pos.x - p.pos_in_nav_m[0]).powi(2) + (pos.y - p.pos_in_nav_m[1]).powi(2)).sqrt(),
+                wrap_angle(heading - p.heading_rad),
+                p.number + 1,
+            ),
+            None => ((pos.x.powi(2) + pos.y.powi(2)).sqrt(), 0.0, 0),
+        };
+        let mid = (first + last) / 2;
+        let time_s = self
+            .stance_times_s
+            .get(mid - first)
+            .copied()
+            .unwrap_or(self.prev_time_s.unwrap_or(0.0));
+        ClosedStance {
+            step: Step {
+                number,
+                index: mid,
+                stance_first: first,
+                stance_last: last,
+                time_s,
+                pos_in_nav_m: pos.into(),
+                heading_rad: heading,
+                length_m,
+                heading_change_rad,
+                hdr_applied,
+            },
+            zupt_nis,
+        }
     }
 }
 
@@ -658,52 +685,6 @@ struct ClosedStance {
     step: Step,
     /// NIS of the stance's last ZUPT, if one was still due.
     zupt_nis: Option<f64>,
-}
-
-/// Close the stance of samples `first..=last` on filter `f`: the ZUPT still due for the last `zupt_pending`
-/// stance samples, HDR (Eq. 7) against the previous step, then the step event at mid-stance.
-/// `stance_times_s` holds the stance's sample times; `fallback_time_s` stands in if they are missing.
-fn close_stance(
-    f: &mut Filter,
-    zupt_pending: usize,
-    previous: Option<&Step>,
-    (first, last): (usize, usize),
-    stance_times_s: &[f64],
-    fallback_time_s: f64,
-) -> ClosedStance {
-    // The stance samples since the last ZUPT still carry theirs.
-    let zupt_nis = (zupt_pending > 0).then(|| f.ekf.zupt_for(&mut f.nav, zupt_pending).nis);
-    let hdr_applied = previous.is_some_and(|p| f.ekf.hdr(&mut f.nav, p.heading_rad).is_some());
-    let pos = f.nav.pos_in_nav_m;
-    let heading = f.nav.yaw_rad();
-    let (length_m, heading_change_rad, number) = match previous {
-        Some(p) => (
-            ((pos.x - p.pos_in_nav_m[0]).powi(2) + (pos.y - p.pos_in_nav_m[1]).powi(2)).sqrt(),
-            wrap_angle(heading - p.heading_rad),
-            p.number + 1,
-        ),
-        None => ((pos.x.powi(2) + pos.y.powi(2)).sqrt(), 0.0, 0),
-    };
-    let mid = (first + last) / 2;
-    let time_s = stance_times_s
-        .get(mid - first)
-        .copied()
-        .unwrap_or(fallback_time_s);
-    ClosedStance {
-        step: Step {
-            number,
-            index: mid,
-            stance_first: first,
-            stance_last: last,
-            time_s,
-            pos_in_nav_m: pos.into(),
-            heading_rad: heading,
-            length_m,
-            heading_change_rad,
-            hdr_applied,
-        },
-        zupt_nis,
-    }
 }
 
 /// Batch API: run the streaming tracker over all samples.

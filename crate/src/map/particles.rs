@@ -257,19 +257,16 @@ impl Coord for f32 {
             f64x2_splat(origin[1]),
             f64x2_splat(inv),
         );
-        let magic = f64x2_splat(4_503_599_627_370_496.0); // 2⁵²
         let (last_c, last_r, cols) = (
             u32x4_splat(last[0]),
             u32x4_splat(last[1]),
             u32x4_splat(cols),
         );
-        // ⌊(v − o)·inv⌋ of four f32 as u32: floor + 2⁵² holds it in the low 32 bits of each 64-bit lane (for
-        // values from 0 to 2³², as here), see `WallIndex::cells_and_box_simd`.
+        // ⌊(v − o)·inv⌋ of four f32 as u32 (the values lie from 0 up, p being at or beyond the origin).
         let floor4 = |v: v128, o: v128| {
-            let lo = f64x2_promote_low_f32x4(v);
-            let hi = f64x2_promote_low_f32x4(i32x4_shuffle::<2, 3, 0, 1>(v, v));
-            let f = |p: v128| f64x2_add(f64x2_floor(f64x2_mul(f64x2_sub(p, o), inv)), magic);
-            i32x4_shuffle::<0, 2, 4, 6>(f(lo), f(hi))
+            let (lo, hi) = simd::promote4(v);
+            let scaled = |p: v128| f64x2_mul(f64x2_sub(p, o), inv);
+            simd::floor_u32x4(scaled(lo), scaled(hi))
         };
         for i in (0..whole).step_by(4) {
             // SAFETY: i + 4 <= n, each slice's length; loads and stores need no alignment.
@@ -290,6 +287,32 @@ impl Coord for f32 {
             let r = (((f64::from(y[i]) - origin[1]) * inv_1) as u32).min(last[1]);
             out[i] = r * cols_1 + c;
         }
+    }
+}
+
+/// wasm SIMD pieces shared by the passes over every particle.
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+mod simd {
+    use core::arch::wasm32::*;
+
+    /// Four f32 as two pairs of f64: lanes 0–1, then 2–3.
+    #[inline(always)]
+    pub fn promote4(v: v128) -> (v128, v128) {
+        (
+            f64x2_promote_low_f32x4(v),
+            f64x2_promote_low_f32x4(i32x4_shuffle::<2, 3, 0, 1>(v, v)),
+        )
+    }
+
+    /// ⌊v⌋ of two pairs of f64 as four u32 (`lo`'s lanes, then `hi`'s), for 0 <= v < 2³²: that is `v as u32`
+    /// there; other lanes get garbage, for the caller to mask or clamp. floor(v) + 2⁵² holds floor(v) in the
+    /// low 32 bits of its 64-bit lane (little-endian, as wasm's lanes). LLVM turns a saturating vector cast
+    /// back into scalar conversions, so this is the fast form.
+    #[inline(always)]
+    pub fn floor_u32x4(lo: v128, hi: v128) -> v128 {
+        let magic = f64x2_splat(4_503_599_627_370_496.0); // 2⁵²
+        let bits = |v: v128| f64x2_add(f64x2_floor(v), magic);
+        i32x4_shuffle::<0, 2, 4, 6>(bits(lo), bits(hi))
     }
 }
 
@@ -684,7 +707,7 @@ impl WallIndex {
 
     /// [`WallIndex::cells_and_box`] for the first multiple of four steps, four at a time in wasm SIMD (the
     /// compiler does not vectorise the saturating float-to-integer casts): the same arithmetic in double
-    /// precision, so the same cells (little-endian lanes, as wasm's). Returns the box (holding zero) and how many steps it did.
+    /// precision, so the same cells. Returns the box (holding zero) and how many steps it did.
     #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
     fn cells_and_box_simd(
         &self,
@@ -704,15 +727,8 @@ impl WallIndex {
         let cols = u32x4_splat(self.fine_cols as u32);
         let off_grid = u32x4_splat((self.fine_cols * self.fine_rows) as u32);
         let zero = f64x2_splat(0.0);
-        let magic = f64x2_splat(4_503_599_627_370_496.0); // 2⁵²
         let (mut dx_lo, mut dx_hi, mut dy_lo, mut dy_hi) = (zero, zero, zero, zero);
-        // Four f32 → two pairs of f64.
-        let halves = |v: v128| {
-            (
-                f64x2_promote_low_f32x4(v),
-                f64x2_promote_low_f32x4(i32x4_shuffle::<2, 3, 0, 1>(v, v)),
-            )
-        };
+        let halves = simd::promote4;
         let whole = n / 4 * 4;
         for i in (0..whole).step_by(4) {
             // SAFETY: i + 4 <= n, each slice's length; v128_load needs no alignment.
@@ -734,16 +750,12 @@ impl WallIndex {
                 dx_hi = f64x2_pmax(dx_hi, dx);
                 dy_lo = f64x2_pmin(dy_lo, dy);
                 dy_hi = f64x2_pmax(dy_hi, dy);
-                // floor(v) + 2⁵² holds floor(v) in the low 32 bits of its 64-bit lane, for 0 <= v < 2³² (the
-                // lanes on the grid; the others are masked). That is `v as u32` there, without the scalar
-                // conversions LLVM makes of a saturating vector cast.
-                let int_bits = |v: v128| f64x2_add(f64x2_floor(v), magic);
-                (int_bits(fx), int_bits(fy), on)
+                (fx, fy, on)
             };
-            let (cxa, cya, ona) = cell(ax, ay, ax1, ay1);
-            let (cxb, cyb, onb) = cell(bx, by, bx1, by1);
-            let cx = i32x4_shuffle::<0, 2, 4, 6>(cxa, cxb);
-            let cy = i32x4_shuffle::<0, 2, 4, 6>(cya, cyb);
+            let (fxa, fya, ona) = cell(ax, ay, ax1, ay1);
+            let (fxb, fyb, onb) = cell(bx, by, bx1, by1);
+            // `as u32` in the lanes on the grid; the others are masked below.
+            let (cx, cy) = (simd::floor_u32x4(fxa, fxb), simd::floor_u32x4(fya, fyb));
             // A 64-bit mask lane is all ones or all zeros: its low 32 bits are the 32-bit mask.
             let on = i32x4_shuffle::<0, 2, 4, 6>(ona, onb);
             let k = i32x4_add(i32x4_mul(cy, cols), cx);
@@ -815,8 +827,6 @@ pub struct Particles {
     pub heading_cos: Vec<f32>,
     /// Sine of the heading offset.
     pub heading_sin: Vec<f32>,
-    /// Normalised weights: equal after every step, which ends resampled.
-    pub weight: Vec<f64>,
     crossed: Vec<bool>,
     crossing: CrossingScratch,
     /// Scratch: the moved positions of a step, and the resampling's outputs.
@@ -979,7 +989,6 @@ impl Particles {
             y_m: Vec::with_capacity(n),
             heading_cos: Vec::with_capacity(n),
             heading_sin: Vec::with_capacity(n),
-            weight: vec![1.0 / n as f64; n],
             crossed: Vec::with_capacity(n),
             crossing: CrossingScratch::default(),
             scratch: Default::default(),
@@ -993,6 +1002,11 @@ impl Particles {
             p.heading_sin.push(sn as f32);
         }
         Ok(p)
+    }
+
+    /// Each particle's normalised weight, 1/N: every step ends resampled, so the weights are always equal.
+    pub fn weight(&self) -> f64 {
+        1.0 / self.len() as f64
     }
 
     /// Heading offset of particle `i`, rad.
@@ -1192,10 +1206,6 @@ impl Particles {
         std::mem::swap(&mut self.y_m, &mut self.scratch[1]);
         std::mem::swap(&mut self.heading_cos, &mut self.scratch[2]);
         std::mem::swap(&mut self.heading_sin, &mut self.scratch[3]);
-        if self.weight.len() != n {
-            self.weight.clear();
-            self.weight.resize(n, 1.0 / n as f64);
-        }
     }
 }
 
@@ -1770,7 +1780,7 @@ mod tests {
         let o = p.step([0.0, 3.0], &index, &s, &mut rng);
         assert!(o.all_blocked);
         assert!(p.y_m.iter().cloned().fold(f32::NEG_INFINITY, f32::max) <= before);
-        assert!(p.weight.iter().all(|w| w.is_finite()) && p.x_m.iter().all(|v| v.is_finite()));
+        assert!(p.weight().is_finite() && p.x_m.iter().all(|v| v.is_finite()));
     }
 
     #[test]
