@@ -4,7 +4,7 @@
 //! runs the same `Tracker`, so the two give bit-identical results.
 use crate::calibration::ImuSamples;
 use crate::error::{setting, Error, Result};
-use crate::ins::ekf::wrap_angle;
+use crate::ins::ekf::{wrap_angle, UpdateReport};
 use crate::ins::state::POS;
 use crate::ins::strapdown::attitude_from_gravity;
 use crate::ins::{EkfSettings, ErrorStateEkf, NavState};
@@ -326,6 +326,9 @@ pub struct Tracker {
     /// Stance samples since the last ZUPT.
     zupt_pending: usize,
     last_step: Option<Step>,
+    /// Height of the floor the foot stands on, m: the start's, until a footstep lands beyond
+    /// `ekf.level_threshold_m` from it (a stair or a slope); that footstep's height is then the new floor.
+    floor_height_m: f64,
     out_samples: Vec<TrackSample>,
     out_steps: Vec<Step>,
     diagnostics: Diagnostics,
@@ -359,6 +362,7 @@ impl Tracker {
             },
             zupt_pending: 0,
             last_step: None,
+            floor_height_m: 0.0,
             out_samples: Vec::new(),
             out_steps: Vec::new(),
             diagnostics: Diagnostics::default(),
@@ -566,7 +570,7 @@ impl Tracker {
         if decision.stance {
             self.zupt_pending += 1;
             if self.zupt_pending >= self.zupt_every {
-                let report = f.ekf.zupt_for(&mut f.nav, self.zupt_pending);
+                let report = stance_update(f, self.zupt_pending, self.floor_height_m);
                 self.zupt_pending = 0;
                 self.nis_sum += report.nis;
                 self.diagnostics.zupt_updates += 1;
@@ -615,6 +619,10 @@ impl Tracker {
         self.diagnostics.hdr_updates += usize::from(closed.step.hdr_applied);
         self.stance_times_s.clear();
         let step = closed.step;
+        if (step.pos_in_nav_m[2] - self.floor_height_m).abs() > self.settings.ekf.level_threshold_m
+        {
+            self.floor_height_m = step.pos_in_nav_m[2];
+        }
         self.last_step = Some(step);
         self.out_steps.push(step);
         if let (Some((aiding, _)), Some(t)) = (self.ranging.as_mut(), self.prev_time_s) {
@@ -642,8 +650,8 @@ impl Tracker {
     /// due for the stance samples since the last one, HDR (Eq. 7) against the previous step, then the step event
     /// at mid-stance.
     fn close_stance(&self, f: &mut Filter, first: usize, last: usize) -> ClosedStance {
-        let zupt_nis =
-            (self.zupt_pending > 0).then(|| f.ekf.zupt_for(&mut f.nav, self.zupt_pending).nis);
+        let zupt_nis = (self.zupt_pending > 0)
+            .then(|| stance_update(f, self.zupt_pending, self.floor_height_m).nis);
         let previous = self.last_step.as_ref();
         let hdr_applied = previous.is_some_and(|p| f.ekf.hdr(&mut f.nav, p.heading_rad).is_some());
         let pos = f.nav.pos_in_nav_m;
@@ -678,6 +686,14 @@ impl Tracker {
             zupt_nis,
         }
     }
+}
+
+/// The measurements of `samples` still stance samples: the ZUPT, then the level-floor hold against the height of
+/// the floor the walk is on. Returns the ZUPT's report.
+fn stance_update(f: &mut Filter, samples: usize, floor_height_m: f64) -> UpdateReport {
+    let report = f.ekf.zupt_for(&mut f.nav, samples);
+    let _ = f.ekf.level_hold(&mut f.nav, floor_height_m, samples);
+    report
 }
 
 /// What closing a stance did.

@@ -85,7 +85,7 @@ fn xio_loops_close_within_0_3_percent() {
             m.full_percent,
             m.horizontal_m
         );
-        let guard = if name.starts_with("short") { 1.1 } else { 1.3 };
+        let guard = if name.starts_with("short") { 0.6 } else { 0.4 };
         grade(
             &format!("x-io {name} 3-D misclosure %"),
             m.full_percent,

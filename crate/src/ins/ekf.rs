@@ -298,13 +298,44 @@ impl ErrorStateEkf {
         if !s.hdr_enabled || delta.abs() > s.hdr_threshold_deg.to_radians() {
             return None;
         }
-        self.flush();
-        let s = &self.settings;
-        let y = -delta;
+        let var = s.hdr_yaw_var_rad2;
         let h = yaw_jacobian(nav);
+        Some(self.scalar_update(nav, B_ATT, &h, -delta, var))
+    }
+
+    /// Level-floor hold (not in the paper; HDR's rule applied to height): a stance whose height is within
+    /// `ekf.level_threshold_m` of the previous footstep's `reference_height_m` is taken to stand on the same
+    /// level, and the difference is drift. Scalar update z = p_z with H = e_z on the position block. Returns
+    /// `None` (no update) when disabled or when the difference exceeds the threshold: a stair or a slope.
+    pub fn level_hold(
+        &mut self,
+        nav: &mut NavState,
+        reference_height_m: f64,
+        samples: usize,
+    ) -> Option<UpdateReport> {
+        let s = &self.settings;
+        let delta = nav.pos_in_nav_m.z - reference_height_m;
+        if !s.level_enabled || delta.abs() > s.level_threshold_m {
+            return None;
+        }
+        let var = s.level_height_var_m2 / samples.max(1) as f64;
+        Some(self.scalar_update(nav, B_POS, &Vector3::z(), -delta, var))
+    }
+
+    /// A scalar measurement update on one block: y = z − h(x̂), H = hᵀ on block `b`, R = `var`.
+    fn scalar_update(
+        &mut self,
+        nav: &mut NavState,
+        b: usize,
+        h: &Vector3<f64>,
+        y: f64,
+        var: f64,
+    ) -> UpdateReport {
+        self.flush();
         // L = P Hᵀ (5 blocks of 3x1), S = H P Hᵀ + R
-        let l: [Vector3<f64>; 5] = std::array::from_fn(|i| self.p[i][B_ATT] * h);
-        let sv = h.dot(&l[B_ATT]) + s.hdr_yaw_var_rad2;
+        let l: [Vector3<f64>; 5] = std::array::from_fn(|i| self.p[i][b] * h);
+        let sv = h.dot(&l[b]) + var;
+        // P⁺ = P − L Lᵀ / S (upper triangle, mirrored)
         for i in 0..5 {
             for j in i..5 {
                 self.p[i][j] -= l[i] * l[j].transpose() / sv;
@@ -313,10 +344,10 @@ impl ErrorStateEkf {
         mirror(&mut self.p);
         let dx: [Vector3<f64>; 5] = std::array::from_fn(|i| l[i] * (y / sv));
         inject(nav, &dx);
-        Some(UpdateReport {
+        UpdateReport {
             innovation: [y, 0.0, 0.0],
             nis: y * y / sv,
-        })
+        }
     }
 }
 
@@ -730,6 +761,42 @@ mod tests {
     }
 
     #[test]
+    fn level_hold_equals_dense_kalman_update_and_leaves_a_stair_alone() {
+        let p0 = random_spd(13);
+        let settings = EkfSettings::default();
+        let mut ekf = with_covariance(&p0);
+        let mut est = nav();
+        est.pos_in_nav_m.z = 0.04;
+        let before = est;
+        let report = ekf
+            .level_hold(&mut est, 0.0, 2)
+            .expect("within the threshold");
+        let mut h = SMatrix::<f64, 1, N>::zeros();
+        h[(0, POS.start + 2)] = 1.0;
+        let r = settings.level_height_var_m2 / 2.0;
+        let s = (h * p0 * h.transpose())[0] + r;
+        let k = p0 * h.transpose() / s;
+        let ikh = SMatrix::<f64, N, N>::identity() - k * h;
+        let joseph = ikh * p0 * ikh.transpose() + k * r * k.transpose();
+        assert!((ekf.covariance() - joseph).abs().max() < 1e-12);
+        let dx = k * (-0.04);
+        let moved = est.pos_in_nav_m - before.pos_in_nav_m;
+        assert!((moved - dx.fixed_rows::<3>(POS.start)).norm() < 1e-12);
+        assert!(
+            moved.z < 0.0 && est.pos_in_nav_m.z > 0.0,
+            "pulled down, not past"
+        );
+        assert!((report.nis - 0.04 * 0.04 / s).abs() < 1e-12);
+        // A riser above the threshold is a real change of level: no update.
+        let mut stair = nav();
+        stair.pos_in_nav_m.z = settings.level_threshold_m + 0.01;
+        let mut ekf = with_covariance(&p0);
+        assert!(ekf.level_hold(&mut stair, 0.0, 1).is_none());
+        assert_eq!(stair.pos_in_nav_m.z, settings.level_threshold_m + 0.01);
+        assert!((ekf.covariance() - p0).abs().max() < 1e-15);
+    }
+
+    #[test]
     fn deferred_window_equals_dense_product_with_summed_q() {
         let p0 = random_spd(5);
         let settings = EkfSettings {
@@ -776,6 +843,8 @@ mod tests {
             ekf.predict(&lin);
             if (k / 100) % 2 == 0 {
                 ekf.zupt(&mut est);
+                let floor = est.pos_in_nav_m.z - 0.02;
+                let _ = ekf.level_hold(&mut est, floor, 1);
             }
             if k % 200 == 199 {
                 let reference = est.yaw_rad() + 0.01;

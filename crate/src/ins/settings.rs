@@ -25,6 +25,15 @@ pub struct EkfSettings {
     pub hdr_yaw_var_rad2: f64,
     /// Apply HDR at all.
     pub hdr_enabled: bool,
+    /// Level-floor hold (not in the paper): during a stance whose height is within `level_threshold_m` of the
+    /// previous footstep's, each ZUPT also measures the height as the previous footstep's. Off for stairs.
+    pub level_enabled: bool,
+    /// The level-floor hold applies when the stance height differs from the previous footstep's by at most
+    /// this, m. A stair's riser (0.15-0.2 m) is above it.
+    pub level_threshold_m: f64,
+    /// Level-floor hold measurement noise, variance of one update standing for one stance sample, m^2
+    /// (scaled like the ZUPT's R, see `zupt_max_rate_hz`).
+    pub level_height_var_m2: f64,
     /// Initial roll and pitch uncertainty, 1-sigma, deg.
     pub init_tilt_std_deg: f64,
     /// Initial yaw uncertainty, 1-sigma, deg (heading is defined by the start, so small).
@@ -66,6 +75,9 @@ impl Default for EkfSettings {
             hdr_threshold_deg: 5.0,
             hdr_yaw_var_rad2: 0.01,
             hdr_enabled: true,
+            level_enabled: true,
+            level_threshold_m: 0.1,
+            level_height_var_m2: 1e-4,
             init_tilt_std_deg: 1.0,
             init_yaw_std_deg: 0.1,
             init_gyro_bias_std_dps: 0.001,
@@ -89,6 +101,7 @@ impl EkfSettings {
             ("ekf.accel_noise_std_mps2", self.accel_noise_std_mps2),
             ("ekf.zupt_velocity_var_m2ps2", self.zupt_velocity_var_m2ps2),
             ("ekf.hdr_yaw_var_rad2", self.hdr_yaw_var_rad2),
+            ("ekf.level_height_var_m2", self.level_height_var_m2),
             ("ekf.init_tilt_std_deg", self.init_tilt_std_deg),
             ("ekf.init_yaw_std_deg", self.init_yaw_std_deg),
             ("ekf.init_gyro_bias_std_dps", self.init_gyro_bias_std_dps),
@@ -114,6 +127,7 @@ impl EkfSettings {
             ("ekf.gyro_bias_walk_std", self.gyro_bias_walk_std),
             ("ekf.accel_bias_walk_std", self.accel_bias_walk_std),
             ("ekf.hdr_threshold_deg", self.hdr_threshold_deg),
+            ("ekf.level_threshold_m", self.level_threshold_m),
             ("ekf.zupt_max_rate_hz", self.zupt_max_rate_hz),
             ("ekf.init_duration_s", self.init_duration_s),
         ];
