@@ -130,6 +130,7 @@ fn gait_looks_like_walking() {
     let walker = footpath::simulator::walker::Gait::plan(
         &footpath::simulator::path::CentreLine::new(&[[0.0, 0.0], [10.0, 0.0]], 0.5).unwrap(),
         &[],
+        &|_| 0.0,
         &sc.walker,
         &mut rand_chacha::ChaCha8Rng::seed_from_u64(1),
     );
@@ -566,4 +567,76 @@ fn the_error_scaling_table_names_a_scene_without_walls_instead_of_panicking() {
         e.contains("scenes") && e.contains("needs ultrasound and walls"),
         "{e}"
     );
+}
+
+/// A straight walk with a flight of stairs (10 risers of 0.17 m at 3 m) and level floor before and after it;
+/// `rise_m` negative walks down.
+fn stairs_scene(rise_m: f64) -> Scene {
+    let text = format!(
+        r#"{{"version": 1, "name": "stairs",
+            "path": {{"waypoints": [{{"x_m": 0, "y_m": 0}}, {{"x_m": 9, "y_m": 0}}],
+                      "stairs": [{{"start_m": 2.85, "risers": 10, "rise_m": {rise_m}, "tread_m": 0.3}}]}},
+            "walker": {{"step_length_m": 0.3, "step_length_std": 0, "cadence_steps_per_min": 90}}}}"#
+    );
+    Scene::from_json("stairs.json", &text).unwrap()
+}
+
+#[test]
+fn stairs_keep_their_height_under_the_level_floor_hold_and_a_level_walk_stays_level() {
+    for (ideal, rise_m) in [(true, 0.17), (true, -0.17), (false, 0.17), (false, -0.17)] {
+        let mut sc = stairs_scene(rise_m);
+        sc.sensors.ideal = ideal;
+        let sim = simulate(&sc, 1).unwrap();
+        let truth_z: Vec<f64> = sim
+            .truth
+            .left
+            .pos_in_nav_m
+            .iter()
+            .map(|p| p[2] - sim.truth.left.pos_in_nav_m[0][2])
+            .collect();
+        assert!((truth_z[truth_z.len() - 1] - 10.0 * rise_m).abs() < 1e-9);
+        let samples = calibrate_and_average(&sim.recording, None).unwrap();
+        let mut off = TrackerSettings::default();
+        off.ekf.level_enabled = false;
+        // Each footstep's height against the true foot's at that time: the worst, and the last.
+        let errors = |settings: &TrackerSettings| {
+            let t = track(&samples, None, settings).unwrap();
+            let e: Vec<f64> = t
+                .steps
+                .iter()
+                .map(|s| s.pos_in_nav_m[2] - truth_z[s.index])
+                .collect();
+            (e.iter().fold(0.0f64, |m, v| m.max(v.abs())), e[e.len() - 1])
+        };
+        let (worst_on, last_on) = errors(&TrackerSettings::default());
+        let (worst_off, _) = errors(&off);
+        println!(
+            "stairs, {rise_m:+} m a riser, ideal {ideal}: worst footstep height error {worst_on:.3} m with \
+             the level hold, {worst_off:.3} m without; at the top or bottom {last_on:+.3} m"
+        );
+        // The flight is climbed, not flattened, and the hold makes no footstep worse than the filter alone.
+        assert!(worst_on <= worst_off + 0.005, "{worst_on} vs {worst_off}");
+        if ideal {
+            assert!(worst_on < 0.005, "ideal sensors: {worst_on} m");
+        } else {
+            assert!(
+                last_on.abs() < 0.08 * 1.7,
+                "{last_on} m off after a 1.7 m flight"
+            );
+        }
+    }
+    let bad = r#"{"version": 1, "name": "s", "path": {"waypoints": [{"x_m": 0, "y_m": 0}, {"x_m": 9, "y_m": 0}],
+        "stairs": [{"start_m": 1, "risers": 3, "rise_m": 0.17, "tread_m": 0}]}}"#;
+    let e = Scene::from_json("s.json", bad).unwrap_err().to_string();
+    assert!(e.contains("path.stairs[0]") && e.contains("tread_m"), "{e}");
+    // On the level, the hold keeps every footstep within a centimetre of the floor.
+    let sim = simulate(&scene("type2-rooms"), 1).unwrap();
+    let t = track_default(&sim);
+    let worst = t
+        .steps
+        .iter()
+        .map(|s| s.pos_in_nav_m[2].abs())
+        .fold(0.0, f64::max);
+    println!("type2-rooms: worst footstep height {worst:.4} m");
+    assert!(worst < 0.01, "a level footstep is {worst} m off the floor");
 }

@@ -71,7 +71,8 @@ pub fn simulate(scene: &Scene, seed: u64) -> Result<Simulation> {
         .filter(|(_, w)| w.1 > 0.0)
         .map(|(s, w)| (*s, w.1))
         .collect();
-    let gait = walker::Gait::plan(&line, &stops, &scene.walker, &mut rng(seed, 1));
+    let floor = |s_m: f64| scene.path.floor_height_m(s_m);
+    let gait = walker::Gait::plan(&line, &stops, &floor, &scene.walker, &mut rng(seed, 1));
     if gait.end_s > MAX_DURATION_S {
         return Err(setting(
             "path",

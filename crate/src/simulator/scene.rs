@@ -44,6 +44,39 @@ pub struct PathSpec {
     /// Times round the loop (needs the last waypoint equal to the first when above 1).
     #[serde(default = "one")]
     pub laps: usize,
+    /// Flights of stairs along the centre line (none: a level floor).
+    #[serde(default)]
+    pub stairs: Vec<StairFlight>,
+}
+
+/// A flight of stairs on the centre line: `risers` steps of `rise_m` each, `tread_m` deep, the first riser at
+/// arc length `start_m`. After the flight the floor stays at its top (or bottom).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StairFlight {
+    /// Arc length of the first riser along the centre line, m.
+    pub start_m: f64,
+    /// Number of risers.
+    pub risers: usize,
+    /// Height of one riser, m (negative: down).
+    pub rise_m: f64,
+    /// Depth of one tread, m.
+    pub tread_m: f64,
+}
+
+impl PathSpec {
+    /// Floor height at arc length `s_m` along the centre line, m (0 at the start).
+    pub fn floor_height_m(&self, s_m: f64) -> f64 {
+        self.stairs
+            .iter()
+            .map(|f| {
+                let treads = ((s_m - f.start_m) / f.tread_m)
+                    .ceil()
+                    .clamp(0.0, f.risers as f64);
+                treads * f.rise_m
+            })
+            .sum()
+    }
 }
 
 fn one() -> usize {
@@ -135,6 +168,21 @@ impl Scene {
                 "path.laps",
                 "more than one lap needs the last waypoint equal to the first",
             ));
+        }
+        for (i, f) in self.path.stairs.iter().enumerate() {
+            let ok = f.start_m.is_finite()
+                && f.start_m >= 0.0
+                && (1..=200).contains(&f.risers)
+                && f.rise_m.is_finite()
+                && f.rise_m.abs() <= 0.25
+                && f.tread_m.is_finite()
+                && (0.2..=0.6).contains(&f.tread_m);
+            if !ok {
+                return Err(setting(
+                    &format!("path.stairs[{i}]"),
+                    "start_m must be >= 0, risers 1 to 200, |rise_m| at most 0.25 m and tread_m 0.2 to 0.6 m",
+                ));
+            }
         }
         self.walker.validate()?;
         let s = &self.sensors;

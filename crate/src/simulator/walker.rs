@@ -189,6 +189,8 @@ pub struct Footfall {
     pub heel_strike_s: f64,
     /// IMU ground position with the foot flat, m.
     pub pos_m: [f64; 2],
+    /// Floor height under the foot, m (0 on a level walk; stairs raise it).
+    pub floor_m: f64,
     /// Foot heading, rad (unwrapped along the walk).
     pub heading_rad: f64,
     /// Toe-off pitch of the swing that ends here, rad.
@@ -303,10 +305,12 @@ fn gaussian(rng: &mut impl Rng) -> f64 {
 }
 
 impl Gait {
-    /// Plan the footfalls along `line`, stopping for `stops` (arc length m, pause s) on the way.
+    /// Plan the footfalls along `line`, stopping for `stops` (arc length m, pause s) on the way, on a floor of
+    /// height `floor_height_m(arc length)`.
     pub fn plan(
         line: &CentreLine,
         stops: &[(f64, f64)],
+        floor_height_m: &dyn Fn(f64) -> f64,
         settings: &WalkerSettings,
         rng: &mut impl Rng,
     ) -> Self {
@@ -328,6 +332,7 @@ impl Gait {
             Footfall {
                 heel_strike_s: f64::NEG_INFINITY,
                 pos_m,
+                floor_m: floor_height_m(0.0),
                 heading_rad,
                 toe_off_pitch_rad: 0.0,
                 lift_m: 0.0,
@@ -400,6 +405,7 @@ impl Gait {
                 list.push(Footfall {
                     heel_strike_s: time,
                     pos_m,
+                    floor_m: floor_height_m(s_target),
                     heading_rad,
                     toe_off_pitch_rad: w.toe_off_pitch_deg.to_radians() * size,
                     lift_m: w.swing_lift_m * size,
@@ -438,7 +444,11 @@ impl Gait {
 
     /// Ground point of `pivot_in_body` when the foot stands flat at `f`.
     fn contact_in_nav(&self, f: &Footfall, pivot_in_body: Vector3<f64>) -> Vector3<f64> {
-        let flat = Vector3::new(f.pos_m[0], f.pos_m[1], self.settings.sensor_height_m);
+        let flat = Vector3::new(
+            f.pos_m[0],
+            f.pos_m[1],
+            f.floor_m + self.settings.sensor_height_m,
+        );
         flat + yaw_matrix(f.heading_rad) * pivot_in_body
     }
 
@@ -479,7 +489,11 @@ impl Gait {
             let [p, _, _] = rocker(heel, self.heel_in_body(), heading, [theta, 0.0, 0.0]);
             return pose(p, heading, theta, GaitPhase::HeelRocker);
         }
-        let flat = Vector3::new(here.pos_m[0], here.pos_m[1], self.settings.sensor_height_m);
+        let flat = Vector3::new(
+            here.pos_m[0],
+            here.pos_m[1],
+            here.floor_m + self.settings.sensor_height_m,
+        );
         let Some(next) = list.get(*cursor + 1) else {
             return pose(flat, heading, 0.0, GaitPhase::FootFlat);
         };
@@ -513,7 +527,7 @@ impl Gait {
         pose(p, psi, theta, GaitPhase::Swing)
     }
 
-    /// Height above the floor of the heel and toe contact points at a pose, m.
+    /// Height of the heel and toe contact points at a pose, m, nav frame (above the floor on a level walk).
     pub fn heel_and_toe_height_m(&self, pose: &FootPose) -> (f64, f64) {
         let r = pose.nav_from_body.to_rotation_matrix();
         let heel = pose.pos_in_nav_m + r * self.heel_in_body();
