@@ -21,6 +21,7 @@ const HELP = {
     adaptive_memory_s: ['Adaptive memory', 's', 'How long the floor and peak trackers remember (about two strides).'],
     adaptive_min_threshold: ['Adaptive lowest γ', '', 'The adaptive threshold never goes below this, so quiet standing stays stance.'],
     adaptive_max_threshold: ['Adaptive highest γ', '', 'The adaptive threshold never goes above this, so a swing is never stance.'],
+    adaptive_rest_s: ['Rest', 's', 'Adaptive detector: a stance longer than this is a rest; when it ends the floor is learnt again from the gait (0 = never).'],
     min_stance_s: ['Shortest stance', 's', 'Stance runs shorter than this are dropped as noise.'],
     min_swing_s: ['Shortest swing', 's', 'Swings shorter than this between two stances are flicker and become stance.'],
   },

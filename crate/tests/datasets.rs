@@ -124,7 +124,7 @@ fn gdins_footprints_mean_error_and_final_error() {
             t.steps.len() - 1
         );
         let (mean_guard, final_guard) = match n {
-            31 => (0.95, 4.0),
+            31 => (0.45, 2.3),
             32 => (0.30, 1.1),
             _ => (0.65, 1.8),
         };

@@ -57,6 +57,9 @@ pub struct StanceSettings {
     pub adaptive_memory_s: f64,
     /// Adaptive: the threshold never goes below this γ, so quiet standing stays stance.
     pub adaptive_min_threshold: f64,
+    /// Adaptive: a stance longer than this is a rest, s. When it ends, the floor tracker forgets it, so the
+    /// rest's deep floor does not hold the threshold down through the first strides after it (0 = never).
+    pub adaptive_rest_s: f64,
     /// Adaptive: the threshold never goes above this γ, so a swing is never stance.
     pub adaptive_max_threshold: f64,
     /// Stance runs shorter than this are discarded as noise, s.
@@ -82,6 +85,7 @@ impl Default for StanceSettings {
             adaptive_fraction: 0.3,
             adaptive_memory_s: 2.5,
             adaptive_min_threshold: 3.0e4,
+            adaptive_rest_s: 1.0,
             adaptive_max_threshold: 3.0e7,
             min_stance_s: 0.04,
             min_swing_s: 0.1,
@@ -115,6 +119,7 @@ impl StanceSettings {
         for (name, v) in [
             ("stance.accel_min_mps2", self.accel_min_mps2),
             ("stance.min_stance_s", self.min_stance_s),
+            ("stance.adaptive_rest_s", self.adaptive_rest_s),
             ("stance.min_swing_s", self.min_swing_s),
             ("stance.proximity_init_s", self.proximity_init_s),
         ] {
@@ -215,6 +220,10 @@ pub struct StanceDetector {
     shoe: ShoeWindow,
     floor: SlidingExtreme<false>,
     peak: SlidingExtreme<true>,
+    /// Samples in the current run of raw (unfiltered) stance decisions.
+    raw_stance_run: usize,
+    /// `adaptive_rest_s` in samples.
+    rest_samples: usize,
     prox_init: Option<[f64; 2]>,
     prox_sum: [f64; 2],
     prox_count: usize,
@@ -249,6 +258,8 @@ impl StanceDetector {
             ),
             floor: SlidingExtreme::new(memory),
             peak: SlidingExtreme::new(memory),
+            raw_stance_run: 0,
+            rest_samples: (settings.adaptive_rest_s * sample_rate_hz).round() as usize,
             prox_init: None,
             prox_sum: [0.0; 2],
             prox_count: 0,
@@ -360,9 +371,19 @@ impl StanceDetector {
             }
             _ => self.log10_thresholds[2],
         };
+        let stance = log_t < threshold;
+        if stance {
+            self.raw_stance_run += 1;
+        } else {
+            if self.rest_samples > 0 && self.raw_stance_run >= self.rest_samples {
+                // A rest has ended: the floor is learnt again from the gait that follows.
+                self.floor = SlidingExtreme::new(self.floor.window);
+            }
+            self.raw_stance_run = 0;
+        }
         StanceDecision {
             index,
-            stance: log_t < threshold,
+            stance,
             statistic: log_t,
             threshold,
         }
@@ -566,6 +587,68 @@ mod tests {
         let got: Vec<bool> = std::iter::from_fn(|| d.pop()).map(|x| x.stance).collect();
         // gyro 25 °/s fails C3; |a| 10.5 fails C2; a proximity range 7.5 % above D_init fails C1 (Eq. 8).
         assert_eq!(got, vec![true, true, false, false, false, true]);
+    }
+
+    /// Stance runs (first sample, last sample) the detector finds at 200 Hz: 3 s at rest, then gait cycles of
+    /// 0.6 s swing (|ω| = 5 rad/s, log10 T ≈ 6.9) and 0.5 s stance (|ω| = 0.35 rad/s, log10 T ≈ 4.6, just above
+    /// the adaptive threshold's lowest value, as in a brisk walk).
+    fn stances_after_a_rest(settings: &StanceSettings) -> Vec<(usize, usize)> {
+        let rate = 200.0;
+        let mut d = StanceDetector::new(settings, rate).unwrap();
+        let rest = 600;
+        let cycle = 220;
+        let n = rest + 6 * cycle;
+        let mut decisions = Vec::new();
+        for i in 0..n {
+            let w = if i < rest {
+                0.0
+            } else if (i - rest) % cycle < 120 {
+                5.0
+            } else {
+                0.35
+            };
+            d.push(&DetectorInput {
+                accel_in_body_mps2: [0.0, 0.0, 9.81],
+                gyro_in_body_radps: [0.0, 0.0, w],
+                toe_heel_m: None,
+            });
+            decisions.extend(std::iter::from_fn(|| d.pop()));
+        }
+        d.finish();
+        decisions.extend(std::iter::from_fn(|| d.pop()));
+        let mut runs = Vec::new();
+        for k in 0..decisions.len() {
+            let starts = decisions[k].stance && (k == 0 || !decisions[k - 1].stance);
+            if starts {
+                let len = decisions[k..].iter().take_while(|x| x.stance).count();
+                runs.push((k, k + len - 1));
+            }
+        }
+        runs
+    }
+
+    #[test]
+    fn the_first_stances_after_a_rest_are_found() {
+        let runs = stances_after_a_rest(&StanceSettings::default());
+        // The rest, then one stance in each of the six cycles.
+        assert_eq!(runs.len(), 7, "{runs:?}");
+        assert!(runs[0].0 == 0 && runs[0].1 >= 590, "{runs:?}");
+        for (k, r) in runs[1..].iter().enumerate() {
+            let start = 600 + k * 220 + 120;
+            assert!(
+                r.0.abs_diff(start) <= 6 && r.1.abs_diff(start + 99) <= 6,
+                "cycle {k}: {r:?}"
+            );
+        }
+        // Without forgetting the rest, its deep floor holds the threshold at its lowest value for the floor
+        // tracker's memory (2.5 s), and the stances in it are lost.
+        let settings = StanceSettings {
+            adaptive_rest_s: 0.0,
+            ..StanceSettings::default()
+        };
+        let runs = stances_after_a_rest(&settings);
+        assert!(runs.len() < 7, "{runs:?}");
+        assert!(runs[1].0 > 600 + 2 * 220, "{runs:?}");
     }
 
     #[test]
