@@ -111,6 +111,18 @@ fn gdins_footprints_mean_error_and_final_error() {
             truth::indexed_footprints(&[("gcp", &gcp[..]), ("idx", &idx[..])]).unwrap();
         let errors = footpath::metrics::footprint_errors(&t.pos_in_nav_m, &truth_xy, &idx).unwrap();
         let (e, eb) = (errors.first_step, errors.best_fit);
+        // Estimated over true length of each stride between footprints: a diagnostic of systematic scale.
+        let length = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]).hypot(b[1] - a[1]);
+        let ratios: Vec<f64> = (1..idx.len())
+            .map(|k| {
+                let (p, q) = (t.pos_in_nav_m[idx[k - 1]], t.pos_in_nav_m[idx[k]]);
+                length([p[0], p[1]], [q[0], q[1]]) / length(truth_xy[k - 1], truth_xy[k])
+            })
+            .collect();
+        println!(
+            "gdins {n}: stride length estimated / true, mean {:.4}",
+            ratios.iter().sum::<f64>() / ratios.len() as f64
+        );
         println!(
             "gdins {n}: {} footprints, {:.1} m; first-step alignment: mean {:.3} m, final {:.3} m = {:.2} %; \
              best-fit rotation: mean {:.3} m, final {:.2} %; detected steps {}",
@@ -161,7 +173,7 @@ fn gaitmap_stride_length_error_per_foot() {
         let strides = truth::stride_borders("borders", &borders, foot).unwrap();
         let heel = truth::mocap_marker_xy("mocap", &mocap, marker).unwrap();
         let at = |i: usize| heel[((i as f64) / 204.8 * 100.0).round() as usize];
-        let mut errors = Vec::new();
+        let (mut errors, mut signed_sum) = (Vec::new(), 0.0);
         for &(s, e) in &strides {
             let (a, b) = (at(s), at(e));
             let truth_m = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
@@ -169,13 +181,15 @@ fn gaitmap_stride_length_error_per_foot() {
             let est_m = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt();
             if truth_m.is_finite() {
                 errors.push((est_m - truth_m).abs());
+                signed_sum += est_m - truth_m;
             }
         }
         let mae = errors.iter().sum::<f64>() / errors.len() as f64;
         println!(
-            "gaitmap {foot}: {} strides, stride-length MAE {:.3} m",
+            "gaitmap {foot}: {} strides, stride-length MAE {:.3} m, mean signed error {:+.3} m",
             errors.len(),
-            mae
+            mae,
+            signed_sum / errors.len() as f64
         );
         grade(
             &format!("gaitmap {foot} stride-length MAE m"),
