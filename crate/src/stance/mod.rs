@@ -192,6 +192,11 @@ impl<const MAX: bool> SlidingExtreme<MAX> {
         }
     }
 
+    /// Forget every entry (keeps the allocation).
+    fn clear(&mut self) {
+        self.deque.clear();
+    }
+
     fn push(&mut self, index: usize, v: f64) -> f64 {
         // Drop entries that the new value dominates, from the back.
         while let Some(&(_, back)) = self.deque.back() {
@@ -377,7 +382,7 @@ impl StanceDetector {
         } else {
             if self.rest_samples > 0 && self.raw_stance_run >= self.rest_samples {
                 // A rest has ended: the floor is learnt again from the gait that follows.
-                self.floor = SlidingExtreme::new(self.floor.window);
+                self.floor.clear();
             }
             self.raw_stance_run = 0;
         }
