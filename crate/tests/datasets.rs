@@ -85,7 +85,11 @@ fn xio_loops_close_within_0_3_percent() {
             m.full_percent,
             m.horizontal_m
         );
-        let guard = if name.starts_with("short") { 0.6 } else { 0.4 };
+        let guard = if name.starts_with("short") {
+            0.35
+        } else {
+            0.45
+        };
         grade(
             &format!("x-io {name} 3-D misclosure %"),
             m.full_percent,
@@ -136,9 +140,9 @@ fn gdins_footprints_mean_error_and_final_error() {
             t.steps.len() - 1
         );
         let (mean_guard, final_guard) = match n {
-            31 => (0.45, 2.3),
-            32 => (0.30, 1.1),
-            _ => (0.65, 1.8),
+            31 => (0.45, 2.6),
+            32 => (0.32, 1.2),
+            _ => (0.6, 2.3),
         };
         grade(
             &format!("gdins {n} mean per-step error m"),

@@ -37,26 +37,34 @@ fn quat(q: [f64; 4]) -> UnitQuaternion<f64> {
 
 #[test]
 fn noise_free_samples_integrate_back_to_the_true_path_within_millimetres() {
+    // The samples are what an IMU measures at each sample time, not the inverse of the tracker's own
+    // integrator: each stride, integrated free from the truth at the last foot-flat sample before it, must land
+    // on the truth at the next foot-flat within a few millimetres (what is left is the integrator's own
+    // second-order error at 200 Hz).
     for name in ["type1-gait-lab", "type2-rooms"] {
         let sim = simulate(&ideal(name), 1).unwrap();
         let samples = calibrate_and_average(&sim.recording, None).unwrap();
         let truth = &sim.truth.left;
-        let mut nav = NavState::at_rest(quat(truth.nav_from_body_wxyz[0]), Vector3::zeros());
-        nav.pos_in_nav_m = Vector3::from(truth.pos_in_nav_m[0]);
         let mut worst: f64 = 0.0;
-        for i in 1..samples.time_s.len() {
-            let dt = samples.time_s[i] - samples.time_s[i - 1];
-            nav.propagate(
-                &Vector3::from(samples.accel_in_body_mps2[i]),
-                &Vector3::from(samples.gyro_in_body_radps[i]),
-                dt,
-                9.80665,
-            );
-            worst = worst.max((nav.pos_in_nav_m - Vector3::from(truth.pos_in_nav_m[i])).norm());
+        for pair in sim.truth.left_steps.windows(2) {
+            let (from, to) = (pair[0].stance_last, pair[1].stance_first);
+            let mut nav = NavState::at_rest(quat(truth.nav_from_body_wxyz[from]), Vector3::zeros());
+            nav.pos_in_nav_m = Vector3::from(truth.pos_in_nav_m[from]);
+            for i in from + 1..=to {
+                let dt = samples.time_s[i] - samples.time_s[i - 1];
+                nav.propagate(
+                    &Vector3::from(samples.accel_in_body_mps2[i]),
+                    &Vector3::from(samples.gyro_in_body_radps[i]),
+                    dt,
+                    9.80665,
+                );
+            }
+            worst = worst.max((nav.pos_in_nav_m - Vector3::from(truth.pos_in_nav_m[to])).norm());
         }
+        println!("{name}: worst free stride {worst:.4} m off the truth");
         assert!(
-            worst < 1e-3,
-            "{name}: free strapdown is {worst} m off the truth"
+            worst < 5e-3,
+            "{name}: a free stride lands {worst} m off the truth"
         );
     }
 }

@@ -99,9 +99,10 @@ impl ErrorStateEkf {
         [m[(0, 0)].sqrt(), m[(1, 1)].sqrt(), m[(2, 2)].sqrt()]
     }
 
-    /// The blocks of F − I for one step (F is the error transition, δx_{k+1} = F δx_k):
-    /// δφ' = δφ − dt C_k J_l(θ) δω;  δr' = δr + dt δv;  δv' = δv − dt [C_k f]× δφ − dt C_k δa.
-    /// Returns (∂δφ'/∂δω, ∂δv'/∂δφ, ∂δv'/∂δa).
+    /// The blocks of F − I for one step (F is the error transition, δx_{k+1} = F δx_k), to first order in dt:
+    /// δφ' = δφ − dt C_{k−1} J_l(θ) δω;  δr' = δr + dt δv;  δv' = δv − dt [C̄ f]× ½(δφ + δφ') − dt C̄ δa
+    /// (C̄ = ½(C_{k−1} + C_k) rotates f, so δv' sees the mean of the old and new δφ). Returns
+    /// (A = ∂δφ'/∂δω, B = ∂δv'/∂δφ, D = ∂δv'/∂δa); F's VEL·GYRO_BIAS block is ½ B A.
     pub fn transition_blocks(
         lin: &StepLinearisation,
     ) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>) {
@@ -110,7 +111,11 @@ impl ErrorStateEkf {
         let theta = lin.gyro_in_body_radps * dt;
         // J_l(θ) ≈ I + ½[θ]× (|θ| < 0.05 rad per sample at walking rates; the next term is O(|θ|²/6)).
         let jl = Matrix3::identity() + skew(&theta) * 0.5;
-        (-dt * c * jl, -dt * skew(&lin.accel_in_nav_mps2), -dt * c)
+        (
+            -dt * c * jl,
+            -dt * skew(&lin.accel_in_nav_mps2),
+            -dt * lin.nav_from_body_mid,
+        )
     }
 
     /// The dense 15x15 transition F, for tests and diagnostics.
@@ -122,6 +127,8 @@ impl ErrorStateEkf {
         f.fixed_view_mut::<3, 3>(POS.start, VEL.start)
             .copy_from(&diag(lin.dt_s));
         f.fixed_view_mut::<3, 3>(VEL.start, ATT.start).copy_from(&b);
+        f.fixed_view_mut::<3, 3>(VEL.start, GYRO_BIAS.start)
+            .copy_from(&(b * a * 0.5));
         f.fixed_view_mut::<3, 3>(VEL.start, ACCEL_BIAS.start)
             .copy_from(&d);
         f
@@ -144,16 +151,17 @@ impl ErrorStateEkf {
         w.pos_vel += dt;
         w.pos_ab += w.vel_ab * dt;
         w.vel_att += b;
-        // B = −dt [f]×, so B Φ_att_gb is −dt f × each column.
-        w.vel_gb += skew_mul(&(lin.accel_in_nav_mps2 * -dt), &w.att_gb);
-        w.vel_ab += d;
+        // VEL reads the mean of the old and new ATT rows: B (Φ_att_gb + ½ A), with B = −dt [f]× applied as
+        // −dt f × each column.
+        w.vel_gb += skew_mul(&(lin.accel_in_nav_mps2 * -dt), &(w.att_gb + a * 0.5));
         w.att_gb += a;
+        w.vel_ab += d;
         w.single = (a, lin.accel_in_nav_mps2 * -dt, d, dt);
         w.steps += 1;
         // Q (§2.4): white noise plus the residual calibration error (a fraction of each measured axis),
         // per sample in the body frame, rotated into nav: Q_φ = C diag(σ_ω² + (k_ω ω_i)²) Cᵀ dt², likewise Q_v.
         // C diag(v) Cᵀ = Σ_i v_i c_i c_iᵀ over the columns c_i of C.
-        let c = lin.nav_from_body_before;
+        let (c_gyro, c_accel) = (lin.nav_from_body_before, lin.nav_from_body_mid);
         let om = lin.gyro_in_body_radps;
         let f = lin.accel_in_body_mps2;
         let dt2 = dt * dt;
@@ -162,8 +170,8 @@ impl ErrorStateEkf {
         let accel_var = f.map(|v| {
             (s.accel_noise_std_mps2.powi(2) + (s.accel_scale_error_std * v).powi(2)) * dt2
         });
-        add_rotated_diagonal(&mut w.q_att, &c, &gyro_var);
-        add_rotated_diagonal(&mut w.q_vel, &c, &accel_var);
+        add_rotated_diagonal(&mut w.q_att, &c_gyro, &gyro_var);
+        add_rotated_diagonal(&mut w.q_vel, &c_accel, &accel_var);
         w.q_gyro_bias += s.gyro_bias_walk_std.powi(2) * dt;
         w.q_accel_bias += s.accel_bias_walk_std.powi(2) * dt;
         if w.steps >= s.covariance_window_samples.max(1) {
@@ -179,25 +187,28 @@ impl ErrorStateEkf {
         }
         let p = &mut self.p;
         if w.steps == 1 {
-            // One step: Φ = F, whose ∂δv/∂δφ = −dt [f]× is applied as cross products.
+            // One step: Φ = F, whose ∂δv/∂δφ = −dt [f]× is applied as cross products. The VEL row reads the mean
+            // of the old and new ATT rows (δv' = δv + B ½(δφ + δφ') + D δa), and the VEL column likewise.
             let (a, neg_f_dt, d, dt) = w.single;
             for j in 0..5 {
-                let att = p[B_ATT][j];
-                p[B_ATT][j] = att + a * p[B_GYRO_BIAS][j];
+                let turn = a * p[B_GYRO_BIAS][j];
+                let mid = p[B_ATT][j] + turn * 0.5;
+                p[B_ATT][j] += turn;
                 p[B_POS][j] += p[B_VEL][j] * dt;
-                p[B_VEL][j] += skew_mul(&neg_f_dt, &att) + d * p[B_ACCEL_BIAS][j];
+                p[B_VEL][j] += skew_mul(&neg_f_dt, &mid) + d * p[B_ACCEL_BIAS][j];
             }
-            let dtr = d.transpose();
+            let (dtr, atr) = (d.transpose(), a.transpose());
             for i in 0..=B_VEL {
-                let att = p[i][B_ATT];
+                let turn = p[i][B_GYRO_BIAS] * atr;
+                let mid = p[i][B_ATT] + turn * 0.5;
                 if i <= B_POS {
                     let vel = p[i][B_VEL];
                     p[i][B_POS] += vel * dt;
                 }
                 // G Bᵀ with Bᵀ = dt [f]× = −[−dt f]×
-                p[i][B_VEL] += p[i][B_ACCEL_BIAS] * dtr - mul_skew(&att, &neg_f_dt);
+                p[i][B_VEL] += p[i][B_ACCEL_BIAS] * dtr - mul_skew(&mid, &neg_f_dt);
                 if i == B_ATT {
-                    p[i][B_ATT] = att + p[i][B_GYRO_BIAS] * a.transpose();
+                    p[i][B_ATT] += turn;
                 }
             }
         } else {

@@ -45,6 +45,8 @@ pub struct NavState {
 pub struct StepLinearisation {
     /// Attitude before the step, as a matrix.
     pub nav_from_body_before: Matrix3<f64>,
+    /// Attitude the specific force was rotated by: the mean of the attitudes before and after the step.
+    pub nav_from_body_mid: Matrix3<f64>,
     /// Bias-corrected specific force rotated into nav, m/s^2.
     pub accel_in_nav_mps2: Vector3<f64>,
     /// Bias-corrected specific force, body frame, m/s^2 (for the noise model).
@@ -67,9 +69,11 @@ impl NavState {
         }
     }
 
-    /// Integrate one sample over `dt_s`:
-    /// r_{k+1} = r_k + v_k dt;  v_{k+1} = v_k + (C_k f + g) dt;  C_{k+1} = C_k exp([ω dt]×),
-    /// with f = f_m − b_a, ω = ω_m − b_ω and g = (0, 0, −|g|).
+    /// Integrate sample k, measured at the end of the interval of `dt_s` that it closes:
+    /// C_k = C_{k−1} exp([ω dt]×);  r_k = r_{k−1} + v_{k−1} dt;  v_k = v_{k−1} + (½(C_{k−1} + C_k) f + g) dt,
+    /// with f = f_m − b_a, ω = ω_m − b_ω and g = (0, 0, −|g|). The specific force is rotated by the attitude at
+    /// the time it was measured. Rotating it by C_{k−1} pairs it with an attitude half a sample old (as if the
+    /// gyro ran late), and shortened real strides by 1.5–3 % (docs/RESULTS.md).
     pub fn propagate(
         &mut self,
         accel_in_body_mps2: &Vector3<f64>,
@@ -79,13 +83,18 @@ impl NavState {
     ) -> StepLinearisation {
         let f_body = accel_in_body_mps2 - self.accel_bias_mps2;
         let w_body = gyro_in_body_radps - self.gyro_bias_radps;
-        let c = self.nav_from_body.to_rotation_matrix().into_inner();
-        let f_nav = c * f_body;
+        let before = self.nav_from_body.to_rotation_matrix().into_inner();
+        self.nav_from_body *= quat_exp(&(w_body * dt_s));
+        let after = self.nav_from_body.to_rotation_matrix().into_inner();
+        // The integrated attitude at sample k runs half a sample ahead (ω_k turns the whole interval before
+        // it), so the attitude at the time f_k was measured is the mean of C_{k−1} and C_k.
+        let mid = (before + after) * 0.5;
+        let f_nav = mid * f_body;
         self.pos_in_nav_m += self.vel_in_nav_mps * dt_s;
         self.vel_in_nav_mps += (f_nav + Vector3::new(0.0, 0.0, -gravity_mps2)) * dt_s;
-        self.nav_from_body *= quat_exp(&(w_body * dt_s));
         StepLinearisation {
-            nav_from_body_before: c,
+            nav_from_body_before: before,
+            nav_from_body_mid: mid,
             accel_in_nav_mps2: f_nav,
             accel_in_body_mps2: f_body,
             gyro_in_body_radps: w_body,

@@ -257,7 +257,9 @@ impl ImuErrors {
     }
 }
 
-/// Ideal specific force and angular rate at the body origin per sample (inverse strapdown), body frame.
+/// Ideal specific force and angular rate at the body origin per sample, body frame, as an IMU measures them at
+/// the sample time t_k: f_k = C_kᵀ (a_k − g) with a_k the central second difference of position, and ω_k the
+/// mean of the body rates over the intervals before and after t_k.
 pub fn ideal_body_motion(
     pos_in_nav_m: &[Vector3<f64>],
     nav_from_body: &[UnitQuaternion<f64>],
@@ -268,20 +270,23 @@ pub fn ideal_body_motion(
     let g = Vector3::new(0.0, 0.0, -gravity_mps2);
     let mut accel = Vec::with_capacity(n);
     let mut gyro = Vec::with_capacity(n);
+    // Body rate over the interval from sample k − 1 to k, in the body frame (zero outside the data).
+    let rate = |k: usize| {
+        if k == 0 || k >= n {
+            Vector3::zeros()
+        } else {
+            (nav_from_body[k - 1].inverse() * nav_from_body[k]).scaled_axis() / dt_s
+        }
+    };
     for k in 0..n {
-        let c_prev = nav_from_body[k.saturating_sub(1)];
         // At the ends, the foot is at rest (the walk starts and ends standing).
         let second_difference = if k == 0 || k + 1 == n {
             Vector3::zeros()
         } else {
             (pos_in_nav_m[k + 1] - 2.0 * pos_in_nav_m[k] + pos_in_nav_m[k - 1]) / (dt_s * dt_s)
         };
-        accel.push(c_prev.inverse_transform_vector(&(second_difference - g)));
-        gyro.push(if k == 0 {
-            Vector3::zeros()
-        } else {
-            (c_prev.inverse() * nav_from_body[k]).scaled_axis() / dt_s
-        });
+        accel.push(nav_from_body[k].inverse_transform_vector(&(second_difference - g)));
+        gyro.push((rate(k) + rate(k + 1)) * 0.5);
     }
     (accel, gyro)
 }
