@@ -646,9 +646,9 @@ impl Tracker {
         Some(self.close_stance(&mut f, first, last).step)
     }
 
-    /// Close the stance of samples `first..=last` on filter `f` (the tracker's own, or a copy): the ZUPT still
-    /// due for the stance samples since the last one, HDR (Eq. 7) against the previous step, then the step event
-    /// at mid-stance.
+    /// Close the stance of samples `first..=last` on filter `f` (the tracker's own, or a copy): the ZUPT and
+    /// level-floor hold still due for the stance samples since the last ones, HDR (Eq. 7) against the previous
+    /// step, then the step event at mid-stance.
     fn close_stance(&self, f: &mut Filter, first: usize, last: usize) -> ClosedStance {
         let zupt_nis = (self.zupt_pending > 0)
             .then(|| stance_update(f, self.zupt_pending, self.floor_height_m).nis);

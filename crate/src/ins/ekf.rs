@@ -315,8 +315,8 @@ impl ErrorStateEkf {
     }
 
     /// Level-floor hold (not in the paper; HDR's rule applied to height): a stance whose height is within
-    /// `ekf.level_threshold_m` of the previous footstep's `reference_height_m` is taken to stand on the same
-    /// level, and the difference is drift. Scalar update z = p_z with H = e_z on the position block. Returns
+    /// `ekf.level_threshold_m` of the floor height `reference_height_m` (kept by the tracker) is taken to stand
+    /// on that floor, and the difference is drift. Scalar update z = p_z with H = e_z on the position block. Returns
     /// `None` (no update) when disabled or when the difference exceeds the threshold: a stair or a slope.
     pub fn level_hold(
         &mut self,

@@ -25,11 +25,12 @@ pub struct EkfSettings {
     pub hdr_yaw_var_rad2: f64,
     /// Apply HDR at all.
     pub hdr_enabled: bool,
-    /// Level-floor hold (not in the paper): during a stance whose height is within `level_threshold_m` of the
-    /// previous footstep's, each ZUPT also measures the height as the previous footstep's. Off for stairs.
+    /// Level-floor hold (not in the paper): during a stance within `level_threshold_m` of the height of the
+    /// floor the foot stands on, each ZUPT also measures the height as that floor's. A footstep further away (a
+    /// stair) sets the new floor. Turn it off on ramps.
     pub level_enabled: bool,
-    /// The level-floor hold applies when the stance height differs from the previous footstep's by at most
-    /// this, m. A stair's riser (0.15-0.2 m) is above it.
+    /// The level-floor hold applies when the stance height differs from the floor height by at most this, m;
+    /// a footstep further away sets the new floor height. A stair's riser (0.15-0.2 m) is above it.
     pub level_threshold_m: f64,
     /// Level-floor hold measurement noise, variance of one update standing for one stance sample, m^2
     /// (scaled like the ZUPT's R, see `zupt_max_rate_hz`).
