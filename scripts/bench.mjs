@@ -48,6 +48,18 @@ console.log(`  vs the paper's ~3,000 samples/s: ${Math.round(N / full / 3000)}x`
   console.log(`  one step:                 ${walls.toFixed(0)} steps/s (${(1000 / walls).toFixed(3)} ms)`);
   console.log(`  baseline without walls:   ${empty.toFixed(0)} steps/s (${(1000 / empty).toFixed(3)} ms)`);
   console.log(`  ratio walls / baseline time: ${(empty / walls).toFixed(2)}; target 2,000 steps/s`);
+  // The whole IUP system over one lap (run_iup), the filter's estimates against the 20-step smoother's.
+  const lapRate = (lag) => {
+    const b = new footpath.IupLapBench(10000, lag);
+    const s = median(() => b.run());
+    const n = b.stepsPerLap();
+    b.free();
+    return n / s;
+  };
+  const filtered = lapRate(0);
+  const smoothed = lapRate(20);
+  console.log(`  a lap through runIup, filter estimates:    ${filtered.toFixed(0)} steps/s (${(1000 / filtered).toFixed(3)} ms a step)`);
+  console.log(`  a lap through runIup, smoothed (20 steps): ${smoothed.toFixed(0)} steps/s (${(1000 / smoothed).toFixed(3)} ms a step); ratio ${(filtered / smoothed).toFixed(2)}`);
 }
 
 // Live: a simulated 10-minute walk (Type 1, 65 laps) streamed as the board sends it, fed to LiveSession in

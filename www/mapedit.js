@@ -117,8 +117,8 @@ function drawWalk(c, ctx) {
   drawCloud(ctx, walk.particles, walk.particleCounts, k, (x, y) => toPx(c, x, y));
   path(walk.iup, css('--iup'), []);
   ctx.fillStyle = css('--iup');
-  for (const st of walk.steps) { const [X, Y] = toPx(c, st.outcome.estimate_m[0], st.outcome.estimate_m[1]); ctx.beginPath(); ctx.arc(X, Y, 3, 0, 2 * Math.PI); ctx.fill(); }
-  const e = k > 0 ? walk.steps[k - 1].outcome.estimate_m : [walk.iup[0], walk.iup[1]];
+  for (const st of walk.steps) { const [X, Y] = toPx(c, st.position_m[0], st.position_m[1]); ctx.beginPath(); ctx.arc(X, Y, 3, 0, 2 * Math.PI); ctx.fill(); }
+  const e = k > 0 ? walk.steps[k - 1].position_m : [walk.iup[0], walk.iup[1]];
   const [X, Y] = toPx(c, e[0], e[1]);
   ctx.strokeStyle = css('--iup'); ctx.lineWidth = 2.5; ctx.beginPath(); ctx.arc(X, Y, 8, 0, 2 * Math.PI); ctx.stroke();
 }

@@ -54,7 +54,7 @@ function drawMap() {
     path(iupEstimate, css('--iup'), 2, []);
     ctx.fillStyle = css('--iup');
     for (const p of iupReport.estimate_xy) { ctx.beginPath(); ctx.arc(px(p[0]), py(p[1]), 3, 0, 2 * Math.PI); ctx.fill(); }
-    const e = k > 0 ? current.iupSteps[k - 1].outcome.estimate_m : iupReport.estimate_xy[0];
+    const e = k > 0 ? current.iupSteps[k - 1].position_m : iupReport.estimate_xy[0];
     ctx.strokeStyle = css('--iup'); ctx.lineWidth = 2.5;
     ctx.beginPath(); ctx.arc(px(e[0]), py(e[1]), 8, 0, 2 * Math.PI); ctx.stroke();
   }

@@ -133,6 +133,27 @@ fn bench_particles(c: &mut Criterion) {
             })
         });
     }
+    // The whole IUP system on one lap (run_iup: the walk put on the plan, every step filtered), with the
+    // filter's own estimates and with the fixed-lag smoother's.
+    let (pose, lap_walk) = footpath::map::room_grid_lap_walk();
+    for (name, lag) in [
+        ("lap through run_iup, filter estimates (per lap)", 0),
+        ("lap through run_iup, smoothed over 20 steps (per lap)", 20),
+    ] {
+        let s = ParticleSettings {
+            smoothing_lag_steps: lag,
+            ..settings.clone()
+        };
+        g.throughput(Throughput::Elements(lap_walk.steps.len() as u64 - 1));
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let run =
+                    footpath::map::iup::run_iup(&lap_walk, &plan, &pose, &s, 1, false).unwrap();
+                black_box(run.trajectory.steps.len())
+            })
+        });
+    }
+    g.throughput(Throughput::Elements(1));
     // The cloud half-way round, for the clustering comparison.
     let mut p = start.clone();
     for s in &steps[..steps.len() / 2] {

@@ -112,19 +112,23 @@ pub fn trajectory_geojson(t: &Trajectory, max_path_points: usize) -> String {
     out
 }
 
-/// The IUP run per filter step (§2.6), CSV with units: the estimate, the cloud's covariance and spread, its size,
-/// the particles a wall stopped, and whether the step was held back or the estimate moved round a wall.
+/// The IUP run per filter step (§2.6), CSV with units: the step's position on the IUP path (smoothed, see
+/// `smoothing_lag_steps`) and whether it was moved round a wall, the filter's own estimate, the cloud's covariance
+/// and spread, its size, the particles a wall stopped, and whether the step was held back.
 pub fn iup_steps_csv(run: &crate::map::iup::IupRun) -> String {
     let mut out = String::from(
-        "step,estimate x (m),estimate y (m),cov xx (m^2),cov xy (m^2),cov yy (m^2),spread (m),particles,\
-         blocked particles,all blocked,moved around a wall\n",
+        "step,position x (m),position y (m),moved around a wall,filter estimate x (m),filter estimate y (m),\
+         cov xx (m^2),cov xy (m^2),cov yy (m^2),spread (m),particles,blocked particles,all blocked\n",
     );
     for s in &run.steps {
         let o = &s.outcome;
         let c = o.covariance_m2;
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             s.step,
+            s.position_m[0],
+            s.position_m[1],
+            u8::from(s.moved_around_wall),
             o.estimate_m[0],
             o.estimate_m[1],
             c[0],
@@ -134,7 +138,6 @@ pub fn iup_steps_csv(run: &crate::map::iup::IupRun) -> String {
             o.particles,
             o.blocked,
             u8::from(o.all_blocked),
-            u8::from(s.moved_around_wall)
         ));
     }
     out

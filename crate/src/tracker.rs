@@ -155,6 +155,52 @@ impl Trajectory {
             .extend(samples.iter().map(|s| s.stance.threshold));
     }
 
+    /// A walk of footsteps alone, one still stance sample a footstep, 1 s apart, headings along each step
+    /// (the first along the second step): the input the step-level systems need, for tests and benchmarks.
+    pub fn from_footsteps(xy_m: &[[f64; 2]]) -> Trajectory {
+        let mut t = Trajectory::default();
+        let heading = |k: usize| {
+            let (a, b) = match k {
+                0 => (0, 1.min(xy_m.len() - 1)),
+                _ => (k - 1, k),
+            };
+            (xy_m[b][1] - xy_m[a][1]).atan2(xy_m[b][0] - xy_m[a][0])
+        };
+        for (k, p) in xy_m.iter().enumerate() {
+            let h = heading(k);
+            let (s, c) = (0.5 * h).sin_cos();
+            t.time_s.push(k as f64);
+            t.pos_in_nav_m.push([p[0], p[1], 0.0]);
+            t.vel_in_nav_mps.push([0.0; 3]);
+            t.nav_from_body_wxyz.push([c, 0.0, 0.0, s]);
+            t.stance.push(true);
+            t.stance_statistic.push(0.0);
+            t.stance_threshold.push(0.0);
+            t.steps.push(Step {
+                number: k,
+                index: k,
+                stance_first: k,
+                stance_last: k,
+                time_s: k as f64,
+                pos_in_nav_m: [p[0], p[1], 0.0],
+                heading_rad: h,
+                length_m: if k == 0 {
+                    0.0
+                } else {
+                    (p[0] - xy_m[k - 1][0]).hypot(p[1] - xy_m[k - 1][1])
+                },
+                heading_change_rad: if k < 2 {
+                    0.0
+                } else {
+                    let d = h - heading(k - 1);
+                    d.sin().atan2(d.cos())
+                },
+                hdr_applied: false,
+            });
+        }
+        t
+    }
+
     /// The same walk with each stance moved horizontally to `corrected_xy_m[k]` (one per step): every stance
     /// sample moves by its step's correction, swing samples interpolate between the two stances' corrections,
     /// and step lengths are recomputed. Used to feed the IMU/US and IUP steps back into the trajectory.

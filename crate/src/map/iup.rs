@@ -15,7 +15,10 @@ pub struct IupStep {
     pub step: usize,
     /// The input step rotated into the map frame, m.
     pub input_step_m: [f64; 2],
-    /// The highest-potential particle lay across a wall from the previous estimate, so the estimate was
+    /// This step's position on the IUP path, m: the smoothed estimate when `smoothing_lag_steps` > 0, else the
+    /// filter's (`outcome.estimate_m`).
+    pub position_m: [f64; 2],
+    /// That position's highest-potential particle lay across a wall from the previous position, so it was
     /// moved to the nearest reachable particle.
     pub moved_around_wall: bool,
     /// What the filter did.
@@ -115,6 +118,94 @@ fn wall_violations(xy: &[[f64; 2]], plan: &FloorPlan, walls: &WallIndex) -> (usi
     (through, outside)
 }
 
+/// The clouds of the last steps and the resampling parents that link each to the one before: enough to follow
+/// the particles alive now back to their ancestors.
+#[derive(Default)]
+struct Lineage {
+    /// Oldest first.
+    clouds: std::collections::VecDeque<Snapshot>,
+}
+
+/// One cloud in a [`Lineage`].
+struct Snapshot {
+    x_m: Vec<f32>,
+    y_m: Vec<f32>,
+    /// Each particle's parent in the cloud before (`None`: every particle is its own).
+    parents: Option<Vec<u32>>,
+}
+
+impl Lineage {
+    fn len(&self) -> usize {
+        self.clouds.len()
+    }
+
+    fn push(&mut self, cloud: &Particles) {
+        self.clouds.push_back(Snapshot {
+            x_m: cloud.x_m.clone(),
+            y_m: cloud.y_m.clone(),
+            parents: cloud.parents().map(<[u32]>::to_vec),
+        });
+    }
+
+    fn pop_oldest(&mut self) {
+        self.clouds.pop_front();
+    }
+
+    /// The oldest cloud's position estimate from the newest: the subtractive-clustering centre of the oldest
+    /// cloud's particles that have descendants in the newest, each counted once per descendant (the newest
+    /// cloud's weights are equal). Moved to the nearest such particle reachable from `prev` when a wall lies
+    /// between them (then `true`).
+    fn smoothed_oldest(
+        &self,
+        prev: Option<[f64; 2]>,
+        walls: &WallIndex,
+        s: &ParticleSettings,
+    ) -> ([f64; 2], bool) {
+        let newest = self.clouds.back().expect("a cloud");
+        let mut index: Vec<u32> = (0..newest.x_m.len() as u32).collect();
+        for snapshot in self.clouds.iter().skip(1).rev() {
+            if let Some(p) = &snapshot.parents {
+                for i in &mut index {
+                    *i = p[*i as usize];
+                }
+            }
+        }
+        let oldest = self.clouds.front().expect("a cloud");
+        let x: Vec<f32> = index.iter().map(|&i| oldest.x_m[i as usize]).collect();
+        let y: Vec<f32> = index.iter().map(|&i| oldest.y_m[i as usize]).collect();
+        let k = super::particles::cluster_for_cloud(&x, &y, s);
+        let e = [f64::from(x[k]), f64::from(y[k])];
+        match prev {
+            Some(prev) => reachable_from(prev, e, &x, &y, walls),
+            None => (e, false),
+        }
+    }
+}
+
+/// `estimate`, or when a wall lies between it and `prev` the point of (`x`, `y`) nearest it that is reachable
+/// from `prev` (or `prev` itself when none is); `true` when it was moved.
+fn reachable_from(
+    prev: [f64; 2],
+    estimate: [f64; 2],
+    x: &[f32],
+    y: &[f32],
+    walls: &WallIndex,
+) -> ([f64; 2], bool) {
+    if !walls.crosses(prev, estimate) {
+        return (estimate, false);
+    }
+    let xy = |i: usize| [f64::from(x[i]), f64::from(y[i])];
+    let d2 = |i: usize| (xy(i)[0] - estimate[0]).powi(2) + (xy(i)[1] - estimate[1]).powi(2);
+    let mut order: Vec<usize> = (0..x.len()).collect();
+    order.sort_by(|&a, &b| d2(a).total_cmp(&d2(b)));
+    let moved = order
+        .into_iter()
+        .map(xy)
+        .find(|&p| !walls.crosses(prev, p))
+        .unwrap_or(prev);
+    (moved, true)
+}
+
 /// Run the particle filter over the steps of `input` (any frame; its first stance is put on `start`, turned so
 /// the foot's heading there is `start.heading_deg`). Deterministic for a given `seed`. With `keep_particles`,
 /// every cloud is kept for display (8 bytes a particle a step).
@@ -172,7 +263,14 @@ pub fn run_iup(
         }
     };
     keep(&cloud, &mut run);
-    let mut corrected = vec![[start.x_m, start.y_m]];
+    let lag = settings.smoothing_lag_steps;
+    let mut lineage = Lineage::default();
+    if lag > 0 {
+        lineage.push(&cloud);
+    }
+    // The IUP path: one position a step, the start first.
+    let mut path = vec![[start.x_m, start.y_m]];
+    let mut smoothed: Vec<([f64; 2], bool)> = Vec::new();
     for k in 1..in_map.steps.len() {
         let (a, b) = (
             in_map.steps[k - 1].pos_in_nav_m,
@@ -180,31 +278,44 @@ pub fn run_iup(
         );
         let d = [b[0] - a[0], b[1] - a[1]];
         let mut outcome = cloud.step(d, &walls, settings, &mut rng);
-        let prev = *corrected.last().expect("the start");
+        let prev = *path.last().expect("the start");
         // A split cloud can move the highest-potential particle to the other side of a wall. The estimate
         // then goes to the particle nearest it that the walker can reach from the previous estimate (or stays).
-        let moved_around_wall = walls.crosses(prev, outcome.estimate_m);
-        if moved_around_wall {
-            let e = outcome.estimate_m;
-            let mut order: Vec<usize> = (0..cloud.len()).collect();
-            let xy = |i: usize| [f64::from(cloud.x_m[i]), f64::from(cloud.y_m[i])];
-            let d2 = |i: usize| (xy(i)[0] - e[0]).powi(2) + (xy(i)[1] - e[1]).powi(2);
-            order.sort_by(|&a, &b| d2(a).total_cmp(&d2(b)));
-            outcome.estimate_m = order
-                .into_iter()
-                .map(xy)
-                .find(|&p| !walls.crosses(prev, p))
-                .unwrap_or(prev);
+        let (estimate, moved_around_wall) =
+            reachable_from(prev, outcome.estimate_m, &cloud.x_m, &cloud.y_m, &walls);
+        outcome.estimate_m = estimate;
+        path.push(estimate);
+        if lag > 0 {
+            lineage.push(&cloud);
+            if lineage.len() > lag {
+                let prev = smoothed.last().map(|s| s.0);
+                smoothed.push(lineage.smoothed_oldest(prev, &walls, settings));
+                lineage.pop_oldest();
+            }
         }
-        corrected.push(outcome.estimate_m);
         run.steps.push(IupStep {
             step: k,
             input_step_m: d,
+            position_m: estimate,
             moved_around_wall,
             outcome,
         });
         keep(&cloud, &mut run);
     }
+    if lag > 0 {
+        // The last steps: smoothed with the lag that remains.
+        while lineage.len() > 0 {
+            let prev = smoothed.last().map(|s| s.0);
+            smoothed.push(lineage.smoothed_oldest(prev, &walls, settings));
+            lineage.pop_oldest();
+        }
+        path = smoothed.iter().map(|s| s.0).collect();
+        for (step, &(p, moved)) in run.steps.iter_mut().zip(&smoothed[1..]) {
+            step.position_m = p;
+            step.moved_around_wall = moved;
+        }
+    }
+    let corrected = path;
     run.trajectory = in_map.moved_to_steps(&corrected);
     let estimates: Vec<[f64; 2]> = run
         .trajectory
@@ -219,30 +330,9 @@ pub fn run_iup(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::tracker::Step;
 
     fn walk(steps: &[[f64; 2]]) -> Trajectory {
-        let mut t = Trajectory::default();
-        for (k, p) in steps.iter().enumerate() {
-            t.time_s.push(k as f64);
-            t.pos_in_nav_m.push([p[0], p[1], 0.0]);
-            t.vel_in_nav_mps.push([0.0; 3]);
-            t.nav_from_body_wxyz.push([1.0, 0.0, 0.0, 0.0]);
-            t.stance.push(true);
-            t.steps.push(Step {
-                number: k,
-                index: k,
-                stance_first: k,
-                stance_last: k,
-                time_s: k as f64,
-                pos_in_nav_m: [p[0], p[1], 0.0],
-                heading_rad: 0.0,
-                length_m: 0.0,
-                heading_change_rad: 0.0,
-                hdr_applied: false,
-            });
-        }
-        t
+        Trajectory::from_footsteps(steps)
     }
 
     #[test]
@@ -286,7 +376,7 @@ mod tests {
         assert_eq!(run.particle_counts.len(), pts.len());
         // The CSV faces: one row a filter step; one row a particle of every kept cloud.
         let steps_csv = crate::output::iup_steps_csv(&run);
-        assert!(steps_csv.starts_with("step,estimate x (m),estimate y (m),"));
+        assert!(steps_csv.starts_with("step,position x (m),position y (m),moved around a wall,"));
         assert_eq!(steps_csv.lines().count(), 1 + run.steps.len());
         let cloud_csv = crate::output::particles_csv(&run);
         let total: u32 = run.particle_counts.iter().sum();
@@ -307,6 +397,85 @@ mod tests {
         )
         .unwrap();
         assert_eq!(again.trajectory, run.trajectory);
+    }
+
+    #[test]
+    fn smoothing_puts_the_steps_before_a_door_on_the_line_through_it() {
+        // A room (x < 4) opening through a 0.6 m door at y = 0.7-1.3 into a corridor of the same width. The
+        // walk goes east along y = 1, but the start is given at y = 2 with 0.8 m of uncertainty: only the
+        // particles near y = 1 pass the door, so the walls learn the start only when the walk reaches it.
+        let plan = FloorPlan {
+            walls: vec![
+                [0.0, 0.0, 4.0, 0.0],
+                [0.0, 4.0, 4.0, 4.0],
+                [0.0, 0.0, 0.0, 4.0],
+                [4.0, 0.0, 4.0, 0.7],
+                [4.0, 1.3, 4.0, 4.0],
+                [4.0, 0.7, 10.0, 0.7],
+                [4.0, 1.3, 10.0, 1.3],
+                [10.0, 0.7, 10.0, 1.3],
+            ],
+            ..Default::default()
+        };
+        let pts: Vec<[f64; 2]> = (0..14).map(|k| [0.5 + 0.6 * k as f64, 1.0]).collect();
+        let start = StartPose {
+            x_m: 0.5,
+            y_m: 2.0,
+            heading_deg: 0.0,
+            position_std_m: 0.8,
+            heading_std_deg: 0.0,
+        };
+        let run_with = |lag: usize| {
+            let s = ParticleSettings {
+                smoothing_lag_steps: lag,
+                ..Default::default()
+            };
+            run_iup(&walk(&pts), &plan, &start, &s, 3, true).unwrap()
+        };
+        let (filtered, smoothed) = (run_with(0), run_with(20));
+        // Without smoothing the path is the filter's estimate at each step.
+        for st in &filtered.steps {
+            assert_eq!(st.position_m, st.outcome.estimate_m);
+        }
+        // The same filter either way: smoothing only changes which estimate the path takes.
+        assert_eq!(filtered.particles_xy_m, smoothed.particles_xy_m);
+        let y_error =
+            |run: &IupRun, k: usize| (run.trajectory.steps[k].pos_in_nav_m[1] - 1.0).abs();
+        let before_door = 0..6;
+        let mean = |run: &IupRun| before_door.clone().map(|k| y_error(run, k)).sum::<f64>() / 6.0;
+        println!(
+            "mean y error before the door: filtered {:.3} m, smoothed {:.3} m",
+            mean(&filtered),
+            mean(&smoothed)
+        );
+        assert!(mean(&filtered) > 0.4, "filtered {}", mean(&filtered));
+        assert!(mean(&smoothed) < 0.15, "smoothed {}", mean(&smoothed));
+        // Each smoothed position is a position a particle held at that step, and the path passes no wall.
+        let mut offset = 0;
+        for (k, &n) in smoothed.particle_counts.iter().enumerate() {
+            let cloud = &smoothed.particles_xy_m[offset..offset + 2 * n as usize];
+            offset += 2 * n as usize;
+            let p = smoothed.trajectory.steps[k].pos_in_nav_m;
+            assert!(
+                cloud
+                    .chunks(2)
+                    .any(|c| f64::from(c[0]) == p[0] && f64::from(c[1]) == p[1]),
+                "step {k}: {p:?} is no particle of its cloud"
+            );
+            if k > 0 {
+                assert_eq!(smoothed.steps[k - 1].position_m, [p[0], p[1]]);
+            }
+        }
+        assert_eq!(smoothed.map_violations, (0, 0));
+        // A lag shorter than the walk does as well where the door lies within the lag.
+        let short = run_with(8);
+        for k in 0..pts.len() {
+            assert!(
+                y_error(&short, k) < 0.3,
+                "lag 8, step {k}: {}",
+                y_error(&short, k)
+            );
+        }
     }
 
     #[test]

@@ -176,3 +176,22 @@ pub fn room_grid_lap() -> ([f64; 2], Vec<[f64; 2]>) {
     }
     (corners[0], steps)
 }
+
+/// [`room_grid_lap`] as a walk of footsteps (the start first), with its start pose (1-sigma 0.1 m and 2°): the
+/// whole IUP system's benchmark input.
+pub fn room_grid_lap_walk() -> (StartPose, crate::tracker::Trajectory) {
+    let (start, steps) = room_grid_lap();
+    let mut xy = vec![start];
+    for d in &steps {
+        let p = *xy.last().expect("the start");
+        xy.push([p[0] + d[0], p[1] + d[1]]);
+    }
+    let pose = StartPose {
+        x_m: start[0],
+        y_m: start[1],
+        heading_deg: 0.0,
+        position_std_m: 0.1,
+        heading_std_deg: 2.0,
+    };
+    (pose, crate::tracker::Trajectory::from_footsteps(&xy))
+}

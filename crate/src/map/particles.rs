@@ -41,6 +41,10 @@ pub struct ParticleSettings {
     pub kld_bin_m: f64,
     /// KLD bin size in heading, deg.
     pub kld_bin_deg: f64,
+    /// Fixed-lag smoothing (beyond the paper): each step's position is clustered from the particles whose
+    /// descendants are still alive this many steps later, so the walls met later also correct it; 0 = the
+    /// filter's own estimate, as in the paper. The last steps of a walk use the lag that remains.
+    pub smoothing_lag_steps: usize,
 }
 
 impl Default for ParticleSettings {
@@ -59,6 +63,7 @@ impl Default for ParticleSettings {
             kld_z: 2.326,
             kld_bin_m: 0.2,
             kld_bin_deg: 5.0,
+            smoothing_lag_steps: 20,
         }
     }
 }
@@ -68,6 +73,12 @@ impl ParticleSettings {
     pub fn validate(&self) -> Result<()> {
         if !(1..=1_000_000).contains(&self.particles) {
             return Err(setting("particles.particles", "must be 1 to 1,000,000"));
+        }
+        if self.smoothing_lag_steps > 10_000 {
+            return Err(setting(
+                "particles.smoothing_lag_steps",
+                "must be at most 10,000 steps",
+            ));
         }
         if self.min_particles == 0 {
             return Err(setting("particles.min_particles", "must be at least 1"));
@@ -832,6 +843,9 @@ pub struct Particles {
     /// Scratch: the moved positions of a step, and the resampling's outputs.
     scratch: [Vec<f32>; 4],
     bins: BinBuffers,
+    /// The last step's resampling: the index, in the cloud before it, of each particle's parent. Empty when the
+    /// step did not resample (every particle is then its own parent).
+    parents: Vec<u32>,
 }
 
 /// Largest |draw| of [`counter_normal`]: 510/147.8 = 3.45 (all four bytes at an end).
@@ -993,6 +1007,7 @@ impl Particles {
             crossing: CrossingScratch::default(),
             scratch: Default::default(),
             bins: BinBuffers::default(),
+            parents: Vec::new(),
         };
         for _ in 0..n {
             p.x_m.push((start[0] + position_std_m * g()) as f32);
@@ -1012,6 +1027,12 @@ impl Particles {
     /// Heading offset of particle `i`, rad.
     pub fn heading_offset_rad(&self, i: usize) -> f64 {
         f64::from(self.heading_sin[i]).atan2(f64::from(self.heading_cos[i]))
+    }
+
+    /// Each particle's parent in the cloud before the last step (an index into it), or `None` when that step
+    /// kept every particle (each is then its own parent). The smoother follows these back.
+    pub fn parents(&self) -> Option<&[u32]> {
+        (!self.parents.is_empty()).then_some(&self.parents[..])
     }
 
     /// Particles.
@@ -1092,33 +1113,14 @@ impl Particles {
             n
         };
         // Systematic resampling of equal weights to the same count keeps every particle once: skipped.
+        self.parents.clear();
         if reweighted || target != n {
             // §2.6: w = 1/(10000 N) through a wall, 1/N otherwise. The prior weights are equal, so relative to a
             // clear particle's, a blocked one weighs `wall_weight`; the resampling normalises by their sum.
             let through_w = if reweighted { s.wall_weight } else { 1.0 };
             self.resample_two_level(target, through_w, rng);
         }
-        // Large clouds: the binned potentials (cost independent of N²); small ones: the neighbour search.
-        let k = if self.len() > 2000 {
-            // The binning error (up to 0.24 per term at bins of r_a/10) dwarfs a 1e-3 truncation, which halves
-            // the kernel against 1e-6.
-            cluster_binned_with(
-                &self.x_m,
-                &self.y_m,
-                s.cluster_radius_m,
-                s.cluster_cutoff.max(1e-3),
-                s.cluster_radius_m / 10.0,
-                &mut self.bins,
-            )
-        } else {
-            cluster(
-                &self.x_m,
-                &self.y_m,
-                s.cluster_radius_m,
-                s.cluster_cutoff,
-                s.grid_cell_m,
-            )
-        };
+        let k = cluster_for_cloud_with(&self.x_m, &self.y_m, s, &mut self.bins);
         StepOutcome {
             blocked,
             all_blocked,
@@ -1184,15 +1186,19 @@ impl Particles {
             o.clear();
             o.resize(n, 0.0);
         }
+        let parents = &mut self.parents;
+        parents.clear();
+        parents.resize(n, 0);
         let (x, y) = (&self.x_m[..m_in], &self.y_m[..m_in]);
         let (hc, hs) = (&self.heading_cos[..m_in], &self.heading_sin[..m_in]);
         let mut c = weight_of(0);
         let mut i = 0;
-        for (m, (((ox, oy), oc), os)) in ox
+        for (m, ((((ox, oy), oc), os), parent)) in ox
             .iter_mut()
             .zip(oy.iter_mut())
             .zip(oc.iter_mut())
             .zip(os.iter_mut())
+            .zip(parents.iter_mut())
             .enumerate()
         {
             let u = u0 + m as f64 * du;
@@ -1201,6 +1207,7 @@ impl Particles {
                 c += weight_of(i);
             }
             (*ox, *oy, *oc, *os) = (x[i], y[i], hc[i], hs[i]);
+            *parent = i as u32;
         }
         std::mem::swap(&mut self.x_m, &mut self.scratch[0]);
         std::mem::swap(&mut self.y_m, &mut self.scratch[1]);
@@ -1236,6 +1243,35 @@ pub fn kld_particle_count(p: &Particles, s: &ParticleSettings) -> usize {
         (k - 1.0) / (2.0 * s.kld_epsilon) * (1.0 - a + a.sqrt() * s.kld_z).powi(3)
     };
     (n.ceil() as usize).clamp(s.min_particles.min(s.particles), s.particles)
+}
+
+/// The filter's clustering of a cloud: the index of its highest-potential particle. Large clouds use the binned
+/// potentials (cost independent of N²); small ones the neighbour search.
+pub fn cluster_for_cloud_with(
+    x: &[f32],
+    y: &[f32],
+    s: &ParticleSettings,
+    bins: &mut BinBuffers,
+) -> usize {
+    if x.len() > 2000 {
+        // The binning error (up to 0.24 per term at bins of r_a/10) dwarfs a 1e-3 truncation, which halves
+        // the kernel against 1e-6.
+        cluster_binned_with(
+            x,
+            y,
+            s.cluster_radius_m,
+            s.cluster_cutoff.max(1e-3),
+            s.cluster_radius_m / 10.0,
+            bins,
+        )
+    } else {
+        cluster(x, y, s.cluster_radius_m, s.cluster_cutoff, s.grid_cell_m)
+    }
+}
+
+/// [`cluster_for_cloud_with`] with buffers of its own.
+pub fn cluster_for_cloud(x: &[f32], y: &[f32], s: &ParticleSettings) -> usize {
+    cluster_for_cloud_with(x, y, s, &mut BinBuffers::default())
 }
 
 /// Subtractive clustering (Chiu 1994), first centre: the particle of highest potential

@@ -476,6 +476,51 @@ impl ParticleBench {
     }
 }
 
+/// The whole IUP system on a lap of the 500-wall room grid (`run_iup`, 10,000 or `particles` particles), for
+/// `npm run bench`: with `smoothing_lag_steps` = 0 the filter's own estimates, else the smoother's.
+#[wasm_bindgen]
+pub struct IupLapBench {
+    plan: crate::map::FloorPlan,
+    pose: crate::map::StartPose,
+    walk: crate::tracker::Trajectory,
+    settings: crate::map::particles::ParticleSettings,
+}
+
+#[wasm_bindgen]
+impl IupLapBench {
+    /// Build the plan, the lap and the settings.
+    #[wasm_bindgen(constructor)]
+    pub fn new(particles: usize, smoothing_lag_steps: usize) -> IupLapBench {
+        let (pose, walk) = crate::map::room_grid_lap_walk();
+        IupLapBench {
+            plan: crate::map::room_grid_500_walls(),
+            pose,
+            walk,
+            settings: crate::map::particles::ParticleSettings {
+                particles,
+                smoothing_lag_steps,
+                ..Default::default()
+            },
+        }
+    }
+    /// Filter steps in one lap.
+    #[wasm_bindgen(js_name = stepsPerLap)]
+    pub fn steps_per_lap(&self) -> usize {
+        self.walk.steps.len() - 1
+    }
+    /// Run the lap once; returns the last position's x, m.
+    pub fn run(&self) -> Result<f64, JsError> {
+        let run =
+            crate::map::iup::run_iup(&self.walk, &self.plan, &self.pose, &self.settings, 1, false)
+                .map_err(js_err)?;
+        Ok(run
+            .trajectory
+            .steps
+            .last()
+            .map_or(0.0, |s| s.pos_in_nav_m[0]))
+    }
+}
+
 /// A simulated trial: the scene's walk, its truth, the IMU system's estimate and the §3 evaluation.
 #[wasm_bindgen]
 pub struct SimTrial {
