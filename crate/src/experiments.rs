@@ -89,17 +89,8 @@ fn evaluate_in(
     align: bool,
 ) -> Result<TrialReport> {
     let truth = &sim.truth;
-    let t_int: Vec<(usize, usize)> = truth
-        .left_steps
-        .iter()
-        .map(|s| (s.stance_first, s.stance_last))
-        .collect();
-    let e_int: Vec<(usize, usize)> = trajectory
-        .steps
-        .iter()
-        .map(|s| (s.stance_first, s.stance_last))
-        .collect();
-    let pairs = metrics::match_stances(&t_int, &e_int);
+    let true_steps = truth.left_steps.len();
+    let pairs = matched_steps(sim, trajectory);
     if pairs.len() < 2 || pairs[0].0 != 0 {
         return Err(setting(
             "tracker",
@@ -107,7 +98,7 @@ fn evaluate_in(
                 "{}: only {} of {} true steps were detected (the standing start among them: {})",
                 scene.name,
                 pairs.len(),
-                t_int.len(),
+                true_steps,
                 pairs.first().is_some_and(|p| p.0 == 0)
             ),
         ));
@@ -144,9 +135,9 @@ fn evaluate_in(
         scene: scene.name.clone(),
         seed,
         system: system.into(),
-        true_steps: t_int.len(),
+        true_steps,
         matched_steps: pairs.len(),
-        estimated_steps: e_int.len(),
+        estimated_steps: trajectory.steps.len(),
         path_length_m,
         errors,
         misclosure: metrics::misclosure(first, last, path_length_m),
@@ -161,6 +152,150 @@ fn evaluate_in(
         truth_xy,
         estimate_xy: aligned,
     })
+}
+
+/// Each true left-foot step paired with the estimated step whose stance overlaps it most: (truth, estimate)
+/// indices, in time order.
+fn matched_steps(sim: &Simulation, trajectory: &Trajectory) -> Vec<(usize, usize)> {
+    let t_int: Vec<(usize, usize)> = sim
+        .truth
+        .left_steps
+        .iter()
+        .map(|s| (s.stance_first, s.stance_last))
+        .collect();
+    let e_int: Vec<(usize, usize)> = trajectory
+        .steps
+        .iter()
+        .map(|s| (s.stance_first, s.stance_last))
+        .collect();
+    metrics::match_stances(&t_int, &e_int)
+}
+
+/// The best any inter-foot step sensor could do on a tracked trial: each step for which `exact_at(j)` holds (`j`
+/// the index of the estimated step it ends at) exact in the left foot's frame at its first stance, and turned
+/// into the navigation frame by the INS heading there, as §2.5 turns the ultrasound step; the others the IMU's
+/// own. What is left is the INS heading error, which no step measurement sees. Returns the cumulative absolute
+/// error after the §3.1 alignment and the start-to-end distance of the footsteps, m.
+pub fn exact_step_ceiling(
+    sim: &Simulation,
+    trajectory: &Trajectory,
+    exact_at: &dyn Fn(usize) -> bool,
+) -> Option<(f64, f64)> {
+    let pairs = matched_steps(sim, trajectory);
+    let truth = &sim.truth.left_steps;
+    let xy = |p: [f64; 3]| [p[0], p[1]];
+    let truth_xy: Vec<[f64; 2]> = pairs
+        .iter()
+        .map(|&(i, _)| xy(truth[i].pos_in_nav_m))
+        .collect();
+    let mut exact = vec![xy(trajectory.steps[pairs.first()?.1].pos_in_nav_m)];
+    for (m, w) in pairs.windows(2).enumerate() {
+        let ((ia, ja), (_, jb)) = (w[0], w[1]);
+        let p = exact[m];
+        if !exact_at(jb) {
+            let (a, b) = (
+                trajectory.steps[ja].pos_in_nav_m,
+                trajectory.steps[jb].pos_in_nav_m,
+            );
+            exact.push([p[0] + b[0] - a[0], p[1] + b[1] - a[1]]);
+            continue;
+        }
+        // The INS heading error at the step's first stance turns the true step.
+        let (sn, cs) = (trajectory.steps[ja].heading_rad - truth[ia].heading_rad).sin_cos();
+        let d = [
+            truth_xy[m + 1][0] - truth_xy[m][0],
+            truth_xy[m + 1][1] - truth_xy[m][1],
+        ];
+        exact.push([p[0] + cs * d[0] - sn * d[1], p[1] + sn * d[0] + cs * d[1]]);
+    }
+    let alignment = metrics::align_on_first_step(&exact, &truth_xy, 1)?;
+    let errors = metrics::step_errors(&exact, &truth_xy, &alignment);
+    let (a, b) = (exact.first()?, exact.last()?);
+    Some((errors.cumulative_m, (b[0] - a[0]).hypot(b[1] - a[1])))
+}
+
+/// The ceiling of step measurements ([`exact_step_ceiling`]) beside IMU and IMU/US, at each error factor
+/// (means over the seeds), as Markdown.
+pub fn markdown_step_ceiling(
+    type1: &Scene,
+    type2: &Scene,
+    seeds: &[u64],
+    factors: &[f64],
+    settings: &TrackerSettings,
+) -> Result<String> {
+    let mut s = String::from(
+        "**The ceiling of any step measurement (IMU/US's §2.5 chain).** Every step exact in the left foot's frame, \
+         turned into the navigation frame by the INS heading at its first stance: what an error-free inter-foot \
+         sensor would give. What is left is heading error. \"Where used\": exact only on the steps where IMU/US \
+         used its ultrasound (line of sight), the IMU's step elsewhere. Type 2: the distance from the first \
+         footstep to the last (the footsteps' misclosure). Mean over the seeds; the error factor as in the table \
+         above.\n\n\
+         | error factor | Type 1 cum. error IMU (m) | IMU/US | exact steps | exact where used | IMU/US / IMU | exact / IMU | exact where used / IMU | Type 2 footstep misclosure IMU (m) | IMU/US | exact steps | exact where used |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let n = seeds.len().max(1) as f64;
+    let ends = |t: &Trajectory| -> f64 {
+        match (t.steps.first(), t.steps.last()) {
+            (Some(a), Some(b)) => {
+                (b.pos_in_nav_m[0] - a.pos_in_nav_m[0]).hypot(b.pos_in_nav_m[1] - a.pos_in_nav_m[1])
+            }
+            _ => 0.0,
+        }
+    };
+    for &f in factors {
+        let (s1, s2) = (scale_imu_errors(type1, f), scale_imu_errors(type2, f));
+        // Per scene: IMU, IMU/US, exact steps, exact where used (Type 1 cumulative error, Type 2 footsteps'
+        // start to end).
+        let mut v = [[0.0; 4]; 2];
+        for &seed in seeds {
+            for (k, scene) in [&s1, &s2].into_iter().enumerate() {
+                let t = tracked_trial(scene, seed, settings)?;
+                let Some((us_t, us_steps, us)) = imu_us_trial(scene, seed, &t.sim, &t.trajectory)?
+                else {
+                    return Err(setting(
+                        "scenes",
+                        "the step ceiling needs ultrasound in both scenes",
+                    ));
+                };
+                let used: std::collections::HashSet<usize> =
+                    us_steps.iter().filter(|u| u.used).map(|u| u.step).collect();
+                let few = || setting("tracker", "a trial has fewer than two matched steps");
+                let all = exact_step_ceiling(&t.sim, &t.trajectory, &|_| true).ok_or_else(few)?;
+                let where_used = exact_step_ceiling(&t.sim, &t.trajectory, &|j| used.contains(&j))
+                    .ok_or_else(few)?;
+                let figures = if k == 0 {
+                    [
+                        t.imu.errors.cumulative_m,
+                        us.errors.cumulative_m,
+                        all.0,
+                        where_used.0,
+                    ]
+                } else {
+                    [ends(&t.trajectory), ends(&us_t), all.1, where_used.1]
+                };
+                for (acc, x) in v[k].iter_mut().zip(figures) {
+                    *acc += x / n;
+                }
+            }
+        }
+        let share = |x: f64| 100.0 * x / v[0][0].max(1e-12);
+        let _ = writeln!(
+            s,
+            "| ×{f} | {:.2} | {:.2} | {:.2} | {:.2} | {:.0} % | {:.0} % | {:.0} % | {:.3} | {:.3} | {:.3} | {:.3} |",
+            v[0][0],
+            v[0][1],
+            v[0][2],
+            v[0][3],
+            share(v[0][1]),
+            share(v[0][2]),
+            share(v[0][3]),
+            v[1][0],
+            v[1][1],
+            v[1][2],
+            v[1][3],
+        );
+    }
+    Ok(s)
 }
 
 /// Per-step errors as CSV: step, true x y, aligned estimate x y, absolute error, percentage error.
@@ -848,11 +983,13 @@ pub fn results_markdown(
     let ablation = sensor_ablation(type1, type2, seeds, settings)?;
     let scaling = markdown_error_scaling(type1, type2, seeds, &[5.0, 10.0], settings)?;
     let methods = markdown_us_methods(type1, type2, seeds, settings)?;
+    let ceiling = markdown_step_ceiling(type1, type2, seeds, &[1.0, 5.0, 10.0], settings)?;
     Ok(format!(
-        "{}\n{}\n{}\n{}",
+        "{}\n{}\n{}\n{}\n{}",
         markdown_tables(&eval),
         methods,
         scaling,
+        ceiling,
         markdown_ablation(&ablation)
     ))
 }
