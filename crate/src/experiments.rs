@@ -48,6 +48,9 @@ pub struct TrialReport {
     pub map_violations: Option<[usize; 2]>,
     /// IUP only: mean RMS spread of the particle cloud over the steps, m.
     pub mean_spread_m: Option<f64>,
+    /// The estimate's closest approach to a wall of the scene's plan, over its matched footsteps after
+    /// alignment, m (`None` without walls): how near the map's constraint came.
+    pub nearest_wall_m: Option<f64>,
     /// The §3.1 alignment applied to the estimate.
     pub alignment: metrics::Alignment2d,
     /// For each matched pair, the index of the estimated step (into the trajectory's steps).
@@ -146,6 +149,10 @@ fn evaluate_in(
         ultrasound_steps: None,
         map_violations: None,
         mean_spread_m: None,
+        nearest_wall_m: aligned
+            .iter()
+            .filter_map(|p| scene.map.nearest_wall_m(*p))
+            .reduce(f64::min),
         landmark_visits: visits,
         alignment,
         matched_estimate_steps: pairs.iter().map(|&(_, j)| j).collect(),
@@ -709,10 +716,11 @@ pub fn markdown_tables(eval: &Evaluation) -> String {
         s,
         "\n**IUP checks.** Cumulative absolute error of IUP as a share of IMU's; the largest per-step percentage \
          error after the fifth step; estimates that moved through a wall or lie outside the plan; the mean RMS \
-         spread of the particle cloud ({} particles).\n",
+         spread of the particle cloud ({} particles); how close the aligned IMU footsteps came to a wall, beside \
+         the IMU's largest error: a map corrects only the error that brings the track near a wall.\n",
         ParticleSettings::default().particles
     );
-    s.push_str("| scene | seed | IUP / IMU cum. error | max % error after step 5 | through a wall | outside the plan | mean cloud spread (m) |\n|---|---|---|---|---|---|---|\n");
+    s.push_str("| scene | seed | IUP / IMU cum. error | max % error after step 5 | through a wall | outside the plan | mean cloud spread (m) | IMU footsteps' nearest wall (m) | IMU largest error (m) |\n|---|---|---|---|---|---|---|---|---|\n");
     for (imu, iup) in eval
         .type1
         .iter()
@@ -729,14 +737,16 @@ pub fn markdown_tables(eval: &Evaluation) -> String {
         let [through, outside] = iup.map_violations.unwrap_or([0, 0]);
         let _ = writeln!(
             s,
-            "| {} | {} | {:.0} % | {:.2} % | {} | {} | {:.3} |",
+            "| {} | {} | {:.0} % | {:.2} % | {} | {} | {:.3} | {:.2} | {:.3} |",
             iup.scene,
             iup.seed,
             100.0 * iup.errors.cumulative_m / imu.errors.cumulative_m.max(1e-12),
             after5,
             through,
             outside,
-            iup.mean_spread_m.unwrap_or(0.0)
+            iup.mean_spread_m.unwrap_or(0.0),
+            imu.nearest_wall_m.unwrap_or(f64::NAN),
+            imu.errors.max_m
         );
     }
     s

@@ -121,6 +121,15 @@ impl FloorPlan {
         Ok(plan)
     }
 
+    /// Distance from `p` to the nearest wall, m (`None` without walls).
+    pub fn nearest_wall_m(&self, p: [f64; 2]) -> Option<f64> {
+        self.walls
+            .iter()
+            .map(|w| particles::point_segment_distance2(p, w))
+            .reduce(f64::min)
+            .map(f64::sqrt)
+    }
+
     /// Bounding box of the walls [x_min, y_min, x_max, y_max], m (`None` without walls).
     pub fn bounds_m(&self) -> Option<[f64; 4]> {
         let mut b = [

@@ -165,7 +165,7 @@ pub struct CrossingScratch {
 }
 
 /// Squared distance from point p to segment w, m².
-fn point_segment_distance2(p: [f64; 2], w: &[f64; 4]) -> f64 {
+pub(crate) fn point_segment_distance2(p: [f64; 2], w: &[f64; 4]) -> f64 {
     let (dx, dy) = (w[2] - w[0], w[3] - w[1]);
     let l2 = dx * dx + dy * dy;
     let t = if l2 > 0.0 {
