@@ -175,6 +175,9 @@ function show(r) {
     ['Stance', `${fmt((100 * d.stance_samples) / Math.max(1, d.samples), 1)} % of samples`],
     ['Updates', `${d.zupt_updates.toLocaleString()} ZUPT, ${d.hdr_updates} HDR`],
   ];
+  if (d.bridged_gaps + d.capped_steps > 0) {
+    rows.push(['Gaps', `${d.bridged_gaps} bridged (lost samples interpolated)${d.capped_steps ? `, ${d.capped_steps} capped` : ''}`]);
+  }
   if (r.usSummary) {
     const u = r.usSummary;
     rows.push(['IMU/US distance', `${fmt(u.distance_m)} m`],

@@ -48,7 +48,7 @@ const HELP = {
     init_gyro_bias_from_rest: ['Gyro bias from rest', '', 'Take the initial gyro bias from the rest at the start.'],
     covariance_window_samples: ['Covariance window', 'samples', 'Samples between covariance propagations when no update comes (a speed setting; 1 = every sample).'],
     zupt_max_rate_hz: ['Highest ZUPT rate', 'Hz', 'A speed setting: above it every n-th stance sample carries the ZUPT with R/n (0 = every sample, as in the paper).'],
-    max_dt_s: ['Longest step', 's', 'Integration steps longer than this (gaps in the data) are capped.'],
+    max_dt_s: ['Longest step', 's', 'Gaps in the data up to this are bridged, the lost samples interpolated; longer ones are capped to it.'],
     gravity_mps2: ['Gravity', 'm/s²', 'Local gravity magnitude.'],
   },
 };

@@ -87,6 +87,8 @@ pub struct Diagnostics {
     pub hdr_updates: usize,
     /// Integration steps capped at `ekf.max_dt_s`.
     pub capped_steps: usize,
+    /// Gaps of two or more sample intervals bridged by interpolated steps.
+    pub bridged_gaps: usize,
     /// Whether the initial window was at rest (the initial attitude and gyro bias assume it).
     pub init_at_rest: bool,
     /// Mean normalised innovation squared of the ZUPTs (about 3 when R fits).
@@ -365,6 +367,10 @@ pub struct Tracker {
     last_time_s: Option<f64>,
     filter: Option<Filter>,
     prev_time_s: Option<f64>,
+    /// The previous sample's specific force and angular rate (bridging a gap interpolates from them).
+    prev_sample: Option<([f64; 3], [f64; 3])>,
+    /// Nominal sample interval, s.
+    sample_period_s: f64,
     stance_first: Option<usize>,
     stance_times_s: Vec<f64>,
     /// Every n-th stance sample carries the ZUPT (`ekf.zupt_max_rate_hz`).
@@ -399,6 +405,8 @@ impl Tracker {
             last_time_s: None,
             filter: None,
             prev_time_s: None,
+            prev_sample: None,
+            sample_period_s: 1.0 / sample_rate_hz,
             stance_first: None,
             stance_times_s: Vec::new(),
             zupt_every: if settings.ekf.zupt_max_rate_hz > 0.0 {
@@ -598,21 +606,47 @@ impl Tracker {
         let Some(f) = self.filter.as_mut() else {
             return;
         };
-        if let Some(prev) = self.prev_time_s {
+        let (accel, gyro) = (
+            Vector3::from(input.detector.accel_in_body_mps2),
+            Vector3::from(input.detector.gyro_in_body_radps),
+        );
+        if let (Some(prev), Some((prev_accel, prev_gyro))) = (self.prev_time_s, self.prev_sample) {
             let mut dt = input.time_s - prev;
-            if dt > ekf_settings.max_dt_s {
+            // A gap of n sample intervals (samples lost on the link) is bridged in n steps, the missing
+            // samples interpolated linearly between the ones either side; one sample for the whole gap would
+            // turn the foot at one rate through it. Longer than `max_dt_s`, the step is capped instead.
+            let n = if dt > ekf_settings.max_dt_s {
                 dt = ekf_settings.max_dt_s;
                 self.diagnostics.capped_steps += 1;
+                1
+            } else {
+                ((dt / self.sample_period_s).round() as usize).clamp(1, 64)
+            };
+            if n == 1 {
+                let lin = f
+                    .nav
+                    .propagate(&accel, &gyro, dt, ekf_settings.gravity_mps2);
+                f.ekf.predict(&lin);
+            } else {
+                let (prev_accel, prev_gyro) = (Vector3::from(prev_accel), Vector3::from(prev_gyro));
+                for j in 1..=n {
+                    let u = j as f64 / n as f64;
+                    let lin = f.nav.propagate(
+                        &prev_accel.lerp(&accel, u),
+                        &prev_gyro.lerp(&gyro, u),
+                        dt / n as f64,
+                        ekf_settings.gravity_mps2,
+                    );
+                    f.ekf.predict(&lin);
+                }
+                self.diagnostics.bridged_gaps += 1;
             }
-            let lin = f.nav.propagate(
-                &Vector3::from(input.detector.accel_in_body_mps2),
-                &Vector3::from(input.detector.gyro_in_body_radps),
-                dt,
-                ekf_settings.gravity_mps2,
-            );
-            f.ekf.predict(&lin);
         }
         self.prev_time_s = Some(input.time_s);
+        self.prev_sample = Some((
+            input.detector.accel_in_body_mps2,
+            input.detector.gyro_in_body_radps,
+        ));
         if decision.stance {
             self.zupt_pending += 1;
             if self.zupt_pending >= self.zupt_every {

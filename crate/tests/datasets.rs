@@ -88,7 +88,7 @@ fn xio_loops_close_within_0_3_percent() {
         let guard = if name.starts_with("short") {
             0.35
         } else {
-            0.45
+            0.25
         };
         grade(
             &format!("x-io {name} 3-D misclosure %"),

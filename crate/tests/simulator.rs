@@ -684,3 +684,62 @@ fn the_step_ceiling_is_the_imu_itself_with_no_exact_step_and_exact_steps_leave_o
         "ideal sensors, exact steps: the loop closes within {end} m"
     );
 }
+
+#[test]
+fn lost_samples_are_bridged_by_interpolation() {
+    // A noise-free walk with two samples of every sixteen lost (gaps of three sample intervals), against the
+    // same walk with each gap filled by copies of the sample after it, which is what turning the foot at one
+    // rate through the gap amounts to. Each is compared footstep by footstep with the track of every sample.
+    let mut settings = TrackerSettings::default();
+    settings.ekf.hdr_enabled = false;
+    let sim = simulate(&ideal("type1-gait-lab"), 1).unwrap();
+    let full = calibrate_and_average(&sim.recording, None).unwrap();
+    let lost = |i: usize| i > 200 && (3..5).contains(&(i % 16));
+    let mut gappy = footpath::calibration::ImuSamples::default();
+    let mut held = footpath::calibration::ImuSamples::default();
+    for i in 0..full.time_s.len() {
+        if !lost(i) {
+            gappy.time_s.push(full.time_s[i]);
+            gappy.accel_in_body_mps2.push(full.accel_in_body_mps2[i]);
+            gappy.gyro_in_body_radps.push(full.gyro_in_body_radps[i]);
+        }
+        // The held copy: a lost sample takes the values of the next sample that arrives.
+        let next = (i..full.time_s.len()).find(|&j| !lost(j)).unwrap_or(i);
+        held.time_s.push(full.time_s[i]);
+        held.accel_in_body_mps2.push(full.accel_in_body_mps2[next]);
+        held.gyro_in_body_radps.push(full.gyro_in_body_radps[next]);
+    }
+    // Footsteps are paired by time: once samples are lost the sample indices differ, the times do not.
+    let reference = track(&full, None, &settings).unwrap();
+    let deviation = |samples: &footpath::calibration::ImuSamples| {
+        let t = track(samples, None, &settings).unwrap();
+        assert_eq!(t.steps.len(), reference.steps.len());
+        let worst = t
+            .steps
+            .iter()
+            .zip(&reference.steps)
+            .map(|(a, b)| {
+                assert!(
+                    (a.time_s - b.time_s).abs() < 0.2,
+                    "{} s against {} s",
+                    a.time_s,
+                    b.time_s
+                );
+                (a.pos_in_nav_m[0] - b.pos_in_nav_m[0]).hypot(a.pos_in_nav_m[1] - b.pos_in_nav_m[1])
+            })
+            .fold(0.0, f64::max);
+        (worst, t.diagnostics.bridged_gaps)
+    };
+    let ((gappy_m, gaps), (held_m, held_gaps)) = (deviation(&gappy), deviation(&held));
+    println!(
+        "largest footstep deviation from the track of every sample: 2 of 16 lost and bridged {gappy_m:.4} m \
+         ({gaps} gaps), lost and held {held_m:.4} m"
+    );
+    assert_eq!((reference.diagnostics.bridged_gaps, held_gaps), (0, 0));
+    assert!(gaps > 300, "{gaps} gaps bridged");
+    assert!(gappy_m < 0.06, "bridged: {gappy_m} m");
+    assert!(
+        gappy_m < 0.5 * held_m,
+        "bridged {gappy_m} m against held {held_m} m"
+    );
+}

@@ -57,7 +57,8 @@ pub struct EkfSettings {
     /// R / n, which is what n per-sample ZUPTs of a still foot amount to; 0 = a ZUPT at every stance sample, as
     /// in the paper. Not in the paper: a speed setting (docs/ALGORITHMS.md).
     pub zupt_max_rate_hz: f64,
-    /// Integration steps longer than this are capped (gaps in the data), s.
+    /// Gaps in the data up to this are bridged, one step per lost sample interval with the samples interpolated
+    /// between the ones either side; longer steps are capped to it, s.
     pub max_dt_s: f64,
     /// Local gravity magnitude, m/s^2.
     pub gravity_mps2: f64,

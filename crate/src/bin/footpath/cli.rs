@@ -661,6 +661,12 @@ fn run(cli: Cli) -> Result<(), String> {
                 d.hdr_updates,
                 d.zupt_mean_nis
             );
+            if d.bridged_gaps + d.capped_steps > 0 {
+                println!(
+                    "gaps          {} bridged (the lost samples interpolated), {} longer than {} s capped",
+                    d.bridged_gaps, d.capped_steps, settings.ekf.max_dt_s
+                );
+            }
             if !d.init_at_rest {
                 eprintln!(
                     "warning: the first {} s are not at rest; the initial attitude may be off",
