@@ -176,7 +176,7 @@ function show(r) {
     ['Updates', `${d.zupt_updates.toLocaleString()} ZUPT, ${d.hdr_updates} HDR`],
   ];
   if (d.bridged_gaps + d.capped_steps > 0) {
-    rows.push(['Gaps', `${d.bridged_gaps} bridged (lost samples interpolated)${d.capped_steps ? `, ${d.capped_steps} capped` : ''}`]);
+    rows.push(['Lost samples', `${d.bridged_gaps} gaps interpolated${d.capped_steps ? `, ${d.capped_steps} capped` : ''}`]);
   }
   if (r.usSummary) {
     const u = r.usSummary;

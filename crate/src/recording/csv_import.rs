@@ -855,7 +855,7 @@ pub fn import_csv(
     }
     if let Some(g) = report.gaps.first() {
         report.warnings.push(format!(
-            "{file}:{}: {} gaps in the sample times (median interval {:.2} ms), the first from {} s to {} s",
+            "{file}:{}: {} gaps of more than three sample intervals (median interval {:.2} ms), the first from {} s to {} s; the tracker interpolates the lost samples",
             g.line,
             report.gaps.len(),
             dt * 1e3,
