@@ -467,6 +467,18 @@ mod tests {
             }
         }
         assert_eq!(smoothed.map_violations, (0, 0));
+        // A lag that would keep too many clouds is a settings error, not an allocation failure.
+        let greedy = ParticleSettings {
+            particles: 1_000_000,
+            smoothing_lag_steps: 100,
+            ..Default::default()
+        };
+        let e = run_iup(&walk(&pts), &plan, &start, &greedy, 3, false).unwrap_err();
+        assert!(
+            e.to_string().contains("particles.smoothing_lag_steps")
+                && e.to_string().contains("1212 MB"),
+            "{e}"
+        );
         // A lag shorter than the walk does as well where the door lies within the lag.
         let short = run_with(8);
         for k in 0..pts.len() {

@@ -68,16 +68,31 @@ impl Default for ParticleSettings {
     }
 }
 
+/// Most particles × (smoothing lag + 1) the smoother may keep: 25 million, 300 MB of clouds.
+pub const MAX_SMOOTHING_PARTICLE_STEPS: usize = 25_000_000;
+
 impl ParticleSettings {
     /// Check ranges.
     pub fn validate(&self) -> Result<()> {
         if !(1..=1_000_000).contains(&self.particles) {
             return Err(setting("particles.particles", "must be 1 to 1,000,000"));
         }
-        if self.smoothing_lag_steps > 10_000 {
+        // The smoother keeps lag + 1 clouds of 12 bytes a particle.
+        let kept = self
+            .particles
+            .saturating_mul(self.smoothing_lag_steps.saturating_add(1));
+        if self.smoothing_lag_steps > 0 && kept > MAX_SMOOTHING_PARTICLE_STEPS {
             return Err(setting(
                 "particles.smoothing_lag_steps",
-                "must be at most 10,000 steps",
+                format!(
+                    "{} steps of {} particles would keep {} MB of clouds; at most {} particles × (lag + 1) \
+                     ({} MB) are allowed: lower the lag or the particle count",
+                    self.smoothing_lag_steps,
+                    self.particles,
+                    kept * 12 / 1_000_000,
+                    MAX_SMOOTHING_PARTICLE_STEPS,
+                    MAX_SMOOTHING_PARTICLE_STEPS * 12 / 1_000_000
+                ),
             ));
         }
         if self.min_particles == 0 {
