@@ -116,6 +116,15 @@ function drawWalk(c, ctx) {
   ctx.fillStyle = css('--particle');
   drawCloud(ctx, walk.particles, walk.particleCounts, k, (x, y) => toPx(c, x, y));
   path(walk.iup, css('--iup'), []);
+  if ($('map-show-filter').checked) {
+    // The filter's estimate at each step, as it stood then (the path above is smoothed), from the start.
+    ctx.strokeStyle = css('--iup'); ctx.lineWidth = 1.5; ctx.setLineDash([2, 3]); ctx.beginPath();
+    [[walk.iup[0], walk.iup[1]], ...walk.steps.map((st) => st.outcome.estimate_m)].forEach(([x, y], i) => {
+      const [X, Y] = toPx(c, x, y);
+      if (i === 0) ctx.moveTo(X, Y); else ctx.lineTo(X, Y);
+    });
+    ctx.stroke(); ctx.setLineDash([]);
+  }
   ctx.fillStyle = css('--iup');
   for (const st of walk.steps) { const [X, Y] = toPx(c, st.position_m[0], st.position_m[1]); ctx.beginPath(); ctx.arc(X, Y, 3, 0, 2 * Math.PI); ctx.fill(); }
   const e = k > 0 ? walk.steps[k - 1].position_m : [walk.iup[0], walk.iup[1]];
@@ -306,7 +315,7 @@ export function initMapEditor(download, request, source) {
     setPlan(await res.json(), 'A plan drawn around the demo walk (illustrative: the dataset has no floor plan). Load the demo walk and press "Constrain the walk".');
   });
   $('map-iup').addEventListener('click', constrainWalk);
-  for (const id of ['map-show-imu', 'map-show-us', 'map-show-iup']) $(id).addEventListener('change', draw);
+  for (const id of ['map-show-imu', 'map-show-us', 'map-show-iup', 'map-show-filter']) $(id).addEventListener('change', draw);
   scrubber($('map-step'), $('map-play'), () => { draw(); stepInfo(); });
   $('map-clear').addEventListener('click', () => setPlan({ walls: [], landmarks: [], start: null }, 'Cleared.'));
   $('map-save').addEventListener('click', () => {

@@ -81,6 +81,13 @@ test('the demo walk through the particle filter on the demo plan: IUP path, clou
   await page.fill('#map-step', '10');
   await page.dispatchEvent('#map-step', 'input');
   await page.locator('#map-editor').screenshot({ path: `${OUTPUT}map-iup-demo.png` });
+  // The filter's own estimates, before smoothing, draw a dotted line of their own (compared as pictures: reading
+  // the canvas back twice would make Chromium warn).
+  const without = await page.locator('#map-canvas').screenshot();
+  await page.check('#map-show-filter');
+  assert.ok(!without.equals(await page.locator('#map-canvas').screenshot()), 'the filter estimates add a line');
+  await page.locator('#map-editor').screenshot({ path: `${OUTPUT}map-iup-filter.png` });
+  await page.uncheck('#map-show-filter');
   // Editing the plan drops the run, and says so.
   await page.check('input[name="map-mode"][value="delete"]');
   await page.keyboard.press('Escape');
