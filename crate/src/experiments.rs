@@ -737,7 +737,7 @@ pub fn markdown_tables(eval: &Evaluation) -> String {
         let [through, outside] = iup.map_violations.unwrap_or([0, 0]);
         let _ = writeln!(
             s,
-            "| {} | {} | {:.0} % | {:.2} % | {} | {} | {:.3} | {:.2} | {:.3} |",
+            "| {} | {} | {:.0} % | {:.2} % | {} | {} | {:.3} | {} | {:.3} |",
             iup.scene,
             iup.seed,
             100.0 * iup.errors.cumulative_m / imu.errors.cumulative_m.max(1e-12),
@@ -745,7 +745,8 @@ pub fn markdown_tables(eval: &Evaluation) -> String {
             through,
             outside,
             iup.mean_spread_m.unwrap_or(0.0),
-            imu.nearest_wall_m.unwrap_or(f64::NAN),
+            imu.nearest_wall_m
+                .map_or("–".to_string(), |d| format!("{d:.2}")),
             imu.errors.max_m
         );
     }

@@ -366,9 +366,8 @@ pub struct Tracker {
     pushed: usize,
     last_time_s: Option<f64>,
     filter: Option<Filter>,
-    prev_time_s: Option<f64>,
-    /// The previous sample's specific force and angular rate (bridging a gap interpolates from them).
-    prev_sample: Option<([f64; 3], [f64; 3])>,
+    /// The previous sample integrated (bridging a gap interpolates from it).
+    prev: Option<Input>,
     /// Nominal sample interval, s.
     sample_period_s: f64,
     stance_first: Option<usize>,
@@ -404,8 +403,7 @@ impl Tracker {
             pushed: 0,
             last_time_s: None,
             filter: None,
-            prev_time_s: None,
-            prev_sample: None,
+            prev: None,
             sample_period_s: 1.0 / sample_rate_hz,
             stance_first: None,
             stance_times_s: Vec::new(),
@@ -606,12 +604,8 @@ impl Tracker {
         let Some(f) = self.filter.as_mut() else {
             return;
         };
-        let (accel, gyro) = (
-            Vector3::from(input.detector.accel_in_body_mps2),
-            Vector3::from(input.detector.gyro_in_body_radps),
-        );
-        if let (Some(prev), Some((prev_accel, prev_gyro))) = (self.prev_time_s, self.prev_sample) {
-            let mut dt = input.time_s - prev;
+        if let Some(prev) = self.prev {
+            let mut dt = input.time_s - prev.time_s;
             // A gap of n sample intervals (samples lost on the link) is bridged in n steps, the missing
             // samples interpolated linearly between the ones either side; one sample for the whole gap would
             // turn the foot at one rate through it. Longer than `max_dt_s`, the step is capped instead.
@@ -622,31 +616,32 @@ impl Tracker {
             } else {
                 ((dt / self.sample_period_s).round() as usize).clamp(1, 64)
             };
-            if n == 1 {
-                let lin = f
-                    .nav
-                    .propagate(&accel, &gyro, dt, ekf_settings.gravity_mps2);
-                f.ekf.predict(&lin);
-            } else {
-                let (prev_accel, prev_gyro) = (Vector3::from(prev_accel), Vector3::from(prev_gyro));
-                for j in 1..=n {
-                    let u = j as f64 / n as f64;
-                    let lin = f.nav.propagate(
-                        &prev_accel.lerp(&accel, u),
-                        &prev_gyro.lerp(&gyro, u),
-                        dt / n as f64,
-                        ekf_settings.gravity_mps2,
-                    );
-                    f.ekf.predict(&lin);
-                }
+            if n > 1 {
                 self.diagnostics.bridged_gaps += 1;
             }
+            let (a0, g0) = (
+                Vector3::from(prev.detector.accel_in_body_mps2),
+                Vector3::from(prev.detector.gyro_in_body_radps),
+            );
+            let (a1, g1) = (
+                Vector3::from(input.detector.accel_in_body_mps2),
+                Vector3::from(input.detector.gyro_in_body_radps),
+            );
+            for j in 1..=n {
+                // The last step takes this sample as it is.
+                let (accel, gyro) = if j == n {
+                    (a1, g1)
+                } else {
+                    let u = j as f64 / n as f64;
+                    (a0.lerp(&a1, u), g0.lerp(&g1, u))
+                };
+                let lin = f
+                    .nav
+                    .propagate(&accel, &gyro, dt / n as f64, ekf_settings.gravity_mps2);
+                f.ekf.predict(&lin);
+            }
         }
-        self.prev_time_s = Some(input.time_s);
-        self.prev_sample = Some((
-            input.detector.accel_in_body_mps2,
-            input.detector.gyro_in_body_radps,
-        ));
+        self.prev = Some(*input);
         if decision.stance {
             self.zupt_pending += 1;
             if self.zupt_pending >= self.zupt_every {
@@ -705,7 +700,7 @@ impl Tracker {
         }
         self.last_step = Some(step);
         self.out_steps.push(step);
-        if let (Some((aiding, _)), Some(t)) = (self.ranging.as_mut(), self.prev_time_s) {
+        if let (Some((aiding, _)), Some(t)) = (self.ranging.as_mut(), self.prev.map(|p| p.time_s)) {
             aiding.stance_ended(t, step.pos_in_nav_m[2], step.heading_rad);
         }
     }
@@ -749,7 +744,7 @@ impl Tracker {
             .stance_times_s
             .get(mid - first)
             .copied()
-            .unwrap_or(self.prev_time_s.unwrap_or(0.0));
+            .unwrap_or(self.prev.map_or(0.0, |p| p.time_s));
         ClosedStance {
             step: Step {
                 number,

@@ -537,9 +537,35 @@ pub fn wrap_angle(a: f64) -> f64 {
     x
 }
 
+/// The angle half-way from `a` to `b` the short way round, rad, in (−π, π]: the mean of 170° and −170° is 180°,
+/// not 0°.
+pub fn mean_angle(a: f64, b: f64) -> f64 {
+    wrap_angle(a + 0.5 * wrap_angle(b - a))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_mean_angle_goes_the_short_way_round() {
+        let deg = |a: f64| a.to_radians();
+        for (a, b, mean) in [
+            (10.0, 30.0, 20.0),
+            (170.0, -170.0, 180.0),
+            (-170.0, 170.0, 180.0),
+            (-10.0, 10.0, 0.0),
+        ] {
+            let m = mean_angle(deg(a), deg(b));
+            // Compare on the circle: 180° and −180° are the same heading.
+            let off = wrap_angle(m - deg(mean));
+            assert!(
+                off.abs() < 1e-12,
+                "mean of {a}° and {b}°: {}°",
+                m.to_degrees()
+            );
+        }
+    }
     use nalgebra::UnitQuaternion;
 
     fn nav() -> NavState {

@@ -1,6 +1,8 @@
 //! The IUP system (§2.6): the steps of the IMU (or IMU/US) track drive the map-constrained particle filter, and
 //! the filter's estimate replaces each step's position. The result is in the floor plan's frame.
-use super::particles::{ParticleSettings, Particles, StepOutcome, WallIndex};
+use super::particles::{
+    cluster_for_cloud_with, BinBuffers, ParticleSettings, Particles, StepOutcome, WallIndex,
+};
 use super::{FloorPlan, StartPose};
 use crate::error::setting;
 use crate::tracker::Trajectory;
@@ -124,6 +126,9 @@ fn wall_violations(xy: &[[f64; 2]], plan: &FloorPlan, walls: &WallIndex) -> (usi
 struct Lineage {
     /// Oldest first.
     clouds: std::collections::VecDeque<Snapshot>,
+    /// Each cloud's smoothed position once it is the oldest, with whether it was moved round a wall.
+    smoothed: Vec<([f64; 2], bool)>,
+    bins: BinBuffers,
 }
 
 /// One cloud in a [`Lineage`].
@@ -147,20 +152,12 @@ impl Lineage {
         });
     }
 
-    fn pop_oldest(&mut self) {
-        self.clouds.pop_front();
-    }
-
-    /// The oldest cloud's position estimate from the newest: the subtractive-clustering centre of the oldest
-    /// cloud's particles that have descendants in the newest, each counted once per descendant (the newest
-    /// cloud's weights are equal). Moved to the nearest such particle reachable from `prev` when a wall lies
-    /// between them (then `true`).
-    fn smoothed_oldest(
-        &self,
-        prev: Option<[f64; 2]>,
-        walls: &WallIndex,
-        s: &ParticleSettings,
-    ) -> ([f64; 2], bool) {
+    /// Smooth the oldest cloud from the newest and drop it: its position is the subtractive-clustering centre
+    /// of its particles that have descendants in the newest cloud, each counted once per descendant (the
+    /// newest cloud's weights are equal), moved to the nearest such particle reachable from the previous
+    /// smoothed position when a wall lies between them.
+    fn smooth_oldest(&mut self, walls: &WallIndex, s: &ParticleSettings) {
+        let prev = self.smoothed.last().map(|p| p.0);
         let newest = self.clouds.back().expect("a cloud");
         let mut index: Vec<u32> = (0..newest.x_m.len() as u32).collect();
         for snapshot in self.clouds.iter().skip(1).rev() {
@@ -173,12 +170,13 @@ impl Lineage {
         let oldest = self.clouds.front().expect("a cloud");
         let x: Vec<f32> = index.iter().map(|&i| oldest.x_m[i as usize]).collect();
         let y: Vec<f32> = index.iter().map(|&i| oldest.y_m[i as usize]).collect();
-        let k = super::particles::cluster_for_cloud(&x, &y, s);
+        let k = cluster_for_cloud_with(&x, &y, s, &mut self.bins);
         let e = [f64::from(x[k]), f64::from(y[k])];
-        match prev {
+        self.smoothed.push(match prev {
             Some(prev) => reachable_from(prev, e, &x, &y, walls),
             None => (e, false),
-        }
+        });
+        self.clouds.pop_front();
     }
 }
 
@@ -270,7 +268,6 @@ pub fn run_iup(
     }
     // The IUP path: one position a step, the start first.
     let mut path = vec![[start.x_m, start.y_m]];
-    let mut smoothed: Vec<([f64; 2], bool)> = Vec::new();
     for k in 1..in_map.steps.len() {
         let (a, b) = (
             in_map.steps[k - 1].pos_in_nav_m,
@@ -288,9 +285,7 @@ pub fn run_iup(
         if lag > 0 {
             lineage.push(&cloud);
             if lineage.len() > lag {
-                let prev = smoothed.last().map(|s| s.0);
-                smoothed.push(lineage.smoothed_oldest(prev, &walls, settings));
-                lineage.pop_oldest();
+                lineage.smooth_oldest(&walls, settings);
             }
         }
         run.steps.push(IupStep {
@@ -305,18 +300,16 @@ pub fn run_iup(
     if lag > 0 {
         // The last steps: smoothed with the lag that remains.
         while lineage.len() > 0 {
-            let prev = smoothed.last().map(|s| s.0);
-            smoothed.push(lineage.smoothed_oldest(prev, &walls, settings));
-            lineage.pop_oldest();
+            lineage.smooth_oldest(&walls, settings);
         }
+        let smoothed = &lineage.smoothed;
         path = smoothed.iter().map(|s| s.0).collect();
         for (step, &(p, moved)) in run.steps.iter_mut().zip(&smoothed[1..]) {
             step.position_m = p;
             step.moved_around_wall = moved;
         }
     }
-    let corrected = path;
-    run.trajectory = in_map.moved_to_steps(&corrected);
+    run.trajectory = in_map.moved_to_steps(&path);
     let estimates: Vec<[f64; 2]> = run
         .trajectory
         .steps

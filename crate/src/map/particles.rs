@@ -1284,11 +1284,6 @@ pub fn cluster_for_cloud_with(
     }
 }
 
-/// [`cluster_for_cloud_with`] with buffers of its own.
-pub fn cluster_for_cloud(x: &[f32], y: &[f32], s: &ParticleSettings) -> usize {
-    cluster_for_cloud_with(x, y, s, &mut BinBuffers::default())
-}
-
 /// Subtractive clustering (Chiu 1994), first centre: the particle of highest potential
 /// P_i = Σ_j exp(−4 |x_i − x_j|² / r_a²). Neighbours further than R_c = r_a √(ln(1/ε) / 4) are left out, where
 /// each term is below ε = `cutoff`; so every potential is under-estimated by less than N·ε. Neighbours are

@@ -202,7 +202,7 @@ impl RangeAiding {
                 }
                 // ψ_R between the last stance's heading and now (the foot that lands next).
                 let now = nav.yaw_rad();
-                let psi = *heading_rad + 0.5 * crate::ins::ekf::wrap_angle(now - *heading_rad);
+                let psi = crate::ins::ekf::mean_angle(*heading_rad, now);
                 let (fr, bk) = (
                     geo.front_transmitter.pos_in_body_m,
                     geo.back_transmitter.pos_in_body_m,

@@ -343,11 +343,6 @@ fn fuse(imu: Vector2<f64>, us: Vector2<f64>, s: &UltrasoundSettings) -> Vector2<
     })
 }
 
-/// The heading half-way between `a` and `b` the short way round, rad: the mean of 170° and −170° is 180°, not 0°.
-fn mean_heading_rad(a: f64, b: f64) -> f64 {
-    crate::ins::ekf::wrap_angle(a + 0.5 * crate::ins::ekf::wrap_angle(b - a))
-}
-
 fn matrix(c: &[[f64; 2]; 2]) -> Matrix2<f64> {
     Matrix2::new(c[0][0], c[0][1], c[1][0], c[1][1])
 }
@@ -437,7 +432,7 @@ pub fn apply_ultrasound(
         let mut us = None;
         match (&a, &b) {
             (Some(fa), Some(fb)) if fa.fixes > 0 && fb.fixes > 0 => {
-                let psi = mean_heading_rad(prev.heading_rad, this.heading_rad);
+                let psi = crate::ins::ekf::mean_angle(prev.heading_rad, this.heading_rad);
                 let (s, c) = psi.sin_cos();
                 let rd = Vector2::new(c * d_tx.x - s * d_tx.y, s * d_tx.x + c * d_tx.y);
                 let v_a = Vector2::from(fa.pos_in_nav_m) - l0;
@@ -496,26 +491,6 @@ pub fn apply_ultrasound(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_mean_heading_goes_the_short_way_round() {
-        let deg = |a: f64| a.to_radians();
-        for (a, b, mean) in [
-            (10.0, 30.0, 20.0),
-            (170.0, -170.0, 180.0),
-            (-170.0, 170.0, 180.0),
-            (-10.0, 10.0, 0.0),
-        ] {
-            let m = mean_heading_rad(deg(a), deg(b));
-            // Compare on the circle: 180° and −180° are the same heading.
-            let off = crate::ins::ekf::wrap_angle(m - deg(mean));
-            assert!(
-                off.abs() < 1e-12,
-                "mean of {a}° and {b}°: {}°",
-                m.to_degrees()
-            );
-        }
-    }
 
     #[test]
     fn covariance_fusion_takes_each_axis_from_the_sensor_that_measures_it_better() {
