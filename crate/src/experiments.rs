@@ -305,6 +305,94 @@ pub fn markdown_step_ceiling(
     Ok(s)
 }
 
+/// How one scene's IMU/US steps split by the walker's turn: steps, steps with a fix in both windows, steps whose
+/// ultrasound was used; straight (index 0) and turning (index 1).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct LineOfSight {
+    /// Steps, per class.
+    pub steps: [usize; 2],
+    /// Steps with a fix in both windows, per class.
+    pub both_fixes: [usize; 2],
+    /// Steps whose ultrasound step was used, per class.
+    pub used: [usize; 2],
+    /// Steps with no fix with the right foot leading (after the left's stance), and with the left leading.
+    pub no_fix: [usize; 2],
+}
+
+/// A step turns when the true heading of the left foot changes by more than this over it, degrees.
+pub const TURNING_STEP_DEG: f64 = 10.0;
+
+/// Line of sight on a tracked trial's IMU/US steps, split by the true turn of each step (more than
+/// [`TURNING_STEP_DEG`] is turning).
+pub fn line_of_sight(
+    sim: &Simulation,
+    trajectory: &Trajectory,
+    us_steps: &[crate::ultrasound::UltrasoundStep],
+) -> LineOfSight {
+    let truth = &sim.truth.left_steps;
+    // The truth step each estimated step ends at.
+    let truth_of: std::collections::HashMap<usize, usize> = matched_steps(sim, trajectory)
+        .into_iter()
+        .map(|(i, j)| (j, i))
+        .collect();
+    let mut out = LineOfSight::default();
+    let has_fix =
+        |w: &Option<crate::ultrasound::WindowFix>| w.as_ref().is_some_and(|w| w.fixes > 0);
+    for u in us_steps {
+        let (Some(&ib), Some(&ia)) = (truth_of.get(&u.step), truth_of.get(&(u.step - 1))) else {
+            continue;
+        };
+        let turn = crate::ins::ekf::wrap_angle(truth[ib].heading_rad - truth[ia].heading_rad);
+        let c = usize::from(turn.abs().to_degrees() > TURNING_STEP_DEG);
+        out.steps[c] += 1;
+        let (a, b) = (has_fix(&u.right_leading), has_fix(&u.left_leading));
+        out.both_fixes[c] += usize::from(a && b);
+        out.used[c] += usize::from(u.used);
+        out.no_fix[0] += usize::from(!a);
+        out.no_fix[1] += usize::from(!b);
+    }
+    out
+}
+
+/// [`line_of_sight`] for each scene and seed, as Markdown.
+pub fn markdown_line_of_sight(
+    type1: &Scene,
+    type2: &Scene,
+    seeds: &[u64],
+    settings: &TrackerSettings,
+) -> Result<String> {
+    let mut s = format!(
+        "**Where the ultrasound has line of sight** (IMU/US, the steps split by the true turn of the left foot \
+         over the step: more than {TURNING_STEP_DEG}° is turning). \"Both fixes\": a fix in each window, so an \
+         ultrasound step exists; \"used\": it was within the gate of the IMU step. \"No fix\": steps with no fix \
+         with the right foot leading / with the left foot leading.\n\n\
+         | scene | seed | straight steps | both fixes | used | turning steps | both fixes | used | no fix (right leading / left leading) |\n\
+         |---|---|---|---|---|---|---|---|---|\n"
+    );
+    for (name, scene) in [("Type 1", type1), ("Type 2", type2)] {
+        for &seed in seeds {
+            let t = tracked_trial(scene, seed, settings)?;
+            let Some((_, us_steps, _)) = imu_us_trial(scene, seed, &t.sim, &t.trajectory)? else {
+                continue;
+            };
+            let l = line_of_sight(&t.sim, &t.trajectory, &us_steps);
+            let _ = writeln!(
+                s,
+                "| {name} | {seed} | {} | {} | {} | {} | {} | {} | {} / {} |",
+                l.steps[0],
+                l.both_fixes[0],
+                l.used[0],
+                l.steps[1],
+                l.both_fixes[1],
+                l.used[1],
+                l.no_fix[0],
+                l.no_fix[1]
+            );
+        }
+    }
+    Ok(s)
+}
+
 /// Per-step errors as CSV: step, true x y, aligned estimate x y, absolute error, percentage error.
 pub fn step_errors_csv(r: &TrialReport) -> String {
     let mut s = String::from(
@@ -995,12 +1083,14 @@ pub fn results_markdown(
     let scaling = markdown_error_scaling(type1, type2, seeds, &[5.0, 10.0], settings)?;
     let methods = markdown_us_methods(type1, type2, seeds, settings)?;
     let ceiling = markdown_step_ceiling(type1, type2, seeds, &[1.0, 5.0, 10.0], settings)?;
+    let sight = markdown_line_of_sight(type1, type2, seeds, settings)?;
     Ok(format!(
-        "{}\n{}\n{}\n{}\n{}",
+        "{}\n{}\n{}\n{}\n{}\n{}",
         markdown_tables(&eval),
         methods,
         scaling,
         ceiling,
+        sight,
         markdown_ablation(&ablation)
     ))
 }

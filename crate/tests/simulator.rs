@@ -743,3 +743,29 @@ fn lost_samples_are_bridged_by_interpolation() {
         "bridged {gappy_m} m against held {held_m} m"
     );
 }
+
+#[test]
+fn type1_turns_take_the_line_of_sight_that_straight_steps_have() {
+    // Type 1 walks a 4 m x 2 m rectangle in 1.2 m strides, so most of its steps turn. The receivers' and
+    // transmitters' cones (Fig. 1) overlap on the straight steps between the standing start and stop, and on
+    // fewer of the turning ones.
+    let sc = scene("type1-gait-lab");
+    for seed in 1..=3 {
+        let t =
+            footpath::experiments::tracked_trial(&sc, seed, &TrackerSettings::default()).unwrap();
+        let (_, us, _) = footpath::experiments::imu_us_trial(&sc, seed, &t.sim, &t.trajectory)
+            .unwrap()
+            .unwrap();
+        let l = footpath::experiments::line_of_sight(&t.sim, &t.trajectory, &us);
+        println!("seed {seed}: {l:?}");
+        assert_eq!(l.steps[0] + l.steps[1], us.len(), "every step classed");
+        assert!(l.steps[1] > 2 * l.steps[0], "mostly turning: {l:?}");
+        for c in 0..2 {
+            assert!(l.used[c] <= l.both_fixes[c] && l.both_fixes[c] <= l.steps[c]);
+        }
+        // Straight: all but the first (feet side by side) and the last.
+        assert!(l.both_fixes[0] + 2 >= l.steps[0], "{l:?}");
+        let share = |c: usize| l.both_fixes[c] as f64 / l.steps[c] as f64;
+        assert!(share(1) < 0.6 && share(1) < share(0), "{l:?}");
+    }
+}

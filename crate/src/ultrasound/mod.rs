@@ -6,6 +6,6 @@ pub mod steps;
 pub mod trilateration;
 
 pub use range_aiding::{RangeAiding, RangeAidingDiagnostics};
-pub use steps::{apply_ultrasound, StepFusion, UltrasoundSettings, UltrasoundStep};
+pub use steps::{apply_ultrasound, StepFusion, UltrasoundSettings, UltrasoundStep, WindowFix};
 
 pub use geometry::{Transducer, UltrasoundGeometry};
