@@ -173,7 +173,7 @@ function show(r) {
     ['Loop misclosure', `${fmt(s.misclosure.horizontal_m, 3)} m (${fmt(s.misclosure.horizontal_percent)} %) horizontal`],
     ['3-D misclosure', `${fmt(s.misclosure.full_m, 3)} m (${fmt(s.misclosure.full_percent)} %)`],
     ['Stance', `${fmt((100 * d.stance_samples) / Math.max(1, d.samples), 1)} % of samples`],
-    ['Updates', `${d.zupt_updates.toLocaleString()} ZUPT, ${d.hdr_updates} HDR`],
+    ['Updates', `${d.zupt_updates.toLocaleString()} ZUPT, ${d.hdr_updates} HDR${settingsInUse?.ekf?.hde_enabled ? `, ${d.hde_updates} HDE` : ''}`],
   ];
   if (d.bridged_gaps + d.capped_steps > 0) {
     rows.push(['Lost samples', `${d.bridged_gaps} gaps interpolated${d.capped_steps ? `, ${d.capped_steps} capped` : ''}`]);

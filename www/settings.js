@@ -36,6 +36,14 @@ const HELP = {
     hdr_enabled: ['HDR on', '', 'Heuristic drift reduction (Eq. 7): nearly equal headings of successive footsteps are taken as drift.'],
     hdr_threshold_deg: ['HDR threshold', 'deg', 'Eq. 7: a heading change up to this between footsteps counts as drift.'],
     hdr_yaw_var_rad2: ['HDR noise (variance)', 'rad²', '§2.4: R of the HDR update (the fourth diagonal of R = 0.01 I).'],
+    hde_enabled: ['HDE on', '', 'Not in the paper, off by default: Heuristic Drift Elimination. Straight strides close to a building\'s dominant directions (corridors 90° apart) are pulled onto them. For walks in buildings.'],
+    hde_spacing_deg: ['HDE grid spacing', 'deg', 'The dominant directions repeat every this (90: a rectangular grid of corridors).'],
+    hde_base_deg: ['HDE grid direction', 'deg', 'One dominant direction in the track\'s frame (x = 0°, counter-clockwise). Empty: learnt from the first straight strides.'],
+    hde_learn_strides: ['HDE strides learnt', 'strides', 'Straight strides averaged for the grid direction when it is left empty.'],
+    hde_threshold_deg: ['HDE threshold', 'deg', 'A straight stride within this of a dominant direction is taken to follow it.'],
+    hde_straight_deg: ['HDE straight', 'deg', 'A stride is straight when its direction is within this of the previous stride\'s.'],
+    hde_min_stride_m: ['HDE shortest stride', 'm', 'Shorter strides (shuffling, turning on the spot) are neither straight nor used.'],
+    hde_yaw_var_rad2: ['HDE noise (variance)', 'rad²', 'R of the HDE heading update.'],
     level_enabled: ['Level floor on', '', 'Not in the paper: a stance within the level threshold of the floor height is held at that height (HDR\'s rule, for height). Turn off on ramps.'],
     level_threshold_m: ['Level threshold', 'm', 'A footstep further than this from the floor height is a stair or a slope and sets the new floor.'],
     level_height_var_m2: ['Level noise (variance)', 'm²', 'R of the level-floor update for one stance sample (scaled like the ZUPT\'s).'],
@@ -77,7 +85,8 @@ function field(group, key, value) {
     input = Object.assign(document.createElement('input'), { type: 'checkbox', checked: value });
   } else {
     // Text, not type=number: values like 1e-6 stay readable, and a typo is reported by name instead of dropped.
-    input = Object.assign(document.createElement('input'), { type: 'text', inputMode: 'decimal', spellcheck: false, value: String(value) });
+    // A setting whose default is null (learnt from the walk) is empty for null.
+    input = Object.assign(document.createElement('input'), { type: 'text', inputMode: 'decimal', spellcheck: false, value: value === null ? '' : String(value) });
   }
   Object.assign(input, { id });
   input.dataset.group = group;
@@ -86,7 +95,7 @@ function field(group, key, value) {
   input.setAttribute('aria-describedby', hint.id);
   const unitEl = Object.assign(document.createElement('span'), { className: 'unit', textContent: unit });
   const def = defaults[group][key];
-  const defEl = Object.assign(document.createElement('span'), { className: 'default', textContent: `default ${def}` });
+  const defEl = Object.assign(document.createElement('span'), { className: 'default', textContent: def === null ? 'default: learnt' : `default ${def}` });
   row.append(lab, input, unitEl, defEl, hint);
   return row;
 }
@@ -119,6 +128,7 @@ function read() {
     const { group, key } = el.dataset;
     if (el.type === 'checkbox') out[group][key] = el.checked;
     else if (el.tagName === 'SELECT') out[group][key] = el.value;
+    else if (defaults[group][key] === null && el.value.trim() === '') out[group][key] = null;
     else if (el.value.trim() === '' || !Number.isFinite(Number(el.value))) bad.push(`${group}.${key}`);
     else out[group][key] = Number(el.value);
   }
@@ -129,7 +139,9 @@ function markChanged() {
   let changed = 0;
   for (const el of $('settings-fields').querySelectorAll('[data-key]')) {
     const { group, key } = el.dataset;
-    const v = el.type === 'checkbox' ? el.checked : el.tagName === 'SELECT' ? el.value : Number(el.value);
+    const nullable = defaults[group][key] === null;
+    const v = el.type === 'checkbox' ? el.checked : el.tagName === 'SELECT' ? el.value
+      : nullable && el.value.trim() === '' ? null : Number(el.value);
     const differs = v !== defaults[group][key];
     el.closest('.setting').classList.toggle('changed', differs);
     changed += differs;

@@ -5,6 +5,7 @@
 use crate::calibration::ImuSamples;
 use crate::error::{setting, Error, Result};
 use crate::ins::ekf::{wrap_angle, UpdateReport};
+use crate::ins::hde::DominantDirections;
 use crate::ins::state::POS;
 use crate::ins::strapdown::attitude_from_gravity;
 use crate::ins::{EkfSettings, ErrorStateEkf, NavState};
@@ -85,6 +86,8 @@ pub struct Diagnostics {
     pub zupt_updates: usize,
     /// HDR updates applied.
     pub hdr_updates: usize,
+    /// HDE updates applied (`ekf.hde_*`).
+    pub hde_updates: usize,
     /// Integration steps capped at `ekf.max_dt_s`.
     pub capped_steps: usize,
     /// Gaps of two or more sample intervals bridged by interpolated steps.
@@ -377,6 +380,8 @@ pub struct Tracker {
     /// Stance samples since the last ZUPT.
     zupt_pending: usize,
     last_step: Option<Step>,
+    /// HDE's dominant directions and the previous stride (`ekf.hde_*`).
+    grid: DominantDirections,
     /// Height of the floor the foot stands on, m: the start's, until a footstep lands beyond
     /// `ekf.level_threshold_m` from it (a stair or a slope); that footstep's height is then the new floor.
     floor_height_m: f64,
@@ -414,6 +419,7 @@ impl Tracker {
             },
             zupt_pending: 0,
             last_step: None,
+            grid: DominantDirections::new(&settings.ekf),
             floor_height_m: 0.0,
             out_samples: Vec::new(),
             out_steps: Vec::new(),
@@ -692,11 +698,16 @@ impl Tracker {
             self.diagnostics.zupt_updates += 1;
         }
         self.diagnostics.hdr_updates += usize::from(closed.step.hdr_applied);
+        self.diagnostics.hde_updates += usize::from(closed.hde_applied);
         self.stance_times_s.clear();
         let step = closed.step;
         if (step.pos_in_nav_m[2] - self.floor_height_m).abs() > self.settings.ekf.level_threshold_m
         {
             self.floor_height_m = step.pos_in_nav_m[2];
+        }
+        if step.number > 0 {
+            let (direction, length) = closed.stride;
+            self.grid.observe(&self.settings.ekf, direction, length);
         }
         self.last_step = Some(step);
         self.out_steps.push(step);
@@ -723,12 +734,26 @@ impl Tracker {
 
     /// Close the stance of samples `first..=last` on filter `f` (the tracker's own, or a copy): the ZUPT and
     /// level-floor hold still due for the stance samples since the last ones, HDR (Eq. 7) against the previous
-    /// step, then the step event at mid-stance.
+    /// step, HDE when enabled, then the step event at mid-stance.
     fn close_stance(&self, f: &mut Filter, first: usize, last: usize) -> ClosedStance {
         let zupt_nis = (self.zupt_pending > 0)
             .then(|| stance_update(f, self.zupt_pending, self.floor_height_m).nis);
         let previous = self.last_step.as_ref();
         let hdr_applied = previous.is_some_and(|p| f.ekf.hdr(&mut f.nav, p.heading_rad).is_some());
+        // The stride from the previous footstep, before HDE turns the heading for the strides to come.
+        let stride = previous.map_or((0.0, 0.0), |p| {
+            let d = [
+                f.nav.pos_in_nav_m.x - p.pos_in_nav_m[0],
+                f.nav.pos_in_nav_m.y - p.pos_in_nav_m[1],
+            ];
+            (d[1].atan2(d[0]), d[0].hypot(d[1]))
+        });
+        let hde_applied = previous.is_some()
+            && self
+                .grid
+                .deviation(&self.settings.ekf, stride.0, stride.1)
+                .map(|error| f.ekf.hde(&mut f.nav, error))
+                .is_some();
         let pos = f.nav.pos_in_nav_m;
         let heading = f.nav.yaw_rad();
         let (length_m, heading_change_rad, number) = match previous {
@@ -759,6 +784,8 @@ impl Tracker {
                 hdr_applied,
             },
             zupt_nis,
+            hde_applied,
+            stride,
         }
     }
 }
@@ -776,6 +803,10 @@ struct ClosedStance {
     step: Step,
     /// NIS of the stance's last ZUPT, if one was still due.
     zupt_nis: Option<f64>,
+    /// Whether HDE turned the heading.
+    hde_applied: bool,
+    /// The stride from the previous footstep: direction, rad, and length, m.
+    stride: (f64, f64),
 }
 
 /// Batch API: run the streaming tracker over all samples.

@@ -769,3 +769,33 @@ fn type1_turns_take_the_line_of_sight_that_straight_steps_have() {
         assert!(share(1) < 0.6 && share(1) < share(0), "{l:?}");
     }
 }
+
+#[test]
+fn hde_pulls_the_straight_corridor_strides_of_type2_back_onto_the_building_grid() {
+    // Type 2's rooms and corridor run along x and y. HDE (off by default) takes straight strides near those
+    // directions as following them, so the heading drift of each turn does not carry on down the corridor.
+    // Type 1 has no two straight strides in a row on its 4 m x 2 m rectangle, so HDE leaves it alone.
+    for (name, must_help) in [("type2-rooms", true), ("type1-gait-lab", false)] {
+        let sc = scene(name);
+        for seed in 1..=3 {
+            let mut on = TrackerSettings::default();
+            on.ekf.hde_enabled = true;
+            let off = footpath::experiments::run_imu_trial(&sc, seed, &TrackerSettings::default())
+                .unwrap();
+            let with = footpath::experiments::run_imu_trial(&sc, seed, &on).unwrap();
+            println!(
+                "{name} seed {seed}: max error {:.3} m without HDE, {:.3} m with; mean {:.3} / {:.3} m",
+                off.errors.max_m, with.errors.max_m, off.errors.mean_m, with.errors.mean_m
+            );
+            if must_help {
+                assert!(with.errors.max_m < 0.8 * off.errors.max_m, "seed {seed}");
+                assert!(with.errors.mean_m < off.errors.mean_m, "seed {seed}");
+            } else {
+                assert_eq!(
+                    with.errors.cumulative_m, off.errors.cumulative_m,
+                    "seed {seed}"
+                );
+            }
+        }
+    }
+}

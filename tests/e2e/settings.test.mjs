@@ -69,3 +69,40 @@ test('settings change the processing, bad values are named, and reset restores t
   assert.deepEqual(problems, []);
   await context.close();
 });
+
+test('HDE is off by default; turned on it is counted, its learnt grid direction saves as null, and a bad one is named', async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url, { acceptDownloads: true });
+  await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
+  assert.doesNotMatch(await page.textContent('#summary'), /HDE/);
+  await page.click('#settings summary');
+  await page.waitForSelector('#set-ekf-hde_enabled');
+  assert.equal(await page.isChecked('#set-ekf-hde_enabled'), false);
+  // Learnt from the walk: an empty field, not the text "null".
+  assert.equal(await page.inputValue('#set-ekf-hde_base_deg'), '');
+  assert.match(await page.textContent('#set-ekf-hde_base_deg-help'), /Empty: learnt/);
+
+  await page.check('#set-ekf-hde_enabled');
+  assert.match(await page.textContent('#settings-state'), /1 setting changed/);
+  await reprocessed(page, () => page.click('#settings-apply'));
+  assert.match(await page.textContent('#summary'), /\d+ HDE/);
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#settings-download')]);
+  const saved = JSON.parse(readFileSync(await dl.path(), 'utf8'));
+  assert.equal(saved.ekf.hde_enabled, true);
+  assert.equal(saved.ekf.hde_base_deg, null);
+
+  // A grid direction given, then one that is not a number.
+  await page.fill('#set-ekf-hde_base_deg', '12.5');
+  assert.match(await page.textContent('#settings-state'), /2 settings changed/);
+  await reprocessed(page, () => page.click('#settings-apply'));
+  await page.fill('#set-ekf-hde_base_deg', 'north');
+  await page.click('#settings-apply');
+  await page.waitForFunction(() => /not a number/.test(document.getElementById('settings-status').textContent));
+  assert.match(await page.textContent('#settings-status'), /ekf\.hde_base_deg: not a number/);
+  await page.locator('#settings').screenshot({ path: `${OUTPUT}settings-hde.png` });
+
+  await reprocessed(page, () => page.click('#settings-reset'));
+  assert.equal(await page.inputValue('#set-ekf-hde_base_deg'), '');
+  assert.doesNotMatch(await page.textContent('#summary'), /HDE/);
+  assert.deepEqual(problems, []);
+  await context.close();
+});

@@ -314,6 +314,14 @@ impl ErrorStateEkf {
         Some(self.scalar_update(nav, B_ATT, &h, -delta, var))
     }
 
+    /// HDE ([`crate::ins::hde`]): the heading is `error_rad` off (a straight stride's direction less the
+    /// dominant direction it follows). Scalar yaw update, y = −error, H = ∂ψ/∂δφ, R = `ekf.hde_yaw_var_rad2`.
+    pub fn hde(&mut self, nav: &mut NavState, error_rad: f64) -> UpdateReport {
+        let var = self.settings.hde_yaw_var_rad2;
+        let h = yaw_jacobian(nav);
+        self.scalar_update(nav, B_ATT, &h, -error_rad, var)
+    }
+
     /// Level-floor hold (not in the paper; HDR's rule applied to height): a stance whose height is within
     /// `ekf.level_threshold_m` of the floor height `reference_height_m` (kept by the tracker) is taken to stand
     /// on that floor, and the difference is drift. Scalar update z = p_z with H = e_z on the position block. Returns

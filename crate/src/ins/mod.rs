@@ -1,10 +1,11 @@
-//! Strapdown INS and the 15-state error-state EKF with ZUPT and HDR (§2.2, §2.4).
+//! Strapdown INS and the 15-state error-state EKF with ZUPT and HDR (§2.2, §2.4), and HDE (beyond the paper).
 //!
 //! Frames: `nav` has z up and x, y horizontal; its heading is fixed by the first sample (yaw = 0).
 //! `body` is the averaged IMU's frame. `nav_from_body` rotates body vectors into nav.
 //!
 //! Error state (Eq. 6): δx = [δφ, δω, δr, δv, δa], each 3x1, in this order; see [`state`].
 pub mod ekf;
+pub mod hde;
 pub mod settings;
 pub mod state;
 pub mod strapdown;

@@ -25,6 +25,24 @@ pub struct EkfSettings {
     pub hdr_yaw_var_rad2: f64,
     /// Apply HDR at all.
     pub hdr_enabled: bool,
+    /// Heuristic Drift Elimination (not in the paper; off by default): straight strides near a building's
+    /// dominant directions are pulled onto them ([`crate::ins::hde`]).
+    pub hde_enabled: bool,
+    /// HDE: the dominant directions repeat every this, deg (90: a rectangular grid of corridors).
+    pub hde_spacing_deg: f64,
+    /// HDE: one dominant direction in the nav frame (x = 0°, counter-clockwise), deg. `null`: learned from the
+    /// walk's first `hde_learn_strides` straight strides (their mean direction modulo the spacing).
+    pub hde_base_deg: Option<f64>,
+    /// HDE: straight strides averaged for the dominant direction when `hde_base_deg` is `null`.
+    pub hde_learn_strides: usize,
+    /// HDE: a straight stride within this of a dominant direction is taken to follow it, deg.
+    pub hde_threshold_deg: f64,
+    /// HDE: a stride is straight when its direction is within this of the previous stride's, deg.
+    pub hde_straight_deg: f64,
+    /// HDE: strides shorter than this (shuffling, turning on the spot) are neither straight nor used, m.
+    pub hde_min_stride_m: f64,
+    /// HDE: measurement noise of the heading against the dominant direction, variance, rad^2 (4e-4 = (1.15°)²; chosen on the real walks, docs/RESULTS.md).
+    pub hde_yaw_var_rad2: f64,
     /// Level-floor hold (not in the paper): during a stance within `level_threshold_m` of the height of the
     /// floor the foot stands on, each ZUPT also measures the height as that floor's. A footstep further away (a
     /// stair) sets the new floor. Turn it off on ramps.
@@ -77,6 +95,14 @@ impl Default for EkfSettings {
             hdr_threshold_deg: 5.0,
             hdr_yaw_var_rad2: 0.01,
             hdr_enabled: true,
+            hde_enabled: false,
+            hde_spacing_deg: 90.0,
+            hde_base_deg: None,
+            hde_learn_strides: 5,
+            hde_threshold_deg: 10.0,
+            hde_straight_deg: 5.0,
+            hde_min_stride_m: 0.3,
+            hde_yaw_var_rad2: 4e-4,
             level_enabled: true,
             level_threshold_m: 0.1,
             level_height_var_m2: 1e-4,
@@ -141,6 +167,6 @@ impl EkfSettings {
                 ));
             }
         }
-        Ok(())
+        super::hde::validate(self)
     }
 }

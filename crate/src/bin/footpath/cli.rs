@@ -661,6 +661,13 @@ fn run(cli: Cli) -> Result<(), String> {
                 d.hdr_updates,
                 d.zupt_mean_nis
             );
+            if settings.ekf.hde_enabled {
+                println!(
+                    "hde           {} of {} strides pulled onto the dominant directions",
+                    d.hde_updates,
+                    t.step_count().saturating_sub(1)
+                );
+            }
             if d.bridged_gaps + d.capped_steps > 0 {
                 println!(
                     "gaps          {} bridged (the lost samples interpolated), {} longer than {} s capped",
