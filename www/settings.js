@@ -161,6 +161,7 @@ function setStatus(text, isError = false) {
 export async function initSettings(request, download, reprocess) {
   const reply = await request({ kind: 'defaults' });
   defaults = reply.settings;
+  const indoors = reply.indoors;
   render(storedSettings());
   $('settings-fields').addEventListener('input', markChanged);
   const apply = async (values) => {
@@ -181,6 +182,12 @@ export async function initSettings(request, download, reprocess) {
     try { localStorage.removeItem(SETTINGS_KEY); } catch { /* nothing stored */ }
     await reprocess(defaults);
     setStatus('Reset to the paper\'s defaults.');
+  });
+  $('settings-indoors').addEventListener('click', async () => {
+    if (await apply(indoors)) {
+      render(indoors);
+      setStatus('Applied the indoor preset (HDE on): straight strides near the building\'s dominant directions are pulled onto them.');
+    }
   });
   $('settings-download').addEventListener('click', () => download('footpath-settings.json', JSON.stringify(read().values, null, 2), 'application/json'));
   $('settings-open').addEventListener('change', async (e) => {

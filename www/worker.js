@@ -85,7 +85,7 @@ async function calibrate({ id, name, bytes, columnMap, simulatedSeed }) {
 /** The defaults, or whether `settings` are valid (the core's message names the setting). */
 async function settingsRequest({ id, kind, settings }) {
   await ready;
-  if (kind === 'defaults') { self.postMessage({ id, type: 'defaults', settings: core.defaultSettings(), version: core.version() }); return; }
+  if (kind === 'defaults') { self.postMessage({ id, type: 'defaults', settings: core.defaultSettings(), indoors: core.indoorSettings(), version: core.version() }); return; }
   try {
     new core.StreamTracker(settings, 200).free();
     self.postMessage({ id, type: 'settings-ok' });

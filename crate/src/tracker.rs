@@ -26,6 +26,14 @@ pub struct TrackerSettings {
 }
 
 impl TrackerSettings {
+    /// The indoor preset (`docs/configs/indoors.json`): the paper's defaults with HDE on, for walks in buildings
+    /// whose corridors run along a rectangular grid.
+    pub fn indoors() -> Self {
+        let mut s = Self::default();
+        s.ekf.hde_enabled = true;
+        s
+    }
+
     /// Check every setting.
     pub fn validate(&self) -> Result<()> {
         self.stance.validate()?;
@@ -952,6 +960,14 @@ pub fn tiled(samples: &ImuSamples, n: usize, rate_hz: f64) -> ImuSamples {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_indoor_preset_file_is_the_preset_the_page_offers() {
+        let file: TrackerSettings =
+            serde_json::from_str(include_str!("../../docs/configs/indoors.json")).unwrap();
+        assert_eq!(file, TrackerSettings::indoors());
+        assert!(file.ekf.hde_enabled && !TrackerSettings::default().ekf.hde_enabled);
+    }
 
     fn step(number: usize, first: usize, last: usize, pos: [f64; 3]) -> Step {
         Step {

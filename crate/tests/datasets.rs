@@ -56,7 +56,8 @@ fn configurations() -> Vec<Config> {
             guard: 0,
         }];
     }
-    let indoors = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs/configs/indoors.json");
+    let indoors: TrackerSettings =
+        read(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs/configs/indoors.json"));
     vec![
         Config {
             name: "defaults",
@@ -65,7 +66,7 @@ fn configurations() -> Vec<Config> {
         },
         Config {
             name: "indoors",
-            settings: read(indoors),
+            settings: indoors,
             guard: 1,
         },
     ]

@@ -70,7 +70,7 @@ test('settings change the processing, bad values are named, and reset restores t
   await context.close();
 });
 
-test('HDE is off by default; turned on it is counted, its learnt grid direction saves as null, and a bad one is named', async () => {
+test('HDE is off by default; turned on it is counted, its learnt grid direction saves as null, a bad one is named, and the indoor preset turns it on', async () => {
   const { page, problems, context } = await openPage(env.browser, env.url, { acceptDownloads: true });
   await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
   assert.doesNotMatch(await page.textContent('#summary'), /HDE/);
@@ -103,6 +103,13 @@ test('HDE is off by default; turned on it is counted, its learnt grid direction 
   await reprocessed(page, () => page.click('#settings-reset'));
   assert.equal(await page.inputValue('#set-ekf-hde_base_deg'), '');
   assert.doesNotMatch(await page.textContent('#summary'), /HDE/);
+
+  // The indoor preset in one click: HDE on, nothing else changed.
+  await reprocessed(page, () => page.click('#settings-indoors'));
+  await page.waitForFunction(() => /indoor preset/.test(document.getElementById('settings-status').textContent));
+  assert.equal(await page.isChecked('#set-ekf-hde_enabled'), true);
+  assert.match(await page.textContent('#settings-state'), /^1 setting changed/);
+  assert.match(await page.textContent('#summary'), /\d+ HDE/);
   assert.deepEqual(problems, []);
   await context.close();
 });

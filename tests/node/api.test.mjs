@@ -25,6 +25,21 @@ test('the demo walk tracks into flat typed arrays with documented layouts', () =
   assert.match(t.toCsv().split('\n')[0], /^time \(s\),x \(m\),y \(m\),z \(m\)/);
 });
 
+test('the indoor preset is the defaults with HDE on, and HDE counts its updates', () => {
+  const d = footpath.defaultSettings();
+  const indoors = footpath.indoorSettings();
+  assert.equal(d.ekf.hde_enabled, false);
+  assert.equal(d.ekf.hde_base_deg, null);
+  assert.deepEqual(indoors, { ...d, ekf: { ...d.ekf, hde_enabled: true } });
+  const rec = footpath.importCsv('demo', demoBytes(), null);
+  assert.equal(rec.track(d, undefined).summary().diagnostics.hde_updates, 0);
+  const withHde = rec.track(indoors, undefined).summary();
+  assert.ok(Number.isInteger(withHde.diagnostics.hde_updates));
+  // A grid direction given as a number is taken; one that is not is named.
+  rec.track({ ekf: { hde_enabled: true, hde_base_deg: 30 } }, undefined);
+  assert.throws(() => rec.track({ ekf: { hde_threshold_deg: 60 } }, undefined), /ekf\.hde_threshold_deg/);
+});
+
 test('defaults carry the paper values and round-trip as JSON', () => {
   const s = footpath.defaultSettings();
   assert.equal(s.ekf.zupt_velocity_var_m2ps2, 0.01);

@@ -68,6 +68,12 @@ pub fn default_settings() -> Result<JsValue, JsError> {
     to_js(&TrackerSettings::default())
 }
 
+/// The indoor preset (the defaults with HDE on; `docs/configs/indoors.json`) as a plain object.
+#[wasm_bindgen(js_name = indoorSettings)]
+pub fn indoor_settings() -> Result<JsValue, JsError> {
+    to_js(&TrackerSettings::indoors())
+}
+
 /// Column names of a CSV file (two header rows joined by `/`), for the column-map dialog.
 #[wasm_bindgen(js_name = readHeader)]
 pub fn read_header(file: &str, bytes: &[u8]) -> Result<Vec<String>, JsError> {
