@@ -787,6 +787,31 @@ fn hde_pulls_the_straight_corridor_strides_of_type2_back_onto_the_building_grid(
                 "{name} seed {seed}: max error {:.3} m without HDE, {:.3} m with; mean {:.3} / {:.3} m",
                 off.errors.max_m, with.errors.max_m, off.errors.mean_m, with.errors.mean_m
             );
+            if must_help && seed == 1 {
+                // Streamed in odd chunks with HDE on, the walk is the batch walk.
+                let sim = simulate(&sc, seed).unwrap();
+                let samples = calibrate_and_average(&sim.recording, None).unwrap();
+                let prox = sim.recording.proximity.as_ref();
+                let batch = track(&samples, prox, &on).unwrap();
+                assert!(batch.diagnostics.hde_updates > 5, "{:?}", batch.diagnostics);
+                let rate = 1.0 / sim.recording.median_dt_s();
+                let mut tracker = footpath::tracker::Tracker::new(&on, rate).unwrap();
+                let (mut steps, mut chunk, mut i) = (Vec::new(), 1, 0);
+                while i < samples.time_s.len() {
+                    let end = (i + chunk).min(samples.time_s.len());
+                    for k in i..end {
+                        let p = prox.map(|p| [p.toe_m[k], p.heel_m[k]]);
+                        let (a, g) = (samples.accel_in_body_mps2[k], samples.gyro_in_body_radps[k]);
+                        tracker.push(samples.time_s[k], a, g, p).unwrap();
+                    }
+                    steps.extend(tracker.drain_steps());
+                    i = end;
+                    chunk = chunk * 7 % 97 + 1;
+                }
+                tracker.finish();
+                steps.extend(tracker.drain_steps());
+                assert_eq!(steps, batch.steps);
+            }
             if must_help {
                 assert!(with.errors.max_m < 0.8 * off.errors.max_m, "seed {seed}");
                 assert!(with.errors.mean_m < off.errors.mean_m, "seed {seed}");
