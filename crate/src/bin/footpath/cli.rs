@@ -39,7 +39,7 @@ enum Command {
     Track {
         #[command(flatten)]
         input: InputArgs,
-        /// Settings (JSON); absent fields keep the paper's defaults. `footpath settings` prints them all.
+        /// Settings (JSON); absent fields keep the paper's defaults. `footpath settings` prints them all; `docs/configs/indoors.json` turns on HDE for walks in buildings.
         #[arg(long)]
         config: Option<PathBuf>,
         /// `imu` (the IMU system), `imu-us` (steps corrected by ultrasound between the feet, §2.5) or `iup`
