@@ -53,7 +53,8 @@ const HELP = {
     init_accel_bias_std_mps2: ['Initial accel bias σ', 'm/s²', 'Uncertainty of the accelerometer bias at the start.'],
     init_velocity_std_mps: ['Initial velocity σ', 'm/s', 'Uncertainty of the velocity at the start.'],
     init_duration_s: ['Initial rest', 's', 'Time at the start averaged for the initial attitude.'],
-    init_gyro_bias_from_rest: ['Gyro bias from rest', '', 'Take the initial gyro bias from the rest at the start.'],
+    init_gyro_bias_from_rest: ['Gyro bias from rest', '', 'Take the initial gyro bias from the rest at the start, when the start is still (below).'],
+    init_still_gyro_std_dps: ['Still start', 'deg/s', 'The start counts as still when each gyro axis scatters by at most this (1-sigma). Set it just above your gyro\'s noise at rest (an ITG-3200 scatters by about 0.3 deg/s).'],
     covariance_window_samples: ['Covariance window', 'samples', 'Samples between covariance propagations when no update comes (a speed setting; 1 = every sample).'],
     zupt_max_rate_hz: ['Highest ZUPT rate', 'Hz', 'A speed setting: above it every n-th stance sample carries the ZUPT with R/n (0 = every sample, as in the paper).'],
     max_dt_s: ['Longest step', 's', 'Gaps in the data up to this are bridged, the lost samples interpolated; longer ones are capped to it.'],
@@ -186,7 +187,7 @@ export async function initSettings(request, download, reprocess) {
   $('settings-indoors').addEventListener('click', async () => {
     if (await apply(indoors)) {
       render(indoors);
-      setStatus('Applied the indoor preset (HDE on): straight strides near the building\'s dominant directions are pulled onto them.');
+      setStatus('Applied the indoor preset: HDE on (straight strides near the building\'s dominant directions are pulled onto them), and the gyro bias taken from a still start.');
     }
   });
   $('settings-download').addEventListener('click', () => download('footpath-settings.json', JSON.stringify(read().values, null, 2), 'application/json'));

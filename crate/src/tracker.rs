@@ -26,11 +26,12 @@ pub struct TrackerSettings {
 }
 
 impl TrackerSettings {
-    /// The indoor preset (`docs/configs/indoors.json`): the paper's defaults with HDE on, for walks in buildings
-    /// whose corridors run along a rectangular grid.
+    /// The indoor preset (`docs/configs/indoors.json`), for real walks in buildings: the paper's defaults with HDE
+    /// on (corridors on a rectangular grid) and the gyro bias taken from a still start.
     pub fn indoors() -> Self {
         let mut s = Self::default();
         s.ekf.hde_enabled = true;
+        s.ekf.init_gyro_bias_from_rest = true;
         s
     }
 
@@ -102,6 +103,11 @@ pub struct Diagnostics {
     pub bridged_gaps: usize,
     /// Whether the initial window was at rest (the initial attitude and gyro bias assume it).
     pub init_at_rest: bool,
+    /// Largest per-axis scatter (1-sigma) of the angular rate in the initial window, rad/s.
+    pub init_gyro_scatter_radps: f64,
+    /// Whether the initial gyro bias was taken from the initial window (`ekf.init_gyro_bias_from_rest`, and the
+    /// window still to within `ekf.init_still_gyro_std_dps`).
+    pub init_gyro_bias_from_rest: bool,
     /// Mean normalised innovation squared of the ZUPTs (about 3 when R fits).
     pub zupt_mean_nis: f64,
     /// Final position 1-sigma, m, nav x/y/z.
@@ -594,15 +600,24 @@ impl Tracker {
         }
         accel /= n as f64;
         gyro /= n as f64;
-        let g = self.settings.ekf.gravity_mps2;
+        // Scatter of ω about its mean, per axis, rad/s.
+        let mut scatter = Vector3::<f64>::zeros();
+        for s in self.pending.iter().take(n) {
+            let d = Vector3::from(s.detector.gyro_in_body_radps) - gyro;
+            scatter += d.component_mul(&d);
+        }
+        let scatter_radps = (scatter / n as f64).map(f64::sqrt).max();
+        let ekf = &self.settings.ekf;
+        let g = ekf.gravity_mps2;
         // At rest: |ω| stays under the paper's 20 °/s and the mean |a| is within 5 % of g.
         let at_rest = gyro_max < 20f64.to_radians() && (accel.norm() - g).abs() < 0.05 * g;
+        // Still enough that the mean ω is the gyro's bias: ω scatters no more than a still gyro's noise.
+        let still = at_rest && scatter_radps <= ekf.init_still_gyro_std_dps.to_radians();
         self.diagnostics.init_at_rest = at_rest;
-        let bias = if at_rest && self.settings.ekf.init_gyro_bias_from_rest {
-            gyro
-        } else {
-            Vector3::zeros()
-        };
+        self.diagnostics.init_gyro_scatter_radps = scatter_radps;
+        let from_rest = still && ekf.init_gyro_bias_from_rest;
+        self.diagnostics.init_gyro_bias_from_rest = from_rest;
+        let bias = if from_rest { gyro } else { Vector3::zeros() };
         let nav = NavState::at_rest(attitude_from_gravity(&accel), bias);
         self.filter = Some(Filter {
             nav,
@@ -962,11 +977,54 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_gyro_bias_is_taken_from_a_still_start_only() {
+        // Two seconds standing with a gyro bias of (0.2, -0.1, 0.3) deg/s and a small alternating noise; then
+        // the same with a sway of 0.5 deg/s about z, which is motion, not bias.
+        let bias = [0.2f64, -0.1, 0.3].map(f64::to_radians);
+        let walk = |sway_dps: f64| {
+            let n = 400;
+            let mut s = ImuSamples {
+                time_s: (0..n).map(|i| i as f64 * 0.005).collect(),
+                accel_in_body_mps2: vec![[0.0, 0.0, 9.80665]; n],
+                gyro_in_body_radps: Vec::with_capacity(n),
+            };
+            for i in 0..n {
+                let noise = if i % 2 == 0 { 5e-4 } else { -5e-4 };
+                let sway = sway_dps.to_radians() * (i as f64 * 0.005 * 3.0).sin();
+                s.gyro_in_body_radps
+                    .push([bias[0] + noise, bias[1] - noise, bias[2] + sway]);
+            }
+            s
+        };
+        let mut settings = TrackerSettings::default();
+        settings.ekf.init_gyro_bias_from_rest = true;
+        let still = track(&walk(0.0), None, &settings).unwrap();
+        let d = &still.diagnostics;
+        assert!(d.init_at_rest && d.init_gyro_bias_from_rest, "{d:?}");
+        assert!((d.init_gyro_scatter_radps - 5e-4).abs() < 1e-9, "{d:?}");
+        for (got, want) in d.final_gyro_bias_radps.iter().zip(bias) {
+            assert!((got - want).abs() < 2e-5, "{d:?}");
+        }
+        // The sway scatters by more than the 0.15 deg/s gate: at rest, but not still; no bias taken.
+        let swaying = track(&walk(0.5), None, &settings).unwrap();
+        let d = &swaying.diagnostics;
+        assert!(d.init_at_rest && !d.init_gyro_bias_from_rest, "{d:?}");
+        assert!(
+            d.final_gyro_bias_radps.iter().all(|b| b.abs() < 1e-4),
+            "{d:?}"
+        );
+        // Off (the default): never.
+        let off = track(&walk(0.0), None, &TrackerSettings::default()).unwrap();
+        assert!(!off.diagnostics.init_gyro_bias_from_rest);
+    }
+
+    #[test]
     fn the_indoor_preset_file_is_the_preset_the_page_offers() {
         let file: TrackerSettings =
             serde_json::from_str(include_str!("../../docs/configs/indoors.json")).unwrap();
         assert_eq!(file, TrackerSettings::indoors());
         assert!(file.ekf.hde_enabled && !TrackerSettings::default().ekf.hde_enabled);
+        assert!(file.ekf.init_gyro_bias_from_rest);
     }
 
     fn step(number: usize, first: usize, last: usize, pos: [f64; 3]) -> Step {

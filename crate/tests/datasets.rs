@@ -1,5 +1,5 @@
 //! Accuracy on the real recordings in ../shared/data, one configuration for all walks: the paper's defaults, and
-//! the indoor preset (docs/configs/indoors.json: HDE on), each graded on its own. Skips with a message when
+//! the indoor preset (docs/configs/indoors.json: HDE on, the gyro bias from a still start), each graded on its own. Skips with a message when
 //! ../shared/data is absent.
 #![cfg(not(target_arch = "wasm32"))]
 use footpath::calibration::calibrate_and_average;
@@ -178,7 +178,7 @@ fn gdins_footprints_mean_error_and_final_error() {
             );
             // Guards: [defaults, indoors] for the mean (m) and the final error (%).
             let (mean_guard, final_guard) = match n {
-                31 => ([0.45, 0.45], [2.6, 2.6]),
+                31 => ([0.45, 0.28], [2.6, 2.0]),
                 32 => ([0.32, 0.26], [1.2, 0.8]),
                 _ => ([0.6, 0.5], [2.3, 1.05]),
             };

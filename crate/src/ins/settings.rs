@@ -66,8 +66,13 @@ pub struct EkfSettings {
     pub init_velocity_std_mps: f64,
     /// Time at the start averaged for the initial attitude (from gravity) and gyro bias, s.
     pub init_duration_s: f64,
-    /// Take the initial gyro bias from the rest at the start.
+    /// Take the initial gyro bias from the rest at the start: the mean angular rate of the initial window, when
+    /// that window is still (see `init_still_gyro_std_dps`).
     pub init_gyro_bias_from_rest: bool,
+    /// The initial window is still, for `init_gyro_bias_from_rest`, when each gyro axis scatters by at most this,
+    /// 1-sigma, deg/s. A start that sways or shifts is not a bias measurement. Set it just above the gyro's
+    /// noise at rest (a MEMS gyro like the ITG-3200 scatters by about 0.3 deg/s per sample).
+    pub init_still_gyro_std_dps: f64,
     /// Samples without a measurement whose transitions are multiplied before P is propagated once
     /// (1 = propagate at every sample). Not in the paper: a speed setting, see `ErrorStateEkf::predict`.
     pub covariance_window_samples: usize,
@@ -113,6 +118,7 @@ impl Default for EkfSettings {
             init_velocity_std_mps: 0.01,
             init_duration_s: 0.5,
             init_gyro_bias_from_rest: false,
+            init_still_gyro_std_dps: 0.15,
             covariance_window_samples: 16,
             zupt_max_rate_hz: 12.5,
             max_dt_s: 0.1,
@@ -139,6 +145,7 @@ impl EkfSettings {
             ),
             ("ekf.init_velocity_std_mps", self.init_velocity_std_mps),
             ("ekf.max_dt_s", self.max_dt_s),
+            ("ekf.init_still_gyro_std_dps", self.init_still_gyro_std_dps),
             ("ekf.gravity_mps2", self.gravity_mps2),
         ];
         for (name, v) in positive {

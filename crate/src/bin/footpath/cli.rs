@@ -668,6 +668,21 @@ fn run(cli: Cli) -> Result<(), String> {
                     t.step_count().saturating_sub(1)
                 );
             }
+            if settings.ekf.init_gyro_bias_from_rest {
+                let scatter = d.init_gyro_scatter_radps.to_degrees();
+                if d.init_gyro_bias_from_rest {
+                    let b = d.final_gyro_bias_radps.map(f64::to_degrees);
+                    println!(
+                        "gyro bias     from the still start (scatter {scatter:.3} deg/s): final ({:.3}, {:.3}, {:.3}) deg/s",
+                        b[0], b[1], b[2]
+                    );
+                } else {
+                    println!(
+                        "gyro bias     not from the start: it scatters by {scatter:.3} deg/s, over ekf.init_still_gyro_std_dps = {}",
+                        settings.ekf.init_still_gyro_std_dps
+                    );
+                }
+            }
             if d.bridged_gaps + d.capped_steps > 0 {
                 println!(
                     "gaps          {} bridged (the lost samples interpolated), {} longer than {} s capped",
