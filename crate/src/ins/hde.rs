@@ -54,7 +54,7 @@ pub struct DominantDirections {
 }
 
 impl DominantDirections {
-    /// The grid given by the settings, or none yet (learned from the first straight stride).
+    /// The grid given by the settings, or none yet (learnt from the first straight strides).
     pub fn new(s: &EkfSettings) -> Self {
         Self {
             base_rad: s.hde_base_deg.map(f64::to_radians),
@@ -82,9 +82,9 @@ impl DominantDirections {
         (d.abs() <= s.hde_threshold_deg.to_radians()).then_some(d)
     }
 
-    /// Remember the stride just closed. Without `ekf.hde_base_deg`, the first `ekf.hde_learn_strides` straight strides set the
-    /// grid: their mean direction modulo the spacing (the circular mean of kθ, k = 360° / spacing, over k); HDE
-    /// uses the mean so far while it learns.
+    /// Remember the stride just closed. Without `ekf.hde_base_deg`, the first `ekf.hde_learn_strides` straight
+    /// strides set the grid: their mean direction modulo the spacing (the circular mean of kθ, k = 360° /
+    /// spacing, over k); HDE uses the mean so far while it learns.
     pub fn observe(&mut self, s: &EkfSettings, direction_rad: f64, length_m: f64) {
         if length_m < s.hde_min_stride_m {
             self.previous_stride_rad = None;
