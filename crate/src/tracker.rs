@@ -211,8 +211,7 @@ impl Trajectory {
                 heading_change_rad: if k < 2 {
                     0.0
                 } else {
-                    let d = h - heading(k - 1);
-                    d.sin().atan2(d.cos())
+                    wrap_angle(h - heading(k - 1))
                 },
                 hdr_applied: false,
             });
@@ -728,10 +727,8 @@ impl Tracker {
         {
             self.floor_height_m = step.pos_in_nav_m[2];
         }
-        if step.number > 0 {
-            let (direction, length) = closed.stride;
-            self.grid.observe(&self.settings.ekf, direction, length);
-        }
+        let (direction, length) = closed.stride;
+        self.grid.observe(&self.settings.ekf, direction, length);
         self.last_step = Some(step);
         self.out_steps.push(step);
         if let (Some((aiding, _)), Some(t)) = (self.ranging.as_mut(), self.prev.map(|p| p.time_s)) {
@@ -771,12 +768,12 @@ impl Tracker {
             ];
             (d[1].atan2(d[0]), d[0].hypot(d[1]))
         });
-        let hde_applied = previous.is_some()
-            && self
-                .grid
-                .deviation(&self.settings.ekf, stride.0, stride.1)
-                .map(|error| f.ekf.hde(&mut f.nav, error))
-                .is_some();
+        // No previous footstep: a zero stride, which HDE never takes.
+        let hde_applied = self
+            .grid
+            .deviation(&self.settings.ekf, stride.0, stride.1)
+            .map(|error| f.ekf.hde(&mut f.nav, error))
+            .is_some();
         let pos = f.nav.pos_in_nav_m;
         let heading = f.nav.yaw_rad();
         let (length_m, heading_change_rad, number) = match previous {

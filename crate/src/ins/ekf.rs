@@ -310,14 +310,18 @@ impl ErrorStateEkf {
             return None;
         }
         let var = s.hdr_yaw_var_rad2;
-        let h = yaw_jacobian(nav);
-        Some(self.scalar_update(nav, B_ATT, &h, -delta, var))
+        Some(self.yaw_update(nav, delta, var))
     }
 
     /// HDE ([`crate::ins::hde`]): the heading is `error_rad` off (a straight stride's direction less the
     /// dominant direction it follows). Scalar yaw update, y = −error, H = ∂ψ/∂δφ, R = `ekf.hde_yaw_var_rad2`.
     pub fn hde(&mut self, nav: &mut NavState, error_rad: f64) -> UpdateReport {
         let var = self.settings.hde_yaw_var_rad2;
+        self.yaw_update(nav, error_rad, var)
+    }
+
+    /// The heading is `error_rad` off: scalar update y = −error, H = ∂ψ/∂δφ, R = `var` (HDR and HDE).
+    fn yaw_update(&mut self, nav: &mut NavState, error_rad: f64, var: f64) -> UpdateReport {
         let h = yaw_jacobian(nav);
         self.scalar_update(nav, B_ATT, &h, -error_rad, var)
     }
