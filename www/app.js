@@ -432,6 +432,14 @@ function showTruth() {
     ['Cumulative error (Table 1)', `${fmt(e.cumulative_m)} m, ${fmt(e.cumulative_percent, 1)} %`],
     ['Mean error, best-fit rotation', `${fmt(b.mean_m, 3)} m`],
   ];
+  // The error budget: which part of the error is the strides' lengths, which their directions.
+  const u = errors.budget;
+  rows.push(
+    ['Stride length error', `${fmt(Math.abs(100 * u.stride_length_bias_m), 1)} cm ${u.stride_length_bias_m < 0 ? 'short' : 'long'} (|error| ${fmt(100 * u.stride_length_mae_m, 1)} cm)`],
+    ['Stride direction error', `${fmt(u.stride_direction_rms_deg, 1)}° RMS`],
+    ['Mean error, true stride directions', `${fmt(u.mean_with_true_directions_m, 3)} m`],
+    ['Mean error, true stride lengths', `${fmt(u.mean_with_true_lengths_m, 3)} m`],
+  );
   fillDefinitions($('truth-summary'), rows);
   const stepNo = Float64Array.from(e.absolute_m, (_, k) => k);
   truthAbs.show({ time: stepNo, values: Float64Array.from(e.absolute_m), threshold: null, stance: null, unit: 'error (m)', label: 'error', xLabel: 'footstep' });

@@ -84,9 +84,15 @@ test('gdins walk 32 with its measured footprints: the errors per step and the fo
   const footprints = readFileSync(dir + truthFile, 'utf8').trim().split('\n').length - 1;
   assert.equal(await page.getAttribute('#trajectory', 'data-truth'), String(footprints));
   const mean = Number(await page.getAttribute('#truth', 'data-mean'));
-  // The same figure as `cargo test --test datasets` (gdins 32: 0.256 m), within the reporting tolerance.
+  // The same figure as `cargo test --test datasets` (gdins 32 with the defaults: 0.266 m), within the reporting
+  // tolerance.
   assert.ok(mean > 0.15 && mean < 0.35, `mean per-step error ${mean} m`);
   assert.match(await page.textContent('#truth-summary'), /Cumulative error \(Table 1\)/);
+  // The error budget: gdins 32's strides come out short, and the footprints' lengths would remove most error.
+  const summary = await page.textContent('#truth-summary');
+  assert.match(summary, /Stride length error\s*[\d.]+ cm short/);
+  const withLengths = Number(summary.match(/true stride lengths\s*([\d.]+) m/)[1]);
+  assert.ok(withLengths < mean, `with the true lengths ${withLengths} m, as estimated ${mean} m`);
   console.log(`gdins 32 against its footprints on the page: mean per-step error ${mean} m`);
   await page.evaluate(() => window.scrollTo(0, 0));
   await page.screenshot({ path: `${OUTPUT}dataset-gdins32-truth.png`, fullPage: false });

@@ -221,6 +221,10 @@ test('footprint errors: a walk against its own footsteps is exact, and bad files
   const enc = (s) => new TextEncoder().encode(s);
   const e = t.footprintErrors('idx.csv', enc(idx), 'gcp.csv', enc(gcp));
   assert.ok(e.first_step.max_m < 1e-9, `max ${e.first_step.max_m}`);
+  // Nothing to budget on an exact walk.
+  const u = e.budget;
+  assert.ok(Math.abs(u.stride_length_bias_m) < 1e-9 && u.stride_direction_rms_deg < 1e-6, JSON.stringify(u));
+  assert.ok(u.mean_with_true_directions_m < 1e-9 && u.mean_with_true_lengths_m < 1e-9, JSON.stringify(u));
   assert.equal(e.truth_in_nav_m.length, steps.length / STEP_FIELDS);
   assert.ok(Math.abs(e.truth_in_nav_m[3][0] - pos[3 * steps[3 * STEP_FIELDS]]) < 1e-9);
   assert.throws(() => t.footprintErrors('gcp.csv', enc(gcp), undefined, undefined), /no column `strideIndex`/);

@@ -1,7 +1,9 @@
 //! Evaluation metrics (§3): alignment, per-step error, loop misclosure.
+pub mod budget;
 pub mod matching;
 pub mod truth;
 
+pub use budget::{error_budget, ErrorBudget};
 pub use matching::{landmark_visits, match_stances, LandmarkVisit};
 
 use serde::Serialize;
@@ -135,7 +137,7 @@ fn trapezoid(v: &[f64]) -> f64 {
     v.windows(2).map(|w| 0.5 * (w[0] + w[1])).sum()
 }
 
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+pub(crate) fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
 }
 
@@ -186,6 +188,8 @@ pub struct FootprintErrors {
     pub truth_in_nav_m: Vec<[f64; 2]>,
     /// The estimate at each footprint's stance sample, m, nav frame.
     pub estimate_in_nav_m: Vec<[f64; 2]>,
+    /// Under the §3.1 alignment: the share of stride direction and stride length in the error.
+    pub budget: ErrorBudget,
 }
 
 /// Compare the estimated positions at each footprint's stance sample with the measured footprints
@@ -230,6 +234,7 @@ pub fn footprint_errors(
     Ok(FootprintErrors {
         first_step: step_errors(&estimate, footprints, &first),
         best_fit: step_errors(&estimate, footprints, &best),
+        budget: error_budget(&estimate, footprints, &first),
         truth_in_nav_m: footprints.iter().map(|&p| first.invert(p)).collect(),
         estimate_in_nav_m: estimate,
     })

@@ -222,8 +222,9 @@ impl RawTrajectory {
     /// Per-step errors against measured footprints (§3), from one CSV or two (`file2`, `bytes2` may be
     /// undefined): the stride indices from the file with `strideIndex` (the sample of each footprint's stance),
     /// the positions from `gcp_x_m, gcp_y_m` (gdins `_gcp.csv`) or else `gcpX, gcpY`. Returns
-    /// `{first_step, best_fit, truth_in_nav_m, estimate_in_nav_m}`: the errors under the §3.1 alignment and the
-    /// best-fit rotation, the footprints put in this walk's frame, and the walk at each footprint.
+    /// `{first_step, best_fit, truth_in_nav_m, estimate_in_nav_m, budget}`: the errors under the §3.1 alignment
+    /// and the best-fit rotation, the footprints put in this walk's frame, the walk at each footprint, and the
+    /// error budget (stride length and direction errors, and the mean error with either taken from the truth).
     #[wasm_bindgen(js_name = footprintErrors)]
     pub fn footprint_errors(
         &self,
