@@ -2,7 +2,9 @@
 // clicks answered at once while it runs, and Cancel stopping it.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 import { start, openPage, OUTPUT } from './helpers.mjs';
 
 let env;
@@ -33,7 +35,14 @@ const watchClicks = (page) => page.evaluate(() => {
 });
 
 test('an hour-long file is processed with progress, a responsive page, and a working Cancel', async () => {
+  // On disk, so the browser reads the 50 MB itself: handed over as a buffer, Playwright sends it base64 over
+  // the DevTools protocol, which took over 30 s on a slow machine.
+  const dir = mkdtempSync(join(tmpdir(), 'footpath-long-'));
   const big = hourLong();
+  const [hour, hourAgain] = ['hour.csv', 'hour-again.csv'].map((name) => {
+    writeFileSync(join(dir, name), big);
+    return join(dir, name);
+  });
   const { page, problems, context } = await openPage(env.browser, env.url);
   await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
   await watchClicks(page);
@@ -43,7 +52,7 @@ test('an hour-long file is processed with progress, a responsive page, and a wor
     setInterval(() => { const p = document.getElementById('progress'); if (!document.getElementById('progress-box').hidden) window.progressSeen.add(Math.round(p.value * 20)); }, 10);
   });
   await page.evaluate(() => { delete document.body.dataset.state; });
-  await page.setInputFiles('#file-input', { name: 'hour.csv', mimeType: 'text/csv', buffer: big });
+  await page.setInputFiles('#file-input', hour, { timeout: 120000 });
   await page.waitForSelector('#progress-box:not([hidden])');
   const seen = new Set();
   let screenshot = false;
@@ -62,7 +71,9 @@ test('an hour-long file is processed with progress, a responsive page, and a wor
   for (const v of await page.evaluate(() => [...window.progressSeen])) seen.add(v);
   console.log(`progress values seen (of 20): ${[...seen].sort((a, b) => a - b).join(' ')}; click delays ms: max ${Math.max(...delays).toFixed(1)} over ${delays.length}`);
   assert.ok(seen.size >= 4, `the bar moved: ${[...seen]}`);
-  assert.ok(delays.length >= 3 && Math.max(...delays) < 100, `click delays ${delays.map((d) => d.toFixed(0))}`);
+  // Processing on the main thread would hold a click for seconds. 200 ms, not the usual 100 ms: on a loaded
+  // 2-core machine, with the worker, the browser and the test sharing it, clicks have waited up to 73 ms.
+  assert.ok(delays.length >= 3 && Math.max(...delays) < 200, `click delays ${delays.map((d) => d.toFixed(0))}`);
   assert.match(await page.textContent('#status'), /hour\.csv: 7\d\d,\d{3} samples/);
   assert.ok(await page.isHidden('#progress-box'));
   const steps = Number(/Steps\s*(\d+)/.exec(await page.textContent('#summary'))[1]);
@@ -72,7 +83,7 @@ test('an hour-long file is processed with progress, a responsive page, and a wor
   await page.screenshot({ path: `${OUTPUT}long-file-done.png` });
 
   // Again, cancelled half-way: the page keeps the last result and processes the next file.
-  await page.setInputFiles('#file-input', { name: 'hour-again.csv', mimeType: 'text/csv', buffer: big });
+  await page.setInputFiles('#file-input', hourAgain, { timeout: 120000 });
   await page.waitForFunction(() => document.getElementById('progress').value > 0.1, null, { timeout: 30000 });
   await page.click('#cancel');
   await page.waitForFunction(() => /Cancelled/.test(document.getElementById('status').textContent));
@@ -83,4 +94,5 @@ test('an hour-long file is processed with progress, a responsive page, and a wor
   assert.match(await page.textContent('#status'), /short_walk/);
   assert.deepEqual(problems, []);
   await context.close();
+  rmSync(dir, { recursive: true, force: true });
 });
