@@ -176,20 +176,7 @@ fn gdins_footprints_mean_error_and_final_error() {
                 t.steps.len() - 1,
                 ratios.iter().sum::<f64>() / ratios.len() as f64
             );
-            let b = &errors.budget;
-            println!(
-                "{}: gdins {n}: error budget: strides {:.1} cm {} on average, directions {:.1}° RMS off; mean \
-                 error with the footprints' stride directions {:.3} m (final {:.3} m), with their stride lengths \
-                 {:.3} m (final {:.3} m)",
-                c.name,
-                100.0 * b.stride_length_bias_m.abs(),
-                if b.stride_length_bias_m < 0.0 { "short" } else { "long" },
-                b.stride_direction_rms_deg,
-                b.mean_with_true_directions_m,
-                b.final_with_true_directions_m,
-                b.mean_with_true_lengths_m,
-                b.final_with_true_lengths_m
-            );
+            println!("{}: gdins {n}: error budget: {}", c.name, errors.budget);
             // Guards: [defaults, indoors] for the mean (m) and the final error (%).
             let (mean_guard, final_guard) = match n {
                 31 => ([0.45, 0.28], [2.6, 2.0]),

@@ -34,10 +34,11 @@ const watchClicks = (page) => page.evaluate(() => {
   document.getElementById('trace-signal').addEventListener('click', (e) => window.clickDelays.push(performance.now() - e.timeStamp));
 });
 
-test('an hour-long file is processed with progress, a responsive page, and a working Cancel', async () => {
+test('an hour-long file is processed with progress, a responsive page, and a working Cancel', async (t) => {
   // On disk, so the browser reads the 50 MB itself: handed over as a buffer, Playwright sends it base64 over
   // the DevTools protocol, which took over 30 s on a slow machine.
   const dir = mkdtempSync(join(tmpdir(), 'footpath-long-'));
+  t.after(() => rmSync(dir, { recursive: true, force: true }));
   const big = hourLong();
   const [hour, hourAgain] = ['hour.csv', 'hour-again.csv'].map((name) => {
     writeFileSync(join(dir, name), big);
@@ -94,5 +95,4 @@ test('an hour-long file is processed with progress, a responsive page, and a wor
   assert.match(await page.textContent('#status'), /short_walk/);
   assert.deepEqual(problems, []);
   await context.close();
-  rmSync(dir, { recursive: true, force: true });
 });

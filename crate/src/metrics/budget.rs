@@ -23,6 +23,31 @@ pub struct ErrorBudget {
     pub final_with_true_lengths_m: f64,
 }
 
+/// One line for reports (the CLI, the datasets test): "strides 1.6 cm short on average (mean |error| 2.3 cm),
+/// …", the substituted walks' mean and final errors.
+impl std::fmt::Display for ErrorBudget {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let way = if self.stride_length_bias_m < 0.0 {
+            "short"
+        } else {
+            "long"
+        };
+        write!(
+            f,
+            "strides {:.1} cm {way} on average (mean |error| {:.1} cm), directions {:.1}° RMS off; mean error \
+             with the footprints' stride directions {:.3} m (final {:.3} m), with their stride lengths {:.3} m \
+             (final {:.3} m)",
+            100.0 * self.stride_length_bias_m.abs(),
+            100.0 * self.stride_length_mae_m,
+            self.stride_direction_rms_deg,
+            self.mean_with_true_directions_m,
+            self.final_with_true_directions_m,
+            self.mean_with_true_lengths_m,
+            self.final_with_true_lengths_m
+        )
+    }
+}
+
 /// The budget of `estimate` (nav frame, one point per footprint, footprint 0 the start) against `truth` under
 /// `alignment`. Zero-length strides have direction 0, so the result is always finite.
 pub fn error_budget(
@@ -140,6 +165,23 @@ mod tests {
         assert!(b.mean_with_true_directions_m < 1e-12, "{b:?}");
         assert!((b.mean_with_true_lengths_m - mean).abs() < 1e-12 && mean > 0.3);
         assert!(b.final_with_true_lengths_m > b.mean_with_true_lengths_m);
+    }
+
+    #[test]
+    fn the_report_line_says_short_or_long() {
+        let truth = footprints();
+        let (short, _) = budget(&distort(&truth, 0.98, |_| 0.0), &truth);
+        let (long, _) = budget(&distort(&truth, 1.01, |_| 0.0), &truth);
+        assert!(
+            short
+                .to_string()
+                .starts_with("strides 2.8 cm short on average (mean |error| 2.8 cm)"),
+            "{short}"
+        );
+        assert!(
+            long.to_string().starts_with("strides 1.4 cm long"),
+            "{long}"
+        );
     }
 
     #[test]

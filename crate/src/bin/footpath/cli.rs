@@ -719,17 +719,7 @@ fn run(cli: Cli) -> Result<(), String> {
                         s.cumulative_m
                     );
                 }
-                let b = &e.budget;
-                println!(
-                    "footprints    strides {:.1} cm {} on average (mean |error| {:.1} cm), directions {:.1}° RMS off; \
-                     mean error with the footprints' directions {:.3} m, with their lengths {:.3} m",
-                    100.0 * b.stride_length_bias_m.abs(),
-                    if b.stride_length_bias_m < 0.0 { "short" } else { "long" },
-                    100.0 * b.stride_length_mae_m,
-                    b.stride_direction_rms_deg,
-                    b.mean_with_true_directions_m,
-                    b.mean_with_true_lengths_m
-                );
+                println!("footprints    {}", e.budget);
             }
             if let Some(p) = out {
                 std::fs::write(&p, footpath::output::trajectory_csv(&t))
