@@ -16,8 +16,8 @@ step "clippy (wasm32, the page's first module: no lab feature)"
 cargo clippy --quiet --target wasm32-unknown-unknown --lib --no-default-features -- -D warnings
 step "native tests"
 cargo test --quiet --release
-step "wasm tests in Node and headless Chromium"
-cargo test --target wasm32-unknown-unknown --lib --test '*'
+step "wasm tests in Node and headless Chromium (profile wasm-test: optimised, debug assertions on)"
+cargo test --profile wasm-test --target wasm32-unknown-unknown --lib --test '*'
 step "release wasm"
 bash scripts/build-wasm.sh
 step "JS tests (Node)"
