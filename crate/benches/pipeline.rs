@@ -3,8 +3,9 @@
 //! prints the same for wasm in Node.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use footpath::calibration::calibrate_and_average;
+use footpath::estimator::{track, TrackerSettings};
+use footpath::eval::bench::{strapdown_only, tiled};
 use footpath::recording::import_csv;
-use footpath::tracker::{strapdown_only, tiled, track, TrackerSettings};
 use std::hint::black_box;
 
 const HOUR_AT_200_HZ: usize = 200 * 3600;
@@ -55,9 +56,10 @@ fn bench_simulator(c: &mut Criterion) {
         "/../www/scenes/type1-gait-lab.json"
     );
     let mut scene =
-        footpath::simulator::Scene::from_json(p, &std::fs::read_to_string(p).unwrap()).unwrap();
+        footpath::eval::simulator::Scene::from_json(p, &std::fs::read_to_string(p).unwrap())
+            .unwrap();
     scene.path.laps = 65;
-    let sim = footpath::simulator::simulate(&scene, 1).unwrap();
+    let sim = footpath::eval::simulator::simulate(&scene, 1).unwrap();
     let minutes = sim.recording.duration_s() / 60.0;
     assert!((9.5..11.0).contains(&minutes), "{minutes} min");
     let mut g = c.benchmark_group("simulate_10_min");
@@ -67,7 +69,7 @@ fn bench_simulator(c: &mut Criterion) {
         |b| {
             b.iter(|| {
                 black_box(
-                    footpath::simulator::simulate(black_box(&scene), 1)
+                    footpath::eval::simulator::simulate(black_box(&scene), 1)
                         .unwrap()
                         .recording
                         .len(),
@@ -85,7 +87,7 @@ fn bench_simulator(c: &mut Criterion) {
         |b| {
             b.iter(|| {
                 black_box(
-                    footpath::simulator::simulate(black_box(&poses_only), 1)
+                    footpath::eval::simulator::simulate(black_box(&poses_only), 1)
                         .unwrap()
                         .recording
                         .len(),
@@ -100,11 +102,13 @@ fn bench_simulator(c: &mut Criterion) {
 /// resampling + clustering, on a walk round a loop of corridors through two 0.5 m doors. Baselines in the same
 /// process: the same walk without the plan, and the plain O(N²) clustering of the same cloud.
 fn bench_particles(c: &mut Criterion) {
-    use footpath::map::particles::{potentials_exact, ParticleSettings, Particles, WallIndex};
+    use footpath::systems::iup::particles::{
+        potentials_exact, ParticleSettings, Particles, WallIndex,
+    };
     use rand::SeedableRng;
-    let plan = footpath::map::room_grid_500_walls();
+    let plan = footpath::systems::iup::room_grid_500_walls();
     assert_eq!(plan.walls.len(), 500);
-    let (start_xy, steps) = footpath::map::room_grid_lap();
+    let (start_xy, steps) = footpath::systems::iup::room_grid_lap();
     let index = WallIndex::new(&plan, 1.0);
     let settings = ParticleSettings {
         particles: 10_000,
@@ -115,7 +119,7 @@ fn bench_particles(c: &mut Criterion) {
     let mut g = c.benchmark_group("particle_filter_10000_on_500_walls");
     g.sample_size(20);
     g.throughput(Throughput::Elements(1));
-    let empty = WallIndex::new(&footpath::map::FloorPlan::default(), 1.0);
+    let empty = WallIndex::new(&footpath::systems::iup::FloorPlan::default(), 1.0);
     for (name, walls) in [
         ("one step (propagate + walls + resample + cluster)", &index),
         ("baseline: the same step without walls", &empty),
@@ -135,7 +139,7 @@ fn bench_particles(c: &mut Criterion) {
     }
     // The whole IUP system on one lap (run_iup: the walk put on the plan, every step filtered), with the
     // filter's own estimates and with the fixed-lag smoother's.
-    let (pose, lap_walk) = footpath::map::room_grid_lap_walk();
+    let (pose, lap_walk) = footpath::systems::iup::room_grid_lap_walk();
     for (name, lag) in [
         ("lap through run_iup, filter estimates (per lap)", 0),
         ("lap through run_iup, smoothed over 20 steps (per lap)", 20),
@@ -148,7 +152,8 @@ fn bench_particles(c: &mut Criterion) {
         g.bench_function(name, |b| {
             b.iter(|| {
                 let run =
-                    footpath::map::iup::run_iup(&lap_walk, &plan, &pose, &s, 1, false).unwrap();
+                    footpath::systems::iup::run::run_iup(&lap_walk, &plan, &pose, &s, 1, false)
+                        .unwrap();
                 black_box(run.trajectory.steps.len())
             })
         });
@@ -165,7 +170,7 @@ fn bench_particles(c: &mut Criterion) {
     });
     g.bench_function("clustering: binned (as in a step)", |b| {
         b.iter(|| {
-            black_box(footpath::map::particles::cluster_binned(
+            black_box(footpath::systems::iup::particles::cluster_binned(
                 &p.x_m,
                 &p.y_m,
                 settings.cluster_radius_m,

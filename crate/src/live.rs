@@ -1,9 +1,9 @@
 //! Live tracking from the board's byte stream: bytes → protocol decoder → recording → calibration and averaging
 //! → the streaming tracker. Feed chunks as they arrive; drain what is new. No I/O, no clock.
 use crate::calibration::{calibrate_and_average, CalibrationFile};
+use crate::estimator::{Step, TrackSample, Tracker, TrackerSettings};
 use crate::recording::protocol::{Decoder, DecoderStats, Hello, RecordingBuilder};
 use crate::recording::Recording;
-use crate::tracker::{Step, TrackSample, Tracker, TrackerSettings};
 use crate::Result;
 
 /// One decoded sample for the live plots.

@@ -3,11 +3,11 @@
 use footpath::calibration::{
     calibrate_and_average, calibrate_session, CalibrationFile, CalibrationSettings,
 };
-use footpath::recording::{import_csv, ColumnMap};
-use footpath::simulator::calibration_session::{
+use footpath::eval::simulator::calibration_session::{
     simulate_calibration_session, CalibrationSessionSettings,
 };
-use footpath::simulator::scene::SensorSettings;
+use footpath::eval::simulator::scene::SensorSettings;
+use footpath::recording::{import_csv, ColumnMap};
 use nalgebra::Matrix3;
 use std::path::PathBuf;
 
@@ -183,9 +183,10 @@ fn a_calibrated_walk_beats_the_uncalibrated_one() {
         "/../www/scenes/type2-rooms.json"
     );
     let mut scene =
-        footpath::simulator::Scene::from_json(p, &std::fs::read_to_string(p).unwrap()).unwrap();
-    scene.sensors.imu.output = footpath::simulator::imu::ImuOutput::Raw;
-    let settings = footpath::tracker::TrackerSettings::default();
+        footpath::eval::simulator::Scene::from_json(p, &std::fs::read_to_string(p).unwrap())
+            .unwrap();
+    scene.sensors.imu.output = footpath::eval::simulator::imu::ImuOutput::Raw;
+    let settings = footpath::estimator::TrackerSettings::default();
     for seed in [1, 2, 3] {
         let session = simulate_calibration_session(
             &CalibrationSessionSettings::default(),
@@ -194,14 +195,15 @@ fn a_calibrated_walk_beats_the_uncalibrated_one() {
         )
         .unwrap();
         let cal = calibrate_session(&session.recording, &CalibrationSettings::default()).unwrap();
-        let sim = footpath::simulator::simulate(&scene, seed).unwrap();
+        let sim = footpath::eval::simulator::simulate(&scene, seed).unwrap();
         let run = |c: Option<&CalibrationFile>, bias_from_rest: bool| {
             let mut settings = settings.clone();
             settings.ekf.init_gyro_bias_from_rest = bias_from_rest;
             let samples = calibrate_and_average(&sim.recording, c).unwrap();
-            let t = footpath::tracker::track(&samples, sim.recording.proximity.as_ref(), &settings)
-                .unwrap();
-            footpath::experiments::evaluate(&scene, seed, "IMU", &sim, &t)
+            let t =
+                footpath::estimator::track(&samples, sim.recording.proximity.as_ref(), &settings)
+                    .unwrap();
+            footpath::eval::experiments::evaluate(&scene, seed, "IMU", &sim, &t)
         };
         let with = run(Some(&cal.file), false).unwrap();
         // Raw, and raw with the tracker taking the gyro bias from the first half second of rest (what one

@@ -3,9 +3,9 @@
 //! ../shared/data is absent.
 #![cfg(not(target_arch = "wasm32"))]
 use footpath::calibration::calibrate_and_average;
-use footpath::metrics::{misclosure, truth};
+use footpath::estimator::{track, TrackerSettings, Trajectory};
+use footpath::eval::metrics::{misclosure, truth};
 use footpath::recording::{import_csv, ColumnMap};
-use footpath::tracker::{track, TrackerSettings, Trajectory};
 use std::path::PathBuf;
 
 fn data_dir() -> Option<PathBuf> {
@@ -151,7 +151,8 @@ fn gdins_footprints_mean_error_and_final_error() {
             let (truth_xy, idx) =
                 truth::indexed_footprints(&[("gcp", &gcp[..]), ("idx", &idx[..])]).unwrap();
             let errors =
-                footpath::metrics::footprint_errors(&t.pos_in_nav_m, &truth_xy, &idx).unwrap();
+                footpath::eval::metrics::footprint_errors(&t.pos_in_nav_m, &truth_xy, &idx)
+                    .unwrap();
             let (e, eb) = (errors.first_step, errors.best_fit);
             // Estimated over true length of each stride between footprints: a diagnostic of systematic scale.
             let length = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]).hypot(b[1] - a[1]);

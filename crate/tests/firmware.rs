@@ -73,10 +73,10 @@ fn synthetic_firmware_in_simavr_decodes_cleanly_at_its_announced_rate() {
     );
     // The walk is a walk: the tracker finds its strides.
     let samples = footpath::calibration::calibrate_and_average(&rec, None).unwrap();
-    let t = footpath::tracker::track(
+    let t = footpath::estimator::track(
         &samples,
         rec.proximity.as_ref(),
-        &footpath::tracker::TrackerSettings::default(),
+        &footpath::estimator::TrackerSettings::default(),
     )
     .unwrap();
     assert!(t.step_count() >= 2, "{} steps", t.step_count());

@@ -1,5 +1,7 @@
 //! The §3 metrics on hand-made cases with known answers.
-use footpath::metrics::{align_best_fit_rotation, align_on_first_step, misclosure, step_errors};
+use footpath::eval::metrics::{
+    align_best_fit_rotation, align_on_first_step, misclosure, step_errors,
+};
 
 fn square(side: f64, per_side: usize) -> Vec<[f64; 2]> {
     let corners = [
@@ -35,7 +37,7 @@ fn a_known_offset_gives_that_error_at_every_step() {
     for p in est.iter_mut().skip(1) {
         p[1] += 0.3;
     }
-    let id = footpath::metrics::Alignment2d {
+    let id = footpath::eval::metrics::Alignment2d {
         rotation_rad: 0.0,
         translation_m: [0.0, 0.0],
     };

@@ -2,8 +2,8 @@
 //! Regenerate the reference with `FOOTPATH_BLESS=1 cargo test --release --test replay` after an intended change.
 #![cfg(not(target_arch = "wasm32"))]
 use footpath::calibration::calibrate_and_average;
+use footpath::estimator::{track, Tracker, TrackerSettings};
 use footpath::recording::import_csv;
-use footpath::tracker::{track, Tracker, TrackerSettings};
 
 const DEMO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../www/demo/short_walk.csv");
 const REFERENCE: &str = concat!(
@@ -25,7 +25,7 @@ fn push(tracker: &mut Tracker, s: &footpath::calibration::ImuSamples, k: usize) 
 #[test]
 fn demo_walk_matches_committed_reference() {
     let t = track(&demo(), None, &TrackerSettings::default()).unwrap();
-    let csv = footpath::output::steps_csv(&t);
+    let csv = footpath::export::steps_csv(&t);
     if std::env::var_os("FOOTPATH_BLESS").is_some() {
         std::fs::create_dir_all(std::path::Path::new(REFERENCE).parent().unwrap()).unwrap();
         std::fs::write(REFERENCE, &csv).unwrap();
@@ -170,12 +170,12 @@ const SIM_REFERENCE: &str = concat!(
 
 /// The simulated Type 1 trial, seed 1, through the IMU system: per-step errors against the committed reference
 /// (the wasm tests compare with the same file).
-fn type1_scene() -> footpath::simulator::Scene {
+fn type1_scene() -> footpath::eval::simulator::Scene {
     let p = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../www/scenes/type1-gait-lab.json"
     );
-    footpath::simulator::Scene::from_json(p, &std::fs::read_to_string(p).unwrap()).unwrap()
+    footpath::eval::simulator::Scene::from_json(p, &std::fs::read_to_string(p).unwrap()).unwrap()
 }
 
 /// Compare a step-errors CSV with a committed reference, columns 1-5 within `tolerance_m`
@@ -209,10 +209,11 @@ fn matches_reference(csv: &str, reference: &str, tolerance_m: f64) {
 
 #[test]
 fn simulated_type1_trial_matches_committed_reference() {
-    let r = footpath::experiments::run_imu_trial(&type1_scene(), 1, &TrackerSettings::default())
-        .unwrap();
+    let r =
+        footpath::eval::experiments::run_imu_trial(&type1_scene(), 1, &TrackerSettings::default())
+            .unwrap();
     matches_reference(
-        &footpath::experiments::step_errors_csv(&r),
+        &footpath::eval::experiments::step_errors_csv(&r),
         SIM_REFERENCE,
         1e-4,
     );
@@ -228,13 +229,14 @@ const IUP_REFERENCE: &str = concat!(
 #[test]
 fn simulated_type1_iup_matches_committed_reference() {
     let scene = type1_scene();
-    let r = footpath::experiments::run_trial(&scene, 1, &TrackerSettings::default()).unwrap();
+    let r = footpath::eval::experiments::run_trial(&scene, 1, &TrackerSettings::default()).unwrap();
     let iup = r.iup.expect("the scene has walls");
     assert_eq!(iup.map_violations, Some([0, 0]));
-    let again = footpath::experiments::run_trial(&scene, 1, &TrackerSettings::default()).unwrap();
+    let again =
+        footpath::eval::experiments::run_trial(&scene, 1, &TrackerSettings::default()).unwrap();
     assert_eq!(again.iup.unwrap(), iup, "same seed, same run");
     matches_reference(
-        &footpath::experiments::step_errors_csv(&iup),
+        &footpath::eval::experiments::step_errors_csv(&iup),
         IUP_REFERENCE,
         1e-6,
     );
@@ -246,9 +248,10 @@ fn results_doc_matches_footpath_eval() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../www/scenes/");
     let load = |n: &str| {
         let p = format!("{dir}{n}");
-        footpath::simulator::Scene::from_json(&p, &std::fs::read_to_string(&p).unwrap()).unwrap()
+        footpath::eval::simulator::Scene::from_json(&p, &std::fs::read_to_string(&p).unwrap())
+            .unwrap()
     };
-    let tables = footpath::experiments::results_markdown(
+    let tables = footpath::eval::experiments::results_markdown(
         &load("type1-gait-lab.json"),
         &load("type2-rooms.json"),
         &[1, 2, 3],

@@ -1,11 +1,11 @@
 //! Tests of the simulator itself: exactness, gait realism, stance truth, noise statistics, ultrasound.
 use footpath::calibration::calibrate_and_average;
-use footpath::ins::strapdown::NavState;
-use footpath::simulator::imu::{measure, ImuErrors, ImuModel};
-use footpath::simulator::ultrasound::{geometric_ranges, transducer_in_nav, UltrasoundModel};
-use footpath::simulator::walker::FootPose;
-use footpath::simulator::{simulate, GaitPhase, Scene};
-use footpath::tracker::{track, TrackerSettings};
+use footpath::estimator::ins::strapdown::NavState;
+use footpath::estimator::{track, TrackerSettings};
+use footpath::eval::simulator::imu::{measure, ImuErrors, ImuModel};
+use footpath::eval::simulator::ultrasound::{geometric_ranges, transducer_in_nav, UltrasoundModel};
+use footpath::eval::simulator::walker::FootPose;
+use footpath::eval::simulator::{simulate, GaitPhase, Scene};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use rand::SeedableRng;
 
@@ -21,7 +21,7 @@ fn ideal(name: &str) -> Scene {
 }
 
 /// The IMU system with default settings on a simulated walk.
-fn track_default(sim: &footpath::simulator::Simulation) -> footpath::tracker::Trajectory {
+fn track_default(sim: &footpath::eval::simulator::Simulation) -> footpath::estimator::Trajectory {
     let samples = calibrate_and_average(&sim.recording, None).unwrap();
     track(
         &samples,
@@ -77,7 +77,7 @@ fn noise_free_walk_through_the_whole_tracker_stays_within_a_centimetre() {
     let sim = simulate(&sc, 1).unwrap();
     let samples = calibrate_and_average(&sim.recording, None).unwrap();
     let t = track(&samples, sim.recording.proximity.as_ref(), &settings).unwrap();
-    let r = footpath::experiments::evaluate(&sc, 1, "IMU", &sim, &t).unwrap();
+    let r = footpath::eval::experiments::evaluate(&sc, 1, "IMU", &sim, &t).unwrap();
     assert_eq!(r.matched_steps, r.true_steps);
     assert!(
         r.errors.max_m < 0.01,
@@ -135,8 +135,8 @@ fn gait_looks_like_walking() {
     let median = sorted[sorted.len() / 2];
     assert!((0.2..0.45).contains(&median), "median foot-flat {median} s");
     // Heel and toe never go through the floor; the toe clears it in mid-swing; the heel rises 15–35 cm.
-    let walker = footpath::simulator::walker::Gait::plan(
-        &footpath::simulator::path::CentreLine::new(&[[0.0, 0.0], [10.0, 0.0]], 0.5).unwrap(),
+    let walker = footpath::eval::simulator::walker::Gait::plan(
+        &footpath::eval::simulator::path::CentreLine::new(&[[0.0, 0.0], [10.0, 0.0]], 0.5).unwrap(),
         &[],
         &|_| 0.0,
         &sc.walker,
@@ -147,7 +147,7 @@ fn gait_looks_like_walking() {
     let mut time = 0.0;
     let mut swing_toe: Vec<f64> = Vec::new();
     while time < walker.end_s {
-        let pose: FootPose = walker.pose(footpath::simulator::Foot::Left, time, &mut cursor);
+        let pose: FootPose = walker.pose(footpath::eval::simulator::Foot::Left, time, &mut cursor);
         let (heel, toe) = walker.heel_and_toe_height_m(&pose);
         lowest = lowest.min(heel).min(toe);
         heel_max = heel_max.max(heel);
@@ -187,7 +187,7 @@ fn detected_stances_match_the_walkers_truth() {
         .iter()
         .map(|s| (s.stance_first, s.stance_last))
         .collect();
-    let pairs = footpath::metrics::match_stances(&truth, &est);
+    let pairs = footpath::eval::metrics::match_stances(&truth, &est);
     assert_eq!(pairs.len(), truth.len(), "every true stance is found");
     assert_eq!(est.len(), truth.len(), "and no extra ones");
     // Walking stances (not the standing start and end): the detected interval lies inside the foot-flat
@@ -256,7 +256,7 @@ fn ultrasound_ranges_are_geometric_without_noise_and_drop_out_without_line_of_si
     let c = geo.speed_of_sound_mps();
     let truth = &sim.truth;
     let dt = sim.recording.median_dt_s();
-    let pose = |foot: &footpath::simulator::FootTrack, t: f64| {
+    let pose = |foot: &footpath::eval::simulator::FootTrack, t: f64| {
         // Frames sit between samples; use the exact walker pose instead of interpolating the truth.
         let i = (t / dt).round() as usize;
         FootPose {
@@ -381,10 +381,10 @@ fn a_pause_at_a_waypoint_stops_both_feet_side_by_side() {
 
 #[test]
 fn a_calibration_session_carries_its_true_calibration() {
-    use footpath::simulator::calibration_session::{
+    use footpath::eval::simulator::calibration_session::{
         simulate_calibration_session, CalibrationSessionSettings, SegmentKind,
     };
-    let sensors = footpath::simulator::scene::SensorSettings::default();
+    let sensors = footpath::eval::simulator::scene::SensorSettings::default();
     let s =
         simulate_calibration_session(&CalibrationSessionSettings::default(), &sensors, 9).unwrap();
     let statics: Vec<_> = s
@@ -414,7 +414,7 @@ fn a_calibration_session_carries_its_true_calibration() {
     );
     // The same seed's walk with raw output has the same device: the true calibration fixes it as well.
     let mut sc = scene("type1-gait-lab");
-    sc.sensors.imu.output = footpath::simulator::imu::ImuOutput::Raw;
+    sc.sensors.imu.output = footpath::eval::simulator::imu::ImuOutput::Raw;
     let walk = simulate(&sc, 9).unwrap();
     let w = calibrate_and_average(&walk.recording, Some(&s.truth)).unwrap();
     let n = 200; // standing still at the start
@@ -426,9 +426,12 @@ fn ultrasound_steps_from_ideal_ranges_match_the_true_steps_on_straights() {
     let sc = ideal("type1-gait-lab");
     let sim = simulate(&sc, 1).unwrap();
     let t = track_default(&sim);
-    let (corrected, us) =
-        footpath::ultrasound::apply_ultrasound(&t, &sim.recording.ultrasound, &Default::default())
-            .unwrap();
+    let (corrected, us) = footpath::systems::imu_us::apply_ultrasound(
+        &t,
+        &sim.recording.ultrasound,
+        &Default::default(),
+    )
+    .unwrap();
     assert_eq!(corrected.pos_in_nav_m.len(), t.pos_in_nav_m.len());
     let (mut straight, mut worst) = (0, 0.0f64);
     for s in &us {
@@ -463,12 +466,12 @@ fn ultrasound_step_lengths_match_the_truth_to_about_a_centimetre() {
     for seed in 1..=3 {
         let sim = simulate(&sc, seed).unwrap();
         let t = track_default(&sim);
-        let settings = footpath::ultrasound::UltrasoundSettings {
+        let settings = footpath::systems::imu_us::UltrasoundSettings {
             geometry: sc.sensors.ultrasound.geometry.clone(),
             ..Default::default()
         };
         let (_, us) =
-            footpath::ultrasound::apply_ultrasound(&t, &sim.recording.ultrasound, &settings)
+            footpath::systems::imu_us::apply_ultrasound(&t, &sim.recording.ultrasound, &settings)
                 .unwrap();
         let truth = &sim.truth.left_steps;
         assert_eq!(truth.len(), t.steps.len(), "every step found, one to one");
@@ -495,13 +498,13 @@ fn ultrasound_step_lengths_match_the_truth_to_about_a_centimetre() {
 #[test]
 fn inter_foot_range_updates_run_inside_the_filter_and_keep_the_steps() {
     let sc = scene("type1-gait-lab");
-    let us = footpath::experiments::trial_ultrasound_settings(&sc);
+    let us = footpath::eval::experiments::trial_ultrasound_settings(&sc);
     let sim = simulate(&sc, 1).unwrap();
     let samples = calibrate_and_average(&sim.recording, None).unwrap();
     let prox = sim.recording.proximity.as_ref();
     let settings = TrackerSettings::default();
     let plain = track(&samples, prox, &settings).unwrap();
-    let aided = footpath::tracker::track_with_range_updates(
+    let aided = footpath::systems::imu_us::track_with_range_updates(
         &samples,
         prox,
         &sim.recording.ultrasound,
@@ -528,10 +531,10 @@ fn inter_foot_range_updates_run_inside_the_filter_and_keep_the_steps() {
         assert!(e.abs() < 0.03, "step {k}: {e:+.4} m");
     }
     // Pulses out of time order are refused with the setting named.
-    let mut tr = footpath::tracker::Tracker::new(&settings, 200.0)
+    let aiding = footpath::systems::imu_us::RangeAiding::new(&us).unwrap();
+    let mut tr = footpath::estimator::Tracker::new(&settings, 200.0)
         .unwrap()
-        .with_range_updates(&us)
-        .unwrap();
+        .with_pulse_aiding(Box::new(aiding));
     let f = &sim.recording.ultrasound;
     tr.push_ultrasound(&f[5]).unwrap();
     let err = tr.push_ultrasound(&f[4]).unwrap_err().to_string();
@@ -545,7 +548,7 @@ fn tracking_with_progress_reports_every_chunk_and_gives_the_batch_result() {
     let prox = sim.recording.proximity.as_ref();
     let settings = TrackerSettings::default();
     let mut calls = Vec::new();
-    let t = footpath::tracker::track_with_progress(&samples, prox, &settings, &mut |d, n| {
+    let t = footpath::estimator::track_with_progress(&samples, prox, &settings, &mut |d, n| {
         calls.push((d, n))
     })
     .unwrap();
@@ -562,7 +565,7 @@ fn the_error_scaling_table_names_a_scene_without_walls_instead_of_panicking() {
     let t1 = scene("type1-gait-lab");
     let mut t2 = scene("type2-rooms");
     t2.map.walls.clear();
-    let e = footpath::experiments::markdown_error_scaling(
+    let e = footpath::eval::experiments::markdown_error_scaling(
         &t1,
         &t2,
         &[1],
@@ -651,7 +654,7 @@ fn stairs_keep_their_height_under_the_level_floor_hold_and_a_level_walk_stays_le
 
 #[test]
 fn the_step_ceiling_is_the_imu_itself_with_no_exact_step_and_exact_steps_leave_only_heading() {
-    use footpath::experiments::{exact_step_ceiling, tracked_trial};
+    use footpath::eval::experiments::{exact_step_ceiling, tracked_trial};
     let settings = TrackerSettings::default();
     let t = tracked_trial(&scene("type1-gait-lab"), 1, &settings).unwrap();
     // No step replaced: the IMU's own cumulative error, by the same alignment.
@@ -751,12 +754,13 @@ fn type1_turns_take_the_line_of_sight_that_straight_steps_have() {
     // fewer of the turning ones.
     let sc = scene("type1-gait-lab");
     for seed in 1..=3 {
-        let t =
-            footpath::experiments::tracked_trial(&sc, seed, &TrackerSettings::default()).unwrap();
-        let (_, us, _) = footpath::experiments::imu_us_trial(&sc, seed, &t.sim, &t.trajectory)
-            .unwrap()
+        let t = footpath::eval::experiments::tracked_trial(&sc, seed, &TrackerSettings::default())
             .unwrap();
-        let l = footpath::experiments::line_of_sight(&t.sim, &t.trajectory, &us);
+        let (_, us, _) =
+            footpath::eval::experiments::imu_us_trial(&sc, seed, &t.sim, &t.trajectory)
+                .unwrap()
+                .unwrap();
+        let l = footpath::eval::experiments::line_of_sight(&t.sim, &t.trajectory, &us);
         println!("seed {seed}: {l:?}");
         assert_eq!(l.steps[0] + l.steps[1], us.len(), "every step classed");
         assert!(l.steps[1] > 2 * l.steps[0], "mostly turning: {l:?}");
@@ -780,9 +784,10 @@ fn hde_pulls_the_straight_corridor_strides_of_type2_back_onto_the_building_grid(
         for seed in 1..=3 {
             let mut on = TrackerSettings::default();
             on.ekf.hde_enabled = true;
-            let off = footpath::experiments::run_imu_trial(&sc, seed, &TrackerSettings::default())
-                .unwrap();
-            let with = footpath::experiments::run_imu_trial(&sc, seed, &on).unwrap();
+            let off =
+                footpath::eval::experiments::run_imu_trial(&sc, seed, &TrackerSettings::default())
+                    .unwrap();
+            let with = footpath::eval::experiments::run_imu_trial(&sc, seed, &on).unwrap();
             println!(
                 "{name} seed {seed}: max error {:.3} m without HDE, {:.3} m with; mean {:.3} / {:.3} m",
                 off.errors.max_m, with.errors.max_m, off.errors.mean_m, with.errors.mean_m
@@ -795,7 +800,7 @@ fn hde_pulls_the_straight_corridor_strides_of_type2_back_onto_the_building_grid(
                 let batch = track(&samples, prox, &on).unwrap();
                 assert!(batch.diagnostics.hde_updates > 5, "{:?}", batch.diagnostics);
                 let rate = 1.0 / sim.recording.median_dt_s();
-                let mut tracker = footpath::tracker::Tracker::new(&on, rate).unwrap();
+                let mut tracker = footpath::estimator::Tracker::new(&on, rate).unwrap();
                 let (mut steps, mut chunk, mut i) = (Vec::new(), 1, 0);
                 while i < samples.time_s.len() {
                     let end = (i + chunk).min(samples.time_s.len());

@@ -11,7 +11,7 @@
 use super::segment::{segment, SegmentSettings, Segmentation};
 use super::{CalibrationFile, ImuCalibration, CALIBRATION_VERSION};
 use crate::error::setting;
-use crate::ins::strapdown::quat_exp;
+use crate::math::quat_exp;
 use crate::recording::Recording;
 use crate::Result;
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};

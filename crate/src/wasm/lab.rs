@@ -14,11 +14,11 @@ pub fn simulated_capture(
     seed: u32,
     laps: u32,
 ) -> Result<Vec<u8>, JsError> {
-    let mut scene = crate::simulator::Scene::from_json(file, scene_json).map_err(js_err)?;
+    let mut scene = crate::eval::simulator::Scene::from_json(file, scene_json).map_err(js_err)?;
     if laps > 0 {
         scene.path.laps = laps as usize;
     }
-    let sim = crate::simulator::simulate(&scene, seed.into()).map_err(js_err)?;
+    let sim = crate::eval::simulator::simulate(&scene, seed.into()).map_err(js_err)?;
     Ok(crate::recording::protocol::encode_recording(
         &sim.recording,
         &crate::recording::protocol::Hello::default(),
@@ -35,11 +35,11 @@ pub fn parse_floor_plan(
 ) -> Result<JsValue, JsError> {
     let plan = match svg_metres_per_unit {
         Some(scale) => {
-            crate::map::svg::floor_plan_from_svg(file, text, scale)
+            crate::systems::iup::svg::floor_plan_from_svg(file, text, scale)
                 .map_err(js_err)?
                 .0
         }
-        None => crate::map::FloorPlan::from_json(file, text).map_err(js_err)?,
+        None => crate::systems::iup::FloorPlan::from_json(file, text).map_err(js_err)?,
     };
     to_js(&plan)
 }
@@ -47,7 +47,7 @@ pub fn parse_floor_plan(
 /// The IUP system (§2.6) on a tracked walk: its steps through the map-constrained particle filter.
 #[wasm_bindgen]
 pub struct IupResult {
-    run: crate::map::iup::IupRun,
+    run: crate::systems::iup::run::IupRun,
 }
 
 #[wasm_bindgen]
@@ -84,7 +84,7 @@ impl IupResult {
     /// The IUP trajectory as CSV (the `toCsv` layout, map frame).
     #[wasm_bindgen(js_name = toCsv)]
     pub fn to_csv(&self) -> String {
-        crate::output::trajectory_csv(&self.run.trajectory)
+        crate::export::trajectory_csv(&self.run.trajectory)
     }
 }
 
@@ -117,13 +117,13 @@ impl RawRecording {
     fn fuse(
         &self,
         t: &Trajectory,
-        us: &crate::ultrasound::UltrasoundSettings,
+        us: &crate::systems::imu_us::UltrasoundSettings,
     ) -> Result<RawTrajectory, JsError> {
         if self.rec.ultrasound.is_empty() {
             return Err(js_err("IMU/US: the recording has no ultrasound frames"));
         }
-        let (t, steps) =
-            crate::ultrasound::apply_ultrasound(t, &self.rec.ultrasound, us).map_err(js_err)?;
+        let (t, steps) = crate::systems::imu_us::apply_ultrasound(t, &self.rec.ultrasound, us)
+            .map_err(js_err)?;
         Ok(RawTrajectory { t, us: Some(steps) })
     }
 }
@@ -139,7 +139,7 @@ impl RawRecording {
         trajectory: &RawTrajectory,
         ultrasound_settings: JsValue,
     ) -> Result<RawTrajectory, JsError> {
-        let us: crate::ultrasound::UltrasoundSettings =
+        let us: crate::systems::imu_us::UltrasoundSettings =
             optional_json(&ultrasound_settings, "ultrasound settings")?;
         self.fuse(&trajectory.t, &us)
     }
@@ -169,7 +169,7 @@ impl RawRecording {
         calibration: Option<String>,
     ) -> Result<RawTrajectory, JsError> {
         let settings = settings_from(settings)?;
-        let us: crate::ultrasound::UltrasoundSettings =
+        let us: crate::systems::imu_us::UltrasoundSettings =
             optional_json(&ultrasound_settings, "ultrasound settings")?;
         us.validate().map_err(js_err)?;
         if self.rec.ultrasound.is_empty() {
@@ -183,7 +183,7 @@ impl RawRecording {
                 self.fuse(&t, &us)
             }
             "ekf" => {
-                let t = crate::tracker::track_with_range_updates(
+                let t = crate::systems::imu_us::track_with_range_updates(
                     &samples,
                     prox,
                     &self.rec.ultrasound,
@@ -237,8 +237,8 @@ impl RawTrajectory {
         if let (Some(f), Some(b)) = (&file2, &bytes2) {
             files.push((f.as_str(), b.as_slice()));
         }
-        let (xy, idx) = crate::metrics::truth::indexed_footprints(&files).map_err(js_err)?;
-        let e = crate::metrics::footprint_errors(&self.t.pos_in_nav_m, &xy, &idx)
+        let (xy, idx) = crate::eval::metrics::truth::indexed_footprints(&files).map_err(js_err)?;
+        let e = crate::eval::metrics::footprint_errors(&self.t.pos_in_nav_m, &xy, &idx)
             .map_err(|e| js_err(format!("{file}: {e}")))?;
         to_js(&e)
     }
@@ -253,16 +253,16 @@ impl RawTrajectory {
         seed: u32,
         keep_particles: bool,
     ) -> Result<IupResult, JsError> {
-        let plan: crate::map::FloorPlan = from_json_value(&plan, "map")?;
+        let plan: crate::systems::iup::FloorPlan = from_json_value(&plan, "map")?;
         plan.validate("map").map_err(js_err)?;
         let Some(start) = plan.start.clone() else {
             return Err(js_err(
                 "map.start: the plan has no start; set where the walk starts and the way it faces",
             ));
         };
-        let settings: crate::map::particles::ParticleSettings =
+        let settings: crate::systems::iup::particles::ParticleSettings =
             optional_json(&particle_settings, "particles")?;
-        let run = crate::map::iup::run_iup(
+        let run = crate::systems::iup::run::run_iup(
             &self.t,
             &plan,
             &start,
@@ -288,7 +288,7 @@ impl BenchInput {
     pub fn new(rec: &RawRecording, n: usize, rate_hz: f64) -> Result<BenchInput, JsError> {
         let s = calibrate_and_average(&rec.rec, None).map_err(js_err)?;
         Ok(Self {
-            samples: crate::tracker::tiled(&s, n, rate_hz),
+            samples: crate::eval::bench::tiled(&s, n, rate_hz),
         })
     }
     /// Run the full IMU pipeline with `settings` (defaults when null); returns the number of steps.
@@ -303,7 +303,7 @@ impl BenchInput {
     /// Baseline: strapdown integration only; returns the final x, m.
     #[wasm_bindgen(js_name = runStrapdownOnly)]
     pub fn run_strapdown_only(&self) -> f64 {
-        crate::tracker::strapdown_only(&self.samples, 9.80665)[0]
+        crate::eval::bench::strapdown_only(&self.samples, 9.80665)[0]
     }
 }
 
@@ -422,10 +422,10 @@ impl LiveSession {
 /// the 500-wall room grid, walking its lap; `steps(k)` runs k filter steps (JS times them).
 #[wasm_bindgen]
 pub struct ParticleBench {
-    cloud: crate::map::particles::Particles,
-    start: crate::map::particles::Particles,
-    walls: crate::map::particles::WallIndex,
-    settings: crate::map::particles::ParticleSettings,
+    cloud: crate::systems::iup::particles::Particles,
+    start: crate::systems::iup::particles::Particles,
+    walls: crate::systems::iup::particles::WallIndex,
+    settings: crate::systems::iup::particles::ParticleSettings,
     lap: Vec<[f64; 2]>,
     k: usize,
     rng: rand_xoshiro::Xoshiro256PlusPlus,
@@ -437,23 +437,24 @@ impl ParticleBench {
     #[wasm_bindgen(constructor)]
     pub fn new(particles: usize, with_walls: bool) -> Result<ParticleBench, JsError> {
         use rand::SeedableRng;
-        let settings = crate::map::particles::ParticleSettings {
+        let settings = crate::systems::iup::particles::ParticleSettings {
             particles,
             ..Default::default()
         };
         let plan = if with_walls {
-            crate::map::room_grid_500_walls()
+            crate::systems::iup::room_grid_500_walls()
         } else {
             Default::default()
         };
-        let (start_xy, lap) = crate::map::room_grid_lap();
+        let (start_xy, lap) = crate::systems::iup::room_grid_lap();
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
-        let start = crate::map::particles::Particles::new(start_xy, 0.1, 2.0, &settings, &mut rng)
-            .map_err(js_err)?;
+        let start =
+            crate::systems::iup::particles::Particles::new(start_xy, 0.1, 2.0, &settings, &mut rng)
+                .map_err(js_err)?;
         Ok(Self {
             cloud: start.clone(),
             start,
-            walls: crate::map::particles::WallIndex::new(&plan, settings.grid_cell_m),
+            walls: crate::systems::iup::particles::WallIndex::new(&plan, settings.grid_cell_m),
             settings,
             lap,
             k: 0,
@@ -481,10 +482,10 @@ impl ParticleBench {
 /// `npm run bench`: with `smoothing_lag_steps` = 0 the filter's own estimates, else the smoother's.
 #[wasm_bindgen]
 pub struct IupLapBench {
-    plan: crate::map::FloorPlan,
-    pose: crate::map::StartPose,
-    walk: crate::tracker::Trajectory,
-    settings: crate::map::particles::ParticleSettings,
+    plan: crate::systems::iup::FloorPlan,
+    pose: crate::systems::iup::StartPose,
+    walk: crate::estimator::Trajectory,
+    settings: crate::systems::iup::particles::ParticleSettings,
 }
 
 #[wasm_bindgen]
@@ -492,12 +493,12 @@ impl IupLapBench {
     /// Build the plan, the lap and the settings.
     #[wasm_bindgen(constructor)]
     pub fn new(particles: usize, smoothing_lag_steps: usize) -> IupLapBench {
-        let (pose, walk) = crate::map::room_grid_lap_walk();
+        let (pose, walk) = crate::systems::iup::room_grid_lap_walk();
         IupLapBench {
-            plan: crate::map::room_grid_500_walls(),
+            plan: crate::systems::iup::room_grid_500_walls(),
             pose,
             walk,
-            settings: crate::map::particles::ParticleSettings {
+            settings: crate::systems::iup::particles::ParticleSettings {
                 particles,
                 smoothing_lag_steps,
                 ..Default::default()
@@ -511,9 +512,15 @@ impl IupLapBench {
     }
     /// Run the lap once; returns the last position's x, m.
     pub fn run(&self) -> Result<f64, JsError> {
-        let run =
-            crate::map::iup::run_iup(&self.walk, &self.plan, &self.pose, &self.settings, 1, false)
-                .map_err(js_err)?;
+        let run = crate::systems::iup::run::run_iup(
+            &self.walk,
+            &self.plan,
+            &self.pose,
+            &self.settings,
+            1,
+            false,
+        )
+        .map_err(js_err)?;
         Ok(run
             .trajectory
             .steps
@@ -525,18 +532,21 @@ impl IupLapBench {
 /// A simulated trial: the scene's walk, its truth, the IMU system's estimate and the §3 evaluation.
 #[wasm_bindgen]
 pub struct SimTrial {
-    scene: crate::simulator::Scene,
-    sim: crate::simulator::Simulation,
+    scene: crate::eval::simulator::Scene,
+    sim: crate::eval::simulator::Simulation,
     t: Trajectory,
-    report: crate::experiments::TrialReport,
+    report: crate::eval::experiments::TrialReport,
     /// The IMU/US system on the same walk, when it has ultrasound.
     us: Option<(
         Trajectory,
-        Vec<crate::ultrasound::UltrasoundStep>,
-        crate::experiments::TrialReport,
+        Vec<crate::systems::imu_us::UltrasoundStep>,
+        crate::eval::experiments::TrialReport,
     )>,
     /// The particle filter on the IMU steps, when the scene has walls.
-    iup: Option<(crate::map::iup::IupRun, crate::experiments::TrialReport)>,
+    iup: Option<(
+        crate::systems::iup::run::IupRun,
+        crate::eval::experiments::TrialReport,
+    )>,
 }
 
 /// Simulate a scene file (JSON text) with `seed`, track it with the IMU system and evaluate it.
@@ -549,23 +559,31 @@ pub fn simulate_trial(
     particle_settings: JsValue,
 ) -> Result<SimTrial, JsError> {
     let settings = settings_from(settings)?;
-    let scene = crate::simulator::Scene::from_json(file, scene_json).map_err(js_err)?;
-    let sim = crate::simulator::simulate(&scene, seed.into()).map_err(js_err)?;
+    let scene = crate::eval::simulator::Scene::from_json(file, scene_json).map_err(js_err)?;
+    let sim = crate::eval::simulator::simulate(&scene, seed.into()).map_err(js_err)?;
     let samples = calibrate_and_average(&sim.recording, None).map_err(js_err)?;
     let t = track(&samples, sim.recording.proximity.as_ref(), &settings).map_err(js_err)?;
     let report =
-        crate::experiments::evaluate(&scene, seed.into(), "IMU", &sim, &t).map_err(js_err)?;
-    let us = crate::experiments::imu_us_trial(&scene, seed.into(), &sim, &t).map_err(js_err)?;
-    let particles: crate::map::particles::ParticleSettings =
+        crate::eval::experiments::evaluate(&scene, seed.into(), "IMU", &sim, &t).map_err(js_err)?;
+    let us =
+        crate::eval::experiments::imu_us_trial(&scene, seed.into(), &sim, &t).map_err(js_err)?;
+    let particles: crate::systems::iup::particles::ParticleSettings =
         if particle_settings.is_null_or_undefined() {
             Default::default()
         } else {
             serde_wasm_bindgen::from_value(particle_settings)
                 .map_err(|e| JsError::new(&format!("particle settings: {e}")))?
         };
-    let iup =
-        crate::experiments::iup_trial(&scene, seed.into(), &sim, &t, &report, &particles, true)
-            .map_err(js_err)?;
+    let iup = crate::eval::experiments::iup_trial(
+        &scene,
+        seed.into(),
+        &sim,
+        &t,
+        &report,
+        &particles,
+        true,
+    )
+    .map_err(js_err)?;
     Ok(SimTrial {
         scene,
         sim,
@@ -772,10 +790,10 @@ impl RawCalibration {
 /// A simulated calibration session of the device with `seed` (docs/SCENES.md), as a recording to calibrate.
 #[wasm_bindgen(js_name = simulateCalibrationSession)]
 pub fn simulate_calibration_session(seed: u32) -> Result<RawRecording, JsError> {
-    use crate::simulator::calibration_session as cs;
+    use crate::eval::simulator::calibration_session as cs;
     let s = cs::simulate_calibration_session(
         &cs::CalibrationSessionSettings::default(),
-        &crate::simulator::scene::SensorSettings::default(),
+        &crate::eval::simulator::scene::SensorSettings::default(),
         seed.into(),
     )
     .map_err(js_err)?;

@@ -5,8 +5,8 @@
 //! page's first trajectory needs. `lab.rs` (feature `lab`, on by default) adds the rest: calibration files,
 //! ultrasound, captures, the simulator, floor plans, IUP, truth, live sessions and the benchmarks.
 use crate::calibration::{calibrate_and_average, CalibrationFile, ImuSamples};
+use crate::estimator::{track, Step, TrackSample, Tracker, TrackerSettings, Trajectory};
 use crate::recording::{csv_import, import_csv, ColumnMap, Recording};
-use crate::tracker::{track, Step, TrackSample, Tracker, TrackerSettings, Trajectory};
 use js_sys::{Float64Array, Uint8Array};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
@@ -224,7 +224,7 @@ impl RawRecording {
     ) -> Result<RawTrajectory, JsError> {
         let settings = settings_from(settings)?;
         let samples = self.calibrated(calibration)?;
-        let t = crate::tracker::track_with_progress(
+        let t = crate::estimator::track_with_progress(
             &samples,
             self.rec.proximity.as_ref(),
             &settings,
@@ -286,7 +286,7 @@ pub struct RawTrajectory {
     t: Trajectory,
     /// The IMU/US fusion's per-step record, when it made this trajectory (always `None` without `lab`).
     #[cfg_attr(not(feature = "lab"), allow(dead_code))]
-    us: Option<Vec<crate::ultrasound::UltrasoundStep>>,
+    us: Option<Vec<crate::systems::imu_us::UltrasoundStep>>,
 }
 
 #[wasm_bindgen]
@@ -355,8 +355,8 @@ impl RawTrajectory {
             distance_m: f64,
             steps: usize,
             duration_s: f64,
-            misclosure: crate::metrics::Misclosure,
-            diagnostics: &'a crate::tracker::Diagnostics,
+            misclosure: crate::eval::metrics::Misclosure,
+            diagnostics: &'a crate::estimator::Diagnostics,
         }
         to_js(&Summary {
             distance_m: self.t.path_length_m(),
@@ -369,17 +369,17 @@ impl RawTrajectory {
     /// Trajectory CSV with units in the header.
     #[wasm_bindgen(js_name = toCsv)]
     pub fn to_csv(&self) -> String {
-        crate::output::trajectory_csv(&self.t)
+        crate::export::trajectory_csv(&self.t)
     }
     /// Steps CSV.
     #[wasm_bindgen(js_name = stepsCsv)]
     pub fn steps_csv(&self) -> String {
-        crate::output::steps_csv(&self.t)
+        crate::export::steps_csv(&self.t)
     }
     /// GeoJSON in the local metric frame: the path (at most `maxPathPoints` points) and a Point per step.
     #[wasm_bindgen(js_name = toGeojson)]
     pub fn to_geojson(&self, max_path_points: usize) -> String {
-        crate::output::trajectory_geojson(&self.t, max_path_points)
+        crate::export::trajectory_geojson(&self.t, max_path_points)
     }
 }
 

@@ -1,10 +1,10 @@
 //! The native command-line face of Footpath: a thin edge around the core (file I/O and printing only).
 use clap::{Parser, Subcommand};
 use footpath::calibration::{calibrate_and_average, CalibrationFile};
-use footpath::metrics;
+use footpath::estimator::{track, TrackerSettings};
+use footpath::eval::metrics;
+use footpath::eval::simulator::{simulate, Scene};
 use footpath::recording::{import_csv, write_footpath_csv, ColumnMap};
-use footpath::simulator::{simulate, Scene};
-use footpath::tracker::{track, TrackerSettings};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -370,9 +370,13 @@ fn run(cli: Cli) -> Result<(), String> {
             ultrasound,
         } => {
             let json = if particles {
-                serde_json::to_string_pretty(&footpath::map::particles::ParticleSettings::default())
+                serde_json::to_string_pretty(
+                    &footpath::systems::iup::particles::ParticleSettings::default(),
+                )
             } else if ultrasound {
-                serde_json::to_string_pretty(&footpath::ultrasound::UltrasoundSettings::default())
+                serde_json::to_string_pretty(
+                    &footpath::systems::imu_us::UltrasoundSettings::default(),
+                )
             } else {
                 serde_json::to_string_pretty(&TrackerSettings::default())
             };
@@ -394,7 +398,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 .map_err(|e| e.to_string())
             };
             let (t1, t2) = (load("type1-gait-lab.json")?, load("type2-rooms.json")?);
-            let tables = footpath::experiments::results_markdown(&t1, &t2, &seeds, &settings)
+            let tables = footpath::eval::experiments::results_markdown(&t1, &t2, &seeds, &settings)
                 .map_err(|e| e.to_string())?;
             println!("{tables}");
             if let Some(p) = update {
@@ -413,11 +417,11 @@ fn run(cli: Cli) -> Result<(), String> {
             }
         }
         Command::SimulateSession { config, seed, out } => {
-            use footpath::simulator::calibration_session::{
+            use footpath::eval::simulator::calibration_session::{
                 simulate_calibration_session, CalibrationSessionSettings,
             };
             let settings: CalibrationSessionSettings = load_json(&config, "session settings")?;
-            let sensors = footpath::simulator::scene::SensorSettings::default();
+            let sensors = footpath::eval::simulator::scene::SensorSettings::default();
             let s = simulate_calibration_session(&settings, &sensors, seed)
                 .map_err(|e| e.to_string())?;
             let stem = out
@@ -468,7 +472,7 @@ fn run(cli: Cli) -> Result<(), String> {
             // The plan with the walk's true start, so `track --mode iup --map <stem>.map.json` runs as is.
             let mut plan = scene.map.clone();
             if let Some(s0) = sim.truth.left_steps.first() {
-                plan.start = Some(footpath::map::StartPose {
+                plan.start = Some(footpath::systems::iup::StartPose {
                     x_m: s0.pos_in_nav_m[0],
                     y_m: s0.pos_in_nav_m[1],
                     heading_deg: s0.heading_rad.to_degrees(),
@@ -547,7 +551,7 @@ fn run(cli: Cli) -> Result<(), String> {
             seed,
         } => {
             let settings = load_settings(&config)?;
-            let us_settings: footpath::ultrasound::UltrasoundSettings =
+            let us_settings: footpath::systems::imu_us::UltrasoundSettings =
                 load_json(&us_config, "ultrasound settings")?;
             let (rec, calibration) = load_input(&input)?;
             let samples =
@@ -563,7 +567,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 ));
             }
             let mut t = if wants_us && us_method == "ekf" {
-                let t = footpath::tracker::track_with_range_updates(
+                let t = footpath::systems::imu_us::track_with_range_updates(
                     &samples,
                     rec.proximity.as_ref(),
                     &rec.ultrasound,
@@ -588,7 +592,7 @@ fn run(cli: Cli) -> Result<(), String> {
             };
             if wants_us && us_method == "fusion" {
                 let (corrected, us) =
-                    footpath::ultrasound::apply_ultrasound(&t, &rec.ultrasound, &us_settings)
+                    footpath::systems::imu_us::apply_ultrasound(&t, &rec.ultrasound, &us_settings)
                         .map_err(|e| e.to_string())?;
                 let used = us.iter().filter(|s| s.used).count();
                 println!(
@@ -605,7 +609,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 t = corrected;
             }
             if let Some((plan, start, ps)) = iup {
-                let run = footpath::map::iup::run_iup(
+                let run = footpath::systems::iup::run::run_iup(
                     &t,
                     &plan,
                     &start,
@@ -617,9 +621,9 @@ fn run(cli: Cli) -> Result<(), String> {
                 for (path, text) in [
                     (
                         &iup_steps,
-                        footpath::output::iup_steps_csv as fn(&_) -> String,
+                        footpath::export::iup_steps_csv as fn(&_) -> String,
                     ),
-                    (&particles_out, footpath::output::particles_csv),
+                    (&particles_out, footpath::export::particles_csv),
                 ] {
                     if let Some(p) = path {
                         std::fs::write(p, text(&run))
@@ -722,11 +726,11 @@ fn run(cli: Cli) -> Result<(), String> {
                 println!("footprints    {}", e.budget);
             }
             if let Some(p) = out {
-                std::fs::write(&p, footpath::output::trajectory_csv(&t))
+                std::fs::write(&p, footpath::export::trajectory_csv(&t))
                     .map_err(|e| format!("{}: {e}", p.display()))?;
             }
             if let Some(p) = steps {
-                std::fs::write(&p, footpath::output::steps_csv(&t))
+                std::fs::write(&p, footpath::export::steps_csv(&t))
                     .map_err(|e| format!("{}: {e}", p.display()))?;
             }
         }
@@ -752,9 +756,9 @@ fn load_iup_inputs(
     pf_config: &Option<PathBuf>,
 ) -> Result<
     (
-        footpath::map::FloorPlan,
-        footpath::map::StartPose,
-        footpath::map::particles::ParticleSettings,
+        footpath::systems::iup::FloorPlan,
+        footpath::systems::iup::StartPose,
+        footpath::systems::iup::particles::ParticleSettings,
     ),
     String,
 > {
@@ -769,7 +773,7 @@ fn load_iup_inputs(
                 "{name}: an SVG floor plan needs --svg-scale (metres per SVG unit)"
             ));
         };
-        let (plan, skipped) = footpath::map::svg::floor_plan_from_svg(&name, &text, scale)
+        let (plan, skipped) = footpath::systems::iup::svg::floor_plan_from_svg(&name, &text, scale)
             .map_err(|e| e.to_string())?;
         if !skipped.is_empty() {
             eprintln!(
@@ -780,7 +784,7 @@ fn load_iup_inputs(
         }
         plan
     } else {
-        footpath::map::FloorPlan::from_json(&name, &text).map_err(|e| e.to_string())?
+        footpath::systems::iup::FloorPlan::from_json(&name, &text).map_err(|e| e.to_string())?
     };
     if let Some(s) = start {
         let v: Vec<f64> = s
@@ -793,7 +797,7 @@ fn load_iup_inputs(
                 "--start {s}: expected three numbers x_m,y_m,heading_deg"
             ));
         };
-        plan.start = Some(footpath::map::StartPose {
+        plan.start = Some(footpath::systems::iup::StartPose {
             x_m,
             y_m,
             heading_deg,
@@ -806,7 +810,8 @@ fn load_iup_inputs(
         ));
     };
     plan.validate(&name).map_err(|e| e.to_string())?;
-    let ps: footpath::map::particles::ParticleSettings = load_json(pf_config, "particle settings")?;
+    let ps: footpath::systems::iup::particles::ParticleSettings =
+        load_json(pf_config, "particle settings")?;
     ps.validate().map_err(|e| e.to_string())?;
     Ok((plan, start, ps))
 }

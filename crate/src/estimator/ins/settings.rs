@@ -1,0 +1,234 @@
+//! EKF settings. Paper values (§2.2–2.4) are the defaults; each field states its unit and sigma or variance.
+use crate::error::setting;
+use serde::{Deserialize, Serialize};
+
+/// Error-state EKF settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EkfSettings {
+    /// §2.4: gyroscope white noise, 1-sigma per sample, rad/s.
+    pub gyro_noise_std_radps: f64,
+    /// §2.4: accelerometer white noise, 1-sigma per sample, m/s^2.
+    pub accel_noise_std_mps2: f64,
+    /// §2.4: residual accelerometer calibration error, 1-sigma, fraction of the measured value (0.265 %).
+    pub accel_scale_error_std: f64,
+    /// §2.4: residual gyroscope calibration error, 1-sigma, fraction of the measured value (1 %).
+    pub gyro_scale_error_std: f64,
+    /// Gyro bias random walk, 1-sigma per sqrt(s), rad/s/sqrt(s). Not in the paper.
+    pub gyro_bias_walk_std: f64,
+    /// Accelerometer bias random walk, 1-sigma per sqrt(s), m/s^2/sqrt(s). Not in the paper.
+    pub accel_bias_walk_std: f64,
+    /// §2.4: ZUPT measurement noise, variance per axis, (m/s)^2 (R = 0.01 I).
+    pub zupt_velocity_var_m2ps2: f64,
+    /// Eq. 7: HDR applies when |Δψ| between successive footsteps is at most this, deg.
+    pub hdr_threshold_deg: f64,
+    /// §2.4: HDR measurement noise, variance, rad^2 (the fourth diagonal of R = 0.01 I).
+    pub hdr_yaw_var_rad2: f64,
+    /// Apply HDR at all.
+    pub hdr_enabled: bool,
+    /// Heuristic Drift Elimination (not in the paper; off by default): straight strides near a building's
+    /// dominant directions are pulled onto them ([`crate::estimator::aiding::hde`]).
+    pub hde_enabled: bool,
+    /// HDE: the dominant directions repeat every this, deg (90: a rectangular grid of corridors).
+    pub hde_spacing_deg: f64,
+    /// HDE: one dominant direction in the nav frame (x = 0°, counter-clockwise), deg. `null`: learned from the
+    /// walk's first `hde_learn_strides` straight strides (their mean direction modulo the spacing).
+    pub hde_base_deg: Option<f64>,
+    /// HDE: straight strides averaged for the dominant direction when `hde_base_deg` is `null`.
+    pub hde_learn_strides: usize,
+    /// HDE: a straight stride within this of a dominant direction is taken to follow it, deg.
+    pub hde_threshold_deg: f64,
+    /// HDE: a stride is straight when its direction is within this of the previous stride's, deg.
+    pub hde_straight_deg: f64,
+    /// HDE: strides shorter than this (shuffling, turning on the spot) are neither straight nor used, m.
+    pub hde_min_stride_m: f64,
+    /// HDE: measurement noise of the heading against the dominant direction, variance, rad^2 (4e-4 = (1.15°)²; chosen on the real walks, docs/RESULTS.md).
+    pub hde_yaw_var_rad2: f64,
+    /// Level-floor hold (not in the paper): during a stance within `level_threshold_m` of the height of the
+    /// floor the foot stands on, each ZUPT also measures the height as that floor's. A footstep further away (a
+    /// stair) sets the new floor. Turn it off on ramps.
+    pub level_enabled: bool,
+    /// The level-floor hold applies when the stance height differs from the floor height by at most this, m;
+    /// a footstep further away sets the new floor height. A stair's riser (0.15-0.2 m) is above it.
+    pub level_threshold_m: f64,
+    /// Level-floor hold measurement noise, variance of one update standing for one stance sample, m^2
+    /// (scaled like the ZUPT's R, see `zupt_max_rate_hz`).
+    pub level_height_var_m2: f64,
+    /// Initial roll and pitch uncertainty, 1-sigma, deg.
+    pub init_tilt_std_deg: f64,
+    /// Initial yaw uncertainty, 1-sigma, deg (heading is defined by the start, so small).
+    pub init_yaw_std_deg: f64,
+    /// Initial gyro bias uncertainty, 1-sigma, deg/s. Tight by default: on the real walks in `../shared/data`
+    /// looser bias priors let stance-phase motion leak into the bias and the heading drifts (docs/ALGORITHMS.md).
+    pub init_gyro_bias_std_dps: f64,
+    /// Initial accelerometer bias uncertainty, 1-sigma, m/s^2.
+    pub init_accel_bias_std_mps2: f64,
+    /// Initial velocity uncertainty, 1-sigma, m/s.
+    pub init_velocity_std_mps: f64,
+    /// Time at the start averaged for the initial attitude (from gravity) and gyro bias, s.
+    pub init_duration_s: f64,
+    /// Take the initial gyro bias from the rest at the start: the mean angular rate of the initial window, when
+    /// that window is still (see `init_still_gyro_std_dps`).
+    pub init_gyro_bias_from_rest: bool,
+    /// The initial window is still, for `init_gyro_bias_from_rest`, when each gyro axis scatters by at most this,
+    /// 1-sigma, deg/s. A start that sways or shifts is not a bias measurement. Set it just above the gyro's
+    /// noise at rest (a MEMS gyro like the ITG-3200 scatters by about 0.3 deg/s per sample).
+    pub init_still_gyro_std_dps: f64,
+    /// The initial window is at rest (its mean specific force is gravity, and it sets the initial attitude) when
+    /// |ω| stays under this, deg/s (the paper's 20 °/s stance rule, §2.3).
+    pub init_rest_gyro_max_dps: f64,
+    /// ... and its mean |a| is within this fraction of g (0.05 = 5 %).
+    pub init_rest_accel_tolerance: f64,
+    /// ZARU, the zero angular rate update (not in the paper; off by default): in stance the gyro reads its bias
+    /// ([`crate::estimator::aiding::zaru`]).
+    pub zaru_enabled: bool,
+    /// ZARU measurement noise, variance per axis of one stance sample's rate, (rad/s)^2 (scaled like the
+    /// ZUPT's R, see `zupt_max_rate_hz`); it includes the foot's own roll in stance, so well above the
+    /// gyro's white noise. 1e-4 = (0.57 deg/s)^2.
+    pub zaru_rate_var_rad2ps2: f64,
+    /// Samples without a measurement whose transitions are multiplied before P is propagated once
+    /// (1 = propagate at every sample). Not in the paper: a speed setting, see `ErrorStateEkf::predict`.
+    pub covariance_window_samples: usize,
+    /// Highest rate of ZUPT updates, Hz. At higher sample rates every n-th stance sample carries the ZUPT, with
+    /// R / n, which is what n per-sample ZUPTs of a still foot amount to; 0 = a ZUPT at every stance sample, as
+    /// in the paper. Not in the paper: a speed setting (docs/ALGORITHMS.md).
+    pub zupt_max_rate_hz: f64,
+    /// Gaps in the data up to this are bridged, one step per lost sample interval with the samples interpolated
+    /// between the ones either side; longer steps are capped to it, s.
+    pub max_dt_s: f64,
+    /// Local gravity magnitude, m/s^2.
+    pub gravity_mps2: f64,
+}
+
+impl Default for EkfSettings {
+    fn default() -> Self {
+        Self {
+            gyro_noise_std_radps: 8.15e-4,
+            accel_noise_std_mps2: 0.0381,
+            accel_scale_error_std: 0.00265,
+            gyro_scale_error_std: 0.01,
+            gyro_bias_walk_std: 1.0e-6,
+            accel_bias_walk_std: 1.0e-6,
+            zupt_velocity_var_m2ps2: 0.01,
+            hdr_threshold_deg: 5.0,
+            hdr_yaw_var_rad2: 0.01,
+            hdr_enabled: true,
+            hde_enabled: false,
+            hde_spacing_deg: 90.0,
+            hde_base_deg: None,
+            hde_learn_strides: 5,
+            hde_threshold_deg: 10.0,
+            hde_straight_deg: 5.0,
+            hde_min_stride_m: 0.3,
+            hde_yaw_var_rad2: 4e-4,
+            level_enabled: true,
+            level_threshold_m: 0.1,
+            level_height_var_m2: 1e-4,
+            init_tilt_std_deg: 1.0,
+            init_yaw_std_deg: 0.1,
+            init_gyro_bias_std_dps: 0.001,
+            init_accel_bias_std_mps2: 0.001,
+            init_velocity_std_mps: 0.01,
+            init_duration_s: 0.5,
+            init_gyro_bias_from_rest: false,
+            init_still_gyro_std_dps: 0.15,
+            init_rest_gyro_max_dps: 20.0,
+            init_rest_accel_tolerance: 0.05,
+            zaru_enabled: false,
+            zaru_rate_var_rad2ps2: 1e-4,
+            covariance_window_samples: 16,
+            zupt_max_rate_hz: 12.5,
+            max_dt_s: 0.1,
+            gravity_mps2: 9.80665,
+        }
+    }
+}
+
+impl EkfSettings {
+    /// Check every number, naming the setting that is wrong.
+    pub fn validate(&self) -> crate::Result<()> {
+        let positive = [
+            ("ekf.gyro_noise_std_radps", self.gyro_noise_std_radps),
+            ("ekf.accel_noise_std_mps2", self.accel_noise_std_mps2),
+            ("ekf.zupt_velocity_var_m2ps2", self.zupt_velocity_var_m2ps2),
+            ("ekf.hdr_yaw_var_rad2", self.hdr_yaw_var_rad2),
+            ("ekf.level_height_var_m2", self.level_height_var_m2),
+            ("ekf.init_tilt_std_deg", self.init_tilt_std_deg),
+            ("ekf.init_yaw_std_deg", self.init_yaw_std_deg),
+            ("ekf.init_gyro_bias_std_dps", self.init_gyro_bias_std_dps),
+            (
+                "ekf.init_accel_bias_std_mps2",
+                self.init_accel_bias_std_mps2,
+            ),
+            ("ekf.init_velocity_std_mps", self.init_velocity_std_mps),
+            ("ekf.max_dt_s", self.max_dt_s),
+            ("ekf.init_still_gyro_std_dps", self.init_still_gyro_std_dps),
+            ("ekf.gravity_mps2", self.gravity_mps2),
+            ("ekf.init_rest_gyro_max_dps", self.init_rest_gyro_max_dps),
+            (
+                "ekf.init_rest_accel_tolerance",
+                self.init_rest_accel_tolerance,
+            ),
+            ("ekf.zaru_rate_var_rad2ps2", self.zaru_rate_var_rad2ps2),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(setting(name, format!("must be a positive number, got {v}")));
+            }
+        }
+        let non_negative = [
+            ("ekf.accel_scale_error_std", self.accel_scale_error_std),
+            ("ekf.gyro_scale_error_std", self.gyro_scale_error_std),
+            ("ekf.gyro_bias_walk_std", self.gyro_bias_walk_std),
+            ("ekf.accel_bias_walk_std", self.accel_bias_walk_std),
+            ("ekf.hdr_threshold_deg", self.hdr_threshold_deg),
+            ("ekf.level_threshold_m", self.level_threshold_m),
+            ("ekf.zupt_max_rate_hz", self.zupt_max_rate_hz),
+            ("ekf.init_duration_s", self.init_duration_s),
+        ];
+        for (name, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(setting(name, format!("must be zero or positive, got {v}")));
+            }
+        }
+        validate_hde(self)
+    }
+}
+
+/// Check the HDE settings (`ekf.hde_*`), naming the one that is wrong.
+fn validate_hde(s: &EkfSettings) -> crate::Result<()> {
+    for (name, v) in [
+        ("ekf.hde_spacing_deg", s.hde_spacing_deg),
+        ("ekf.hde_threshold_deg", s.hde_threshold_deg),
+        ("ekf.hde_straight_deg", s.hde_straight_deg),
+        ("ekf.hde_min_stride_m", s.hde_min_stride_m),
+        ("ekf.hde_yaw_var_rad2", s.hde_yaw_var_rad2),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(setting(name, format!("must be a positive number, got {v}")));
+        }
+    }
+    if s.hde_spacing_deg > 360.0 {
+        return Err(setting(
+            "ekf.hde_spacing_deg",
+            format!("must be at most 360, got {}", s.hde_spacing_deg),
+        ));
+    }
+    if s.hde_threshold_deg >= s.hde_spacing_deg / 2.0 {
+        return Err(setting(
+            "ekf.hde_threshold_deg",
+            format!(
+                "must be below half of hde_spacing_deg ({}), got {}",
+                s.hde_spacing_deg / 2.0,
+                s.hde_threshold_deg
+            ),
+        ));
+    }
+    if s.hde_learn_strides == 0 {
+        return Err(setting("ekf.hde_learn_strides", "must be at least 1"));
+    }
+    if s.hde_base_deg.is_some_and(|b| !b.is_finite()) {
+        return Err(setting("ekf.hde_base_deg", "must be a number or null"));
+    }
+    Ok(())
+}

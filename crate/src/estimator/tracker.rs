@@ -1,0 +1,571 @@
+//! The tracker: the state machine that runs the IMU pipeline sample by sample (§2.2–2.4). It feeds the stance
+//! detector, integrates the strapdown INS, predicts the EKF, and schedules the aiding measurements
+//! ([`crate::estimator::aiding`]): ZUPT, ZARU and the level hold in stance, HDR and HDE when a stance closes,
+//! ranges when pulses arrive. Push samples, drain samples and steps as they become final.
+use crate::error::{setting, Error, Result};
+use crate::estimator::aiding::hde::DominantDirections;
+use crate::estimator::aiding::range::PulseAiding;
+use crate::estimator::aiding::{hde, hdr, level, zaru, zupt};
+use crate::estimator::ins::ekf::UpdateReport;
+use crate::estimator::ins::state::POS;
+use crate::estimator::ins::strapdown::attitude_from_gravity;
+use crate::estimator::ins::{ErrorStateEkf, NavState};
+use crate::estimator::settings::TrackerSettings;
+use crate::estimator::stance::{DetectorInput, StanceDecision, StanceDetector};
+use crate::estimator::trajectory::{Diagnostics, Step, TrackSample, Trajectory};
+use crate::math::wrap_angle;
+use crate::recording::UltrasoundFrame;
+use nalgebra::Vector3;
+use std::collections::VecDeque;
+
+#[derive(Debug, Clone, Copy)]
+struct Input {
+    time_s: f64,
+    detector: DetectorInput,
+}
+
+#[derive(Debug, Clone)]
+struct Filter {
+    nav: NavState,
+    ekf: ErrorStateEkf,
+}
+
+/// Streaming tracker: push samples in time order, drain samples and steps as they become final.
+#[derive(Debug, Clone)]
+pub struct Tracker {
+    settings: TrackerSettings,
+    detector: StanceDetector,
+    init_samples: usize,
+    pending: VecDeque<Input>,
+    /// Index of `pending[0]`.
+    pending_start: usize,
+    pushed: usize,
+    last_time_s: Option<f64>,
+    filter: Option<Filter>,
+    /// The previous sample integrated (bridging a gap interpolates from it).
+    prev: Option<Input>,
+    /// Nominal sample interval, s.
+    sample_period_s: f64,
+    stance_first: Option<usize>,
+    stance_times_s: Vec<f64>,
+    /// Every n-th stance sample carries the ZUPT (`ekf.zupt_max_rate_hz`).
+    zupt_every: usize,
+    /// Stance samples since the last ZUPT.
+    zupt_pending: usize,
+    last_step: Option<Step>,
+    /// HDE's dominant directions and the previous stride (`ekf.hde_*`).
+    grid: DominantDirections,
+    /// The floor the foot stands on, for the level-floor hold.
+    floor: level::Floor,
+    /// Sum of the measured angular rate over the stance samples since the last stance update, rad/s (ZARU).
+    stance_gyro_sum_radps: Vector3<f64>,
+    out_samples: Vec<TrackSample>,
+    out_steps: Vec<Step>,
+    diagnostics: Diagnostics,
+    nis_sum: f64,
+    finished: bool,
+    /// Inter-foot range updates and the pulses waiting for their sample time.
+    ranging: Option<(Box<dyn PulseAiding>, VecDeque<UltrasoundFrame>)>,
+}
+
+impl Tracker {
+    /// A tracker for samples at about `sample_rate_hz`.
+    pub fn new(settings: &TrackerSettings, sample_rate_hz: f64) -> Result<Self> {
+        settings.validate()?;
+        let detector = StanceDetector::new(&settings.stance, sample_rate_hz)?;
+        Ok(Self {
+            settings: settings.clone(),
+            detector,
+            init_samples: ((settings.ekf.init_duration_s * sample_rate_hz).round() as usize).max(1),
+            pending: VecDeque::new(),
+            pending_start: 0,
+            pushed: 0,
+            last_time_s: None,
+            filter: None,
+            prev: None,
+            sample_period_s: 1.0 / sample_rate_hz,
+            stance_first: None,
+            stance_times_s: Vec::new(),
+            zupt_every: if settings.ekf.zupt_max_rate_hz > 0.0 {
+                ((sample_rate_hz / settings.ekf.zupt_max_rate_hz).floor() as usize).max(1)
+            } else {
+                1
+            },
+            zupt_pending: 0,
+            last_step: None,
+            grid: DominantDirections::new(&settings.ekf),
+            floor: level::Floor::default(),
+            stance_gyro_sum_radps: Vector3::zeros(),
+            out_samples: Vec::new(),
+            out_steps: Vec::new(),
+            diagnostics: Diagnostics::default(),
+            nis_sum: 0.0,
+            finished: false,
+            ranging: None,
+        })
+    }
+
+    /// Also apply `aiding`'s measurements (the inter-foot ranges of the IMU/US system); pulses come in by
+    /// [`Tracker::push_ultrasound`].
+    pub fn with_pulse_aiding(mut self, aiding: Box<dyn PulseAiding>) -> Self {
+        self.ranging = Some((aiding, VecDeque::new()));
+        self
+    }
+
+    /// Add one ultrasound pulse (times must not decrease). It is applied when the filter reaches its time.
+    /// Without [`Tracker::with_pulse_aiding`] it is ignored.
+    pub fn push_ultrasound(&mut self, frame: &UltrasoundFrame) -> Result<()> {
+        let Some((_, queue)) = self.ranging.as_mut() else {
+            return Ok(());
+        };
+        if !frame.time_s.is_finite() {
+            return Err(setting("ultrasound.time_s", "not a finite time"));
+        }
+        if let Some(last) = queue.back() {
+            if frame.time_s < last.time_s {
+                return Err(setting(
+                    "ultrasound.time_s",
+                    format!(
+                        "pulse at {} s is before the previous one at {} s",
+                        frame.time_s, last.time_s
+                    ),
+                ));
+            }
+        }
+        queue.push_back(frame.clone());
+        Ok(())
+    }
+
+    /// Add one calibrated sample. Times must increase; every value must be finite.
+    pub fn push(
+        &mut self,
+        time_s: f64,
+        accel_in_body_mps2: [f64; 3],
+        gyro_in_body_radps: [f64; 3],
+        toe_heel_m: Option<[f64; 2]>,
+    ) -> Result<()> {
+        let index = self.pushed;
+        if self.finished {
+            return Err(setting("tracker", "push after finish"));
+        }
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !(time_s.is_finite()
+            && finite(&accel_in_body_mps2)
+            && finite(&gyro_in_body_radps)
+            && toe_heel_m.is_none_or(|p| finite(&p)))
+        {
+            return Err(Error::Setting {
+                name: format!("samples[{index}]"),
+                message: "sample has a NaN or infinite value".into(),
+            });
+        }
+        if let Some(prev) = self.last_time_s {
+            if time_s <= prev {
+                return Err(Error::Setting {
+                    name: format!("samples[{index}].time_s"),
+                    message: format!("time {time_s} s does not increase (previous {prev} s)"),
+                });
+            }
+        }
+        self.last_time_s = Some(time_s);
+        self.pushed += 1;
+        let detector = DetectorInput {
+            accel_in_body_mps2,
+            gyro_in_body_radps,
+            toe_heel_m,
+        };
+        self.detector.push(&detector);
+        self.pending.push_back(Input { time_s, detector });
+        self.advance(false);
+        Ok(())
+    }
+
+    /// End of data: decide and process what is still buffered.
+    pub fn finish(&mut self) {
+        if self.finished {
+            return;
+        }
+        self.finished = true;
+        self.detector.finish();
+        self.advance(true);
+        if self.stance_first.is_some() {
+            if let Some(last) = self.pending_start.checked_sub(1) {
+                self.end_stance(last);
+            }
+        }
+        if let Some(f) = self.filter.as_mut() {
+            let d = &mut self.diagnostics;
+            d.final_position_std_m = f.ekf.std_of(POS);
+            d.final_gyro_bias_radps = f.nav.gyro_bias_radps.into();
+            d.final_accel_bias_mps2 = f.nav.accel_bias_mps2.into();
+        }
+    }
+
+    /// Samples finalised and not yet drained.
+    pub fn ready_samples(&self) -> usize {
+        self.out_samples.len()
+    }
+
+    /// Append the samples finalised since the last call to `out`, keeping the buffer for the next ones.
+    pub fn drain_samples_into(&mut self, out: &mut Trajectory) {
+        out.extend(&self.out_samples);
+        self.out_samples.clear();
+    }
+
+    /// Take the samples finalised since the last call.
+    pub fn drain_samples(&mut self) -> Vec<TrackSample> {
+        std::mem::take(&mut self.out_samples)
+    }
+
+    /// Take the steps finalised since the last call.
+    pub fn drain_steps(&mut self) -> Vec<Step> {
+        std::mem::take(&mut self.out_steps)
+    }
+
+    /// Counters so far.
+    pub fn diagnostics(&self) -> Diagnostics {
+        let mut d = self.diagnostics.clone();
+        d.zupt_mean_nis = if d.zupt_updates > 0 {
+            self.nis_sum / d.zupt_updates as f64
+        } else {
+            0.0
+        };
+        d.range_aiding = self.ranging.as_ref().map(|(a, _)| a.diagnostics());
+        d
+    }
+
+    fn advance(&mut self, at_end: bool) {
+        if self.filter.is_none() {
+            if self.pending.len() < self.init_samples && !at_end {
+                return;
+            }
+            self.initialise();
+        }
+        // Decisions wait in the detector until the filter is initialised.
+        while let Some(decision) = self.detector.pop() {
+            let Some(input) = self.pending.pop_front() else {
+                break;
+            };
+            let index = self.pending_start;
+            self.pending_start += 1;
+            debug_assert_eq!(decision.index, index);
+            self.process(index, &input, decision);
+        }
+    }
+
+    fn initialise(&mut self) {
+        let n = self.pending.len().min(self.init_samples).max(1);
+        let mut accel = Vector3::zeros();
+        let mut gyro = Vector3::zeros();
+        let mut gyro_max = 0.0f64;
+        for s in self.pending.iter().take(n) {
+            accel += Vector3::from(s.detector.accel_in_body_mps2);
+            let w = Vector3::from(s.detector.gyro_in_body_radps);
+            gyro += w;
+            gyro_max = gyro_max.max(w.norm());
+        }
+        accel /= n as f64;
+        gyro /= n as f64;
+        // Scatter of ω about its mean, per axis, rad/s.
+        let mut scatter = Vector3::<f64>::zeros();
+        for s in self.pending.iter().take(n) {
+            let d = Vector3::from(s.detector.gyro_in_body_radps) - gyro;
+            scatter += d.component_mul(&d);
+        }
+        let scatter_radps = (scatter / n as f64).map(f64::sqrt).max();
+        let ekf = &self.settings.ekf;
+        let g = ekf.gravity_mps2;
+        // At rest: |ω| stays under `ekf.init_rest_gyro_max_dps` (the paper's 20 °/s) and the mean |a| is within
+        // `ekf.init_rest_accel_tolerance` (5 %) of g.
+        let at_rest = gyro_max < ekf.init_rest_gyro_max_dps.to_radians()
+            && (accel.norm() - g).abs() < ekf.init_rest_accel_tolerance * g;
+        // Still enough that the mean ω is the gyro's bias: ω scatters no more than a still gyro's noise.
+        let still = at_rest && scatter_radps <= ekf.init_still_gyro_std_dps.to_radians();
+        self.diagnostics.init_at_rest = at_rest;
+        self.diagnostics.init_gyro_scatter_radps = scatter_radps;
+        let from_rest = still && ekf.init_gyro_bias_from_rest;
+        self.diagnostics.init_gyro_bias_from_rest = from_rest;
+        let bias = if from_rest { gyro } else { Vector3::zeros() };
+        let nav = NavState::at_rest(attitude_from_gravity(&accel), bias);
+        self.filter = Some(Filter {
+            nav,
+            ekf: ErrorStateEkf::new(&self.settings.ekf),
+        });
+    }
+
+    fn process(&mut self, index: usize, input: &Input, decision: StanceDecision) {
+        if self.stance_first.is_some() && !decision.stance {
+            self.end_stance(index - 1);
+        }
+        let ekf_settings = &self.settings.ekf;
+        let Some(f) = self.filter.as_mut() else {
+            return;
+        };
+        if let Some(prev) = self.prev {
+            let mut dt = input.time_s - prev.time_s;
+            // A gap of n sample intervals (samples lost on the link) is bridged in n steps, the missing
+            // samples interpolated linearly between the ones either side; one sample for the whole gap would
+            // turn the foot at one rate through it. Longer than `max_dt_s`, the step is capped instead.
+            let n = if dt > ekf_settings.max_dt_s {
+                dt = ekf_settings.max_dt_s;
+                self.diagnostics.capped_steps += 1;
+                1
+            } else {
+                ((dt / self.sample_period_s).round() as usize).clamp(1, 64)
+            };
+            if n > 1 {
+                self.diagnostics.bridged_gaps += 1;
+            }
+            let (a0, g0) = (
+                Vector3::from(prev.detector.accel_in_body_mps2),
+                Vector3::from(prev.detector.gyro_in_body_radps),
+            );
+            let (a1, g1) = (
+                Vector3::from(input.detector.accel_in_body_mps2),
+                Vector3::from(input.detector.gyro_in_body_radps),
+            );
+            for j in 1..=n {
+                // The last step takes this sample as it is.
+                let (accel, gyro) = if j == n {
+                    (a1, g1)
+                } else {
+                    let u = j as f64 / n as f64;
+                    (a0.lerp(&a1, u), g0.lerp(&g1, u))
+                };
+                let lin = f
+                    .nav
+                    .propagate(&accel, &gyro, dt / n as f64, ekf_settings.gravity_mps2);
+                f.ekf.predict(&lin);
+            }
+        }
+        self.prev = Some(*input);
+        if decision.stance {
+            self.zupt_pending += 1;
+            self.stance_gyro_sum_radps += Vector3::from(input.detector.gyro_in_body_radps);
+            if self.zupt_pending >= self.zupt_every {
+                let report = stance_update(
+                    f,
+                    self.zupt_pending,
+                    &self.stance_gyro_sum_radps,
+                    self.floor,
+                );
+                self.zupt_pending = 0;
+                self.stance_gyro_sum_radps = Vector3::zeros();
+                self.nis_sum += report.nis;
+                self.diagnostics.zupt_updates += 1;
+            }
+            self.diagnostics.stance_samples += 1;
+            if self.stance_first.is_none() {
+                self.stance_first = Some(index);
+            }
+            self.stance_times_s.push(input.time_s);
+        }
+        if let Some((aiding, queue)) = self.ranging.as_mut() {
+            while queue.front().is_some_and(|p| p.time_s <= input.time_s) {
+                let pulse = queue.pop_front().expect("checked");
+                aiding.pulse(&pulse, &mut f.nav, &mut f.ekf);
+            }
+        }
+        self.diagnostics.samples += 1;
+        self.out_samples.push(TrackSample {
+            index,
+            time_s: input.time_s,
+            pos_in_nav_m: f.nav.pos_in_nav_m.into(),
+            vel_in_nav_mps: f.nav.vel_in_nav_mps.into(),
+            nav_from_body_wxyz: {
+                let q = f.nav.nav_from_body.quaternion();
+                [q.w, q.i, q.j, q.k]
+            },
+            stance: decision,
+        });
+    }
+
+    /// Close a stance phase that ended at sample `last`: HDR, then the step event.
+    fn end_stance(&mut self, last: usize) {
+        let Some(first) = self.stance_first.take() else {
+            return;
+        };
+        let Some(mut f) = self.filter.take() else {
+            return;
+        };
+        let closed = self.close_stance(&mut f, first, last);
+        self.filter = Some(f);
+        self.zupt_pending = 0;
+        self.stance_gyro_sum_radps = Vector3::zeros();
+        if let Some(nis) = closed.zupt_nis {
+            self.nis_sum += nis;
+            self.diagnostics.zupt_updates += 1;
+        }
+        self.diagnostics.hdr_updates += usize::from(closed.step.hdr_applied);
+        self.diagnostics.hde_updates += usize::from(closed.hde_applied);
+        self.stance_times_s.clear();
+        let step = closed.step;
+        self.floor
+            .footstep(&self.settings.ekf, step.pos_in_nav_m[2]);
+        let (direction, length) = closed.stride;
+        self.grid.observe(&self.settings.ekf, direction, length);
+        self.last_step = Some(step);
+        self.out_steps.push(step);
+        if let (Some((aiding, _)), Some(t)) = (self.ranging.as_mut(), self.prev.map(|p| p.time_s)) {
+            aiding.stance_ended(t, step.pos_in_nav_m[2], step.heading_rad);
+        }
+    }
+
+    /// The step the current stance gives if the swing that has just begun lasts: a tentative step, for a live
+    /// display that cannot wait out the detector's `stance.min_swing_s` hold (the hold rejects flicker, a
+    /// swing that short inside a stance). `None` unless a stance has ended provisionally. If the swing lasts,
+    /// the step drained later is identical to this one; if it was flicker, the stance goes on and this step is
+    /// withdrawn (the next call gives `None`, or a later step). Costs one copy of the filter state.
+    pub fn tentative_step(&self) -> Option<Step> {
+        let first = self.stance_first?;
+        if !self.detector.stance_end_held() {
+            return None;
+        }
+        let mut f = self.filter.clone()?;
+        // The held swing starts at the first sample not yet processed.
+        let last = self.pending_start.checked_sub(1)?;
+        Some(self.close_stance(&mut f, first, last).step)
+    }
+
+    /// Close the stance of samples `first..=last` on filter `f` (the tracker's own, or a copy): the ZUPT and
+    /// level-floor hold still due for the stance samples since the last ones, HDR (Eq. 7) against the previous
+    /// step, HDE when enabled, then the step event at mid-stance.
+    fn close_stance(&self, f: &mut Filter, first: usize, last: usize) -> ClosedStance {
+        let zupt_nis = (self.zupt_pending > 0).then(|| {
+            stance_update(
+                f,
+                self.zupt_pending,
+                &self.stance_gyro_sum_radps,
+                self.floor,
+            )
+            .nis
+        });
+        let previous = self.last_step.as_ref();
+        let hdr_applied =
+            previous.is_some_and(|p| hdr::hdr(&mut f.ekf, &mut f.nav, p.heading_rad).is_some());
+        // The stride from the previous footstep, before HDE turns the heading for the strides to come.
+        let stride = previous.map_or((0.0, 0.0), |p| {
+            let d = [
+                f.nav.pos_in_nav_m.x - p.pos_in_nav_m[0],
+                f.nav.pos_in_nav_m.y - p.pos_in_nav_m[1],
+            ];
+            (d[1].atan2(d[0]), d[0].hypot(d[1]))
+        });
+        // No previous footstep: a zero stride, which HDE never takes.
+        let hde_applied = self
+            .grid
+            .deviation(&self.settings.ekf, stride.0, stride.1)
+            .map(|error| hde::hde(&mut f.ekf, &mut f.nav, error))
+            .is_some();
+        let pos = f.nav.pos_in_nav_m;
+        let heading = f.nav.yaw_rad();
+        let (length_m, heading_change_rad, number) = match previous {
+            Some(p) => (
+                ((pos.x - p.pos_in_nav_m[0]).powi(2) + (pos.y - p.pos_in_nav_m[1]).powi(2)).sqrt(),
+                wrap_angle(heading - p.heading_rad),
+                p.number + 1,
+            ),
+            None => ((pos.x.powi(2) + pos.y.powi(2)).sqrt(), 0.0, 0),
+        };
+        let mid = (first + last) / 2;
+        let time_s = self
+            .stance_times_s
+            .get(mid - first)
+            .copied()
+            .unwrap_or(self.prev.map_or(0.0, |p| p.time_s));
+        ClosedStance {
+            step: Step {
+                number,
+                index: mid,
+                stance_first: first,
+                stance_last: last,
+                time_s,
+                pos_in_nav_m: pos.into(),
+                heading_rad: heading,
+                length_m,
+                heading_change_rad,
+                hdr_applied,
+            },
+            zupt_nis,
+            hde_applied,
+            stride,
+        }
+    }
+}
+
+/// The measurements of `samples` still stance samples: the ZUPT, then the level-floor hold against the height of
+/// the floor the walk is on. Returns the ZUPT's report.
+fn stance_update(
+    f: &mut Filter,
+    samples: usize,
+    gyro_sum_radps: &Vector3<f64>,
+    floor: level::Floor,
+) -> UpdateReport {
+    let report = zupt::zupt(&mut f.ekf, &mut f.nav, samples);
+    if f.ekf.settings().zaru_enabled {
+        let mean_gyro_radps = gyro_sum_radps / samples.max(1) as f64;
+        let _ = zaru::zaru(&mut f.ekf, &mut f.nav, &mean_gyro_radps, samples);
+    }
+    let _ = level::level_hold(&mut f.ekf, &mut f.nav, floor.height_m, samples);
+    report
+}
+
+/// What closing a stance did.
+struct ClosedStance {
+    step: Step,
+    /// NIS of the stance's last ZUPT, if one was still due.
+    zupt_nis: Option<f64>,
+    /// Whether HDE turned the heading.
+    hde_applied: bool,
+    /// The stride from the previous footstep: direction, rad, and length, m.
+    stride: (f64, f64),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibration::ImuSamples;
+    use crate::estimator::batch::track;
+
+    #[test]
+    fn the_gyro_bias_is_taken_from_a_still_start_only() {
+        // Two seconds standing with a gyro bias of (0.2, -0.1, 0.3) deg/s and a small alternating noise; then
+        // the same with a sway of 0.5 deg/s about z, which is motion, not bias.
+        let bias = [0.2f64, -0.1, 0.3].map(f64::to_radians);
+        let walk = |sway_dps: f64| {
+            let n = 400;
+            let mut s = ImuSamples {
+                time_s: (0..n).map(|i| i as f64 * 0.005).collect(),
+                accel_in_body_mps2: vec![[0.0, 0.0, 9.80665]; n],
+                gyro_in_body_radps: Vec::with_capacity(n),
+            };
+            for i in 0..n {
+                let noise = if i % 2 == 0 { 5e-4 } else { -5e-4 };
+                let sway = sway_dps.to_radians() * (i as f64 * 0.005 * 3.0).sin();
+                s.gyro_in_body_radps
+                    .push([bias[0] + noise, bias[1] - noise, bias[2] + sway]);
+            }
+            s
+        };
+        let mut settings = TrackerSettings::default();
+        settings.ekf.init_gyro_bias_from_rest = true;
+        let still = track(&walk(0.0), None, &settings).unwrap();
+        let d = &still.diagnostics;
+        assert!(d.init_at_rest && d.init_gyro_bias_from_rest, "{d:?}");
+        assert!((d.init_gyro_scatter_radps - 5e-4).abs() < 1e-9, "{d:?}");
+        for (got, want) in d.final_gyro_bias_radps.iter().zip(bias) {
+            assert!((got - want).abs() < 2e-5, "{d:?}");
+        }
+        // The sway scatters by more than the 0.15 deg/s gate: at rest, but not still; no bias taken.
+        let swaying = track(&walk(0.5), None, &settings).unwrap();
+        let d = &swaying.diagnostics;
+        assert!(d.init_at_rest && !d.init_gyro_bias_from_rest, "{d:?}");
+        assert!(
+            d.final_gyro_bias_radps.iter().all(|b| b.abs() < 1e-4),
+            "{d:?}"
+        );
+        // Off (the default): never.
+        let off = track(&walk(0.0), None, &TrackerSettings::default()).unwrap();
+        assert!(!off.diagnostics.init_gyro_bias_from_rest);
+    }
+}

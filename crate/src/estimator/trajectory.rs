@@ -1,0 +1,424 @@
+//! The tracker's output: per-sample states, footsteps, diagnostics, and the post-processing the systems above
+//! apply to a whole walk (moving its steps, removing swing drift, changing frame). A leaf: it uses only the
+//! types it holds.
+use crate::estimator::aiding::range::RangeAidingDiagnostics;
+use crate::estimator::stance::StanceDecision;
+use crate::math::wrap_angle;
+use nalgebra::Vector3;
+use serde::Serialize;
+
+/// One footstep: a stance phase of the tracked foot. Consumed by the ultrasound and particle-filter stages.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Step {
+    /// Step number, 0 = the stance at the start.
+    pub number: usize,
+    /// Sample index of mid-stance.
+    pub index: usize,
+    /// First and last stance sample.
+    pub stance_first: usize,
+    /// Last stance sample.
+    pub stance_last: usize,
+    /// Time of mid-stance, s.
+    pub time_s: f64,
+    /// Foot position at the end of stance, m, nav frame.
+    pub pos_in_nav_m: [f64; 3],
+    /// Heading (yaw) at the end of stance, rad.
+    pub heading_rad: f64,
+    /// Horizontal distance from the previous step, m.
+    pub length_m: f64,
+    /// Heading change from the previous step, rad.
+    pub heading_change_rad: f64,
+    /// Whether HDR corrected the heading at this step.
+    pub hdr_applied: bool,
+}
+
+/// One output sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackSample {
+    /// Sample index.
+    pub index: usize,
+    /// Time, s.
+    pub time_s: f64,
+    /// Position, m, nav frame.
+    pub pos_in_nav_m: [f64; 3],
+    /// Velocity, m/s, nav frame.
+    pub vel_in_nav_mps: [f64; 3],
+    /// Attitude `nav_from_body` as a unit quaternion (w, x, y, z).
+    pub nav_from_body_wxyz: [f64; 4],
+    /// Stance decision and detector statistic.
+    pub stance: StanceDecision,
+}
+
+/// Counters and final uncertainties.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Diagnostics {
+    /// Samples processed.
+    pub samples: usize,
+    /// Samples in stance.
+    pub stance_samples: usize,
+    /// ZUPT updates applied.
+    pub zupt_updates: usize,
+    /// HDR updates applied.
+    pub hdr_updates: usize,
+    /// HDE updates applied (`ekf.hde_*`).
+    pub hde_updates: usize,
+    /// Integration steps capped at `ekf.max_dt_s`.
+    pub capped_steps: usize,
+    /// Gaps of two or more sample intervals bridged by interpolated steps.
+    pub bridged_gaps: usize,
+    /// Whether the initial window was at rest (the initial attitude and gyro bias assume it).
+    pub init_at_rest: bool,
+    /// Largest per-axis scatter (1-sigma) of the angular rate in the initial window, rad/s.
+    pub init_gyro_scatter_radps: f64,
+    /// Whether the initial gyro bias was taken from the initial window (`ekf.init_gyro_bias_from_rest`, and the
+    /// window still to within `ekf.init_still_gyro_std_dps`).
+    pub init_gyro_bias_from_rest: bool,
+    /// Mean normalised innovation squared of the ZUPTs (about 3 when R fits).
+    pub zupt_mean_nis: f64,
+    /// Final position 1-sigma, m, nav x/y/z.
+    pub final_position_std_m: [f64; 3],
+    /// Final gyro bias estimate, rad/s.
+    pub final_gyro_bias_radps: [f64; 3],
+    /// Final accelerometer bias estimate, m/s^2.
+    pub final_accel_bias_mps2: [f64; 3],
+    /// Inter-foot range updates, when the tracker ran with them ([`crate::estimator::aiding::range::PulseAiding`]).
+    pub range_aiding: Option<RangeAidingDiagnostics>,
+}
+
+/// Batch output, struct-of-arrays.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trajectory {
+    /// Times, s.
+    pub time_s: Vec<f64>,
+    /// Positions, m, nav frame.
+    pub pos_in_nav_m: Vec<[f64; 3]>,
+    /// Velocities, m/s, nav frame.
+    pub vel_in_nav_mps: Vec<[f64; 3]>,
+    /// Attitude `nav_from_body` per sample, unit quaternion (w, x, y, z); Euler angles from
+    /// [`Trajectory::roll_pitch_yaw_rad`] (computed on demand: three transcendental calls a sample).
+    pub nav_from_body_wxyz: Vec<[f64; 4]>,
+    /// Stance decisions.
+    pub stance: Vec<bool>,
+    /// Detector statistic per sample (see [`StanceDecision::statistic`]).
+    pub stance_statistic: Vec<f64>,
+    /// Detector threshold per sample.
+    pub stance_threshold: Vec<f64>,
+    /// Footsteps.
+    pub steps: Vec<Step>,
+    /// Diagnostics.
+    pub diagnostics: Diagnostics,
+}
+
+impl Trajectory {
+    /// Empty, with room for `n` samples.
+    pub(crate) fn with_capacity(n: usize) -> Self {
+        Self {
+            time_s: Vec::with_capacity(n),
+            pos_in_nav_m: Vec::with_capacity(n),
+            vel_in_nav_mps: Vec::with_capacity(n),
+            nav_from_body_wxyz: Vec::with_capacity(n),
+            stance: Vec::with_capacity(n),
+            stance_statistic: Vec::with_capacity(n),
+            stance_threshold: Vec::with_capacity(n),
+            ..Default::default()
+        }
+    }
+
+    /// Append samples, one column at a time (each `extend` reserves once and runs a tight loop).
+    pub(crate) fn extend(&mut self, samples: &[TrackSample]) {
+        self.time_s.extend(samples.iter().map(|s| s.time_s));
+        self.pos_in_nav_m
+            .extend(samples.iter().map(|s| s.pos_in_nav_m));
+        self.vel_in_nav_mps
+            .extend(samples.iter().map(|s| s.vel_in_nav_mps));
+        self.nav_from_body_wxyz
+            .extend(samples.iter().map(|s| s.nav_from_body_wxyz));
+        self.stance.extend(samples.iter().map(|s| s.stance.stance));
+        self.stance_statistic
+            .extend(samples.iter().map(|s| s.stance.statistic));
+        self.stance_threshold
+            .extend(samples.iter().map(|s| s.stance.threshold));
+    }
+
+    /// A walk of footsteps alone, one still stance sample a footstep, 1 s apart, headings along each step
+    /// (the first along the second step): the input the step-level systems need, for tests and benchmarks.
+    pub fn from_footsteps(xy_m: &[[f64; 2]]) -> Trajectory {
+        let mut t = Trajectory::default();
+        let heading = |k: usize| {
+            let (a, b) = match k {
+                0 => (0, 1.min(xy_m.len() - 1)),
+                _ => (k - 1, k),
+            };
+            (xy_m[b][1] - xy_m[a][1]).atan2(xy_m[b][0] - xy_m[a][0])
+        };
+        for (k, p) in xy_m.iter().enumerate() {
+            let h = heading(k);
+            let (s, c) = (0.5 * h).sin_cos();
+            t.time_s.push(k as f64);
+            t.pos_in_nav_m.push([p[0], p[1], 0.0]);
+            t.vel_in_nav_mps.push([0.0; 3]);
+            t.nav_from_body_wxyz.push([c, 0.0, 0.0, s]);
+            t.stance.push(true);
+            t.stance_statistic.push(0.0);
+            t.stance_threshold.push(0.0);
+            t.steps.push(Step {
+                number: k,
+                index: k,
+                stance_first: k,
+                stance_last: k,
+                time_s: k as f64,
+                pos_in_nav_m: [p[0], p[1], 0.0],
+                heading_rad: h,
+                length_m: if k == 0 {
+                    0.0
+                } else {
+                    (p[0] - xy_m[k - 1][0]).hypot(p[1] - xy_m[k - 1][1])
+                },
+                heading_change_rad: if k < 2 {
+                    0.0
+                } else {
+                    wrap_angle(h - heading(k - 1))
+                },
+                hdr_applied: false,
+            });
+        }
+        t
+    }
+
+    /// The same walk with each stance moved horizontally to `corrected_xy_m[k]` (one per step): every stance
+    /// sample moves by its step's correction, swing samples interpolate between the two stances' corrections,
+    /// and step lengths are recomputed. Used to feed the IMU/US and IUP steps back into the trajectory.
+    pub fn moved_to_steps(&self, corrected_xy_m: &[[f64; 2]]) -> Trajectory {
+        let mut t = self.clone();
+        let steps = &self.steps;
+        if steps.is_empty() || corrected_xy_m.len() != steps.len() {
+            return t;
+        }
+        let offsets: Vec<[f64; 2]> = steps
+            .iter()
+            .zip(corrected_xy_m)
+            .map(|(s, c)| [c[0] - s.pos_in_nav_m[0], c[1] - s.pos_in_nav_m[1]])
+            .collect();
+        for (i, p) in t.pos_in_nav_m.iter_mut().enumerate() {
+            let k = steps.partition_point(|s| s.stance_first <= i);
+            let o = if k == 0 {
+                offsets[0]
+            } else if k == steps.len() || i <= steps[k - 1].stance_last {
+                offsets[k - 1]
+            } else {
+                let (a, b) = (steps[k - 1].stance_last, steps[k].stance_first);
+                let u = (i - a) as f64 / (b - a).max(1) as f64;
+                [
+                    offsets[k - 1][0] * (1.0 - u) + offsets[k][0] * u,
+                    offsets[k - 1][1] * (1.0 - u) + offsets[k][1] * u,
+                ]
+            };
+            p[0] += o[0];
+            p[1] += o[1];
+        }
+        for (k, s) in t.steps.iter_mut().enumerate() {
+            s.pos_in_nav_m[0] = corrected_xy_m[k][0];
+            s.pos_in_nav_m[1] = corrected_xy_m[k][1];
+            if k > 0 {
+                let p = corrected_xy_m[k - 1];
+                s.length_m = (corrected_xy_m[k][0] - p[0]).hypot(corrected_xy_m[k][1] - p[1]);
+            }
+        }
+        t
+    }
+
+    /// The walk with each swing's position drift removed: the foot is taken as still through each stance, so its
+    /// position at the end of the stance holds through it, and the error this shows at landing (what the ZUPTs
+    /// corrected during the stance) is spread over the swing in proportion to time, as a constant velocity error
+    /// left by the previous stance would grow. Attitudes and steps are unchanged. The ultrasound fixes use it to
+    /// place the receivers at pulse times in the swing.
+    pub fn with_swing_drift_removed(&self) -> Trajectory {
+        let mut t = self.clone();
+        for w in self.steps.windows(2) {
+            let (a, b, end) = (w[0].stance_last, w[1].stance_first, w[1].stance_last);
+            if !(a < b && b <= end && end < t.pos_in_nav_m.len()) {
+                continue;
+            }
+            let still = w[1].pos_in_nav_m;
+            let landing = self.pos_in_nav_m[b];
+            let drift = [0, 1, 2].map(|k| still[k] - landing[k]);
+            let (ta, tb) = (self.time_s[a], self.time_s[b]);
+            for i in a + 1..b {
+                let u = if tb > ta {
+                    (self.time_s[i] - ta) / (tb - ta)
+                } else {
+                    0.0
+                };
+                for (p, d) in t.pos_in_nav_m[i].iter_mut().zip(drift) {
+                    *p += d * u;
+                }
+            }
+            for p in &mut t.pos_in_nav_m[b..=end] {
+                *p = still;
+            }
+        }
+        t
+    }
+
+    /// The same walk in another horizontal frame: rotated by `yaw_rad` about the vertical through `pivot_m`,
+    /// then moved so the pivot lands on `to_m`. Positions, velocities, attitudes and step headings turn with it.
+    pub fn transformed(&self, yaw_rad: f64, pivot_m: [f64; 2], to_m: [f64; 2]) -> Trajectory {
+        let mut t = self.clone();
+        let (s, c) = yaw_rad.sin_cos();
+        let rot = |p: &mut [f64; 3], about: [f64; 2], to: [f64; 2]| {
+            let (x, y) = (p[0] - about[0], p[1] - about[1]);
+            p[0] = c * x - s * y + to[0];
+            p[1] = s * x + c * y + to[1];
+        };
+        for p in &mut t.pos_in_nav_m {
+            rot(p, pivot_m, to_m);
+        }
+        for v in &mut t.vel_in_nav_mps {
+            rot(v, [0.0; 2], [0.0; 2]);
+        }
+        let turn = nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw_rad);
+        for q in &mut t.nav_from_body_wxyz {
+            let [w, x, y, z] = *q;
+            let r = turn
+                * nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z));
+            *q = [r.w, r.i, r.j, r.k];
+        }
+        for st in &mut t.steps {
+            rot(&mut st.pos_in_nav_m, pivot_m, to_m);
+            st.heading_rad = wrap_angle(st.heading_rad + yaw_rad);
+        }
+        t
+    }
+
+    /// Horizontal path length along the steps, m.
+    pub fn path_length_m(&self) -> f64 {
+        self.steps.iter().map(|s| s.length_m).sum()
+    }
+
+    /// Roll, pitch, yaw (ZYX Euler angles) of sample `i`, rad.
+    pub fn roll_pitch_yaw_rad(&self, i: usize) -> [f64; 3] {
+        let [w, x, y, z] = self.nav_from_body_wxyz[i];
+        let q = nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z));
+        let (r, p, yaw) = q.euler_angles();
+        [r, p, yaw]
+    }
+
+    /// Footsteps taken: the steps after the stance at the start.
+    pub fn step_count(&self) -> usize {
+        self.steps.len().saturating_sub(1)
+    }
+
+    /// First to last sample, s.
+    pub fn duration_s(&self) -> f64 {
+        match (self.time_s.first(), self.time_s.last()) {
+            (Some(a), Some(b)) => b - a,
+            _ => 0.0,
+        }
+    }
+
+    /// Loop misclosure between the first and last sample, against the step path length.
+    pub fn loop_misclosure(&self) -> Misclosure {
+        let first = self.pos_in_nav_m.first().copied().unwrap_or_default();
+        let last = self.pos_in_nav_m.last().copied().unwrap_or_default();
+        misclosure(first, last, self.path_length_m())
+    }
+}
+
+/// Loop misclosure: how far the end of a walk is from its start.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Misclosure {
+    /// Horizontal misclosure, m.
+    pub horizontal_m: f64,
+    /// 3-D misclosure, m.
+    pub full_m: f64,
+    /// Path length used for the percentages, m.
+    pub path_length_m: f64,
+    /// Horizontal misclosure, % of path length.
+    pub horizontal_percent: f64,
+    /// 3-D misclosure, % of path length.
+    pub full_percent: f64,
+}
+
+/// Loop misclosure between `start` and `end` over a path of `path_length_m`.
+pub fn misclosure(start: [f64; 3], end: [f64; 3], path_length_m: f64) -> Misclosure {
+    let d = [end[0] - start[0], end[1] - start[1], end[2] - start[2]];
+    let horizontal_m = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    let full_m = (horizontal_m * horizontal_m + d[2] * d[2]).sqrt();
+    let pct = |v: f64| {
+        if path_length_m > 0.0 {
+            100.0 * v / path_length_m
+        } else {
+            0.0
+        }
+    };
+    Misclosure {
+        horizontal_m,
+        full_m,
+        path_length_m,
+        horizontal_percent: pct(horizontal_m),
+        full_percent: pct(full_m),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn step(number: usize, first: usize, last: usize, pos: [f64; 3]) -> Step {
+        Step {
+            number,
+            index: (first + last) / 2,
+            stance_first: first,
+            stance_last: last,
+            time_s: 0.0,
+            pos_in_nav_m: pos,
+            heading_rad: 0.0,
+            length_m: 0.0,
+            heading_change_rad: 0.0,
+            hdr_applied: false,
+        }
+    }
+
+    #[test]
+    fn swing_drift_removal_takes_out_a_constant_velocity_error() {
+        // Truth: still at 0 for samples 0..=10, a swing to 1 m at sample 30, still there to sample 40. The
+        // estimate carries a 0.05 m/s error through the swing (0.01 m at landing, 20 samples of 0.01 s), which
+        // the stance's ZUPTs take out by its end.
+        let n = 41;
+        let time_s: Vec<f64> = (0..n).map(|i| i as f64 * 0.01).collect();
+        let truth = |i: usize| -> [f64; 3] {
+            let x = ((i as f64 - 10.0) / 20.0).clamp(0.0, 1.0);
+            [x, 0.0, 0.0]
+        };
+        let pos_in_nav_m: Vec<[f64; 3]> = (0..n)
+            .map(|i| {
+                let mut p = truth(i);
+                let err = 0.05 * (time_s[i] - 0.10).clamp(0.0, 0.20);
+                let fade = if i > 30 { (40 - i) as f64 / 10.0 } else { 1.0 };
+                p[0] += err * fade;
+                p[2] -= err * fade;
+                p
+            })
+            .collect();
+        let t = Trajectory {
+            time_s,
+            nav_from_body_wxyz: vec![[1.0, 0.0, 0.0, 0.0]; n],
+            pos_in_nav_m,
+            steps: vec![step(0, 0, 10, [0.0; 3]), step(1, 30, 40, [1.0, 0.0, 0.0])],
+            ..Default::default()
+        };
+        let fixed = t.with_swing_drift_removed();
+        for i in 0..n {
+            for k in 0..3 {
+                assert!(
+                    (fixed.pos_in_nav_m[i][k] - truth(i)[k]).abs() < 1e-12,
+                    "sample {i} axis {k}: {:?} vs {:?}",
+                    fixed.pos_in_nav_m[i],
+                    truth(i)
+                );
+            }
+        }
+        assert_eq!(fixed.steps, t.steps);
+        assert_eq!(fixed.nav_from_body_wxyz, t.nav_from_body_wxyz);
+    }
+}

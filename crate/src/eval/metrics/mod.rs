@@ -1,0 +1,274 @@
+//! Evaluation metrics (§3): alignment, per-step error, loop misclosure.
+pub mod budget;
+pub mod matching;
+pub mod truth;
+
+pub use crate::estimator::trajectory::{misclosure, Misclosure};
+pub use budget::{error_budget, ErrorBudget};
+pub use matching::{landmark_visits, match_stances, LandmarkVisit};
+
+use serde::Serialize;
+
+/// A 2-D similarity-free alignment: rotate by `rotation_rad` about the origin, then translate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Alignment2d {
+    /// Rotation, rad.
+    pub rotation_rad: f64,
+    /// Translation after the rotation, m.
+    pub translation_m: [f64; 2],
+}
+
+impl Alignment2d {
+    /// The point that `apply` maps to `q`.
+    pub fn invert(&self, q: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.rotation_rad.sin_cos();
+        let (x, y) = (q[0] - self.translation_m[0], q[1] - self.translation_m[1]);
+        [c * x + s * y, -s * x + c * y]
+    }
+
+    /// Apply to a point.
+    pub fn apply(&self, p: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.rotation_rad.sin_cos();
+        [
+            c * p[0] - s * p[1] + self.translation_m[0],
+            s * p[0] + c * p[1] + self.translation_m[1],
+        ]
+    }
+}
+
+/// §3.1: align on the first footstep: the estimate's start goes onto the truth's start, and the direction of the
+/// estimate's first step onto the truth's first step. `first` picks the step that fixes the heading.
+pub fn align_on_first_step(
+    estimate: &[[f64; 2]],
+    truth: &[[f64; 2]],
+    first: usize,
+) -> Option<Alignment2d> {
+    let (e0, t0) = (estimate.first()?, truth.first()?);
+    let (e1, t1) = (estimate.get(first)?, truth.get(first)?);
+    let he = (e1[1] - e0[1]).atan2(e1[0] - e0[0]);
+    let ht = (t1[1] - t0[1]).atan2(t1[0] - t0[0]);
+    Some(rigid_through(e0, t0, ht - he))
+}
+
+fn rigid_through(e0: &[f64; 2], t0: &[f64; 2], rotation_rad: f64) -> Alignment2d {
+    let (s, c) = rotation_rad.sin_cos();
+    let r0 = [c * e0[0] - s * e0[1], s * e0[0] + c * e0[1]];
+    Alignment2d {
+        rotation_rad,
+        translation_m: [t0[0] - r0[0], t0[1] - r0[1]],
+    }
+}
+
+/// Best-fit 2-D rotation about the common start point (least squares over all pairs, Kabsch in 2-D), for data
+/// whose first step is unusable.
+pub fn align_best_fit_rotation(estimate: &[[f64; 2]], truth: &[[f64; 2]]) -> Option<Alignment2d> {
+    let (e0, t0) = (estimate.first()?, truth.first()?);
+    let (mut sxx, mut sxy) = (0.0, 0.0);
+    for (e, t) in estimate.iter().zip(truth) {
+        let (ex, ey) = (e[0] - e0[0], e[1] - e0[1]);
+        let (tx, ty) = (t[0] - t0[0], t[1] - t0[1]);
+        // θ = atan2(Σ e × t, Σ e · t)
+        sxx += ex * tx + ey * ty;
+        sxy += ex * ty - ey * tx;
+    }
+    Some(rigid_through(e0, t0, sxy.atan2(sxx)))
+}
+
+/// Per-step errors after alignment.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct StepErrors {
+    /// |estimate − truth| per step, m.
+    pub absolute_m: Vec<f64>,
+    /// Absolute error as a percentage of the distance travelled along the truth so far (NaN-free: 0 at start).
+    pub percent: Vec<f64>,
+    /// Distance travelled along the truth, m.
+    pub travelled_m: Vec<f64>,
+    /// Mean absolute error, m.
+    pub mean_m: f64,
+    /// Largest absolute error, m.
+    pub max_m: f64,
+    /// Final absolute error, m.
+    pub final_m: f64,
+    /// Final error as a percentage of the total truth distance.
+    pub final_percent: f64,
+    /// Cumulative absolute error: area under the absolute-error curve over step number, m·step (Table 1).
+    pub cumulative_m: f64,
+    /// Cumulative percentage error: area under the percentage curve, %·step (Table 1).
+    pub cumulative_percent: f64,
+}
+
+/// Per-step absolute and percentage error of aligned estimates against truth positions.
+pub fn step_errors(
+    estimate: &[[f64; 2]],
+    truth: &[[f64; 2]],
+    alignment: &Alignment2d,
+) -> StepErrors {
+    let n = estimate.len().min(truth.len());
+    let mut out = StepErrors::default();
+    let mut travelled = 0.0;
+    for i in 0..n {
+        if i > 0 {
+            travelled += dist(truth[i], truth[i - 1]);
+        }
+        let e = dist(alignment.apply(estimate[i]), truth[i]);
+        out.absolute_m.push(e);
+        out.travelled_m.push(travelled);
+        out.percent.push(if travelled > 0.0 {
+            100.0 * e / travelled
+        } else {
+            0.0
+        });
+    }
+    if n > 0 {
+        out.mean_m = out.absolute_m.iter().sum::<f64>() / n as f64;
+        out.max_m = out.absolute_m.iter().copied().fold(0.0, f64::max);
+        out.final_m = out.absolute_m[n - 1];
+        out.final_percent = if travelled > 0.0 {
+            100.0 * out.final_m / travelled
+        } else {
+            0.0
+        };
+        out.cumulative_m = trapezoid(&out.absolute_m);
+        out.cumulative_percent = trapezoid(&out.percent);
+    }
+    out
+}
+
+fn trapezoid(v: &[f64]) -> f64 {
+    v.windows(2).map(|w| 0.5 * (w[0] + w[1])).sum()
+}
+
+pub(crate) fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+/// Per-step errors against measured footprints under both alignments.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FootprintErrors {
+    /// §3.1: aligned on the start and the first footstep.
+    pub first_step: StepErrors,
+    /// Aligned on the start with the best-fit rotation.
+    pub best_fit: StepErrors,
+    /// The footprints in the estimate's frame (the §3.1 alignment undone), m, for drawing them over the walk.
+    pub truth_in_nav_m: Vec<[f64; 2]>,
+    /// The estimate at each footprint's stance sample, m, nav frame.
+    pub estimate_in_nav_m: Vec<[f64; 2]>,
+    /// Under the §3.1 alignment: the share of stride direction and stride length in the error.
+    pub budget: ErrorBudget,
+}
+
+/// Compare the estimated positions at each footprint's stance sample with the measured footprints
+/// (footprint 0 is the start). `positions` are per sample, nav frame.
+pub fn footprint_errors(
+    positions: &[[f64; 3]],
+    footprints: &[[f64; 2]],
+    sample_indices: &[usize],
+) -> crate::Result<FootprintErrors> {
+    use crate::error::setting;
+    if footprints.len() != sample_indices.len() {
+        return Err(setting(
+            "footprints",
+            format!(
+                "{} footprints but {} stance sample indices",
+                footprints.len(),
+                sample_indices.len()
+            ),
+        ));
+    }
+    if footprints.len() < 2 {
+        return Err(setting(
+            "footprints",
+            "need the start and at least one footstep",
+        ));
+    }
+    let mut estimate = Vec::with_capacity(sample_indices.len());
+    for (k, &i) in sample_indices.iter().enumerate() {
+        let p = positions.get(i).ok_or_else(|| {
+            setting(
+                "footprints",
+                format!(
+                    "footprint {k} is at sample {i}, but the walk has {} samples",
+                    positions.len()
+                ),
+            )
+        })?;
+        estimate.push([p[0], p[1]]);
+    }
+    let first = align_on_first_step(&estimate, footprints, 1).expect("two points");
+    let best = align_best_fit_rotation(&estimate, footprints).expect("two points");
+    Ok(FootprintErrors {
+        first_step: step_errors(&estimate, footprints, &first),
+        best_fit: step_errors(&estimate, footprints, &best),
+        budget: error_budget(&estimate, footprints, &first),
+        truth_in_nav_m: footprints.iter().map(|&p| first.invert(p)).collect(),
+        estimate_in_nav_m: estimate,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn footprints_in_another_frame_come_back_onto_a_perfect_walk() {
+        // The walk in its nav frame; the footprints are the same points turned by 30° and moved.
+        let walk: Vec<[f64; 3]> = (0..5)
+            .map(|k| [0.7 * k as f64, 0.1 * (k * k) as f64, 0.0])
+            .collect();
+        let turn = Alignment2d {
+            rotation_rad: 30f64.to_radians(),
+            translation_m: [2.0, -1.0],
+        };
+        let feet: Vec<[f64; 2]> = walk.iter().map(|p| turn.apply([p[0], p[1]])).collect();
+        let back = turn.invert(turn.apply([0.3, -0.4]));
+        assert!((back[0] - 0.3).abs() < 1e-12 && (back[1] + 0.4).abs() < 1e-12);
+        let e = footprint_errors(&walk, &feet, &[0, 1, 2, 3, 4]).unwrap();
+        assert!(
+            e.first_step.max_m < 1e-9 && e.best_fit.max_m < 1e-9,
+            "{e:?}"
+        );
+        for (t, p) in e.truth_in_nav_m.iter().zip(&walk) {
+            assert!((t[0] - p[0]).abs() < 1e-9 && (t[1] - p[1]).abs() < 1e-9);
+        }
+        assert!(footprint_errors(&walk, &feet, &[0, 1, 2, 3, 9])
+            .unwrap_err()
+            .to_string()
+            .contains("footprint 4 is at sample 9, but the walk has 5 samples"));
+    }
+
+    #[test]
+    fn indexed_footprints_take_indices_and_floor_positions_from_their_files_and_name_problems() {
+        let idx = "strideIndex,timestamp,gcpX,gcpY\n286,1.4,0,0\n498,2.5,-0.645,0.108\n";
+        let gcp = "stride_no,gcp_x_m,gcp_y_m\n0,0,0\n1,0.654,-0.004\n";
+        // One file: its own coordinates.
+        let (xy, i) = truth::indexed_footprints(&[("s.csv", idx.as_bytes())]).unwrap();
+        assert_eq!(i, vec![286, 498]);
+        assert_eq!(xy[1], [-0.645, 0.108]);
+        // With the floor positions beside it, in either order: those positions.
+        for files in [
+            [("s.csv", idx.as_bytes()), ("g.csv", gcp.as_bytes())],
+            [("g.csv", gcp.as_bytes()), ("s.csv", idx.as_bytes())],
+        ] {
+            let (xy, i) = truth::indexed_footprints(&files).unwrap();
+            assert_eq!((xy[1], i[1]), ([0.654, -0.004], 498));
+        }
+        let bad = "strideIndex,gcpX,gcpY\n286,0,0\nx,1,1\n";
+        let e = truth::indexed_footprints(&[("s.csv", bad.as_bytes())])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("s.csv:3:1"), "{e}");
+        let e = truth::indexed_footprints(&[("g.csv", gcp.as_bytes())])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no column `strideIndex`"), "{e}");
+        let short = "stride_no,gcp_x_m,gcp_y_m\n0,0,0\n";
+        let e =
+            truth::indexed_footprints(&[("s.csv", idx.as_bytes()), ("g.csv", short.as_bytes())])
+                .unwrap_err()
+                .to_string();
+        assert!(
+            e.contains("s.csv has 2 stride indices but g.csv has 1 footprints"),
+            "{e}"
+        );
+    }
+}

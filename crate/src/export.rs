@@ -1,0 +1,198 @@
+//! Text outputs shared by the CLI and the wasm API: trajectory and step CSVs with units in the header.
+use crate::estimator::Trajectory;
+use std::fmt::Write;
+
+/// Trajectory CSV, one row per sample.
+pub fn trajectory_csv(t: &Trajectory) -> String {
+    let mut out = String::with_capacity(t.time_s.len() * 120);
+    out.push_str(
+        "time (s),x (m),y (m),z (m),vx (m/s),vy (m/s),vz (m/s),roll (rad),pitch (rad),yaw (rad),stance,\
+         stance statistic,stance threshold\n",
+    );
+    for i in 0..t.time_s.len() {
+        let (p, v, a) = (
+            t.pos_in_nav_m[i],
+            t.vel_in_nav_mps[i],
+            t.roll_pitch_yaw_rad(i),
+        );
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            t.time_s[i],
+            p[0],
+            p[1],
+            p[2],
+            v[0],
+            v[1],
+            v[2],
+            a[0],
+            a[1],
+            a[2],
+            u8::from(t.stance[i]),
+            t.stance_statistic[i],
+            t.stance_threshold[i]
+        );
+    }
+    out
+}
+
+/// Step CSV, one row per footstep.
+pub fn steps_csv(t: &Trajectory) -> String {
+    let mut out = String::from(
+        "step,index,time (s),x (m),y (m),z (m),heading (rad),length (m),heading change (rad),hdr\n",
+    );
+    for s in &t.steps {
+        let p = s.pos_in_nav_m;
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{}",
+            s.number,
+            s.index,
+            s.time_s,
+            p[0],
+            p[1],
+            p[2],
+            s.heading_rad,
+            s.length_m,
+            s.heading_change_rad,
+            u8::from(s.hdr_applied)
+        );
+    }
+    out
+}
+
+/// GeoJSON of the walk in its local metric frame: a LineString of the path (x, y, z in m) and one Point per
+/// footstep with its number, time, length and heading. RFC 7946 asks for WGS84 longitude and latitude; a foot
+/// track has no geographic anchor, so the coordinates are metres in the navigation frame, and the foreign
+/// member `footpath_frame` says so. Samples are thinned to at most `max_path_points`.
+pub fn trajectory_geojson(t: &Trajectory, max_path_points: usize) -> String {
+    let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
+    let n = t.pos_in_nav_m.len();
+    let stride = n.div_ceil(max_path_points.max(2)).max(1);
+    let mut out = String::with_capacity(n / stride * 40 + t.steps.len() * 160 + 400);
+    out.push_str(
+        "{\"type\":\"FeatureCollection\",\"footpath_frame\":\"local metric: metres in the navigation frame, \
+         x along the starting heading, y to its left, z up; not WGS84\",\"features\":[\
+         {\"type\":\"Feature\",\"properties\":{\"name\":\"path\",\"samples\":",
+    );
+    let _ = write!(out, "{n},\"every_nth_sample\":{stride}}},\"geometry\":{{\"type\":\"LineString\",\"coordinates\":[");
+    let mut idx: Vec<usize> = (0..n).step_by(stride).collect();
+    if n > 0 && idx.last() != Some(&(n - 1)) {
+        idx.push(n - 1);
+    }
+    for (k, &i) in idx.iter().enumerate() {
+        let p = t.pos_in_nav_m[i];
+        let sep = if k == 0 { "" } else { "," };
+        let _ = write!(
+            out,
+            "{sep}[{:.4},{:.4},{:.4}]",
+            finite(p[0]),
+            finite(p[1]),
+            finite(p[2])
+        );
+    }
+    out.push_str("]}}");
+    for s in &t.steps {
+        let p = s.pos_in_nav_m;
+        let _ = write!(
+            out,
+            ",{{\"type\":\"Feature\",\"properties\":{{\"step\":{},\"time_s\":{:.4},\"length_m\":{:.4},\
+             \"heading_deg\":{:.3},\"hdr\":{}}},\"geometry\":{{\"type\":\"Point\",\"coordinates\":[{:.4},{:.4},{:.4}]}}}}",
+            s.number,
+            finite(s.time_s),
+            finite(s.length_m),
+            finite(s.heading_rad.to_degrees()),
+            s.hdr_applied,
+            finite(p[0]),
+            finite(p[1]),
+            finite(p[2])
+        );
+    }
+    out.push_str("]}");
+    out
+}
+
+/// The IUP run per filter step (§2.6), CSV with units: the step's position on the IUP path (smoothed, see
+/// `smoothing_lag_steps`) and whether it was moved round a wall, the filter's own estimate, the cloud's covariance
+/// and spread, its size, the particles a wall stopped, and whether the step was held back.
+pub fn iup_steps_csv(run: &crate::systems::iup::run::IupRun) -> String {
+    let mut out = String::from(
+        "step,position x (m),position y (m),moved around a wall,filter estimate x (m),filter estimate y (m),\
+         cov xx (m^2),cov xy (m^2),cov yy (m^2),spread (m),particles,blocked particles,all blocked\n",
+    );
+    for s in &run.steps {
+        let o = &s.outcome;
+        let c = o.covariance_m2;
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            s.step,
+            s.position_m[0],
+            s.position_m[1],
+            u8::from(s.moved_around_wall),
+            o.estimate_m[0],
+            o.estimate_m[1],
+            c[0],
+            c[1],
+            c[2],
+            o.spread_m(),
+            o.particles,
+            o.blocked,
+            u8::from(o.all_blocked),
+        ));
+    }
+    out
+}
+
+/// Every particle cloud the run kept (the start is step 0), one particle a row, CSV with units.
+pub fn particles_csv(run: &crate::systems::iup::run::IupRun) -> String {
+    let mut out = String::from("step,x (m),y (m)\n");
+    let mut xy = run.particles_xy_m.chunks_exact(2);
+    for (step, &n) in run.particle_counts.iter().enumerate() {
+        for p in xy.by_ref().take(n as usize) {
+            out.push_str(&format!("{step},{},{}\n", p[0], p[1]));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn geojson_is_valid_json_with_the_path_and_every_step() {
+        let mut t = Trajectory {
+            time_s: (0..11).map(|i| i as f64 * 0.1).collect(),
+            pos_in_nav_m: (0..11).map(|i| [i as f64 * 0.1, 0.0, 0.0]).collect(),
+            ..Default::default()
+        };
+        t.steps = vec![
+            crate::estimator::Step {
+                number: 0,
+                index: 0,
+                stance_first: 0,
+                stance_last: 1,
+                time_s: 0.05,
+                pos_in_nav_m: [0.0; 3],
+                heading_rad: 0.0,
+                length_m: 0.0,
+                heading_change_rad: 0.0,
+                hdr_applied: false,
+            };
+            2
+        ];
+        t.steps[1].number = 1;
+        t.steps[1].pos_in_nav_m = [0.9, 0.0, f64::NAN];
+        let v: serde_json::Value = serde_json::from_str(&trajectory_geojson(&t, 4)).unwrap();
+        assert_eq!(v["type"], "FeatureCollection");
+        let f = v["features"].as_array().unwrap();
+        assert_eq!(f.len(), 3);
+        let line = f[0]["geometry"]["coordinates"].as_array().unwrap();
+        // Every third sample (11 into at most 4: 0, 3, 6, 9), plus the last one.
+        assert_eq!(line.len(), 5);
+        assert_eq!(line.last().unwrap()[0], 1.0);
+        assert_eq!(f[2]["properties"]["step"], 1);
+        // A NaN never reaches the output (it is not JSON).
+        assert_eq!(f[2]["geometry"]["coordinates"][2], 0.0);
+    }
+}
