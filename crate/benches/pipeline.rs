@@ -102,9 +102,10 @@ fn bench_simulator(c: &mut Criterion) {
 /// resampling + clustering, on a walk round a loop of corridors through two 0.5 m doors. Baselines in the same
 /// process: the same walk without the plan, and the plain O(N²) clustering of the same cloud.
 fn bench_particles(c: &mut Criterion) {
-    use footpath::systems::iup::particles::{
-        potentials_exact, ParticleSettings, Particles, WallIndex,
-    };
+    use footpath::systems::iup::clustering::potentials_exact;
+    use footpath::systems::iup::particle_settings::ParticleSettings;
+    use footpath::systems::iup::particles::Particles;
+    use footpath::systems::iup::walls::WallIndex;
     use rand::SeedableRng;
     let plan = footpath::systems::iup::room_grid_500_walls();
     assert_eq!(plan.walls.len(), 500);
@@ -170,7 +171,7 @@ fn bench_particles(c: &mut Criterion) {
     });
     g.bench_function("clustering: binned (as in a step)", |b| {
         b.iter(|| {
-            black_box(footpath::systems::iup::particles::cluster_binned(
+            black_box(footpath::systems::iup::clustering::cluster_binned(
                 &p.x_m,
                 &p.y_m,
                 settings.cluster_radius_m,

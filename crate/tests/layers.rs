@@ -55,7 +55,6 @@ const OVER_FILE_LIMIT: &[(&str, usize)] = &[
     ("calibration/solve.rs", 743),
     ("eval/experiments.rs", 983),
     ("recording/csv_import.rs", 805),
-    ("systems/iup/particles.rs", 1346),
     ("wasm/lab.rs", 711),
 ];
 const OVER_FUNCTION_LIMIT: &[(&str, usize)] = &[

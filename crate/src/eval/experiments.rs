@@ -5,7 +5,7 @@ use crate::calibration::calibrate_and_average;
 use crate::estimator::{track, TrackerSettings, Trajectory};
 use crate::eval::metrics::{self, LandmarkVisit, Misclosure, StepErrors};
 use crate::eval::simulator::{simulate, Scene, Simulation};
-use crate::systems::iup::particles::ParticleSettings;
+use crate::systems::iup::particle_settings::ParticleSettings;
 use crate::systems::iup::run::{run_iup, IupRun};
 use crate::systems::iup::StartPose;
 use crate::{error::setting, Result};

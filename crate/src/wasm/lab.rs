@@ -260,7 +260,7 @@ impl RawTrajectory {
                 "map.start: the plan has no start; set where the walk starts and the way it faces",
             ));
         };
-        let settings: crate::systems::iup::particles::ParticleSettings =
+        let settings: crate::systems::iup::particle_settings::ParticleSettings =
             optional_json(&particle_settings, "particles")?;
         let run = crate::systems::iup::run::run_iup(
             &self.t,
@@ -424,8 +424,8 @@ impl LiveSession {
 pub struct ParticleBench {
     cloud: crate::systems::iup::particles::Particles,
     start: crate::systems::iup::particles::Particles,
-    walls: crate::systems::iup::particles::WallIndex,
-    settings: crate::systems::iup::particles::ParticleSettings,
+    walls: crate::systems::iup::walls::WallIndex,
+    settings: crate::systems::iup::particle_settings::ParticleSettings,
     lap: Vec<[f64; 2]>,
     k: usize,
     rng: rand_xoshiro::Xoshiro256PlusPlus,
@@ -437,7 +437,7 @@ impl ParticleBench {
     #[wasm_bindgen(constructor)]
     pub fn new(particles: usize, with_walls: bool) -> Result<ParticleBench, JsError> {
         use rand::SeedableRng;
-        let settings = crate::systems::iup::particles::ParticleSettings {
+        let settings = crate::systems::iup::particle_settings::ParticleSettings {
             particles,
             ..Default::default()
         };
@@ -454,7 +454,7 @@ impl ParticleBench {
         Ok(Self {
             cloud: start.clone(),
             start,
-            walls: crate::systems::iup::particles::WallIndex::new(&plan, settings.grid_cell_m),
+            walls: crate::systems::iup::walls::WallIndex::new(&plan, settings.grid_cell_m),
             settings,
             lap,
             k: 0,
@@ -485,7 +485,7 @@ pub struct IupLapBench {
     plan: crate::systems::iup::FloorPlan,
     pose: crate::systems::iup::StartPose,
     walk: crate::estimator::Trajectory,
-    settings: crate::systems::iup::particles::ParticleSettings,
+    settings: crate::systems::iup::particle_settings::ParticleSettings,
 }
 
 #[wasm_bindgen]
@@ -498,7 +498,7 @@ impl IupLapBench {
             plan: crate::systems::iup::room_grid_500_walls(),
             pose,
             walk,
-            settings: crate::systems::iup::particles::ParticleSettings {
+            settings: crate::systems::iup::particle_settings::ParticleSettings {
                 particles,
                 smoothing_lag_steps,
                 ..Default::default()
@@ -567,7 +567,7 @@ pub fn simulate_trial(
         crate::eval::experiments::evaluate(&scene, seed.into(), "IMU", &sim, &t).map_err(js_err)?;
     let us =
         crate::eval::experiments::imu_us_trial(&scene, seed.into(), &sim, &t).map_err(js_err)?;
-    let particles: crate::systems::iup::particles::ParticleSettings =
+    let particles: crate::systems::iup::particle_settings::ParticleSettings =
         if particle_settings.is_null_or_undefined() {
             Default::default()
         } else {

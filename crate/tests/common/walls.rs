@@ -6,7 +6,7 @@
 /// the particles hold them. In the last batch every tenth step ends on a wall's end (exact in f32). Each answer
 /// of `crosses_each` must equal `crosses_any`; returns how many steps crossed a wall.
 fn check_batch_wall_test(seed: u64, batches: usize, n: usize) -> usize {
-    use footpath::systems::iup::particles::{CrossingScratch, WallIndex};
+    use footpath::systems::iup::walls::{CrossingScratch, WallIndex};
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let plan = footpath::systems::iup::room_grid_500_walls();

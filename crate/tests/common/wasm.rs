@@ -135,7 +135,7 @@ fn the_batch_wall_test_agrees_with_testing_every_wall_in_wasm() {
 /// particle as the scalar passes on the same values in f64, on split, wide and odd-sized clouds.
 #[wasm_bindgen_test]
 fn simd_clustering_picks_the_particle_the_scalar_passes_pick() {
-    use footpath::systems::iup::particles::cluster_binned;
+    use footpath::systems::iup::clustering::cluster_binned;
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
     for trial in 0..30 {

@@ -371,7 +371,7 @@ fn run(cli: Cli) -> Result<(), String> {
         } => {
             let json = if particles {
                 serde_json::to_string_pretty(
-                    &footpath::systems::iup::particles::ParticleSettings::default(),
+                    &footpath::systems::iup::particle_settings::ParticleSettings::default(),
                 )
             } else if ultrasound {
                 serde_json::to_string_pretty(
@@ -758,7 +758,7 @@ fn load_iup_inputs(
     (
         footpath::systems::iup::FloorPlan,
         footpath::systems::iup::StartPose,
-        footpath::systems::iup::particles::ParticleSettings,
+        footpath::systems::iup::particle_settings::ParticleSettings,
     ),
     String,
 > {
@@ -810,7 +810,7 @@ fn load_iup_inputs(
         ));
     };
     plan.validate(&name).map_err(|e| e.to_string())?;
-    let ps: footpath::systems::iup::particles::ParticleSettings =
+    let ps: footpath::systems::iup::particle_settings::ParticleSettings =
         load_json(pf_config, "particle settings")?;
     ps.validate().map_err(|e| e.to_string())?;
     Ok((plan, start, ps))

@@ -1,9 +1,10 @@
 //! The IUP system (§2.6): the steps of the IMU (or IMU/US) track drive the map-constrained particle filter, and
 //! the filter's estimate replaces each step's position. The result is in the floor plan's frame.
-use super::particles::{
-    cluster_for_cloud_with, BinBuffers, ParticleSettings, Particles, StepOutcome, WallIndex,
-};
+use super::clustering::{cluster_for_cloud_with, BinBuffers};
+use super::particle_settings::ParticleSettings;
+use super::particles::{Particles, StepOutcome};
 use super::plan::{FloorPlan, StartPose};
+use super::walls::WallIndex;
 use crate::error::setting;
 use crate::estimator::Trajectory;
 use crate::Result;
