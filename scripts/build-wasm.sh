@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Build the release wasm and its JS bindings into www/pkg (ES modules, used by the page and by Node):
+# Build the release wasm (crate/wasm, the crate footpath-wasm) and its JS bindings into www/pkg (ES modules, used by the page and by Node):
 # - footpath.js + footpath_bg.wasm: the whole API (the Node package, and the page's lab panels);
 # - footpath_core.js + footpath_core_bg.wasm: import, tracking, IMU/US and exports only (no `lab` feature),
 #   which the page's worker loads first so the first trajectory waits for the smaller module.
@@ -11,8 +11,8 @@ rm -rf www/pkg
 build() {
   local name=$1
   shift
-  cargo build --quiet --release --target wasm32-unknown-unknown -p footpath --lib "$@"
-  [ "$name" = footpath ] || cp "$out/footpath.wasm" "$out/$name.wasm"
+  cargo build --quiet --release --target wasm32-unknown-unknown -p footpath-wasm --lib "$@"
+  cp "$out/footpath_wasm.wasm" "$out/$name.wasm"
   wasm-bindgen --target web --no-typescript --out-dir www/pkg "$out/$name.wasm"
   # Optimise with binaryen from npm (Debian's wasm-opt 108 corrupts the externref table: TOOLCHAIN.md).
   node_modules/.bin/wasm-opt -O3 --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \

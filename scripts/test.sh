@@ -11,13 +11,13 @@ cargo fmt --all --check
 step "clippy (native)"
 cargo clippy --quiet --all-targets -- -D warnings
 step "clippy (wasm32)"
-cargo clippy --quiet --target wasm32-unknown-unknown --lib --test '*' -- -D warnings
+cargo clippy --quiet --target wasm32-unknown-unknown -p footpath -p footpath-wasm --lib --test '*' -- -D warnings
 step "clippy (wasm32, the page's first module: no lab feature)"
-cargo clippy --quiet --target wasm32-unknown-unknown --lib --no-default-features -- -D warnings
+cargo clippy --quiet --target wasm32-unknown-unknown -p footpath-wasm --lib --no-default-features -- -D warnings
 step "native tests"
 cargo test --quiet --release
 step "wasm tests in Node and headless Chromium (profile wasm-test: optimised, debug assertions on)"
-cargo test --profile wasm-test --target wasm32-unknown-unknown --lib --test '*'
+cargo test --profile wasm-test --target wasm32-unknown-unknown -p footpath -p footpath-wasm --lib --test '*'
 step "release wasm"
 bash scripts/build-wasm.sh
 step "JS tests (Node)"

@@ -12,7 +12,8 @@
 //! - [`export`] and [`live`]: text outputs, and live tracking from the board's byte stream.
 //!
 //! Navigation frame: x and y horizontal, z up, origin and heading at the first sample.
-//! Body frame: the (averaged) IMU's axes. Time is seconds as `f64`. No I/O or clock in here.
+//! Body frame: the (averaged) IMU's axes. Time is seconds as `f64`. No I/O or clock in here, and no
+//! wasm-bindgen: the edges are crates of their own, `crate/wasm` (the page's and Node's API) and `crate/cli`.
 #![deny(missing_docs)]
 
 pub mod error;
@@ -30,8 +31,5 @@ pub mod eval;
 
 pub mod export;
 pub mod live;
-
-#[cfg(target_arch = "wasm32")]
-pub mod wasm;
 
 pub use error::{Error, Result};

@@ -6,6 +6,11 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 const SRC: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/src");
+/// The edges, crates of their own above the core: only their sizes are checked here.
+const EDGES: &[&str] = &[
+    concat!(env!("CARGO_MANIFEST_DIR"), "/wasm/src"),
+    concat!(env!("CARGO_MANIFEST_DIR"), "/cli/src"),
+];
 
 /// The layers, bottom (0) to top. A module may use its own layer's files and the layers below.
 const LAYERS: &[(&str, u32)] = &[
@@ -18,8 +23,6 @@ const LAYERS: &[(&str, u32)] = &[
     ("eval", 5),
     ("export", 6),
     ("live", 6),
-    ("wasm", 7),
-    ("bin", 7),
 ];
 
 /// Layers inside a folder, bottom (0) to top; folders not listed here are one layer.
@@ -51,14 +54,14 @@ const INNER: &[(&str, &[(&str, u32)])] = &[
 /// Files still over the size limits, with the size they may not grow past (lines outside tests; the longest
 /// function's lines). Each is split in a later change (issue 24); the list only shrinks.
 const OVER_FILE_LIMIT: &[(&str, usize)] = &[
-    ("bin/footpath/cli.rs", 753),
+    ("cli/src/cli.rs", 753),
     ("calibration/solve.rs", 743),
     ("eval/experiments.rs", 983),
     ("recording/csv_import.rs", 805),
-    ("wasm/lab.rs", 711),
+    ("wasm/src/lab.rs", 711),
 ];
 const OVER_FUNCTION_LIMIT: &[(&str, usize)] = &[
-    ("bin/footpath/cli.rs", 416),
+    ("cli/src/cli.rs", 416),
     ("calibration/solve.rs", 336),
     ("eval/experiments.rs", 134),
     ("eval/simulator/calibration_session.rs", 126),
@@ -80,7 +83,7 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 }
 
 /// The module path of a source file: `estimator/ins/ekf.rs` is [estimator, ins, ekf], `estimator/mod.rs`
-/// is [estimator]. `bin/…` files are under [bin].
+/// is [estimator].
 fn module_of(rel: &str) -> Vec<String> {
     let mut parts: Vec<String> = rel
         .trim_end_matches(".rs")
@@ -189,14 +192,19 @@ struct Source {
 }
 
 fn sources() -> Vec<Source> {
+    sources_under(SRC, SRC)
+}
+
+/// The files under `dir`, named relative to `base`.
+fn sources_under(dir: &str, base: &str) -> Vec<Source> {
     let mut files = Vec::new();
-    rust_files(Path::new(SRC), &mut files);
+    rust_files(Path::new(dir), &mut files);
     files.sort();
     files
         .into_iter()
         .map(|p| {
             let rel = p
-                .strip_prefix(SRC)
+                .strip_prefix(base)
                 .unwrap()
                 .to_string_lossy()
                 .replace('\\', "/");
@@ -218,9 +226,6 @@ fn edges(sources: &[Source]) -> BTreeMap<String, BTreeSet<String>> {
         .collect();
     let mut out = BTreeMap::new();
     for s in sources {
-        if s.rel.starts_with("bin/") {
-            continue;
-        }
         let is_mod_rs = s.rel.ends_with("mod.rs") || s.rel == "lib.rs";
         let mut used = BTreeSet::new();
         for line in code_lines(&s.text) {
@@ -336,7 +341,12 @@ fn longest_function(code: &[&str]) -> usize {
 #[test]
 fn files_and_functions_stay_small() {
     let mut wrong = Vec::new();
-    for s in sources() {
+    let crate_dir = env!("CARGO_MANIFEST_DIR");
+    let mut all = sources();
+    for dir in EDGES {
+        all.extend(sources_under(dir, crate_dir));
+    }
+    for s in all {
         let code = code_lines(&s.text);
         let allowed = |list: &[(&str, usize)], limit: usize| {
             list.iter()

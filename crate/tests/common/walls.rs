@@ -1,5 +1,5 @@
 // The batch wall test against testing every wall: shared by the native unit test in
-// `crate/src/map/particles.rs` and the wasm tests, where the cell pass runs in SIMD (included with `include!`).
+// `crate/src/systems/iup/particles.rs` and the wasm tests, where the cell pass runs in SIMD (included with `include!`).
 
 /// Batches of `n` steps (odd, so the SIMD tail runs too) like a filter step's: one displacement turned and scaled
 /// a little, of lengths below, at and above one index cell, some starting off the grid, in single precision as

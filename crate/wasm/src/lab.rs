@@ -2,7 +2,7 @@
 //! floor plans and the IUP system, truth, live sessions and the benchmarks. The page loads it on first use; the
 //! core half in `mod.rs` is what the first trajectory needs.
 use super::*;
-use crate::recording::write_footpath_csv;
+use footpath::recording::write_footpath_csv;
 use js_sys::{Float32Array, Uint32Array};
 
 /// A simulated walk as the board would stream it (docs/PROTOCOL.md): `laps` overrides the scene's (0 keeps it).
@@ -14,14 +14,15 @@ pub fn simulated_capture(
     seed: u32,
     laps: u32,
 ) -> Result<Vec<u8>, JsError> {
-    let mut scene = crate::eval::simulator::Scene::from_json(file, scene_json).map_err(js_err)?;
+    let mut scene =
+        footpath::eval::simulator::Scene::from_json(file, scene_json).map_err(js_err)?;
     if laps > 0 {
         scene.path.laps = laps as usize;
     }
-    let sim = crate::eval::simulator::simulate(&scene, seed.into()).map_err(js_err)?;
-    Ok(crate::recording::protocol::encode_recording(
+    let sim = footpath::eval::simulator::simulate(&scene, seed.into()).map_err(js_err)?;
+    Ok(footpath::recording::protocol::encode_recording(
         &sim.recording,
-        &crate::recording::protocol::Hello::default(),
+        &footpath::recording::protocol::Hello::default(),
     ))
 }
 
@@ -35,11 +36,11 @@ pub fn parse_floor_plan(
 ) -> Result<JsValue, JsError> {
     let plan = match svg_metres_per_unit {
         Some(scale) => {
-            crate::systems::iup::svg::floor_plan_from_svg(file, text, scale)
+            footpath::systems::iup::svg::floor_plan_from_svg(file, text, scale)
                 .map_err(js_err)?
                 .0
         }
-        None => crate::systems::iup::FloorPlan::from_json(file, text).map_err(js_err)?,
+        None => footpath::systems::iup::FloorPlan::from_json(file, text).map_err(js_err)?,
     };
     to_js(&plan)
 }
@@ -47,7 +48,7 @@ pub fn parse_floor_plan(
 /// The IUP system (§2.6) on a tracked walk: its steps through the map-constrained particle filter.
 #[wasm_bindgen]
 pub struct IupResult {
-    run: crate::systems::iup::run::IupRun,
+    run: footpath::systems::iup::run::IupRun,
 }
 
 #[wasm_bindgen]
@@ -84,7 +85,7 @@ impl IupResult {
     /// The IUP trajectory as CSV (the `toCsv` layout, map frame).
     #[wasm_bindgen(js_name = toCsv)]
     pub fn to_csv(&self) -> String {
-        crate::export::trajectory_csv(&self.run.trajectory)
+        footpath::export::trajectory_csv(&self.run.trajectory)
     }
 }
 
@@ -92,7 +93,7 @@ impl IupResult {
 /// decoder's counters (CRC errors, bad and lost frames).
 #[wasm_bindgen(js_name = importCapture)]
 pub fn import_capture(file: &str, bytes: &[u8]) -> Result<RawRecording, JsError> {
-    let (rec, stats, skipped) = crate::recording::protocol::decode_capture(bytes);
+    let (rec, stats, skipped) = footpath::recording::protocol::decode_capture(bytes);
     if rec.len() < 2 {
         return Err(js_err(format!(
             "{file}: no IMU samples in this capture ({} bytes, {} frames, {} CRC errors, {} bad frames)",
@@ -117,12 +118,12 @@ impl RawRecording {
     fn fuse(
         &self,
         t: &Trajectory,
-        us: &crate::systems::imu_us::UltrasoundSettings,
+        us: &footpath::systems::imu_us::UltrasoundSettings,
     ) -> Result<RawTrajectory, JsError> {
         if self.rec.ultrasound.is_empty() {
             return Err(js_err("IMU/US: the recording has no ultrasound frames"));
         }
-        let (t, steps) = crate::systems::imu_us::apply_ultrasound(t, &self.rec.ultrasound, us)
+        let (t, steps) = footpath::systems::imu_us::apply_ultrasound(t, &self.rec.ultrasound, us)
             .map_err(js_err)?;
         Ok(RawTrajectory { t, us: Some(steps) })
     }
@@ -139,7 +140,7 @@ impl RawRecording {
         trajectory: &RawTrajectory,
         ultrasound_settings: JsValue,
     ) -> Result<RawTrajectory, JsError> {
-        let us: crate::systems::imu_us::UltrasoundSettings =
+        let us: footpath::systems::imu_us::UltrasoundSettings =
             optional_json(&ultrasound_settings, "ultrasound settings")?;
         self.fuse(&trajectory.t, &us)
     }
@@ -151,9 +152,9 @@ impl RawRecording {
     /// The recording as the board would stream it (docs/PROTOCOL.md), for tests of the live path.
     #[wasm_bindgen(js_name = toCapture)]
     pub fn to_capture(&self) -> Vec<u8> {
-        crate::recording::protocol::encode_recording(
+        footpath::recording::protocol::encode_recording(
             &self.rec,
-            &crate::recording::protocol::Hello::default(),
+            &footpath::recording::protocol::Hello::default(),
         )
     }
     /// Run the IMU/US system (§2.5). `method` is `"fusion"` (a step from two fixes fused with the IMU step;
@@ -169,7 +170,7 @@ impl RawRecording {
         calibration: Option<String>,
     ) -> Result<RawTrajectory, JsError> {
         let settings = settings_from(settings)?;
-        let us: crate::systems::imu_us::UltrasoundSettings =
+        let us: footpath::systems::imu_us::UltrasoundSettings =
             optional_json(&ultrasound_settings, "ultrasound settings")?;
         us.validate().map_err(js_err)?;
         if self.rec.ultrasound.is_empty() {
@@ -183,7 +184,7 @@ impl RawRecording {
                 self.fuse(&t, &us)
             }
             "ekf" => {
-                let t = crate::systems::imu_us::track_with_range_updates(
+                let t = footpath::systems::imu_us::track_with_range_updates(
                     &samples,
                     prox,
                     &self.rec.ultrasound,
@@ -200,9 +201,9 @@ impl RawRecording {
     }
     /// Calibrate from this recording as a calibration session (§2.1). `settings` is optional.
     pub fn calibrate(&self, settings: JsValue) -> Result<RawCalibration, JsError> {
-        let settings: crate::calibration::CalibrationSettings =
+        let settings: footpath::calibration::CalibrationSettings =
             optional_json(&settings, "calibration settings")?;
-        let cal = crate::calibration::calibrate_session(&self.rec, &settings).map_err(js_err)?;
+        let cal = footpath::calibration::calibrate_session(&self.rec, &settings).map_err(js_err)?;
         Ok(RawCalibration { cal })
     }
 }
@@ -237,8 +238,9 @@ impl RawTrajectory {
         if let (Some(f), Some(b)) = (&file2, &bytes2) {
             files.push((f.as_str(), b.as_slice()));
         }
-        let (xy, idx) = crate::eval::metrics::truth::indexed_footprints(&files).map_err(js_err)?;
-        let e = crate::eval::metrics::footprint_errors(&self.t.pos_in_nav_m, &xy, &idx)
+        let (xy, idx) =
+            footpath::eval::metrics::truth::indexed_footprints(&files).map_err(js_err)?;
+        let e = footpath::eval::metrics::footprint_errors(&self.t.pos_in_nav_m, &xy, &idx)
             .map_err(|e| js_err(format!("{file}: {e}")))?;
         to_js(&e)
     }
@@ -253,16 +255,16 @@ impl RawTrajectory {
         seed: u32,
         keep_particles: bool,
     ) -> Result<IupResult, JsError> {
-        let plan: crate::systems::iup::FloorPlan = from_json_value(&plan, "map")?;
+        let plan: footpath::systems::iup::FloorPlan = from_json_value(&plan, "map")?;
         plan.validate("map").map_err(js_err)?;
         let Some(start) = plan.start.clone() else {
             return Err(js_err(
                 "map.start: the plan has no start; set where the walk starts and the way it faces",
             ));
         };
-        let settings: crate::systems::iup::particle_settings::ParticleSettings =
+        let settings: footpath::systems::iup::particle_settings::ParticleSettings =
             optional_json(&particle_settings, "particles")?;
-        let run = crate::systems::iup::run::run_iup(
+        let run = footpath::systems::iup::run::run_iup(
             &self.t,
             &plan,
             &start,
@@ -288,7 +290,7 @@ impl BenchInput {
     pub fn new(rec: &RawRecording, n: usize, rate_hz: f64) -> Result<BenchInput, JsError> {
         let s = calibrate_and_average(&rec.rec, None).map_err(js_err)?;
         Ok(Self {
-            samples: crate::eval::bench::tiled(&s, n, rate_hz),
+            samples: footpath::eval::bench::tiled(&s, n, rate_hz),
         })
     }
     /// Run the full IMU pipeline with `settings` (defaults when null); returns the number of steps.
@@ -303,7 +305,7 @@ impl BenchInput {
     /// Baseline: strapdown integration only; returns the final x, m.
     #[wasm_bindgen(js_name = runStrapdownOnly)]
     pub fn run_strapdown_only(&self) -> f64 {
-        crate::eval::bench::strapdown_only(&self.samples, 9.80665)[0]
+        footpath::eval::bench::strapdown_only(&self.samples, 9.80665)[0]
     }
 }
 
@@ -311,7 +313,7 @@ impl BenchInput {
 /// what is new as flat arrays.
 #[wasm_bindgen]
 pub struct LiveSession {
-    inner: crate::live::LiveSession,
+    inner: footpath::live::LiveSession,
 }
 
 #[wasm_bindgen]
@@ -328,7 +330,7 @@ impl LiveSession {
             None => None,
         };
         Ok(Self {
-            inner: crate::live::LiveSession::new(settings, cal).map_err(js_err)?,
+            inner: footpath::live::LiveSession::new(settings, cal).map_err(js_err)?,
         })
     }
     /// Feed bytes as they came from the port.
@@ -391,8 +393,8 @@ impl LiveSession {
     pub fn stats(&self) -> Result<JsValue, JsError> {
         #[derive(Serialize)]
         struct Stats<'a> {
-            decoder: &'a crate::recording::protocol::DecoderStats,
-            hello: Option<&'a crate::recording::protocol::Hello>,
+            decoder: &'a footpath::recording::protocol::DecoderStats,
+            hello: Option<&'a footpath::recording::protocol::Hello>,
             samples: usize,
             duration_s: f64,
             tracking_error: Option<&'a str>,
@@ -422,10 +424,10 @@ impl LiveSession {
 /// the 500-wall room grid, walking its lap; `steps(k)` runs k filter steps (JS times them).
 #[wasm_bindgen]
 pub struct ParticleBench {
-    cloud: crate::systems::iup::particles::Particles,
-    start: crate::systems::iup::particles::Particles,
-    walls: crate::systems::iup::walls::WallIndex,
-    settings: crate::systems::iup::particle_settings::ParticleSettings,
+    cloud: footpath::systems::iup::particles::Particles,
+    start: footpath::systems::iup::particles::Particles,
+    walls: footpath::systems::iup::walls::WallIndex,
+    settings: footpath::systems::iup::particle_settings::ParticleSettings,
     lap: Vec<[f64; 2]>,
     k: usize,
     rng: rand_xoshiro::Xoshiro256PlusPlus,
@@ -437,24 +439,25 @@ impl ParticleBench {
     #[wasm_bindgen(constructor)]
     pub fn new(particles: usize, with_walls: bool) -> Result<ParticleBench, JsError> {
         use rand::SeedableRng;
-        let settings = crate::systems::iup::particle_settings::ParticleSettings {
+        let settings = footpath::systems::iup::particle_settings::ParticleSettings {
             particles,
             ..Default::default()
         };
         let plan = if with_walls {
-            crate::systems::iup::room_grid_500_walls()
+            footpath::systems::iup::room_grid_500_walls()
         } else {
             Default::default()
         };
-        let (start_xy, lap) = crate::systems::iup::room_grid_lap();
+        let (start_xy, lap) = footpath::systems::iup::room_grid_lap();
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
-        let start =
-            crate::systems::iup::particles::Particles::new(start_xy, 0.1, 2.0, &settings, &mut rng)
-                .map_err(js_err)?;
+        let start = footpath::systems::iup::particles::Particles::new(
+            start_xy, 0.1, 2.0, &settings, &mut rng,
+        )
+        .map_err(js_err)?;
         Ok(Self {
             cloud: start.clone(),
             start,
-            walls: crate::systems::iup::walls::WallIndex::new(&plan, settings.grid_cell_m),
+            walls: footpath::systems::iup::walls::WallIndex::new(&plan, settings.grid_cell_m),
             settings,
             lap,
             k: 0,
@@ -482,10 +485,10 @@ impl ParticleBench {
 /// `npm run bench`: with `smoothing_lag_steps` = 0 the filter's own estimates, else the smoother's.
 #[wasm_bindgen]
 pub struct IupLapBench {
-    plan: crate::systems::iup::FloorPlan,
-    pose: crate::systems::iup::StartPose,
-    walk: crate::estimator::Trajectory,
-    settings: crate::systems::iup::particle_settings::ParticleSettings,
+    plan: footpath::systems::iup::FloorPlan,
+    pose: footpath::systems::iup::StartPose,
+    walk: footpath::estimator::Trajectory,
+    settings: footpath::systems::iup::particle_settings::ParticleSettings,
 }
 
 #[wasm_bindgen]
@@ -493,12 +496,12 @@ impl IupLapBench {
     /// Build the plan, the lap and the settings.
     #[wasm_bindgen(constructor)]
     pub fn new(particles: usize, smoothing_lag_steps: usize) -> IupLapBench {
-        let (pose, walk) = crate::systems::iup::room_grid_lap_walk();
+        let (pose, walk) = footpath::systems::iup::room_grid_lap_walk();
         IupLapBench {
-            plan: crate::systems::iup::room_grid_500_walls(),
+            plan: footpath::systems::iup::room_grid_500_walls(),
             pose,
             walk,
-            settings: crate::systems::iup::particle_settings::ParticleSettings {
+            settings: footpath::systems::iup::particle_settings::ParticleSettings {
                 particles,
                 smoothing_lag_steps,
                 ..Default::default()
@@ -512,7 +515,7 @@ impl IupLapBench {
     }
     /// Run the lap once; returns the last position's x, m.
     pub fn run(&self) -> Result<f64, JsError> {
-        let run = crate::systems::iup::run::run_iup(
+        let run = footpath::systems::iup::run::run_iup(
             &self.walk,
             &self.plan,
             &self.pose,
@@ -532,20 +535,20 @@ impl IupLapBench {
 /// A simulated trial: the scene's walk, its truth, the IMU system's estimate and the §3 evaluation.
 #[wasm_bindgen]
 pub struct SimTrial {
-    scene: crate::eval::simulator::Scene,
-    sim: crate::eval::simulator::Simulation,
+    scene: footpath::eval::simulator::Scene,
+    sim: footpath::eval::simulator::Simulation,
     t: Trajectory,
-    report: crate::eval::experiments::TrialReport,
+    report: footpath::eval::experiments::TrialReport,
     /// The IMU/US system on the same walk, when it has ultrasound.
     us: Option<(
         Trajectory,
-        Vec<crate::systems::imu_us::UltrasoundStep>,
-        crate::eval::experiments::TrialReport,
+        Vec<footpath::systems::imu_us::UltrasoundStep>,
+        footpath::eval::experiments::TrialReport,
     )>,
     /// The particle filter on the IMU steps, when the scene has walls.
     iup: Option<(
-        crate::systems::iup::run::IupRun,
-        crate::eval::experiments::TrialReport,
+        footpath::systems::iup::run::IupRun,
+        footpath::eval::experiments::TrialReport,
     )>,
 }
 
@@ -559,22 +562,22 @@ pub fn simulate_trial(
     particle_settings: JsValue,
 ) -> Result<SimTrial, JsError> {
     let settings = settings_from(settings)?;
-    let scene = crate::eval::simulator::Scene::from_json(file, scene_json).map_err(js_err)?;
-    let sim = crate::eval::simulator::simulate(&scene, seed.into()).map_err(js_err)?;
+    let scene = footpath::eval::simulator::Scene::from_json(file, scene_json).map_err(js_err)?;
+    let sim = footpath::eval::simulator::simulate(&scene, seed.into()).map_err(js_err)?;
     let samples = calibrate_and_average(&sim.recording, None).map_err(js_err)?;
     let t = track(&samples, sim.recording.proximity.as_ref(), &settings).map_err(js_err)?;
-    let report =
-        crate::eval::experiments::evaluate(&scene, seed.into(), "IMU", &sim, &t).map_err(js_err)?;
+    let report = footpath::eval::experiments::evaluate(&scene, seed.into(), "IMU", &sim, &t)
+        .map_err(js_err)?;
     let us =
-        crate::eval::experiments::imu_us_trial(&scene, seed.into(), &sim, &t).map_err(js_err)?;
-    let particles: crate::systems::iup::particle_settings::ParticleSettings =
+        footpath::eval::experiments::imu_us_trial(&scene, seed.into(), &sim, &t).map_err(js_err)?;
+    let particles: footpath::systems::iup::particle_settings::ParticleSettings =
         if particle_settings.is_null_or_undefined() {
             Default::default()
         } else {
             serde_wasm_bindgen::from_value(particle_settings)
                 .map_err(|e| JsError::new(&format!("particle settings: {e}")))?
         };
-    let iup = crate::eval::experiments::iup_trial(
+    let iup = footpath::eval::experiments::iup_trial(
         &scene,
         seed.into(),
         &sim,
@@ -739,7 +742,7 @@ impl SimTrial {
 /// The result of a calibration session.
 #[wasm_bindgen]
 pub struct RawCalibration {
-    cal: crate::calibration::SessionCalibration,
+    cal: footpath::calibration::SessionCalibration,
 }
 
 #[wasm_bindgen]
@@ -772,8 +775,8 @@ impl RawCalibration {
     pub fn segments(&self) -> Result<JsValue, JsError> {
         #[derive(Serialize)]
         struct Segments<'a> {
-            poses: &'a [crate::calibration::segment::StaticPose],
-            motions: &'a [crate::calibration::segment::Motion],
+            poses: &'a [footpath::calibration::segment::StaticPose],
+            motions: &'a [footpath::calibration::segment::Motion],
             distinct_orientations: usize,
             noise_floor: [f64; 2],
         }
@@ -790,10 +793,10 @@ impl RawCalibration {
 /// A simulated calibration session of the device with `seed` (docs/SCENES.md), as a recording to calibrate.
 #[wasm_bindgen(js_name = simulateCalibrationSession)]
 pub fn simulate_calibration_session(seed: u32) -> Result<RawRecording, JsError> {
-    use crate::eval::simulator::calibration_session as cs;
+    use footpath::eval::simulator::calibration_session as cs;
     let s = cs::simulate_calibration_session(
         &cs::CalibrationSessionSettings::default(),
-        &crate::eval::simulator::scene::SensorSettings::default(),
+        &footpath::eval::simulator::scene::SensorSettings::default(),
         seed.into(),
     )
     .map_err(js_err)?;

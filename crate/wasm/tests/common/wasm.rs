@@ -1,10 +1,10 @@
 // Shared by the Node and Chromium wasm tests (included with `include!`).
-use footpath::wasm::{default_settings, import, recording_from_arrays, StreamTracker};
+use footpath_wasm::{default_settings, import, recording_from_arrays, StreamTracker};
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test;
 
-const DEMO: &[u8] = include_bytes!("../../../www/demo/short_walk.csv");
-const REFERENCE: &str = include_str!("../reference/short_walk_steps.csv");
+const DEMO: &[u8] = include_bytes!("../../../../www/demo/short_walk.csv");
+const REFERENCE: &str = include_str!("../../../tests/reference/short_walk_steps.csv");
 
 fn message(e: wasm_bindgen::JsError) -> String {
     let v: JsValue = e.into();
@@ -66,14 +66,14 @@ fn errors_arrive_as_js_errors_with_position() {
     assert!(message(e).contains("unknown field `bogus`"));
 }
 
-const TYPE1: &str = include_str!("../../../www/scenes/type1-gait-lab.json");
-const TYPE1_REFERENCE: &str = include_str!("../reference/type1_seed1_step_errors.csv");
-const TYPE1_IUP_REFERENCE: &str = include_str!("../reference/type1_seed1_iup_steps.csv");
+const TYPE1: &str = include_str!("../../../../www/scenes/type1-gait-lab.json");
+const TYPE1_REFERENCE: &str = include_str!("../../../tests/reference/type1_seed1_step_errors.csv");
+const TYPE1_IUP_REFERENCE: &str = include_str!("../../../tests/reference/type1_seed1_iup_steps.csv");
 
 /// The particle filter in wasm gives the native run's estimates for the same seed.
 #[wasm_bindgen_test]
 fn simulated_iup_matches_the_native_reference() {
-    let trial = footpath::wasm::simulate_trial("type1.json", TYPE1, 1, JsValue::UNDEFINED, JsValue::UNDEFINED).unwrap();
+    let trial = footpath_wasm::simulate_trial("type1.json", TYPE1, 1, JsValue::UNDEFINED, JsValue::UNDEFINED).unwrap();
     let report = trial.iup_report().unwrap();
     let get = |o: &JsValue, k: &str| js_sys::Reflect::get(o, &k.into()).unwrap();
     let est: Vec<[f64; 2]> = serde_wasm_bindgen::from_value(get(&report, "estimate_xy")).unwrap();
@@ -95,7 +95,7 @@ fn simulated_iup_matches_the_native_reference() {
 
 #[wasm_bindgen_test]
 fn simulated_trial_matches_the_native_reference() {
-    let trial = footpath::wasm::simulate_trial("type1.json", TYPE1, 1, JsValue::UNDEFINED, JsValue::UNDEFINED).unwrap();
+    let trial = footpath_wasm::simulate_trial("type1.json", TYPE1, 1, JsValue::UNDEFINED, JsValue::UNDEFINED).unwrap();
     let truth = trial.truth_positions_m().to_vec();
     let est = trial.estimate_positions_m().to_vec();
     assert_eq!(truth.len(), est.len());
@@ -116,13 +116,13 @@ fn simulated_trial_matches_the_native_reference() {
 
 #[wasm_bindgen_test]
 fn a_bad_scene_is_a_js_error_with_its_position() {
-    let Err(e) = footpath::wasm::simulate_trial("s.json", "{\n \"version\": 1,\n oops }", 1, JsValue::UNDEFINED, JsValue::UNDEFINED) else {
+    let Err(e) = footpath_wasm::simulate_trial("s.json", "{\n \"version\": 1,\n oops }", 1, JsValue::UNDEFINED, JsValue::UNDEFINED) else {
         panic!("accepted a broken scene");
     };
     assert!(message(e).starts_with("s.json:3:"));
 }
 
-include!("walls.rs");
+include!("../../../tests/common/walls.rs");
 
 /// The batch wall test (its cell pass runs in wasm SIMD here) answers as the test against every wall.
 #[wasm_bindgen_test]

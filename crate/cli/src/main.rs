@@ -1,4 +1,4 @@
-//! `footpath`: the native CLI. It is native-only; on wasm32 it is an empty program so that
+//! `footpath`: the native CLI (crate `footpath-cli`). It is native-only; on wasm32 it is an empty program so that
 //! `cargo test --target wasm32-unknown-unknown` can build every target.
 #[cfg(not(target_arch = "wasm32"))]
 mod cli;

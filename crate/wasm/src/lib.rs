@@ -1,12 +1,14 @@
-//! The wasm edge: thin wrappers that convert at the boundary. Bulk data crosses as flat typed arrays
+//! The wasm edge (crate `footpath-wasm`): thin wrappers that convert at the boundary. Bulk data crosses as flat typed arrays
 //! (layouts in docs/API.md); settings and reports as plain JS objects; errors as JS `Error`.
 //!
 //! This file is the core half: CSV import, tracking (batch, with progress, streaming) and the exports, what the
 //! page's first trajectory needs. `lab.rs` (feature `lab`, on by default) adds the rest: calibration files,
 //! ultrasound, captures, the simulator, floor plans, IUP, truth, live sessions and the benchmarks.
-use crate::calibration::{calibrate_and_average, CalibrationFile, ImuSamples};
-use crate::estimator::{track, Step, TrackSample, Tracker, TrackerSettings, Trajectory};
-use crate::recording::{csv_import, import_csv, ColumnMap, Recording};
+#![cfg(target_arch = "wasm32")]
+#![deny(missing_docs)]
+use footpath::calibration::{calibrate_and_average, CalibrationFile, ImuSamples};
+use footpath::estimator::{track, Step, TrackSample, Tracker, TrackerSettings, Trajectory};
+use footpath::recording::{csv_import, import_csv, ColumnMap, Recording};
 use js_sys::{Float64Array, Uint8Array};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
@@ -129,7 +131,7 @@ pub fn recording_from_arrays(
     };
     let rec = Recording {
         time_s: time_s.to_vec(),
-        imus: vec![crate::recording::ImuStream {
+        imus: vec![footpath::recording::ImuStream {
             accel_in_body_mps2: triples(accel_mps2),
             gyro_in_body_radps: triples(gyro_radps),
         }],
@@ -224,7 +226,7 @@ impl RawRecording {
     ) -> Result<RawTrajectory, JsError> {
         let settings = settings_from(settings)?;
         let samples = self.calibrated(calibration)?;
-        let t = crate::estimator::track_with_progress(
+        let t = footpath::estimator::track_with_progress(
             &samples,
             self.rec.proximity.as_ref(),
             &settings,
@@ -286,7 +288,7 @@ pub struct RawTrajectory {
     t: Trajectory,
     /// The IMU/US fusion's per-step record, when it made this trajectory (always `None` without `lab`).
     #[cfg_attr(not(feature = "lab"), allow(dead_code))]
-    us: Option<Vec<crate::systems::imu_us::UltrasoundStep>>,
+    us: Option<Vec<footpath::systems::imu_us::UltrasoundStep>>,
 }
 
 #[wasm_bindgen]
@@ -355,8 +357,8 @@ impl RawTrajectory {
             distance_m: f64,
             steps: usize,
             duration_s: f64,
-            misclosure: crate::eval::metrics::Misclosure,
-            diagnostics: &'a crate::estimator::Diagnostics,
+            misclosure: footpath::eval::metrics::Misclosure,
+            diagnostics: &'a footpath::estimator::Diagnostics,
         }
         to_js(&Summary {
             distance_m: self.t.path_length_m(),
@@ -369,17 +371,17 @@ impl RawTrajectory {
     /// Trajectory CSV with units in the header.
     #[wasm_bindgen(js_name = toCsv)]
     pub fn to_csv(&self) -> String {
-        crate::export::trajectory_csv(&self.t)
+        footpath::export::trajectory_csv(&self.t)
     }
     /// Steps CSV.
     #[wasm_bindgen(js_name = stepsCsv)]
     pub fn steps_csv(&self) -> String {
-        crate::export::steps_csv(&self.t)
+        footpath::export::steps_csv(&self.t)
     }
     /// GeoJSON in the local metric frame: the path (at most `maxPathPoints` points) and a Point per step.
     #[wasm_bindgen(js_name = toGeojson)]
     pub fn to_geojson(&self, max_path_points: usize) -> String {
-        crate::export::trajectory_geojson(&self.t, max_path_points)
+        footpath::export::trajectory_geojson(&self.t, max_path_points)
     }
 }
 
