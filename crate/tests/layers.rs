@@ -54,14 +54,11 @@ const INNER: &[(&str, &[(&str, u32)])] = &[
 /// Files still over the size limits, with the size they may not grow past (lines outside tests; the longest
 /// function's lines). Each is split in a later change (issue 24); the list only shrinks.
 const OVER_FILE_LIMIT: &[(&str, usize)] = &[
-    ("cli/src/cli.rs", 753),
     ("calibration/solve.rs", 743),
     ("eval/experiments.rs", 983),
     ("recording/csv_import.rs", 805),
-    ("wasm/src/lab.rs", 711),
 ];
 const OVER_FUNCTION_LIMIT: &[(&str, usize)] = &[
-    ("cli/src/cli.rs", 416),
     ("calibration/solve.rs", 336),
     ("eval/experiments.rs", 134),
     ("eval/simulator/calibration_session.rs", 126),

@@ -1,12 +1,23 @@
 //! `footpath`: the native CLI (crate `footpath-cli`). It is native-only; on wasm32 it is an empty program so that
 //! `cargo test --target wasm32-unknown-unknown` can build every target.
 #[cfg(not(target_arch = "wasm32"))]
-mod cli;
+mod args;
+#[cfg(not(target_arch = "wasm32"))]
+mod commands;
+#[cfg(not(target_arch = "wasm32"))]
+mod inputs;
 
 #[cfg(not(target_arch = "wasm32"))]
 fn main() -> std::process::ExitCode {
+    use clap::Parser;
     restore_default_sigpipe();
-    cli::main()
+    match commands::run(args::Cli::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
 }
 
 /// Rust ignores SIGPIPE, so `footpath eval | head` would panic in `println!` when `head` exits. Like other

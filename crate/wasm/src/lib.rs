@@ -14,7 +14,11 @@ use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
 #[cfg(feature = "lab")]
+mod bench;
+#[cfg(feature = "lab")]
 mod lab;
+#[cfg(feature = "lab")]
+pub use bench::*;
 #[cfg(feature = "lab")]
 pub use lab::*;
 

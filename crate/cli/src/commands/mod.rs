@@ -1,0 +1,25 @@
+//! One file per subcommand; [`run`] dispatches.
+use crate::args::{Cli, Command};
+
+mod calibrate;
+mod convert;
+mod decode;
+mod eval;
+mod settings;
+mod simulate;
+mod simulate_session;
+mod track;
+
+/// Run the parsed command line.
+pub fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Track(a) => track::run(a),
+        Command::Calibrate(a) => calibrate::run(a),
+        Command::Convert(a) => convert::run(a),
+        Command::Decode(a) => decode::run(a),
+        Command::Settings(a) => settings::run(a),
+        Command::Eval(a) => eval::run(a),
+        Command::SimulateSession(a) => simulate_session::run(a),
+        Command::Simulate(a) => simulate::run(a),
+    }
+}

@@ -1,0 +1,22 @@
+//! `footpath settings`: the default settings as JSON.
+use crate::args::SettingsArgs;
+use footpath::estimator::TrackerSettings;
+
+pub fn run(args: SettingsArgs) -> Result<(), String> {
+    let SettingsArgs {
+        particles,
+        ultrasound,
+    } = args;
+    let json = if particles {
+        serde_json::to_string_pretty(
+            &footpath::systems::iup::particle_settings::ParticleSettings::default(),
+        )
+    } else if ultrasound {
+        serde_json::to_string_pretty(&footpath::systems::imu_us::UltrasoundSettings::default())
+    } else {
+        serde_json::to_string_pretty(&TrackerSettings::default())
+    };
+    println!("{}", json.expect("serialisable"));
+
+    Ok(())
+}

@@ -1,0 +1,230 @@
+//! `footpath track`: the IMU, IMU/US or IUP system on a recording; prints the summary, writes the outputs.
+use crate::args::TrackArgs;
+use crate::inputs::*;
+use footpath::calibration::{calibrate_and_average, ImuSamples};
+use footpath::estimator::{track, TrackerSettings, Trajectory};
+use footpath::eval::metrics;
+use footpath::recording::Recording;
+use footpath::systems::imu_us::UltrasoundSettings;
+use std::path::{Path, PathBuf};
+
+pub fn run(args: TrackArgs) -> Result<(), String> {
+    let settings = load_settings(&args.config)?;
+    let us_settings: UltrasoundSettings = load_json(&args.us_config, "ultrasound settings")?;
+    let (rec, calibration) = load_input(&args.input)?;
+    let samples = calibrate_and_average(&rec, calibration.as_ref()).map_err(|e| e.to_string())?;
+    let mode = args.mode.as_str();
+    if mode != "iup" && (args.iup_steps.is_some() || args.particles_out.is_some()) {
+        return Err("--iup-steps and --particles-out need --mode iup".into());
+    }
+    let wants_us = mode == "imu-us" || (mode == "iup" && args.iup_input == "imu-us");
+    if wants_us && rec.ultrasound.is_empty() {
+        return Err(format!(
+            "{}: --mode {mode} with ultrasound needs ultrasound frames, and the recording has none",
+            args.input.file.display()
+        ));
+    }
+    let mut t = if wants_us && args.us_method == "ekf" {
+        track_with_ranges(&samples, &rec, &settings, &us_settings)?
+    } else {
+        track(&samples, rec.proximity.as_ref(), &settings).map_err(|e| e.to_string())?
+    };
+    let iup = if mode == "iup" {
+        Some(load_iup_inputs(
+            &args.map,
+            args.svg_scale,
+            &args.start,
+            &args.pf_config,
+        )?)
+    } else {
+        None
+    };
+    if wants_us && args.us_method == "fusion" {
+        t = fuse_ultrasound(&t, &rec, &us_settings)?;
+    }
+    if let Some(inputs) = iup {
+        t = constrain_to_plan(&t, inputs, &args)?;
+    }
+    print_summary(&t, &rec, &settings, &args.input.file);
+    if let (Some(fp), Some(fs)) = (&args.footprints, &args.footprint_samples) {
+        print_footprint_errors(&t, fp, fs)?;
+    }
+    write(&args.out, || footpath::export::trajectory_csv(&t))?;
+    write(&args.steps, || footpath::export::steps_csv(&t))
+}
+
+/// The IMU/US system's "ekf" method: the inter-foot ranges as EKF updates inside the tracker.
+fn track_with_ranges(
+    samples: &ImuSamples,
+    rec: &Recording,
+    settings: &TrackerSettings,
+    us_settings: &UltrasoundSettings,
+) -> Result<Trajectory, String> {
+    let t = footpath::systems::imu_us::track_with_range_updates(
+        samples,
+        rec.proximity.as_ref(),
+        &rec.ultrasound,
+        settings,
+        us_settings,
+    )
+    .map_err(|e| e.to_string())?;
+    let d = t.diagnostics.range_aiding.clone().unwrap_or_default();
+    println!(
+        "ultrasound    {} range updates in the EKF ({} rejected by the NIS gate), mean NIS {:.2}, \
+         RMS innovation {:.4} m; {} right-foot fixes",
+        d.updates, d.rejected, d.mean_nis, d.mean_rms_innovation_m, d.anchors
+    );
+    Ok(t)
+}
+
+/// The IMU/US system's "fusion" method (§2.5): steps from two fixes, fused with the IMU steps.
+fn fuse_ultrasound(
+    t: &Trajectory,
+    rec: &Recording,
+    us_settings: &UltrasoundSettings,
+) -> Result<Trajectory, String> {
+    let (corrected, us) =
+        footpath::systems::imu_us::apply_ultrasound(t, &rec.ultrasound, us_settings)
+            .map_err(|e| e.to_string())?;
+    let used = us.iter().filter(|s| s.used).count();
+    println!(
+        "ultrasound    {used} of {} steps corrected; the others use the IMU alone",
+        us.len()
+    );
+    for s in us.iter().filter(|s| !s.used) {
+        println!(
+            "              step {}: {}",
+            s.step,
+            s.reason.as_deref().unwrap_or("-")
+        );
+    }
+    Ok(corrected)
+}
+
+/// The IUP system (§2.6): the steps through the particle filter on the floor plan; writes its own outputs.
+fn constrain_to_plan(
+    t: &Trajectory,
+    (plan, start, ps): IupInputs,
+    args: &TrackArgs,
+) -> Result<Trajectory, String> {
+    let run = footpath::systems::iup::run::run_iup(
+        t,
+        &plan,
+        &start,
+        &ps,
+        args.seed,
+        args.particles_out.is_some(),
+    )
+    .map_err(|e| e.to_string())?;
+    write(&args.iup_steps, || footpath::export::iup_steps_csv(&run))?;
+    write(&args.particles_out, || {
+        footpath::export::particles_csv(&run)
+    })?;
+    let u = run.summary();
+    println!(
+        "particles     {} on {} walls; mean cloud spread {:.3} m; {} steps fully blocked, \
+         {} estimates kept out of a wall",
+        ps.particles,
+        plan.walls.len(),
+        u.mean_spread_m,
+        u.all_blocked_steps,
+        u.moved_around_wall
+    );
+    Ok(run.trajectory)
+}
+
+/// The summary lines: samples, steps, distance, misclosure, updates, and what the settings switched on.
+fn print_summary(t: &Trajectory, rec: &Recording, settings: &TrackerSettings, file: &Path) {
+    let path_m = t.path_length_m();
+    let m = t.loop_misclosure();
+    let d = &t.diagnostics;
+    println!("file          {}", file.display());
+    println!(
+        "samples       {} over {:.1} s ({:.1} Hz)",
+        rec.len(),
+        rec.duration_s(),
+        1.0 / rec.median_dt_s()
+    );
+    println!("steps         {}", t.step_count());
+    println!("distance      {path_m:.3} m");
+    println!(
+        "misclosure    {:.3} m horizontal ({:.2} %), {:.3} m 3-D ({:.2} %)",
+        m.horizontal_m, m.horizontal_percent, m.full_m, m.full_percent
+    );
+    println!(
+        "stance        {:.1} % of samples; {} ZUPTs, {} HDR updates; mean ZUPT NIS {:.2}",
+        100.0 * d.stance_samples as f64 / d.samples.max(1) as f64,
+        d.zupt_updates,
+        d.hdr_updates,
+        d.zupt_mean_nis
+    );
+    if settings.ekf.hde_enabled {
+        println!(
+            "hde           {} of {} strides pulled onto the dominant directions",
+            d.hde_updates,
+            t.step_count().saturating_sub(1)
+        );
+    }
+    if settings.ekf.init_gyro_bias_from_rest {
+        let scatter = d.init_gyro_scatter_radps.to_degrees();
+        if d.init_gyro_bias_from_rest {
+            let b = d.final_gyro_bias_radps.map(f64::to_degrees);
+            println!(
+                "gyro bias     from the still start (scatter {scatter:.3} deg/s): final ({:.3}, {:.3}, {:.3}) deg/s",
+                b[0], b[1], b[2]
+            );
+        } else {
+            println!(
+                "gyro bias     not from the start: it scatters by {scatter:.3} deg/s, over ekf.init_still_gyro_std_dps = {}",
+                settings.ekf.init_still_gyro_std_dps
+            );
+        }
+    }
+    if d.bridged_gaps + d.capped_steps > 0 {
+        println!(
+            "gaps          {} bridged (the lost samples interpolated), {} longer than {} s capped",
+            d.bridged_gaps, d.capped_steps, settings.ekf.max_dt_s
+        );
+    }
+    if !d.init_at_rest {
+        eprintln!(
+            "warning: the first {} s are not at rest; the initial attitude may be off",
+            settings.ekf.init_duration_s
+        );
+    }
+}
+
+/// Per-step errors against measured footprints (gdins: `_gcp.csv` and the stride-index file), both alignments,
+/// and the error budget.
+fn print_footprint_errors(t: &Trajectory, fp: &Path, fs: &Path) -> Result<(), String> {
+    let (fp_name, fs_name) = (fp.display().to_string(), fs.display().to_string());
+    let (fp_bytes, fs_bytes) = (read(fp)?, read(fs)?);
+    let (truth, idx) =
+        metrics::truth::indexed_footprints(&[(&fp_name, &fp_bytes), (&fs_name, &fs_bytes)])
+            .map_err(|e| e.to_string())?;
+    let e = metrics::footprint_errors(&t.pos_in_nav_m, &truth, &idx).map_err(|e| e.to_string())?;
+    for (name, s) in [
+        ("first-step alignment", &e.first_step),
+        ("best-fit rotation", &e.best_fit),
+    ] {
+        println!(
+            "footprints    {name}: mean {:.3} m, max {:.3} m, final {:.3} m ({:.2} % of {:.1} m), cumulative {:.2} m·step",
+            s.mean_m,
+            s.max_m,
+            s.final_m,
+            s.final_percent,
+            s.travelled_m.last().copied().unwrap_or(0.0),
+            s.cumulative_m
+        );
+    }
+    println!("footprints    {}", e.budget);
+    Ok(())
+}
+
+/// Write `text()` to `path` when one was given.
+fn write(path: &Option<PathBuf>, text: impl FnOnce() -> String) -> Result<(), String> {
+    match path {
+        Some(p) => std::fs::write(p, text()).map_err(|e| format!("{}: {e}", p.display())),
+        None => Ok(()),
+    }
+}
