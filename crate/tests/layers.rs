@@ -54,12 +54,10 @@ const INNER: &[(&str, &[(&str, u32)])] = &[
 /// Files still over the size limits, with the size they may not grow past (lines outside tests; the longest
 /// function's lines). Each is split in a later change (issue 24); the list only shrinks.
 const OVER_FILE_LIMIT: &[(&str, usize)] = &[
-    ("calibration/solve.rs", 743),
     ("eval/experiments.rs", 983),
     ("recording/csv_import.rs", 805),
 ];
 const OVER_FUNCTION_LIMIT: &[(&str, usize)] = &[
-    ("calibration/solve.rs", 336),
     ("eval/experiments.rs", 134),
     ("eval/simulator/calibration_session.rs", 126),
     ("eval/simulator/mod.rs", 138),

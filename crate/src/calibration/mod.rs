@@ -1,9 +1,16 @@
 //! IMU calibration (§2.1): the calibration file and its application (Eqs. 2 and 4), averaging two IMUs, and the
 //! equipment-free solver: [`segment`] splits a session into static poses and rotations, [`solve`] finds E and b.
+mod accel;
+mod gyro;
+mod lsq;
+pub mod report;
 pub mod segment;
+pub mod settings;
 pub mod solve;
 
-pub use solve::{calibrate_session, CalibrationSettings, SessionCalibration};
+pub use report::SessionCalibration;
+pub use settings::CalibrationSettings;
+pub use solve::calibrate_session;
 
 use crate::error::{setting, Result};
 use crate::recording::Recording;
