@@ -55,13 +55,11 @@ const INNER: &[(&str, &[(&str, u32)])] = &[
 /// function's lines). Each is split in a later change (issue 24); the list only shrinks.
 const OVER_FILE_LIMIT: &[(&str, usize)] = &[
     ("eval/experiments.rs", 983),
-    ("recording/csv_import.rs", 805),
 ];
 const OVER_FUNCTION_LIMIT: &[(&str, usize)] = &[
     ("eval/experiments.rs", 134),
     ("eval/simulator/calibration_session.rs", 126),
     ("eval/simulator/mod.rs", 138),
-    ("recording/csv_import.rs", 268),
 ];
 const FILE_LIMIT: usize = 700;
 const FUNCTION_LIMIT: usize = 120;

@@ -3,12 +3,14 @@
 //! A [`Recording`] holds time-stamped IMU samples (one or two IMUs on one foot), optional toe/heel proximity
 //! ranges per IMU sample, and ultrasound frames at their own rate. Arrays are struct-of-arrays so that bulk data
 //! crosses to JS as flat typed arrays.
+pub mod column_map;
 pub mod csv_import;
 pub mod footpath_format;
 pub mod protocol;
 pub mod units;
 
-pub use csv_import::{import_csv, ColumnMap, ColumnRef, ImportReport, ImuColumns, TimeSource};
+pub use column_map::{detect_column_map, ColumnMap, ColumnRef, ImuColumns, TimeSource};
+pub use csv_import::{import_csv, read_header, ImportReport};
 pub use footpath_format::write_footpath_csv;
 
 use std::collections::BTreeMap;
