@@ -51,16 +51,7 @@ const INNER: &[(&str, &[(&str, u32)])] = &[
     ),
 ];
 
-/// Files still over the size limits, with the size they may not grow past (lines outside tests; the longest
-/// function's lines). Each is split in a later change (issue 24); the list only shrinks.
-const OVER_FILE_LIMIT: &[(&str, usize)] = &[
-    ("eval/experiments.rs", 983),
-];
-const OVER_FUNCTION_LIMIT: &[(&str, usize)] = &[
-    ("eval/experiments.rs", 134),
-    ("eval/simulator/calibration_session.rs", 126),
-    ("eval/simulator/mod.rs", 138),
-];
+/// Lines of a source file outside its tests, and of a function, at most (docs/ARCHITECTURE.md).
 const FILE_LIMIT: usize = 700;
 const FUNCTION_LIMIT: usize = 120;
 
@@ -341,12 +332,7 @@ fn files_and_functions_stay_small() {
     }
     for s in all {
         let code = code_lines(&s.text);
-        let allowed = |list: &[(&str, usize)], limit: usize| {
-            list.iter()
-                .find(|(f, _)| *f == s.rel)
-                .map_or(limit, |(_, n)| *n)
-        };
-        let file_max = allowed(OVER_FILE_LIMIT, FILE_LIMIT);
+        let file_max = FILE_LIMIT;
         if code.len() > file_max {
             wrong.push(format!(
                 "{}: {} lines outside tests (at most {file_max})",
@@ -354,7 +340,7 @@ fn files_and_functions_stay_small() {
                 code.len()
             ));
         }
-        let fn_max = allowed(OVER_FUNCTION_LIMIT, FUNCTION_LIMIT);
+        let fn_max = FUNCTION_LIMIT;
         let longest = longest_function(&code);
         if longest > fn_max {
             wrong.push(format!(

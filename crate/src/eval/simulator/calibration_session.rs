@@ -76,30 +76,39 @@ pub struct CalibrationSession {
     pub rotation_angles_deg: Vec<f64>,
 }
 
+impl CalibrationSessionSettings {
+    /// Check every setting, naming the one that is wrong.
+    pub fn validate(&self) -> Result<()> {
+        let session = self;
+        if !(2..=100).contains(&session.poses) {
+            return Err(setting("session.poses", "must be 2 to 100"));
+        }
+        for (name, v) in [
+            ("first_hold_s", session.first_hold_s),
+            ("hold_s", session.hold_s),
+            ("rotation_s", session.rotation_s),
+        ] {
+            if !(v.is_finite() && (0.2..=600.0).contains(&v)) {
+                return Err(setting(&format!("session.{name}"), "must be 0.2 to 600 s"));
+            }
+        }
+        if !(session.rotation_deg.is_finite()
+            && session.rotation_std_deg.is_finite()
+            && session.rotation_std_deg >= 0.0)
+        {
+            return Err(setting("session.rotation_deg", "must be finite"));
+        }
+        Ok(())
+    }
+}
+
 /// Simulate a session for the device of `seed` (sensor models from `sensors`; the output is forced to raw).
 pub fn simulate_calibration_session(
     session: &CalibrationSessionSettings,
     sensors: &SensorSettings,
     seed: u64,
 ) -> Result<CalibrationSession> {
-    if !(2..=100).contains(&session.poses) {
-        return Err(setting("session.poses", "must be 2 to 100"));
-    }
-    for (name, v) in [
-        ("first_hold_s", session.first_hold_s),
-        ("hold_s", session.hold_s),
-        ("rotation_s", session.rotation_s),
-    ] {
-        if !(v.is_finite() && (0.2..=600.0).contains(&v)) {
-            return Err(setting(&format!("session.{name}"), "must be 0.2 to 600 s"));
-        }
-    }
-    if !(session.rotation_deg.is_finite()
-        && session.rotation_std_deg.is_finite()
-        && session.rotation_std_deg >= 0.0)
-    {
-        return Err(setting("session.rotation_deg", "must be finite"));
-    }
+    session.validate()?;
     let mut model = sensors.imu.clone();
     model.output = imu::ImuOutput::Raw;
     model.validate()?;

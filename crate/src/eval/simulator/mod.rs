@@ -15,7 +15,7 @@ pub use truth::{FootTrack, Truth, TruthStep};
 pub use walker::{Foot, GaitPhase, WalkerSettings};
 
 use crate::error::setting;
-use crate::recording::{ImuStream, Proximity, Recording};
+use crate::recording::{ImuStream, Proximity, Recording, UltrasoundFrame};
 use crate::Result;
 use imu::ImuErrors;
 use nalgebra::{UnitQuaternion, Vector3};
@@ -137,31 +137,11 @@ pub fn simulate(scene: &Scene, seed: u64) -> Result<Simulation> {
         Proximity { toe_m, heel_m }
     });
 
-    let mut frames = Vec::new();
-    if sensors.ultrasound.enabled {
-        let us = &sensors.ultrasound;
-        let mut r = rng(seed, 30);
-        let (mut cl, mut cr) = (0, 0);
-        let mut k = 1u64;
-        loop {
-            let t = us.frame_interval_s * k as f64;
-            if t > gait.end_s {
-                break;
-            }
-            let l = gait.pose(Foot::Left, t, &mut cl);
-            let rt = gait.pose(Foot::Right, t, &mut cr);
-            frames.push(ultrasound::measure(
-                us,
-                t,
-                &l,
-                &rt,
-                (k % 2) as u8,
-                sensors.ideal,
-                &mut r,
-            ));
-            k += 1;
-        }
-    }
+    let frames = if sensors.ultrasound.enabled {
+        ultrasound_frames(&sensors.ultrasound, &gait, sensors.ideal, seed)
+    } else {
+        Vec::new()
+    };
 
     let mut recording = Recording {
         time_s,
@@ -170,6 +150,51 @@ pub fn simulate(scene: &Scene, seed: u64) -> Result<Simulation> {
         ultrasound: frames,
         ..Default::default()
     };
+    describe(&mut recording, scene, seed);
+    let truth = Truth::from_poses(&recording.time_s, &left, &right);
+    Ok(Simulation {
+        recording,
+        truth,
+        imu_errors,
+    })
+}
+
+/// The ultrasound frames of the walk: one pulse every `frame_interval_s`, transmitters alternating.
+fn ultrasound_frames(
+    us: &ultrasound::UltrasoundModel,
+    gait: &walker::Gait,
+    ideal: bool,
+    seed: u64,
+) -> Vec<UltrasoundFrame> {
+    let mut frames = Vec::new();
+    let mut r = rng(seed, 30);
+    let (mut cl, mut cr) = (0, 0);
+    let mut k = 1u64;
+    loop {
+        let t = us.frame_interval_s * k as f64;
+        if t > gait.end_s {
+            break;
+        }
+        let l = gait.pose(Foot::Left, t, &mut cl);
+        let rt = gait.pose(Foot::Right, t, &mut cr);
+        frames.push(ultrasound::measure(
+            us,
+            t,
+            &l,
+            &rt,
+            (k % 2) as u8,
+            ideal,
+            &mut r,
+        ));
+        k += 1;
+    }
+    frames
+}
+
+/// The recording's metadata: what made it (scene, seed, sensors).
+fn describe(recording: &mut Recording, scene: &Scene, seed: u64) {
+    let sensors = &scene.sensors;
+    let rate = sensors.imu.sample_rate_hz;
     let md = &mut recording.metadata;
     md.insert("device".into(), "footpath simulator".into());
     md.insert("scene".into(), scene.name.clone());
@@ -190,10 +215,4 @@ pub fn simulate(scene: &Scene, seed: u64) -> Result<Simulation> {
     if sensors.ideal {
         md.insert("sensors".into(), "ideal".into());
     }
-    let truth = Truth::from_poses(&recording.time_s, &left, &right);
-    Ok(Simulation {
-        recording,
-        truth,
-        imu_errors,
-    })
 }
