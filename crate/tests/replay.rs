@@ -145,9 +145,12 @@ fn bad_samples_and_settings_are_errors_not_panics() {
     let e = track(&s, None, &TrackerSettings::default())
         .unwrap_err()
         .to_string();
+    let t = s.time_s[100];
     assert_eq!(
         e,
-        "setting `samples[100]`: sample has a NaN or infinite value"
+        format!(
+            "sample 100 (t = {t} s), `accel_in_body_mps2`: not a finite number (NaN or infinite)"
+        )
     );
     let mut settings = TrackerSettings::default();
     settings.ekf.zupt_velocity_var_m2ps2 = -1.0;

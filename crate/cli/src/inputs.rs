@@ -3,13 +3,31 @@ use crate::args::InputArgs;
 use footpath::calibration::CalibrationFile;
 use footpath::estimator::TrackerSettings;
 use footpath::recording::{import_csv, ColumnMap};
+use footpath::Error;
 use std::path::{Path, PathBuf};
 
-pub fn read(path: &Path) -> Result<Vec<u8>, String> {
-    std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))
+/// A file that could not be read or written, with what the system said.
+pub fn file_error(path: impl AsRef<Path>, e: impl std::fmt::Display) -> Error {
+    Error::File {
+        file: path.as_ref().display().to_string(),
+        message: e.to_string(),
+    }
 }
 
-pub fn load_columns(arg: &Option<String>) -> Result<Option<ColumnMap>, String> {
+/// A command-line flag that is wrong, and what it should be.
+pub fn flag_error(flag: &str, message: impl Into<String>) -> Error {
+    Error::Flag {
+        flag: flag.into(),
+        message: message.into(),
+    }
+}
+
+/// The whole of a file.
+pub fn read(path: &Path) -> Result<Vec<u8>, Error> {
+    std::fs::read(path).map_err(|e| file_error(path, e))
+}
+
+pub fn load_columns(arg: &Option<String>) -> Result<Option<ColumnMap>, Error> {
     let Some(arg) = arg else { return Ok(None) };
     let (label, text) = if arg.trim_start().starts_with('{') {
         ("--columns".to_string(), arg.clone())
@@ -21,27 +39,23 @@ pub fn load_columns(arg: &Option<String>) -> Result<Option<ColumnMap>, String> {
     };
     serde_json::from_str(&text)
         .map(Some)
-        .map_err(|e| format!("{label}:{}:{}: column map: {e}", e.line(), e.column()))
+        .map_err(|e| footpath::error::json_error(&label, "column map", &e))
 }
 
 pub fn load_input(
     input: &InputArgs,
-) -> Result<(footpath::recording::Recording, Option<CalibrationFile>), String> {
+) -> Result<(footpath::recording::Recording, Option<CalibrationFile>), Error> {
     let columns = load_columns(&input.columns)?;
     let name = input.file.display().to_string();
-    let (rec, report) =
-        import_csv(&name, &read(&input.file)?, columns.as_ref()).map_err(|e| e.to_string())?;
+    let (rec, report) = import_csv(&name, &read(&input.file)?, columns.as_ref())?;
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
     let calibration = match &input.calibration {
-        Some(p) => Some(
-            CalibrationFile::from_json(
-                &p.display().to_string(),
-                &String::from_utf8_lossy(&read(p)?),
-            )
-            .map_err(|e| e.to_string())?,
-        ),
+        Some(p) => Some(CalibrationFile::from_json(
+            &p.display().to_string(),
+            &String::from_utf8_lossy(&read(p)?),
+        )?),
         None => None,
     };
     Ok((rec, calibration))
@@ -51,15 +65,15 @@ pub fn load_input(
 pub fn load_json<T: serde::de::DeserializeOwned + Default>(
     path: &Option<PathBuf>,
     what: &str,
-) -> Result<T, String> {
+) -> Result<T, Error> {
     match path {
         Some(p) => serde_json::from_slice(&read(p)?)
-            .map_err(|e| format!("{}:{}:{}: {what}: {e}", p.display(), e.line(), e.column())),
+            .map_err(|e| footpath::error::json_error(&p.display().to_string(), what, &e)),
         None => Ok(T::default()),
     }
 }
 
-pub fn load_settings(config: &Option<PathBuf>) -> Result<TrackerSettings, String> {
+pub fn load_settings(config: &Option<PathBuf>) -> Result<TrackerSettings, Error> {
     load_json(config, "settings")
 }
 
@@ -76,20 +90,24 @@ pub fn load_iup_inputs(
     svg_scale: Option<f64>,
     start: &Option<String>,
     pf_config: &Option<PathBuf>,
-) -> Result<IupInputs, String> {
+) -> Result<IupInputs, Error> {
     let Some(map) = map else {
-        return Err("--mode iup needs --map plan.json (or plan.svg with --svg-scale)".into());
+        return Err(flag_error(
+            "--mode iup",
+            "needs --map plan.json (or plan.svg with --svg-scale)",
+        ));
     };
     let name = map.display().to_string();
-    let text = std::fs::read_to_string(map).map_err(|e| format!("{name}: {e}"))?;
+    let text = std::fs::read_to_string(map).map_err(|e| file_error(&name, e))?;
     let mut plan = if name.to_ascii_lowercase().ends_with(".svg") {
         let Some(scale) = svg_scale else {
-            return Err(format!(
-                "{name}: an SVG floor plan needs --svg-scale (metres per SVG unit)"
-            ));
+            return Err(Error::File {
+                file: name,
+                message: "an SVG floor plan needs --svg-scale (metres per SVG unit)".into(),
+            });
         };
-        let (plan, skipped) = footpath::systems::iup::svg::floor_plan_from_svg(&name, &text, scale)
-            .map_err(|e| e.to_string())?;
+        let (plan, skipped) =
+            footpath::systems::iup::svg::floor_plan_from_svg(&name, &text, scale)?;
         if !skipped.is_empty() {
             eprintln!(
                 "warning: {name}: skipped {} curved or text elements ({})",
@@ -99,19 +117,26 @@ pub fn load_iup_inputs(
         }
         plan
     } else {
-        footpath::systems::iup::FloorPlan::from_json(&name, &text).map_err(|e| e.to_string())?
+        footpath::systems::iup::FloorPlan::from_json(&name, &text)?
     };
     if let Some(s) = start {
         let v: Vec<f64> = s
             .split(',')
             .map(|t| t.trim().parse::<f64>())
             .collect::<Result<_, _>>()
-            .map_err(|_| format!("--start {s}: expected x_m,y_m,heading_deg"))?;
+            .map_err(|_| flag_error("--start", format!("`{s}`: expected x_m,y_m,heading_deg")))?;
         let [x_m, y_m, heading_deg] = v[..] else {
-            return Err(format!(
-                "--start {s}: expected three numbers x_m,y_m,heading_deg"
+            return Err(flag_error(
+                "--start",
+                format!("`{s}`: expected three numbers x_m,y_m,heading_deg"),
             ));
         };
+        if !v.iter().all(|x| x.is_finite()) {
+            return Err(flag_error(
+                "--start",
+                format!("`{s}`: x_m, y_m and heading_deg must be finite numbers"),
+            ));
+        }
         plan.start = Some(footpath::systems::iup::StartPose {
             x_m,
             y_m,
@@ -120,13 +145,14 @@ pub fn load_iup_inputs(
         });
     }
     let Some(start) = plan.start.clone() else {
-        return Err(format!(
-            "{name}: the plan has no `start`; give --start x_m,y_m,heading_deg"
-        ));
+        return Err(Error::File {
+            file: name,
+            message: "the plan has no `start`; give --start x_m,y_m,heading_deg".into(),
+        });
     };
-    plan.validate(&name).map_err(|e| e.to_string())?;
+    plan.validate(&name)?;
     let ps: footpath::systems::iup::particle_settings::ParticleSettings =
         load_json(pf_config, "particle settings")?;
-    ps.validate().map_err(|e| e.to_string())?;
+    ps.validate()?;
     Ok((plan, start, ps))
 }

@@ -83,12 +83,9 @@ pub fn track_aided(
         .iter()
         .position(|p| !p.iter().all(|v| v.is_finite()))
     {
-        return Err(Error::Setting {
-            name: "ekf".into(),
-            message: format!(
-                "the filter diverged at sample {i} (t = {} s); check the units of the data",
-                out.time_s[i]
-            ),
+        return Err(Error::Diverged {
+            index: i,
+            time_s: out.time_s[i],
         });
     }
     Ok(out)

@@ -149,20 +149,31 @@ impl Tracker {
             return Err(setting("tracker", "push after finish"));
         }
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        if !(time_s.is_finite()
-            && finite(&accel_in_body_mps2)
-            && finite(&gyro_in_body_radps)
-            && toe_heel_m.is_none_or(|p| finite(&p)))
-        {
-            return Err(Error::Setting {
-                name: format!("samples[{index}]"),
-                message: "sample has a NaN or infinite value".into(),
+        let bad = if !time_s.is_finite() {
+            Some("time_s")
+        } else if !finite(&accel_in_body_mps2) {
+            Some("accel_in_body_mps2")
+        } else if !finite(&gyro_in_body_radps) {
+            Some("gyro_in_body_radps")
+        } else if !toe_heel_m.is_none_or(|p| finite(&p)) {
+            Some("toe_heel_m")
+        } else {
+            None
+        };
+        if let Some(field) = bad {
+            return Err(Error::Sample {
+                index,
+                time_s: time_s.is_finite().then_some(time_s),
+                field: field.into(),
+                message: "not a finite number (NaN or infinite)".into(),
             });
         }
         if let Some(prev) = self.last_time_s {
             if time_s <= prev {
-                return Err(Error::Setting {
-                    name: format!("samples[{index}].time_s"),
+                return Err(Error::Sample {
+                    index,
+                    time_s: Some(time_s),
+                    field: "time_s".into(),
                     message: format!("time {time_s} s does not increase (previous {prev} s)"),
                 });
             }

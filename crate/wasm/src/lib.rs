@@ -91,7 +91,7 @@ pub fn read_header(file: &str, bytes: &[u8]) -> Result<Vec<String>, JsError> {
 #[wasm_bindgen(js_name = detectColumnMap)]
 pub fn detect_column_map(file: &str, bytes: &[u8]) -> Result<JsValue, JsError> {
     let names = csv_import::read_header(file, bytes, None).map_err(js_err)?;
-    to_js(&csv_import::detect_column_map(file, &names).map_err(js_err)?)
+    to_js(&footpath::recording::detect_column_map(file, &names).map_err(js_err)?)
 }
 
 /// An imported recording.

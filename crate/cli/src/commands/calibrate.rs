@@ -2,8 +2,9 @@
 use crate::args::CalibrateArgs;
 use crate::inputs::*;
 use footpath::recording::import_csv;
+use footpath::Error;
 
-pub fn run(args: CalibrateArgs) -> Result<(), String> {
+pub fn run(args: CalibrateArgs) -> Result<(), Error> {
     let CalibrateArgs {
         file,
         columns,
@@ -15,13 +16,12 @@ pub fn run(args: CalibrateArgs) -> Result<(), String> {
         load_json(&config, "calibration settings")?;
     let columns = load_columns(&columns)?;
     let name = file.display().to_string();
-    let (rec, report) =
-        import_csv(&name, &read(&file)?, columns.as_ref()).map_err(|e| e.to_string())?;
+    let (rec, report) = import_csv(&name, &read(&file)?, columns.as_ref())?;
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
     let mut cal = footpath::calibration::calibrate_session(&rec, &settings)
-        .map_err(|e| format!("{name}: {e}"))?;
+        .map_err(|e| file_error(&name, e))?;
     cal.file.date = today();
     if let Some(d) = device {
         cal.file.device = d;
@@ -31,7 +31,7 @@ pub fn run(args: CalibrateArgs) -> Result<(), String> {
         &out,
         serde_json::to_string_pretty(&cal.file).expect("serialisable"),
     )
-    .map_err(|e| format!("{}: {e}", out.display()))?;
+    .map_err(|e| file_error(&out, e))?;
     println!("wrote {}", out.display());
 
     Ok(())

@@ -2,8 +2,9 @@
 use crate::args::DecodeArgs;
 use crate::inputs::*;
 use footpath::recording::write_footpath_csv;
+use footpath::Error;
 
-pub fn run(args: DecodeArgs) -> Result<(), String> {
+pub fn run(args: DecodeArgs) -> Result<(), Error> {
     let DecodeArgs { file, out } = args;
     let bytes = read(&file)?;
     let (rec, stats, skipped) = footpath::recording::protocol::decode_capture(&bytes);
@@ -35,10 +36,9 @@ pub fn run(args: DecodeArgs) -> Result<(), String> {
     }
     if let Some(out) = out {
         if rec.is_empty() {
-            return Err(format!("{}: no IMU samples to write", file.display()));
+            return Err(file_error(&file, "no IMU samples to write"));
         }
-        std::fs::write(&out, write_footpath_csv(&rec))
-            .map_err(|e| format!("{}: {e}", out.display()))?;
+        std::fs::write(&out, write_footpath_csv(&rec)).map_err(|e| file_error(&out, e))?;
         println!("wrote {}", out.display());
     }
 

@@ -1,5 +1,6 @@
 //! One file per subcommand; [`run`] dispatches.
 use crate::args::{Cli, Command};
+use footpath::Error;
 
 mod calibrate;
 mod convert;
@@ -11,7 +12,7 @@ mod simulate_session;
 mod track;
 
 /// Run the parsed command line.
-pub fn run(cli: Cli) -> Result<(), String> {
+pub fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Track(a) => track::run(a),
         Command::Calibrate(a) => calibrate::run(a),

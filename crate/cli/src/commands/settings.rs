@@ -1,8 +1,9 @@
 //! `footpath settings`: the default settings as JSON.
 use crate::args::SettingsArgs;
 use footpath::estimator::TrackerSettings;
+use footpath::Error;
 
-pub fn run(args: SettingsArgs) -> Result<(), String> {
+pub fn run(args: SettingsArgs) -> Result<(), Error> {
     let SettingsArgs {
         particles,
         ultrasound,

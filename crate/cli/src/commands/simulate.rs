@@ -3,21 +3,19 @@ use crate::args::SimulateArgs;
 use crate::inputs::*;
 use footpath::eval::simulator::{simulate, Scene};
 use footpath::recording::write_footpath_csv;
+use footpath::Error;
 use std::path::Path;
 
-pub fn run(args: SimulateArgs) -> Result<(), String> {
+pub fn run(args: SimulateArgs) -> Result<(), Error> {
     let SimulateArgs { scene, seed, out } = args;
     let name = scene.display().to_string();
-    let scene = Scene::from_json(&name, &String::from_utf8_lossy(&read(&scene)?))
-        .map_err(|e| e.to_string())?;
-    let sim = simulate(&scene, seed).map_err(|e| e.to_string())?;
+    let scene = Scene::from_json(&name, &String::from_utf8_lossy(&read(&scene)?))?;
+    let sim = simulate(&scene, seed)?;
     let sibling = |suffix: &str| {
         let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned());
         out.with_file_name(format!("{}{suffix}", stem.unwrap_or_default()))
     };
-    let write = |p: &Path, text: String| {
-        std::fs::write(p, text).map_err(|e| format!("{}: {e}", p.display()))
-    };
+    let write = |p: &Path, text: String| std::fs::write(p, text).map_err(|e| file_error(p, e));
     write(&out, write_footpath_csv(&sim.recording))?;
     write(&sibling(".truth.csv"), sim.truth.samples_csv())?;
     write(&sibling(".truth-steps.csv"), sim.truth.steps_csv())?;

@@ -2,23 +2,22 @@
 use crate::args::SimulateSessionArgs;
 use crate::inputs::*;
 use footpath::recording::write_footpath_csv;
+use footpath::Error;
 use std::path::PathBuf;
 
-pub fn run(args: SimulateSessionArgs) -> Result<(), String> {
+pub fn run(args: SimulateSessionArgs) -> Result<(), Error> {
     let SimulateSessionArgs { config, seed, out } = args;
     use footpath::eval::simulator::calibration_session::{
         simulate_calibration_session, CalibrationSessionSettings,
     };
     let settings: CalibrationSessionSettings = load_json(&config, "session settings")?;
     let sensors = footpath::eval::simulator::scene::SensorSettings::default();
-    let s = simulate_calibration_session(&settings, &sensors, seed).map_err(|e| e.to_string())?;
+    let s = simulate_calibration_session(&settings, &sensors, seed)?;
     let stem = out
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let write = |p: PathBuf, text: String| {
-        std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))
-    };
+    let write = |p: PathBuf, text: String| std::fs::write(&p, text).map_err(|e| file_error(p, e));
     write(out.clone(), write_footpath_csv(&s.recording))?;
     write(
         out.with_file_name(format!("{stem}.truth.json")),

@@ -6,28 +6,38 @@ use footpath::estimator::{track, TrackerSettings, Trajectory};
 use footpath::eval::metrics;
 use footpath::recording::Recording;
 use footpath::systems::imu_us::UltrasoundSettings;
+use footpath::Error;
 use std::path::{Path, PathBuf};
 
-pub fn run(args: TrackArgs) -> Result<(), String> {
+pub fn run(args: TrackArgs) -> Result<(), Error> {
     let settings = load_settings(&args.config)?;
     let us_settings: UltrasoundSettings = load_json(&args.us_config, "ultrasound settings")?;
     let (rec, calibration) = load_input(&args.input)?;
-    let samples = calibrate_and_average(&rec, calibration.as_ref()).map_err(|e| e.to_string())?;
+    let samples = calibrate_and_average(&rec, calibration.as_ref())?;
     let mode = args.mode.as_str();
     if mode != "iup" && (args.iup_steps.is_some() || args.particles_out.is_some()) {
-        return Err("--iup-steps and --particles-out need --mode iup".into());
+        return Err(flag_error(
+            if args.iup_steps.is_some() {
+                "--iup-steps"
+            } else {
+                "--particles-out"
+            },
+            "needs --mode iup",
+        ));
     }
     let wants_us = mode == "imu-us" || (mode == "iup" && args.iup_input == "imu-us");
     if wants_us && rec.ultrasound.is_empty() {
-        return Err(format!(
-            "{}: --mode {mode} with ultrasound needs ultrasound frames, and the recording has none",
-            args.input.file.display()
+        return Err(file_error(
+            &args.input.file,
+            format!(
+                "--mode {mode} with ultrasound needs ultrasound frames, and the recording has none"
+            ),
         ));
     }
     let mut t = if wants_us && args.us_method == "ekf" {
         track_with_ranges(&samples, &rec, &settings, &us_settings)?
     } else {
-        track(&samples, rec.proximity.as_ref(), &settings).map_err(|e| e.to_string())?
+        track(&samples, rec.proximity.as_ref(), &settings)?
     };
     let iup = if mode == "iup" {
         Some(load_iup_inputs(
@@ -59,15 +69,14 @@ fn track_with_ranges(
     rec: &Recording,
     settings: &TrackerSettings,
     us_settings: &UltrasoundSettings,
-) -> Result<Trajectory, String> {
+) -> Result<Trajectory, Error> {
     let t = footpath::systems::imu_us::track_with_range_updates(
         samples,
         rec.proximity.as_ref(),
         &rec.ultrasound,
         settings,
         us_settings,
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     let d = t.diagnostics.range_aiding.clone().unwrap_or_default();
     println!(
         "ultrasound    {} range updates in the EKF ({} rejected by the NIS gate), mean NIS {:.2}, \
@@ -82,10 +91,9 @@ fn fuse_ultrasound(
     t: &Trajectory,
     rec: &Recording,
     us_settings: &UltrasoundSettings,
-) -> Result<Trajectory, String> {
+) -> Result<Trajectory, Error> {
     let (corrected, us) =
-        footpath::systems::imu_us::apply_ultrasound(t, &rec.ultrasound, us_settings)
-            .map_err(|e| e.to_string())?;
+        footpath::systems::imu_us::apply_ultrasound(t, &rec.ultrasound, us_settings)?;
     let used = us.iter().filter(|s| s.used).count();
     println!(
         "ultrasound    {used} of {} steps corrected; the others use the IMU alone",
@@ -106,7 +114,7 @@ fn constrain_to_plan(
     t: &Trajectory,
     (plan, start, ps): IupInputs,
     args: &TrackArgs,
-) -> Result<Trajectory, String> {
+) -> Result<Trajectory, Error> {
     let run = footpath::systems::iup::run::run_iup(
         t,
         &plan,
@@ -114,8 +122,7 @@ fn constrain_to_plan(
         &ps,
         args.seed,
         args.particles_out.is_some(),
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     write(&args.iup_steps, || footpath::export::iup_steps_csv(&run))?;
     write(&args.particles_out, || {
         footpath::export::particles_csv(&run)
@@ -196,13 +203,12 @@ fn print_summary(t: &Trajectory, rec: &Recording, settings: &TrackerSettings, fi
 
 /// Per-step errors against measured footprints (gdins: `_gcp.csv` and the stride-index file), both alignments,
 /// and the error budget.
-fn print_footprint_errors(t: &Trajectory, fp: &Path, fs: &Path) -> Result<(), String> {
+fn print_footprint_errors(t: &Trajectory, fp: &Path, fs: &Path) -> Result<(), Error> {
     let (fp_name, fs_name) = (fp.display().to_string(), fs.display().to_string());
     let (fp_bytes, fs_bytes) = (read(fp)?, read(fs)?);
     let (truth, idx) =
-        metrics::truth::indexed_footprints(&[(&fp_name, &fp_bytes), (&fs_name, &fs_bytes)])
-            .map_err(|e| e.to_string())?;
-    let e = metrics::footprint_errors(&t.pos_in_nav_m, &truth, &idx).map_err(|e| e.to_string())?;
+        metrics::truth::indexed_footprints(&[(&fp_name, &fp_bytes), (&fs_name, &fs_bytes)])?;
+    let e = metrics::footprint_errors(&t.pos_in_nav_m, &truth, &idx)?;
     for (name, s) in [
         ("first-step alignment", &e.first_step),
         ("best-fit rotation", &e.best_fit),
@@ -222,9 +228,9 @@ fn print_footprint_errors(t: &Trajectory, fp: &Path, fs: &Path) -> Result<(), St
 }
 
 /// Write `text()` to `path` when one was given.
-fn write(path: &Option<PathBuf>, text: impl FnOnce() -> String) -> Result<(), String> {
+fn write(path: &Option<PathBuf>, text: impl FnOnce() -> String) -> Result<(), Error> {
     match path {
-        Some(p) => std::fs::write(p, text()).map_err(|e| format!("{}: {e}", p.display())),
+        Some(p) => std::fs::write(p, text()).map_err(|e| file_error(p, e)),
         None => Ok(()),
     }
 }

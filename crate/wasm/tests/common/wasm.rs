@@ -58,7 +58,7 @@ fn errors_arrive_as_js_errors_with_position() {
     let e = nan.track(JsValue::UNDEFINED, None).err().expect("an error");
     assert_eq!(
         message(e),
-        "setting `samples[1]`: sample has a NaN or infinite value"
+        "sample 1 (t = 0.01 s), `accel_in_body_mps2`: not a finite number (NaN or infinite)"
     );
     let settings = default_settings().unwrap();
     js_sys::Reflect::set(&settings, &"bogus".into(), &1.into()).unwrap();
