@@ -7,9 +7,9 @@ import { initSettings, storedSettings, useSettings, defaultSettingsValues } from
 import { FORMAT, VERSION, recordingEntry, embeddedBytes, parseExperiment, resultFigures, compareFigures, sha256 } from './experiment.js';
 import { Trace } from './trace.js';
 import { fillDefinitions } from './ui.js';
+import { ask, stepLayout } from './protocol.js';
 
 const $ = (id) => document.getElementById(id);
-const STEP_FIELDS = 8; // index, time, x, y, z, heading, length, heading change (docs/API.md)
 
 let worker = null;
 let nextId = 1;
@@ -40,7 +40,7 @@ function process(name, source, columnMap) {
   const id = nextId++;
   const done = begin(id, name, source, columnMap);
   const input = source instanceof Blob ? { file: source } : { bytes: source.slice(0) };
-  worker.postMessage({ id, name, ...input, columnMap, settings: settingsInUse, calibration: storedCalibration() });
+  worker.postMessage(ask.process(id, name, input, columnMap, settingsInUse, storedCalibration()));
   return done;
 }
 
@@ -159,6 +159,7 @@ function show(r) {
   const truth = current?.name === r.name ? current.truth : null;
   current = r;
   current.truth = truth;
+  current.stepLayout = stepLayout(r.stepFields);
   remember(r);
   const s = r.summary;
   setStatus(`${r.name}: ${r.report.samples.toLocaleString()} samples processed${r.calibrated ? ', with the stored calibration' : ''}.${nextNote}`);
@@ -211,11 +212,11 @@ let topView = null; // null: fit the walk; else { cx, cy, scale } after zoom or 
 function drawTrajectory() {
   const c = $('trajectory');
   const ctx = c.getContext('2d');
-  const { positions, steps } = current;
+  const { positions, steps, stepLayout: L } = current;
   const n = positions.length / 3;
   // Step positions (mm) for tests and scripts comparing this view with the Live panel.
   const xy = [];
-  for (let k = 0; k < steps.length; k += 8) xy.push([Math.round(steps[k + 2] * 1000), Math.round(steps[k + 3] * 1000)]);
+  for (let k = 0; k < steps.length; k += L.stride) xy.push([Math.round(steps[k + L.x_m] * 1000), Math.round(steps[k + L.y_m] * 1000)]);
   c.dataset.steps = JSON.stringify(xy);
   // The other recordings shown beside this one (the comparison table's checkboxes), each in its frame.
   const others = recordings.filter((r) => r.visible && r.name !== current.name);
@@ -288,8 +289,8 @@ function drawTrajectory() {
   ctx.stroke();
   // steps
   ctx.fillStyle = cssVar('--fg');
-  for (let k = 0; k < steps.length / STEP_FIELDS; k++) {
-    ctx.beginPath(); ctx.arc(px(steps[k * STEP_FIELDS + 2]), py(steps[k * STEP_FIELDS + 3]), 3, 0, 2 * Math.PI); ctx.fill();
+  for (let k = 0; k < steps.length / L.stride; k++) {
+    ctx.beginPath(); ctx.arc(px(steps[k * L.stride + L.x_m]), py(steps[k * L.stride + L.y_m]), 3, 0, 2 * Math.PI); ctx.fill();
   }
   // start and end
   ctx.fillStyle = cssVar('--start'); ctx.beginPath(); ctx.arc(px(positions[0]), py(positions[1]), 7, 0, 2 * Math.PI); ctx.fill();
@@ -330,15 +331,15 @@ $('trajectory').addEventListener('mousemove', (e) => {
   if (!current || !view) return;
   const c = e.currentTarget, rect = c.getBoundingClientRect();
   const mx = ((e.clientX - rect.left) / rect.width) * c.width, my = ((e.clientY - rect.top) / rect.height) * c.height;
-  const { steps } = current;
+  const { steps, stepLayout: L } = current;
   let best = -1, bestD = 12 * 12;
-  for (let k = 0; k < steps.length / STEP_FIELDS; k++) {
-    const dx = view.px(steps[k * STEP_FIELDS + 2]) - mx, dy = view.py(steps[k * STEP_FIELDS + 3]) - my;
+  for (let k = 0; k < steps.length / L.stride; k++) {
+    const dx = view.px(steps[k * L.stride + L.x_m]) - mx, dy = view.py(steps[k * L.stride + L.y_m]) - my;
     if (dx * dx + dy * dy < bestD) { bestD = dx * dx + dy * dy; best = k; }
   }
   tip.hidden = best < 0;
   if (best >= 0) {
-    tip.textContent = `step ${best}: ${fmt(steps[best * STEP_FIELDS + 6])} m at ${fmt(steps[best * STEP_FIELDS + 1], 1)} s`;
+    tip.textContent = `step ${best}: ${fmt(steps[best * L.stride + L.length_m])} m at ${fmt(steps[best * L.stride + L.time_s], 1)} s`;
     tip.style.left = `${(mx / c.width) * rect.width + 10}px`; tip.style.top = `${(my / c.height) * rect.height - 24}px`;
   }
 });
@@ -405,7 +406,7 @@ const truthPct = new Trace($('truth-pct'));
 /** `files`: one or two { name, bytes } (gdins: the stride-index file, and `_gcp.csv` for the floor positions). */
 async function requestTruth(files) {
   const name = files.map((f) => f.name).join(' and ');
-  const reply = await request({ kind: 'truth', files: files.map((f) => ({ name: f.name, bytes: f.bytes.slice(0) })) });
+  const reply = await request(ask.truth(files.map((f) => ({ name: f.name, bytes: f.bytes.slice(0) }))));
   if (reply.type !== 'truth-result') {
     setStatus(`Could not compare with ${name}: ${reply.message}`, true);
     current.truth = null;
@@ -544,7 +545,7 @@ const base = () => (current?.name ?? 'walk').replace(/\.[^.]*$/, '');
 // Exports are made in the worker when asked for (an hour's trajectory CSV is about 100 MB).
 async function exportAs(format, name, type) {
   if (!current) return;
-  const reply = await request({ kind: 'export', format });
+  const reply = await request(ask.export(format));
   if (reply.type === 'export') download(name, reply.text, type);
   else setStatus(`Could not export ${name}: ${reply.message}`, true);
 }
@@ -577,7 +578,7 @@ async function openExperiment(file) {
   let doc;
   try { doc = parseExperiment(file.name, await file.text()); } catch (e) { setStatus(`Could not open the experiment: ${e.message}`, true); return; }
   if (doc.settings) {
-    const check = await request({ kind: 'check-settings', settings: doc.settings });
+    const check = await request(ask.checkSettings(doc.settings));
     if (check.type !== 'settings-ok') { setStatus(`Could not open the experiment: ${file.name}: settings: ${check.message}`, true); return; }
   }
   settingsInUse = doc.settings ?? null;
@@ -635,7 +636,7 @@ function request(message) {
   return new Promise((resolve) => { pending.set(id, resolve); worker.postMessage({ ...message, id }); });
 }
 initSimulate(request, download);
-request({ kind: 'defaults' }).then((r) => { footpathVersion = r.version; });
+request(ask.defaults()).then((r) => { footpathVersion = r.version; });
 const calibrateFromSession = initCalibrate(request, download, (header, reason, run) => {
   lastInput = { name: 'session', bytes: null, run };
   openColumns(header, reason, null);
@@ -644,7 +645,7 @@ initLive(download, calibrateFromSession);
 initMapEditor(download, request, () => current && { name: current.name, positions: current.positions, usPositions: current.usPositions });
 if (boot) adoptBootDemo(); else loadDemo();
 initSettings(request, download, async (values) => {
-  const check = await request({ kind: 'check-settings', settings: values });
+  const check = await request(ask.checkSettings(values));
   if (check.type !== 'settings-ok') return check.message;
   settingsInUse = values;
   if (lastRecording) {

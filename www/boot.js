@@ -1,6 +1,7 @@
 // Starts the processing worker and the demo walk before the rest of the page has loaded, so the wasm compiles
 // and the demo is read while app.js and its modules are still arriving. app.js adopts both
 // (window.footpathBoot); the worker's replies that come before it does wait in `early`.
+import { ask } from './protocol.js';
 const worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
 const early = [];
 worker.onmessage = (event) => early.push(event);
@@ -13,7 +14,7 @@ demo.ready = fetch('demo/short_walk.csv')
     const bytes = new Uint8Array(buffer);
     // The settings and calibration in use, from the same storage app.js reads (settings.js, calibrate.js).
     const settings = JSON.parse(stored('footpath.settings') ?? 'null');
-    worker.postMessage({ id: demo.id, name: demo.name, bytes: bytes.slice(0), columnMap: null, settings, calibration: stored('footpath.calibration') });
+    worker.postMessage(ask.process(demo.id, demo.name, { bytes: bytes.slice(0) }, null, settings, stored('footpath.calibration')));
     return bytes;
   })
   .catch(() => null);

@@ -1,6 +1,7 @@
 // The "Calibrate the IMUs" panel: a session file goes to the worker, which segments it and solves Eqs. 3 and 5;
 // the page shows the segments, the before/after tables, and keeps the calibration in browser storage.
 import { Trace } from './trace.js';
+import { ask } from './protocol.js';
 
 const $ = (id) => document.getElementById(id);
 const fmt = (v, d = 2) => (Number.isFinite(v) ? v.toFixed(d) : '–');
@@ -101,8 +102,8 @@ export function initCalibrate(request, download, askColumns) {
     $('cal-status').textContent = `Calibrating from ${name}…`;
     $('cal-status').classList.remove('error');
     const reply = await request(simulatedSeed === undefined
-      ? { kind: 'calibrate', name, bytes: bytes.slice(0), columnMap }
-      : { kind: 'calibrate', name, simulatedSeed });
+      ? ask.calibrate({ name, bytes: bytes.slice(0), columnMap })
+      : ask.calibrate({ name, simulatedSeed }));
     if (reply.type === 'cal-result') { show(reply); return reply; }
     if (reply.type === 'needs-columns') askColumns(reply.header, reply.reason, (map) => run(name, bytes, map));
     else {

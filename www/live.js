@@ -1,8 +1,9 @@
 // The "Live" panel: Web Serial from the board (docs/PROTOCOL.md), or a byte capture replayed at the wire's pace,
 // through the wasm LiveSession; live sensor plots with stance shading, the live trajectory, and the counters.
-import init, { LiveSession } from './pkg/footpath.js';
+import init, { LiveSession, stepFields } from './pkg/footpath.js';
 import { storedCalibration } from './calibrate.js';
 import { LiveTrace } from './trace.js';
+import { stepLayout } from './protocol.js';
 
 const $ = (id) => document.getElementById(id);
 const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
@@ -120,11 +121,12 @@ function feed(bytes) {
   const t = session.drainTrack();
   for (let i = 0; i < t.length; i += 5) track.push([t[i], t[i + 1], t[i + 2], t[i + 3], t[i + 4]]);
   const st = session.drainSteps();
-  for (let k = 0; k < st.length; k += 8) stepsXy.push([Math.round(st[k + 2] * 1000), Math.round(st[k + 3] * 1000)]);
+  const L = stepLayout(stepFields());
+  for (let k = 0; k < st.length; k += L.stride) stepsXy.push([Math.round(st[k + L.x_m] * 1000), Math.round(st[k + L.y_m] * 1000)]);
   // A stance that has just ended gives its step at once, drawn as tentative: the detector holds the step back
   // 0.1 s in case the swing is flicker, then it drains unchanged (or the stance goes on and it is withdrawn).
   const tent = session.tentativeStep();
-  tentativeXy = tent.length ? [tent[2], tent[3]] : null;
+  tentativeXy = tent.length ? [tent[L.x_m], tent[L.y_m]] : null;
   if (tent.length && tent.join() !== tentativeKey) tentativeShown++;
   tentativeKey = tent.length ? tent.join() : '';
   const trackEl = $('live-track');

@@ -2,6 +2,7 @@
 // its scale) and save the plan as JSON (docs/MAPS.md). Coordinates are metres, snapped to 5 cm.
 import init, { parseFloorPlan } from './pkg/footpath.js';
 import { scrubber, particleStepText, drawCloud } from './ui.js';
+import { ask } from './protocol.js';
 
 const $ = (id) => document.getElementById(id);
 const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
@@ -203,7 +204,7 @@ export async function constrainWalk() {
   if (!r || !plan.start) return null;
   status(`Running ${r.name} through the particle filter…`);
   $('map-iup').disabled = true;
-  const reply = await requestWorker({ kind: 'iup', plan, particleSettings: null, seed: 1 });
+  const reply = await requestWorker(ask.iup(plan, null, 1));
   syncIupButton();
   if (reply.type !== 'iup-result') { status(`Could not run the particle filter: ${reply.message}`, true); return null; }
   showWalk(reply, r);

@@ -1,5 +1,6 @@
 // The "Simulate a walk" panel: runs a scene in the worker and draws truth, estimate and the per-step errors.
 import { scrubber, fillDefinitions, particleStepText, drawCloud } from './ui.js';
+import { ask } from './protocol.js';
 
 const $ = (id) => document.getElementById(id);
 const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
@@ -190,7 +191,7 @@ export function initSimulate(request, download) {
     try {
       const res = await fetch(`scenes/${scene}.json`);
       if (!res.ok) throw new Error(`scenes/${scene}.json: HTTP ${res.status}`);
-      const reply = await request({ kind: 'simulate', name: `${scene}.json`, sceneText: await res.text(), seed });
+      const reply = await request(ask.simulate(`${scene}.json`, await res.text(), seed));
       if (reply.type === 'sim-result') showSimulation(reply);
       else throw new Error(reply.message);
     } catch (err) {

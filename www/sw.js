@@ -19,6 +19,7 @@ const FILES = [
   'experiment.js',
   'ui.js',
   'worker.js',
+  'protocol.js',
   'pkg/footpath_core.js',
   'pkg/footpath_core_bg.wasm',
   'pkg/footpath.js',

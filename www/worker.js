@@ -3,6 +3,7 @@
 // loaded at once, so the first trajectory waits only for it; the whole API (calibration files, ultrasound,
 // captures, simulator, IUP, truth) is loaded on first use.
 import initCore, * as core from './pkg/footpath_core.js';
+import { reply, messageOf, stepLayout } from './protocol.js';
 
 // A byte capture of the board's serial stream (docs/PROTOCOL.md): COBS frames hold zero bytes, text never does.
 const isCapture = (name, data) => /\.bin$/i.test(name) || data.subarray(0, 4096).includes(0);
@@ -22,14 +23,14 @@ async function simulate({ id, name, sceneText, seed, settings }) {
   try {
     const { simulateTrial } = await lab();
     const trial = simulateTrial(name, sceneText, seed, settings ?? null);
-    const result = {
-      id, type: 'sim-result', name, seed, report: trial.report(), landmarks: trial.landmarks(),
+    const result = reply.simResult(id, {
+      name, seed, report: trial.report(), landmarks: trial.landmarks(),
       truth: trial.truthPositionsM(), estimate: trial.estimatePositionsM(), walls: trial.walls(),
       recordingCsv: trial.recordingCsv(), truthCsv: trial.truthCsv(),
       usReport: trial.usReport(), usEstimate: trial.usEstimatePositionsM(),
       iupReport: trial.iupReport(), iupEstimate: trial.iupPositionsM(), iupSteps: trial.iupSteps(),
       particles: trial.particlesXyM(), particleCounts: trial.particleCounts(),
-    };
+    });
     if (result.usReport) {
       // Per matched step: did ultrasound enter it? (Step k > 0 is entry k - 1 of the IMU/US steps.)
       const used = trial.usStepsUsed();
@@ -39,7 +40,7 @@ async function simulate({ id, name, sceneText, seed, settings }) {
     self.postMessage(result, [result.truth.buffer, result.estimate.buffer, result.walls.buffer, result.usEstimate.buffer,
       result.iupEstimate.buffer, result.particles.buffer, result.particleCounts.buffer]);
   } catch (e) {
-    self.postMessage({ id, type: 'sim-error', name, message: e?.message ?? String(e) });
+    self.postMessage(reply.simError(id, name, messageOf(e)));
   }
 }
 
@@ -50,7 +51,7 @@ function importSession(api, id, name, data, columnMap) {
     try { map = api.detectColumnMap(name, data); } catch (e) {
       let header = [];
       try { header = api.readHeader(name, data); } catch { /* the import reports it */ }
-      self.postMessage({ id, type: 'needs-columns', name, header, reason: e.message });
+      self.postMessage(reply.needsColumns(id, name, header, e.message));
       return null;
     }
   }
@@ -70,27 +71,33 @@ async function calibrate({ id, name, bytes, columnMap, simulatedSeed }) {
     const g = rec.gyroRadps(0);
     const gyroDps = new Float64Array(time.length);
     for (let i = 0; i < gyroDps.length; i++) gyroDps[i] = (180 / Math.PI) * Math.hypot(g[3 * i], g[3 * i + 1], g[3 * i + 2]);
-    const result = {
-      id, type: 'cal-result', name, reports: cal.reports(), segments: cal.segments(), isStatic: cal.isStatic(),
+    const result = reply.calResult(id, {
+      name, reports: cal.reports(), segments: cal.segments(), isStatic: cal.isStatic(),
       time, gyroDps, fileJson: cal.fileJson(new Date().toISOString().slice(0, 10)),
-    };
+    });
     cal.free();
     rec.free();
     self.postMessage(result, [result.time.buffer, result.gyroDps.buffer, result.isStatic.buffer]);
   } catch (e) {
-    self.postMessage({ id, type: 'cal-error', name, message: e?.message ?? String(e) });
+    self.postMessage(reply.calError(id, name, messageOf(e)));
   }
 }
 
 /** The defaults, or whether `settings` are valid (the core's message names the setting). */
 async function settingsRequest({ id, kind, settings }) {
   await ready;
-  if (kind === 'defaults') { self.postMessage({ id, type: 'defaults', settings: core.defaultSettings(), indoors: core.indoorSettings(), version: core.version() }); return; }
+  if (kind === 'defaults') {
+    self.postMessage(reply.defaults(id, {
+      settings: core.defaultSettings(), indoors: core.indoorSettings(), version: core.version(),
+      schema: core.settingsSchema(), stepFields: core.stepFields(),
+    }));
+    return;
+  }
   try {
     new core.StreamTracker(settings, 200).free();
-    self.postMessage({ id, type: 'settings-ok' });
+    self.postMessage(reply.settingsOk(id));
   } catch (e) {
-    self.postMessage({ id, type: 'settings-error', message: e?.message ?? String(e) });
+    self.postMessage(reply.settingsError(id, messageOf(e)));
   }
 }
 
@@ -120,7 +127,7 @@ function progressReporter(id, phase) {
     const step = Math.floor((50 * done) / Math.max(1, total));
     if (step === last && done < total) return;
     last = step;
-    self.postMessage({ id, type: 'progress', phase, done, total });
+    self.postMessage(reply.progress(id, phase, done, total));
   };
 }
 
@@ -144,45 +151,45 @@ async function readFile(id, file) {
 }
 
 function exportRequest({ id, format }) {
-  if (!shown) { self.postMessage({ id, type: 'error', message: 'nothing processed yet' }); return; }
+  if (!shown) { self.postMessage(reply.error(id, 'nothing processed yet')); return; }
   const t = shown.t;
   const text = format === 'trajectory-csv' ? t.toCsv()
     : format === 'steps-csv' ? t.stepsCsv()
       : format === 'geojson' ? t.toGeojson(20000) : null;
-  if (text === null) self.postMessage({ id, type: 'error', message: `unknown export "${format}"` });
-  else self.postMessage({ id, type: 'export', text });
+  if (text === null) self.postMessage(reply.error(id, `unknown export "${format}"`));
+  else self.postMessage(reply.export(id, text));
 }
 
 /** The IUP system (§2.6) on the recording on show, with a floor plan that has a start. */
 async function iupRequest({ id, plan, particleSettings, seed }) {
-  if (!shown) { self.postMessage({ id, type: 'error', message: 'open a recording first' }); return; }
+  if (!shown) { self.postMessage(reply.error(id, 'open a recording first')); return; }
   try {
     const t = await shownInLab();
-    const steps = t.steps().length / 8;
+    const steps = t.steps().length / stepLayout(core.stepFields()).stride;
     const particles = particleSettings?.particles ?? 1000;
     // Every cloud kept for the scrubber while that stays under ~20 MB (8 bytes a particle a step).
     const keep = steps * particles <= 2_500_000;
     const run = t.iup(plan, particleSettings ?? null, seed, keep);
-    const result = {
-      id, type: 'iup-result', positions: run.positionsM(), mapFromInput: run.mapFromInput(), steps: run.steps(),
+    const result = reply.iupResult(id, {
+      positions: run.positionsM(), mapFromInput: run.mapFromInput(), steps: run.steps(),
       summary: run.summary(), particles: run.particlesXyM(), particleCounts: run.particleCounts(),
-    };
+    });
     run.free();
     self.postMessage(result, [result.positions.buffer, result.particles.buffer, result.particleCounts.buffer]);
   } catch (e) {
-    self.postMessage({ id, type: 'error', message: e?.message ?? String(e) });
+    self.postMessage(reply.error(id, messageOf(e)));
   }
 }
 
 /** Per-step errors of the recording on show against a footprints file. */
 async function truthRequest({ id, files }) {
-  if (!shown) { self.postMessage({ id, type: 'error', message: 'open a recording first' }); return; }
+  if (!shown) { self.postMessage(reply.error(id, 'open a recording first')); return; }
   try {
     const [a, b] = files;
     const errors = (await shownInLab()).footprintErrors(a.name, new Uint8Array(a.bytes), b?.name, b ? new Uint8Array(b.bytes) : undefined);
-    self.postMessage({ id, type: 'truth-result', errors });
+    self.postMessage(reply.truthResult(id, errors));
   } catch (e) {
-    self.postMessage({ id, type: 'error', message: e?.message ?? String(e) });
+    self.postMessage(reply.error(id, messageOf(e)));
   }
 }
 
@@ -193,11 +200,12 @@ self.onmessage = async (event) => {
   if (event.data.kind === 'export') { exportRequest(event.data); return; }
   if (event.data.kind === 'simulate') { simulate(event.data); return; }
   if (event.data.kind === 'calibrate') { calibrate(event.data); return; }
+  // kind 'process' (ask.process): import and track a recording.
   const { id, name, bytes, file, columnMap, settings, calibration } = event.data;
   try {
     await ready;
     const data = file ? await readFile(id, file) : new Uint8Array(bytes);
-    self.postMessage({ id, type: 'progress', phase: 'importing', done: 0, total: 1 });
+    self.postMessage(reply.progress(id, 'importing', 0, 1));
     let header = [];
     let map = columnMap ?? null;
     let rec, api = core;
@@ -208,7 +216,7 @@ self.onmessage = async (event) => {
       try { header = core.readHeader(name, data); } catch { /* reported by importCsv below */ }
       if (!map) {
         try { map = core.detectColumnMap(name, data); } catch (e) {
-          self.postMessage({ id, type: 'needs-columns', name, header, reason: e.message });
+          self.postMessage(reply.needsColumns(id, name, header, e.message));
           return;
         }
       }
@@ -235,13 +243,13 @@ self.onmessage = async (event) => {
       usSummary = { ...us.summary(), usedSteps: used, stepsWithUs: us.ultrasoundSteps().length };
       us.free();
     }
-    const result = {
-      id, type: 'result', name, header, columnMap: map, report, usPositions, usSummary,
+    const result = reply.result(id, {
+      name, header, columnMap: map, report, usPositions, usSummary, stepFields: core.stepFields(),
       summary: t.summary(),
       time: t.timeS(), positions: t.positionsM(), stance: t.stance(),
       statistic: t.stanceStatistic(), threshold: t.stanceThreshold(), steps: t.steps(), gyroDps, accelMps2,
       detector: (settings ?? {}).stance?.detector ?? 'adaptive', calibrated: Boolean(calibration),
-    };
+    });
     rec.free();
     shown?.t.free();
     shown = { t, api, job: { name, data, map, settings, calibration } };
@@ -250,6 +258,6 @@ self.onmessage = async (event) => {
       .map((a) => a.buffer);
     self.postMessage(result, transfer);
   } catch (e) {
-    self.postMessage({ id, type: 'error', name, message: e?.message ?? String(e) });
+    self.postMessage(reply.error(id, messageOf(e), name));
   }
 };

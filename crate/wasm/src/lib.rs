@@ -266,12 +266,48 @@ fn calibration_from(text: Option<String>) -> Result<Option<CalibrationFile>, JsE
     }
 }
 
+/// The values of one step in [`RawTrajectory::steps`] (and the live session's), in order, with their units.
+pub const STEP_FIELD_NAMES: [&str; 8] = [
+    "index",
+    "time_s",
+    "x_m",
+    "y_m",
+    "z_m",
+    "heading_rad",
+    "length_m",
+    "heading_change_rad",
+];
+
 /// Values per step in [`RawTrajectory::steps`].
-pub const STEP_FIELDS: usize = 8;
+pub const STEP_FIELDS: usize = STEP_FIELD_NAMES.len();
+
+/// The names of the values of one step in the flat step arrays, in order (`steps()`, `drainSteps()`): the
+/// page reads the layout from here instead of repeating it.
+#[wasm_bindgen(js_name = stepFields)]
+pub fn step_fields() -> Vec<String> {
+    STEP_FIELD_NAMES.iter().map(|s| s.to_string()).collect()
+}
+
+/// The settings' schema: `{groups: [[key, title]], settings: [{path, label, unit, min, min_exclusive, max,
+/// max_exclusive, choices, help}]}`, every tracker setting in the page's order. The settings panel is made
+/// from it.
+#[wasm_bindgen(js_name = settingsSchema)]
+pub fn settings_schema() -> Result<JsValue, JsError> {
+    #[derive(Serialize)]
+    struct Schema {
+        groups: &'static [(&'static str, &'static str)],
+        settings: &'static [footpath::estimator::schema::SettingInfo],
+    }
+    to_js(&Schema {
+        groups: footpath::estimator::schema::TRACKER_SETTING_GROUPS,
+        settings: footpath::estimator::schema::TRACKER_SETTINGS,
+    })
+}
 
 fn steps_flat(steps: &[Step]) -> Float64Array {
     let mut v = Vec::with_capacity(steps.len() * STEP_FIELDS);
     for s in steps {
+        // In the order of STEP_FIELD_NAMES.
         v.extend_from_slice(&[
             s.index as f64,
             s.time_s,
