@@ -1,4 +1,5 @@
-// The page: file loading, the column-map dialog, and drawing. All computation happens in worker.js.
+// The page: file loading, the column-map dialog, and drawing. All computation happens in worker.js; the
+// view's state is one object (state.js), its processing phase changed only through enter() and settle().
 import { initSimulate } from './simulate.js';
 import { initLive } from './live.js';
 import { initMapEditor, walkChanged, currentPlan, iupSummary, loadPlan, constrainWalk } from './mapedit.js';
@@ -8,78 +9,71 @@ import { FORMAT, VERSION, recordingEntry, embeddedBytes, parseExperiment, result
 import { Trace } from './trace.js';
 import { fillDefinitions } from './ui.js';
 import { ask, stepLayout } from './protocol.js';
+import { state, enter, settle } from './state.js';
+
+state.settingsInUse = storedSettings();
 
 const $ = (id) => document.getElementById(id);
 
-let worker = null;
-let nextId = 1;
-const pending = new Map();
-let current = null; // last result
-let lastInput = null; // { name, bytes } for re-processing with another column map
-let lastRecording = null; // the recording on show, for re-processing with other settings
-let settingsInUse = storedSettings(); // null: the paper's defaults
-const sources = new Map(); // recording name -> its bytes or File, for the experiment file
 
 /** Note request `id` as the recording on show-to-be (re-opening, the comparison, the experiment file) and wait
  * for its reply. */
 function begin(id, name, source, columnMap) {
-  sources.set(name, source);
-  lastInput = { name, bytes: source, run: (map) => process(name, source, map) };
-  lastRecording = lastInput;
-  lastOpened.set(name, () => process(name, source, columnMap));
+  state.sources.set(name, source);
+  state.lastInput = { name, bytes: source, run: (map) => process(name, source, map) };
+  state.lastRecording = state.lastInput;
+  state.lastOpened.set(name, () => process(name, source, columnMap));
   setStatus(`Processing ${name}…`);
   // `processing` until this request ends (read by the e2e tests, with `processed` from show()).
-  document.body.dataset.state = 'processing';
+  enter('processing');
   showProgress(id, 'reading', 0, 1);
-  return new Promise((resolve) => pending.set(id, resolve));
+  return new Promise((resolve) => state.pending.set(id, resolve));
 }
 
 /** Process a recording: `source` is its bytes, or a File the worker streams in (large files never pass
  * through the page's thread). */
 function process(name, source, columnMap) {
-  const id = nextId++;
+  const id = state.nextId++;
   const done = begin(id, name, source, columnMap);
   const input = source instanceof Blob ? { file: source } : { bytes: source.slice(0) };
-  worker.postMessage(ask.process(id, name, input, columnMap, settingsInUse, storedCalibration()));
+  state.worker.postMessage(ask.process(id, name, input, columnMap, state.settingsInUse, storedCalibration()));
   return done;
 }
 
 // Progress of the recording being processed, with Cancel.
-let inFlight = null;
 const PHASES = { reading: 'Reading the file', importing: 'Reading the columns', tracking: 'Tracking' };
 function showProgress(id, phase, done, total) {
-  inFlight = id;
+  state.inFlight = id;
   $('progress-box').hidden = false;
   $('progress').value = phase === 'tracking' ? 0.5 + 0.5 * (done / total) : phase === 'importing' ? 0.45 : 0.45 * (done / total);
   $('progress-label').textContent = `${PHASES[phase] ?? phase}… ${Math.round(100 * $('progress').value)} %`;
 }
-function hideProgress() { inFlight = null; $('progress-box').hidden = true; }
+function hideProgress() { state.inFlight = null; $('progress-box').hidden = true; }
 $('cancel').addEventListener('click', () => {
   // The worker is stopped mid-computation and a fresh one takes over; every open request ends as cancelled.
-  worker.terminate();
-  for (const [id, resolve] of pending) { requested.delete(id); resolve({ id, type: 'error', message: 'cancelled' }); }
-  pending.clear();
+  state.worker.terminate();
+  for (const [id, resolve] of state.pending) { state.requested.delete(id); resolve({ id, type: 'error', message: 'cancelled' }); }
+  state.pending.clear();
   hideProgress();
-  document.body.dataset.state = current ? 'processed' : 'idle';
+  settle();
   startWorker();
-  setStatus(current ? `Cancelled. Still showing ${current.name}.` : 'Cancelled.');
+  setStatus(state.current ? `Cancelled. Still showing ${state.current.name}.` : 'Cancelled.');
 });
 
-const requested = new Set(); // ids of panel requests: their replies go to the panel only
 function onWorkerMessage(event) {
   const msg = event.data;
-  if (msg.type === 'progress') { if (!requested.has(msg.id)) showProgress(msg.id, msg.phase, msg.done, msg.total); return; }
-  pending.get(msg.id)?.(msg);
-  pending.delete(msg.id);
-  if (requested.delete(msg.id)) return;
-  if (msg.id === inFlight) {
+  if (msg.type === 'progress') { if (!state.requested.has(msg.id)) showProgress(msg.id, msg.phase, msg.done, msg.total); return; }
+  state.pending.get(msg.id)?.(msg);
+  state.pending.delete(msg.id);
+  if (state.requested.delete(msg.id)) return;
+  if (msg.id === state.inFlight) {
     hideProgress();
-    if (msg.type !== 'result') document.body.dataset.state = current ? 'processed' : 'idle';
+    if (msg.type !== 'result') settle();
   }
   if (msg.type === 'result') show(msg);
   else if (msg.type === 'needs-columns') {
     const known = rememberedMap(msg.header);
-    if (known && lastInput) { nextNote = ' Opened with the column map you confirmed for these columns before (Columns… changes it).'; lastInput.run(known); }
+    if (known && state.lastInput) { state.nextNote = ' Opened with the column map you confirmed for these columns before (Columns… changes it).'; state.lastInput.run(known); }
     else openColumns(msg.header, msg.reason, null);
   }
   else if (msg.type === 'error') setStatus(`Could not process ${msg.name}: ${msg.message}`, true);
@@ -88,9 +82,9 @@ function onWorkerMessage(event) {
 // are new.
 let boot = window.footpathBoot ?? null;
 function startWorker() {
-  worker = boot?.worker ?? new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
-  if (!boot) worker.onmessage = onWorkerMessage;
-  worker.onerror = (e) => { hideProgress(); setStatus(`The processing worker failed: ${e.message}`, true); };
+  state.worker = boot?.worker ?? new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+  if (!boot) state.worker.onmessage = onWorkerMessage;
+  state.worker.onerror = (e) => { hideProgress(); setStatus(`The processing worker failed: ${e.message}`, true); };
 }
 startWorker();
 
@@ -98,7 +92,6 @@ startWorker();
 // opens directly the next time.
 const COLUMNS_KEY = 'footpath.columnMaps';
 const headerKey = (header) => header.join('\u001f');
-let nextNote = '';
 function rememberedMap(header) {
   try { return JSON.parse(localStorage.getItem(COLUMNS_KEY) || '{}')[headerKey(header)] ?? null; } catch { return null; }
 }
@@ -120,50 +113,48 @@ function fmt(v, digits = 2) { return Number.isFinite(v) ? v.toFixed(digits) : '�
 
 // Every recording opened in this visit, for the comparison: { name, positions, steps, summary, visible }.
 // The current one has all its arrays; the others keep only what the top view and the table need.
-const recordings = [];
 const PALETTE = ['#d9730d', '#7b3fb5', '#1f9d3a', '#c62828', '#8a6d00', '#00838f'];
 function remember(r) {
-  const i = recordings.findIndex((x) => x.name === r.name);
+  const i = state.recordings.findIndex((x) => x.name === r.name);
   const entry = { name: r.name, positions: r.positions, steps: r.steps, summary: r.summary, visible: true };
-  if (i >= 0) recordings[i] = { ...entry, visible: recordings[i].visible, colour: recordings[i].colour };
-  else recordings.push({ ...entry, colour: PALETTE[recordings.length % PALETTE.length] });
-  if (recordings.length > 12) recordings.shift();
+  if (i >= 0) state.recordings[i] = { ...entry, visible: state.recordings[i].visible, colour: state.recordings[i].colour };
+  else state.recordings.push({ ...entry, colour: PALETTE[state.recordings.length % PALETTE.length] });
+  if (state.recordings.length > 12) state.recordings.shift();
 }
 function showRecordings() {
-  const rows = recordings.map((r, k) => {
+  const rows = state.recordings.map((r, k) => {
     const tr = document.createElement('tr');
-    tr.classList.toggle('current', r.name === current?.name);
+    tr.classList.toggle('current', r.name === state.current?.name);
     const m = r.summary.misclosure;
     const show = Object.assign(document.createElement('input'), { type: 'checkbox', checked: r.visible, ariaLabel: `Show ${r.name} on the top view` });
     show.addEventListener('change', () => { r.visible = show.checked; drawTrajectory(); });
     const swatch = Object.assign(document.createElement('span'), { className: 'swatch' });
-    swatch.style.background = r.name === current?.name ? cssVar('--path') : r.colour;
+    swatch.style.background = r.name === state.current?.name ? cssVar('--path') : r.colour;
     const pick = Object.assign(document.createElement('button'), { type: 'button', className: 'link', textContent: r.name, title: 'Show this recording\'s details' });
-    pick.addEventListener('click', () => { if (r.name !== current?.name) lastOpened.get(r.name)?.(); });
+    pick.addEventListener('click', () => { if (r.name !== state.current?.name) state.lastOpened.get(r.name)?.(); });
     const remove = Object.assign(document.createElement('button'), { type: 'button', textContent: 'Remove', ariaLabel: `Remove ${r.name} from the comparison` });
-    remove.disabled = r.name === current?.name;
-    remove.addEventListener('click', () => { recordings.splice(k, 1); showRecordings(); drawTrajectory(); });
+    remove.disabled = r.name === state.current?.name;
+    remove.addEventListener('click', () => { state.recordings.splice(k, 1); showRecordings(); drawTrajectory(); });
     const cells = [[show, swatch], [pick], [`${fmt(r.summary.distance_m)} m`], [`${r.summary.steps}`], [`${fmt(m.horizontal_m, 3)} m (${fmt(m.horizontal_percent)} %)`], [remove]];
     tr.append(...cells.map((c) => { const td = document.createElement('td'); td.append(...c); return td; }));
     return tr;
   });
   $('recordings-body').replaceChildren(...rows);
-  $('recordings').hidden = recordings.length < 2;
+  $('recordings').hidden = state.recordings.length < 2;
 }
 // How to re-open each recording (its source and column map), so the table can switch between them.
-const lastOpened = new Map();
 
 function show(r) {
-  if (current?.name !== r.name) topView = null;
+  if (state.current?.name !== r.name) state.topView = null;
   // Footprints belong to one recording: keep them when the same one is processed again (other settings).
-  const truth = current?.name === r.name ? current.truth : null;
-  current = r;
-  current.truth = truth;
-  current.stepLayout = stepLayout(r.stepFields);
+  const truth = state.current?.name === r.name ? state.current.truth : null;
+  state.current = r;
+  state.current.truth = truth;
+  state.current.stepLayout = stepLayout(r.stepFields);
   remember(r);
   const s = r.summary;
-  setStatus(`${r.name}: ${r.report.samples.toLocaleString()} samples processed${r.calibrated ? ', with the stored calibration' : ''}.${nextNote}`);
-  nextNote = '';
+  setStatus(`${r.name}: ${r.report.samples.toLocaleString()} samples processed${r.calibrated ? ', with the stored calibration' : ''}.${state.nextNote}`);
+  state.nextNote = '';
   const warnings = $('warnings');
   warnings.replaceChildren(...r.report.warnings.map((w) => Object.assign(document.createElement('li'), { textContent: w })));
   const d = s.diagnostics;
@@ -174,7 +165,7 @@ function show(r) {
     ['Loop misclosure', `${fmt(s.misclosure.horizontal_m, 3)} m (${fmt(s.misclosure.horizontal_percent)} %) horizontal`],
     ['3-D misclosure', `${fmt(s.misclosure.full_m, 3)} m (${fmt(s.misclosure.full_percent)} %)`],
     ['Stance', `${fmt((100 * d.stance_samples) / Math.max(1, d.samples), 1)} % of samples`],
-    ['Updates', `${d.zupt_updates.toLocaleString()} ZUPT, ${d.hdr_updates} HDR${settingsInUse?.ekf?.hde_enabled ? `, ${d.hde_updates} HDE` : ''}`],
+    ['Updates', `${d.zupt_updates.toLocaleString()} ZUPT, ${d.hdr_updates} HDR${state.settingsInUse?.ekf?.hde_enabled ? `, ${d.hde_updates} HDE` : ''}`],
   ];
   if (d.bridged_gaps + d.capped_steps > 0) {
     rows.push(['Lost samples', `${d.bridged_gaps} gaps interpolated${d.capped_steps ? `, ${d.capped_steps} capped` : ''}`]);
@@ -196,7 +187,7 @@ function show(r) {
   if (truth) requestTruth(truth.files); else { $('truth').hidden = true; $('truth-legend').hidden = true; }
   // Milliseconds from navigation start to the first trajectory on screen (read by the e2e tests).
   document.body.dataset.firstShownMs ??= String(Math.round(performance.now()));
-  document.body.dataset.state = 'processed';
+  enter('processed');
 }
 
 function cssVar(name) { return getComputedStyle(document.documentElement).getPropertyValue(name).trim(); }
@@ -207,19 +198,17 @@ function niceStep(span) {
   return [1, 2, 5, 10].map((m) => m * p).find((v) => v >= raw) ?? raw;
 }
 
-let view = null; // world-to-canvas mapping of the trajectory
-let topView = null; // null: fit the walk; else { cx, cy, scale } after zoom or pan
 function drawTrajectory() {
   const c = $('trajectory');
   const ctx = c.getContext('2d');
-  const { positions, steps, stepLayout: L } = current;
+  const { positions, steps, stepLayout: L } = state.current;
   const n = positions.length / 3;
   // Step positions (mm) for tests and scripts comparing this view with the Live panel.
   const xy = [];
   for (let k = 0; k < steps.length; k += L.stride) xy.push([Math.round(steps[k + L.x_m] * 1000), Math.round(steps[k + L.y_m] * 1000)]);
   c.dataset.steps = JSON.stringify(xy);
   // The other recordings shown beside this one (the comparison table's checkboxes), each in its frame.
-  const others = recordings.filter((r) => r.visible && r.name !== current.name);
+  const others = state.recordings.filter((r) => r.visible && r.name !== state.current.name);
   c.dataset.overlays = String(others.length);
   let [minX, maxX, minY, maxY] = [Infinity, -Infinity, Infinity, -Infinity];
   for (const p of [positions, ...others.map((r) => r.positions)]) {
@@ -231,11 +220,11 @@ function drawTrajectory() {
   const pad = 36;
   const fitScale = Math.min((c.width - 2 * pad) / Math.max(maxX - minX, 1e-3), (c.height - 2 * pad) / Math.max(maxY - minY, 1e-3));
   // The fitted view, or the one the person zoomed and panned to (topView).
-  const { cx, cy, scale } = topView ?? { cx: (minX + maxX) / 2, cy: (minY + maxY) / 2, scale: fitScale };
+  const { cx, cy, scale } = state.topView ?? { cx: (minX + maxX) / 2, cy: (minY + maxY) / 2, scale: fitScale };
   const span = Math.max(Math.min(c.width, c.height) / scale, 1e-3);
   const px = (x) => c.width / 2 + (x - cx) * scale;
   const py = (y) => c.height / 2 - (y - cy) * scale; // y up
-  view = { px, py, scale, cx, cy, fitScale };
+  state.view = { px, py, scale, cx, cy, fitScale };
   c.dataset.scale = scale.toFixed(3);
   c.dataset.centre = `${cx.toFixed(3)},${cy.toFixed(3)}`;
   ctx.fillStyle = cssVar('--panel'); ctx.fillRect(0, 0, c.width, c.height);
@@ -258,7 +247,7 @@ function drawTrajectory() {
     ctx.fillStyle = r.colour; ctx.beginPath(); ctx.arc(px(p[0]), py(p[1]), 5, 0, 2 * Math.PI); ctx.fill();
   }
   // the IMU/US path of this recording, when it has ultrasound and the toggle is on
-  const usp = current.usPositions;
+  const usp = state.current.usPositions;
   c.dataset.imuUs = usp && $('show-imu-us').checked ? 'drawn' : 'none';
   if (c.dataset.imuUs === 'drawn') {
     ctx.strokeStyle = cssVar('--us'); ctx.lineWidth = 2; ctx.setLineDash([6, 4]); ctx.beginPath();
@@ -267,7 +256,7 @@ function drawTrajectory() {
     ctx.stroke(); ctx.setLineDash([]);
   }
   // measured footprints, in this walk's frame, with a line from each to where the walk has it
-  const tr = current.truth?.errors;
+  const tr = state.current.truth?.errors;
   if (tr) {
     ctx.strokeStyle = cssVar('--muted'); ctx.lineWidth = 1.5; ctx.setLineDash([5, 4]); ctx.beginPath();
     tr.truth_in_nav_m.forEach((p, k) => (k === 0 ? ctx.moveTo(px(p[0]), py(p[1])) : ctx.lineTo(px(p[0]), py(p[1]))));
@@ -308,15 +297,15 @@ const SIGNALS = {
 const SIGNAL_LABELS = { statistic: 'detector statistic', gyro: '|ω|', accel: '|a|' };
 const trace = new Trace($('trace'));
 function drawTrace() {
-  const { values, threshold, unit } = SIGNALS[$('trace-signal').value](current);
-  trace.show({ time: current.time, values, threshold, stance: current.stance, unit, label: SIGNAL_LABELS[$('trace-signal').value] });
+  const { values, threshold, unit } = SIGNALS[$('trace-signal').value](state.current);
+  trace.show({ time: state.current.time, values, threshold, stance: state.current.stance, unit, label: SIGNAL_LABELS[$('trace-signal').value] });
 }
-$('trace-signal').addEventListener('change', () => current && drawTrace());
+$('trace-signal').addEventListener('change', () => state.current && drawTrace());
 
 // Height against the horizontal distance walked: stairs and ramps show as slopes, level walking as a flat line.
 const heightPlot = new Trace($('height'));
 function drawHeight() {
-  const { positions } = current;
+  const { positions } = state.current;
   const n = positions.length / 3;
   const dist = new Float64Array(n), z = new Float64Array(n);
   for (let i = 0; i < n; i++) {
@@ -328,13 +317,13 @@ function drawHeight() {
 
 $('trajectory').addEventListener('mousemove', (e) => {
   const tip = $('tooltip');
-  if (!current || !view) return;
+  if (!state.current || !state.view) return;
   const c = e.currentTarget, rect = c.getBoundingClientRect();
   const mx = ((e.clientX - rect.left) / rect.width) * c.width, my = ((e.clientY - rect.top) / rect.height) * c.height;
-  const { steps, stepLayout: L } = current;
+  const { steps, stepLayout: L } = state.current;
   let best = -1, bestD = 12 * 12;
   for (let k = 0; k < steps.length / L.stride; k++) {
-    const dx = view.px(steps[k * L.stride + L.x_m]) - mx, dy = view.py(steps[k * L.stride + L.y_m]) - my;
+    const dx = state.view.px(steps[k * L.stride + L.x_m]) - mx, dy = state.view.py(steps[k * L.stride + L.y_m]) - my;
     if (dx * dx + dy * dy < bestD) { bestD = dx * dx + dy * dy; best = k; }
   }
   tip.hidden = best < 0;
@@ -352,22 +341,22 @@ function canvasPoint(e) {
   return [((e.clientX - rect.left) / rect.width) * c.width, ((e.clientY - rect.top) / rect.height) * c.height];
 }
 function zoomTop(factor, at) {
-  if (!current || !view) return;
+  if (!state.current || !state.view) return;
   const c = $('trajectory');
   const [mx, my] = at ?? [c.width / 2, c.height / 2];
   // The world point under the cursor stays put.
-  const wx = view.cx + (mx - c.width / 2) / view.scale, wy = view.cy - (my - c.height / 2) / view.scale;
-  const scale = Math.min(Math.max(view.scale * factor, view.fitScale / 20), view.fitScale * 500);
-  topView = { cx: wx - (mx - c.width / 2) / scale, cy: wy + (my - c.height / 2) / scale, scale };
+  const wx = state.view.cx + (mx - c.width / 2) / state.view.scale, wy = state.view.cy - (my - c.height / 2) / state.view.scale;
+  const scale = Math.min(Math.max(state.view.scale * factor, state.view.fitScale / 20), state.view.fitScale * 500);
+  state.topView = { cx: wx - (mx - c.width / 2) / scale, cy: wy + (my - c.height / 2) / scale, scale };
   drawTrajectory();
 }
 function panTop(dxPx, dyPx) {
-  if (!current || !view) return;
-  topView = { cx: view.cx - dxPx / view.scale, cy: view.cy + dyPx / view.scale, scale: view.scale };
+  if (!state.current || !state.view) return;
+  state.topView = { cx: state.view.cx - dxPx / state.view.scale, cy: state.view.cy + dyPx / state.view.scale, scale: state.view.scale };
   drawTrajectory();
 }
-function fitTop() { topView = null; if (current) drawTrajectory(); }
-$('show-imu-us').addEventListener('change', () => current && drawTrajectory());
+function fitTop() { state.topView = null; if (state.current) drawTrajectory(); }
+$('show-imu-us').addEventListener('change', () => state.current && drawTrajectory());
 $('trajectory').addEventListener('wheel', (e) => { e.preventDefault(); zoomTop(e.deltaY < 0 ? 1.25 : 0.8, canvasPoint(e)); }, { passive: false });
 $('trajectory').addEventListener('dblclick', fitTop);
 // Pointers (mouse, pen, touch): one drags the view, two pinch it (zoom about their midpoint, pan with it).
@@ -409,21 +398,21 @@ async function requestTruth(files) {
   const reply = await request(ask.truth(files.map((f) => ({ name: f.name, bytes: f.bytes.slice(0) }))));
   if (reply.type !== 'truth-result') {
     setStatus(`Could not compare with ${name}: ${reply.message}`, true);
-    current.truth = null;
+    state.current.truth = null;
     return;
   }
-  current.truth = { name, files, errors: reply.errors };
+  state.current.truth = { name, files, errors: reply.errors };
   const e = reply.errors.first_step;
-  setStatus(`${current.name} against ${name}: mean error per step ${fmt(e.mean_m, 3)} m, final ${fmt(e.final_percent)} % of the distance walked.`);
+  setStatus(`${state.current.name} against ${name}: mean error per step ${fmt(e.mean_m, 3)} m, final ${fmt(e.final_percent)} % of the distance walked.`);
   showTruth();
   drawTrajectory();
 }
 function showTruth() {
-  const { name, errors } = current.truth;
+  const { name, errors } = state.current.truth;
   const e = errors.first_step, b = errors.best_fit;
   $('truth').hidden = false;
   $('truth-legend').hidden = false;
-  $('truth-status').textContent = `${name}: ${e.absolute_m.length} footprints (the start and ${e.absolute_m.length - 1} steps) against ${current.name}.`;
+  $('truth-status').textContent = `${name}: ${e.absolute_m.length} footprints (the start and ${e.absolute_m.length - 1} steps) against ${state.current.name}.`;
   const walked = e.travelled_m.at(-1) ?? 0;
   const rows = [
     ['Distance walked (truth)', `${fmt(walked)} m`],
@@ -450,7 +439,7 @@ function showTruth() {
 $('truth-file').addEventListener('change', async (e) => {
   const fs = [...(e.target.files ?? [])].slice(0, 2);
   e.target.value = '';
-  if (!fs.length || !current) return;
+  if (!fs.length || !state.current) return;
   requestTruth(await Promise.all(fs.map(async (f) => ({ name: f.name, bytes: new Uint8Array(await f.arrayBuffer()) }))));
 });
 
@@ -463,9 +452,8 @@ function guess(header, kind, axis) {
   const re = new RegExp(`${kind}.*${axis}\\b|${kind}.*${axis}$`, 'i');
   return header.find((h) => re.test(h.replace(/\(.*\)/, '').trim()));
 }
-let dialogHeader = null;
 function openColumns(header, reason, map) {
-  dialogHeader = header;
+  state.dialogHeader = header;
   $('columns-reason').textContent = reason || 'Confirm or change which column holds what.';
   const imu = map?.imus?.[0];
   fillSelect($('time-column'), header, map?.time?.column ?? header.find((h) => /time|stamp/i.test(h)));
@@ -479,7 +467,7 @@ function openColumns(header, reason, map) {
   if (rate) $('rate').value = rate;
   syncTimeSource();
   // `columns` while the dialog waits for the person: nothing is processed until it closes.
-  document.body.dataset.state = 'columns';
+  enter('columns');
   // Escape closes without a value, so the last Process must not linger.
   $('columns-dialog').returnValue = '';
   $('columns-dialog').showModal();
@@ -490,8 +478,8 @@ function syncTimeSource() {
 }
 $('time-source').addEventListener('change', syncTimeSource);
 $('columns-dialog').addEventListener('close', () => {
-  if ($('columns-dialog').returnValue !== 'ok' || !lastInput) {
-    document.body.dataset.state = current ? 'processed' : 'idle';
+  if ($('columns-dialog').returnValue !== 'ok' || !state.lastInput) {
+    settle();
     return;
   }
   const time = $('time-source').value === 'rate'
@@ -504,22 +492,22 @@ $('columns-dialog').addEventListener('close', () => {
       gyro: ['gx', 'gy', 'gz'].map((id) => $(id).value), gyro_unit: $('gyro-unit').value,
     }],
   };
-  if (dialogHeader?.length) rememberMap(dialogHeader, map);
-  lastInput.run(map);
+  if (state.dialogHeader?.length) rememberMap(state.dialogHeader, map);
+  state.lastInput.run(map);
 });
-$('columns-button').addEventListener('click', () => current && openColumns(current.header, null, current.columnMap));
+$('columns-button').addEventListener('click', () => state.current && openColumns(state.current.header, null, state.current.columnMap));
 
 // Files
 /** Open files one after another; each joins the comparison, the last stays on show. */
 async function openFiles(files) {
   for (const f of files) {
     if (/\.experiment\.json$/i.test(f.name)) { await openExperiment(f); continue; }
-    if (pendingExperiment) {
-      const { doc, file } = pendingExperiment;
-      pendingExperiment = null;
+    if (state.pendingExperiment) {
+      const { doc, file } = state.pendingExperiment;
+      state.pendingExperiment = null;
       const bytes = new Uint8Array(await f.arrayBuffer());
       if ((await sha256(bytes)) === doc.recording.sha256) { await finishExperiment(doc, file, bytes); continue; }
-      nextNote = ` This is not the recording of ${file} (its SHA-256 differs), so it opened as a new recording.`;
+      state.nextNote = ` This is not the recording of ${file} (its SHA-256 differs), so it opened as a new recording.`;
     }
     await process(f.name, f, null);
   }
@@ -541,10 +529,10 @@ function download(name, content, type = 'text/csv') {
   a.click();
   setTimeout(() => URL.revokeObjectURL(url), 1000);
 }
-const base = () => (current?.name ?? 'walk').replace(/\.[^.]*$/, '');
+const base = () => (state.current?.name ?? 'walk').replace(/\.[^.]*$/, '');
 // Exports are made in the worker when asked for (an hour's trajectory CSV is about 100 MB).
 async function exportAs(format, name, type) {
-  if (!current) return;
+  if (!state.current) return;
   const reply = await request(ask.export(format));
   if (reply.type === 'export') download(name, reply.text, type);
   else setStatus(`Could not export ${name}: ${reply.message}`, true);
@@ -552,27 +540,25 @@ async function exportAs(format, name, type) {
 $('download-trajectory').addEventListener('click', () => exportAs('trajectory-csv', `${base()}-trajectory.csv`, 'text/csv'));
 $('download-steps').addEventListener('click', () => exportAs('steps-csv', `${base()}-steps.csv`, 'text/csv'));
 $('download-geojson').addEventListener('click', () => exportAs('geojson', `${base()}.geojson`, 'application/geo+json'));
-$('download-png').addEventListener('click', () => current && $('trajectory').toBlob((png) => png && download(`${base()}-trajectory.png`, png), 'image/png'));
+$('download-png').addEventListener('click', () => state.current && $('trajectory').toBlob((png) => png && download(`${base()}-trajectory.png`, png), 'image/png'));
 
 // The experiment file (experiment.js, docs/EXPERIMENT.md): save the piece of work on show, and reopen one.
 async function saveExperiment() {
-  if (!current) return;
-  const source = sources.get(current.name);
+  if (!state.current) return;
+  const source = state.sources.get(state.current.name);
   const bytes = source instanceof Blob ? new Uint8Array(await source.arrayBuffer()) : source;
   const calibration = storedCalibration();
   const doc = {
-    format: FORMAT, version: VERSION, saved: new Date().toISOString(), footpath_version: footpathVersion,
-    recording: await recordingEntry(current.name, bytes, current.columnMap),
-    settings: settingsInUse ?? defaultSettingsValues(),
+    format: FORMAT, version: VERSION, saved: new Date().toISOString(), footpath_version: state.footpathVersion,
+    recording: await recordingEntry(state.current.name, bytes, state.current.columnMap),
+    settings: state.settingsInUse ?? defaultSettingsValues(),
     calibration: calibration ? JSON.parse(calibration) : null,
     map: currentPlan(),
-    results: resultFigures(current.summary, current.usSummary, iupSummary()),
+    results: resultFigures(state.current.summary, state.current.usSummary, iupSummary()),
   };
   download(`${base()}.experiment.json`, JSON.stringify(doc, null, 1), 'application/json');
-  setStatus(`Saved the experiment: ${current.name}${doc.recording.text || doc.recording.base64 ? ' (embedded)' : ' (referenced by its SHA-256; too large to embed)'}, settings, ${doc.calibration ? 'calibration, ' : ''}${doc.map ? 'floor plan, ' : ''}and results.`);
+  setStatus(`Saved the experiment: ${state.current.name}${doc.recording.text || doc.recording.base64 ? ' (embedded)' : ' (referenced by its SHA-256; too large to embed)'}, settings, ${doc.calibration ? 'calibration, ' : ''}${doc.map ? 'floor plan, ' : ''}and results.`);
 }
-let footpathVersion = null;
-let pendingExperiment = null; // an experiment waiting for its recording, when it was too large to embed
 
 async function openExperiment(file) {
   let doc;
@@ -581,13 +567,13 @@ async function openExperiment(file) {
     const check = await request(ask.checkSettings(doc.settings));
     if (check.type !== 'settings-ok') { setStatus(`Could not open the experiment: ${file.name}: settings: ${check.message}`, true); return; }
   }
-  settingsInUse = doc.settings ?? null;
-  useSettings(settingsInUse);
+  state.settingsInUse = doc.settings ?? null;
+  useSettings(state.settingsInUse);
   useCalibration(doc.calibration ? JSON.stringify(doc.calibration) : null);
   loadPlan(doc.map ?? { walls: [], landmarks: [], start: null }, doc.map ? `The floor plan of ${file.name}.` : '');
   const bytes = embeddedBytes(doc.recording);
   if (!bytes) {
-    pendingExperiment = { doc, file: file.name };
+    state.pendingExperiment = { doc, file: file.name };
     setStatus(`${file.name}: settings${doc.calibration ? ', calibration' : ''}${doc.map ? ' and floor plan' : ''} restored. Now open ${doc.recording.name} (${doc.recording.bytes.toLocaleString()} bytes) to finish.`);
     return;
   }
@@ -601,7 +587,7 @@ async function finishExperiment(doc, fileName, bytes) {
   if (reply.type !== 'result') return; // the status already says why
   let iup = null;
   if (doc.map?.start && doc.results?.iup) iup = await constrainWalk();
-  const differences = compareFigures(doc.results, resultFigures(current.summary, current.usSummary, iup));
+  const differences = compareFigures(doc.results, resultFigures(state.current.summary, state.current.usSummary, iup));
   const what = `${r.name} with its settings${doc.calibration ? ', calibration' : ''}${doc.map ? ', floor plan' : ''}${iup ? ' and IUP run' : ''}`;
   if (differences.length) setStatus(`Reopened ${fileName}: ${what}. These results differ from the saved ones (saved by Footpath ${doc.footpath_version ?? '?'}): ${differences.join('; ')}.`, true);
   else setStatus(`Reopened ${fileName}: ${what}. The results match the saved ones.`);
@@ -628,28 +614,28 @@ async function loadDemo() {
   process('short_walk.csv (demo: x-io, MIT)', new Uint8Array(await res.arrayBuffer()), null);
 }
 $('demo-button').addEventListener('click', loadDemo);
-window.addEventListener('resize', () => { if (current) drawTrajectory(); });
-matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => { if (current) { drawTrajectory(); drawTrace(); drawHeight(); } });
+window.addEventListener('resize', () => { if (state.current) drawTrajectory(); });
+matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => { if (state.current) { drawTrajectory(); drawTrace(); drawHeight(); } });
 function request(message) {
-  const id = nextId++;
-  requested.add(id);
-  return new Promise((resolve) => { pending.set(id, resolve); worker.postMessage({ ...message, id }); });
+  const id = state.nextId++;
+  state.requested.add(id);
+  return new Promise((resolve) => { state.pending.set(id, resolve); state.worker.postMessage({ ...message, id }); });
 }
 initSimulate(request, download);
-request(ask.defaults()).then((r) => { footpathVersion = r.version; });
+request(ask.defaults()).then((r) => { state.footpathVersion = r.version; });
 const calibrateFromSession = initCalibrate(request, download, (header, reason, run) => {
-  lastInput = { name: 'session', bytes: null, run };
+  state.lastInput = { name: 'session', bytes: null, run };
   openColumns(header, reason, null);
 });
 initLive(download, calibrateFromSession);
-initMapEditor(download, request, () => current && { name: current.name, positions: current.positions, usPositions: current.usPositions });
+initMapEditor(download, request, () => state.current && { name: state.current.name, positions: state.current.positions, usPositions: state.current.usPositions });
 if (boot) adoptBootDemo(); else loadDemo();
 initSettings(request, download, async (values) => {
   const check = await request(ask.checkSettings(values));
   if (check.type !== 'settings-ok') return check.message;
-  settingsInUse = values;
-  if (lastRecording) {
-    const reply = await lastRecording.run(current?.columnMap ?? null);
+  state.settingsInUse = values;
+  if (state.lastRecording) {
+    const reply = await state.lastRecording.run(state.current?.columnMap ?? null);
     if (reply.type === 'error') return reply.message;
   }
   return null;

@@ -20,6 +20,7 @@ const FILES = [
   'ui.js',
   'worker.js',
   'protocol.js',
+  'state.js',
   'pkg/footpath_core.js',
   'pkg/footpath_core_bg.wasm',
   'pkg/footpath.js',
