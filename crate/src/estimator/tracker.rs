@@ -5,7 +5,7 @@
 use crate::error::{setting, Error, Result};
 use crate::estimator::aiding::hde::DominantDirections;
 use crate::estimator::aiding::range::PulseAiding;
-use crate::estimator::aiding::{hde, hdr, level, zaru, zupt};
+use crate::estimator::aiding::{hde, hdr, level, zaru, zupt, StanceSamples};
 use crate::estimator::ins::ekf::UpdateReport;
 use crate::estimator::ins::state::POS;
 use crate::estimator::ins::strapdown::attitude_from_gravity;
@@ -50,15 +50,13 @@ pub struct Tracker {
     stance_times_s: Vec<f64>,
     /// Every n-th stance sample carries the ZUPT (`ekf.zupt_max_rate_hz`).
     zupt_every: usize,
-    /// Stance samples since the last ZUPT.
-    zupt_pending: usize,
+    /// The stance samples since the last stance update.
+    stance: StanceSamples,
     last_step: Option<Step>,
     /// HDE's dominant directions and the previous stride (`ekf.hde_*`).
     grid: DominantDirections,
     /// The floor the foot stands on, for the level-floor hold.
     floor: level::Floor,
-    /// Sum of the measured angular rate over the stance samples since the last stance update, rad/s (ZARU).
-    stance_gyro_sum_radps: Vector3<f64>,
     out_samples: Vec<TrackSample>,
     out_steps: Vec<Step>,
     diagnostics: Diagnostics,
@@ -91,11 +89,10 @@ impl Tracker {
             } else {
                 1
             },
-            zupt_pending: 0,
+            stance: StanceSamples::default(),
             last_step: None,
             grid: DominantDirections::new(&settings.ekf),
             floor: level::Floor::default(),
-            stance_gyro_sum_radps: Vector3::zeros(),
             out_samples: Vec::new(),
             out_steps: Vec::new(),
             diagnostics: Diagnostics::default(),
@@ -351,17 +348,13 @@ impl Tracker {
         }
         self.prev = Some(*input);
         if decision.stance {
-            self.zupt_pending += 1;
-            self.stance_gyro_sum_radps += Vector3::from(input.detector.gyro_in_body_radps);
-            if self.zupt_pending >= self.zupt_every {
-                let report = stance_update(
-                    f,
-                    self.zupt_pending,
-                    &self.stance_gyro_sum_radps,
-                    self.floor,
-                );
-                self.zupt_pending = 0;
-                self.stance_gyro_sum_radps = Vector3::zeros();
+            self.stance.add(
+                &input.detector.accel_in_body_mps2,
+                &input.detector.gyro_in_body_radps,
+            );
+            if self.stance.count >= self.zupt_every {
+                let report = stance_update(f, &self.stance, self.floor);
+                self.stance = StanceSamples::default();
                 self.nis_sum += report.nis;
                 self.diagnostics.zupt_updates += 1;
             }
@@ -401,8 +394,7 @@ impl Tracker {
         };
         let closed = self.close_stance(&mut f, first, last);
         self.filter = Some(f);
-        self.zupt_pending = 0;
-        self.stance_gyro_sum_radps = Vector3::zeros();
+        self.stance = StanceSamples::default();
         if let Some(nis) = closed.zupt_nis {
             self.nis_sum += nis;
             self.diagnostics.zupt_updates += 1;
@@ -442,15 +434,8 @@ impl Tracker {
     /// level-floor hold still due for the stance samples since the last ones, HDR (Eq. 7) against the previous
     /// step, HDE when enabled, then the step event at mid-stance.
     fn close_stance(&self, f: &mut Filter, first: usize, last: usize) -> ClosedStance {
-        let zupt_nis = (self.zupt_pending > 0).then(|| {
-            stance_update(
-                f,
-                self.zupt_pending,
-                &self.stance_gyro_sum_radps,
-                self.floor,
-            )
-            .nis
-        });
+        let zupt_nis =
+            (self.stance.count > 0).then(|| stance_update(f, &self.stance, self.floor).nis);
         let previous = self.last_step.as_ref();
         let hdr_applied =
             previous.is_some_and(|p| hdr::hdr(&mut f.ekf, &mut f.nav, p.heading_rad).is_some());
@@ -504,20 +489,15 @@ impl Tracker {
     }
 }
 
-/// The measurements of `samples` still stance samples: the ZUPT, then the level-floor hold against the height of
-/// the floor the walk is on. Returns the ZUPT's report.
-fn stance_update(
-    f: &mut Filter,
-    samples: usize,
-    gyro_sum_radps: &Vector3<f64>,
-    floor: level::Floor,
-) -> UpdateReport {
-    let report = zupt::zupt(&mut f.ekf, &mut f.nav, samples);
+/// The stance measurements of the still samples `still`, in order: the ZUPT, ZARU (when enabled), then the
+/// level-floor hold against the height of the floor the walk is on. Returns the ZUPT's report.
+fn stance_update(f: &mut Filter, still: &StanceSamples, floor: level::Floor) -> UpdateReport {
+    let n = still.count;
+    let report = zupt::zupt(&mut f.ekf, &mut f.nav, n);
     if f.ekf.settings().zaru_enabled {
-        let mean_gyro_radps = gyro_sum_radps / samples.max(1) as f64;
-        let _ = zaru::zaru(&mut f.ekf, &mut f.nav, &mean_gyro_radps, samples);
+        let _ = zaru::zaru(&mut f.ekf, &mut f.nav, &still.mean_gyro_radps(), n);
     }
-    let _ = level::level_hold(&mut f.ekf, &mut f.nav, floor.height_m, samples);
+    let _ = level::level_hold(&mut f.ekf, &mut f.nav, floor.height_m, n);
     report
 }
 
