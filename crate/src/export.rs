@@ -61,6 +61,37 @@ pub fn steps_csv(t: &Trajectory) -> String {
     out
 }
 
+/// Update CSV, one row per measurement update (`footpath track --diagnostics`): the kind, the sample and time it
+/// was applied at, its dimension, the innovation's entries (m/s for `zupt`, rad/s for `zaru`, m for `level`,
+/// rad for `hdr` and `hde`; empty past the dimension) and the NIS.
+pub fn updates_csv(t: &Trajectory) -> String {
+    let mut out =
+        String::from("kind,sample,time (s),dim,innovation 1,innovation 2,innovation 3,nis\n");
+    for u in &t.updates {
+        let y = u.innovation;
+        let cell = |k: usize| {
+            if k < u.dim {
+                y[k].to_string()
+            } else {
+                String::new()
+            }
+        };
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{}",
+            u.kind,
+            u.sample,
+            u.time_s,
+            u.dim,
+            cell(0),
+            cell(1),
+            cell(2),
+            u.nis
+        );
+    }
+    out
+}
+
 /// GeoJSON of the walk in its local metric frame: a LineString of the path (x, y, z in m) and one Point per
 /// footstep with its number, time, length and heading. RFC 7946 asks for WGS84 longitude and latitude; a foot
 /// track has no geographic anchor, so the coordinates are metres in the navigation frame, and the foreign

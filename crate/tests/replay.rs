@@ -268,3 +268,55 @@ fn results_doc_matches_footpath_eval() {
         "docs/RESULTS.md is out of date: run `cargo run --release --bin footpath -- eval --update docs/RESULTS.md`"
     );
 }
+
+/// The update log (`footpath track --diagnostics`) records every update without changing the result: the same
+/// trajectory, as many ZUPT and HDR records as the counters say, and their mean NIS the one the diagnostics give.
+#[test]
+fn the_update_log_records_every_update_and_changes_nothing() {
+    let s = demo();
+    let plain = track(&s, None, &TrackerSettings::default()).unwrap();
+    let options = footpath::estimator::BatchOptions {
+        log_updates: true,
+        ..Default::default()
+    };
+    let logged = footpath::estimator::track_aided(
+        &s,
+        None,
+        options,
+        &TrackerSettings::default(),
+        &mut |_, _| {},
+    )
+    .unwrap();
+    assert!(plain.updates.is_empty());
+    assert_eq!(plain.pos_in_nav_m, logged.pos_in_nav_m);
+    assert_eq!(plain.steps, logged.steps);
+    let d = &logged.diagnostics;
+    let of = |k: &str| {
+        logged
+            .updates
+            .iter()
+            .filter(|u| u.kind == k)
+            .collect::<Vec<_>>()
+    };
+    let zupts = of("zupt");
+    assert_eq!(zupts.len(), d.zupt_updates);
+    assert_eq!(of("hdr").len(), d.hdr_updates);
+    assert!(!of("level").is_empty(), "the level hold is on by default");
+    let mean = zupts.iter().map(|u| u.nis).sum::<f64>() / zupts.len() as f64;
+    assert!((mean - d.zupt_mean_nis).abs() < 1e-9 * mean.max(1.0));
+    assert!(zupts
+        .iter()
+        .all(|u| u.dim == 3 && u.nis.is_finite() && u.nis >= 0.0));
+    // In time order, each at a sample of the walk.
+    assert!(logged
+        .updates
+        .windows(2)
+        .all(|w| w[0].time_s <= w[1].time_s));
+    assert!(logged
+        .updates
+        .iter()
+        .all(|u| u.sample < logged.time_s.len() && logged.time_s[u.sample] == u.time_s));
+    let csv = footpath::export::updates_csv(&logged);
+    assert_eq!(csv.lines().count(), logged.updates.len() + 1);
+    assert!(csv.starts_with("kind,sample,time (s),dim,"));
+}

@@ -510,6 +510,7 @@ fn inter_foot_range_updates_run_inside_the_filter_and_keep_the_steps() {
         &sim.recording.ultrasound,
         &settings,
         &us,
+        false,
     )
     .unwrap();
     let d = aided.diagnostics.range_aiding.clone().expect("aiding ran");

@@ -96,6 +96,10 @@ pub struct TrackArgs {
     /// Write the per-step CSV here.
     #[arg(long)]
     pub steps: Option<PathBuf>,
+    /// Write every measurement update of the IMU tracker here (CSV: kind, sample, time, dimension,
+    /// innovation, NIS), to check the filter's consistency: the NIS of a d-dimensional update averages d.
+    #[arg(long)]
+    pub diagnostics: Option<PathBuf>,
     /// With --mode iup: write the filter's per-step CSV here (estimate, covariance, spread, particles,
     /// blocked particles, held-back steps).
     #[arg(long)]

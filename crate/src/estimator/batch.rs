@@ -14,7 +14,13 @@ pub fn track(
     proximity: Option<&Proximity>,
     settings: &TrackerSettings,
 ) -> Result<Trajectory> {
-    track_aided(samples, proximity, None, settings, &mut |_, _| {})
+    track_aided(
+        samples,
+        proximity,
+        BatchOptions::default(),
+        settings,
+        &mut |_, _| {},
+    )
 }
 
 /// [`track`] that reports its progress: `progress(done, total)` in samples, every 4096 samples and once at the
@@ -25,15 +31,30 @@ pub fn track_with_progress(
     settings: &TrackerSettings,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Trajectory> {
-    track_aided(samples, proximity, None, settings, progress)
+    track_aided(
+        samples,
+        proximity,
+        BatchOptions::default(),
+        settings,
+        progress,
+    )
 }
 
-/// [`track_with_progress`] with pulse aiding: `aiding`'s updates at the times of `pulses` (all pushed before
-/// the samples; they are applied as the filter reaches them). The IMU/US system's range updates run this way.
+/// What a batch run does beyond the IMU system's defaults.
+#[derive(Debug, Default)]
+pub struct BatchOptions<'a> {
+    /// Pulse aiding: its updates at the times of these pulses (all pushed before the samples; they are applied
+    /// as the filter reaches them). The IMU/US system's range updates run this way.
+    pub ranging: Option<(&'a [UltrasoundFrame], Box<dyn PulseAiding>)>,
+    /// Keep a record of every measurement update in [`Trajectory::updates`].
+    pub log_updates: bool,
+}
+
+/// [`track_with_progress`] with `options`: pulse aiding, the update log.
 pub fn track_aided(
     samples: &ImuSamples,
     proximity: Option<&Proximity>,
-    ranging: Option<(&[UltrasoundFrame], Box<dyn PulseAiding>)>,
+    options: BatchOptions,
     settings: &TrackerSettings,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Trajectory> {
@@ -49,7 +70,10 @@ pub fn track_aided(
         return Err(setting("samples.time_s", "times do not increase"));
     }
     let mut tracker = Tracker::new(settings, 1.0 / dt)?;
-    if let Some((pulses, aiding)) = ranging {
+    if options.log_updates {
+        tracker = tracker.with_update_log();
+    }
+    if let Some((pulses, aiding)) = options.ranging {
         tracker = tracker.with_pulse_aiding(aiding);
         for p in pulses {
             tracker.push_ultrasound(p)?;
@@ -77,6 +101,7 @@ pub fn track_aided(
     }
     tracker.drain_samples_into(&mut out);
     out.steps = tracker.drain_steps();
+    out.updates = tracker.drain_updates();
     out.diagnostics = tracker.diagnostics();
     if let Some(i) = out
         .pos_in_nav_m

@@ -10,7 +10,9 @@ pub mod stance;
 pub mod tracker;
 pub mod trajectory;
 
-pub use batch::{track, track_aided, track_with_progress};
+pub use batch::{track, track_aided, track_with_progress, BatchOptions};
 pub use settings::TrackerSettings;
 pub use tracker::Tracker;
-pub use trajectory::{misclosure, Diagnostics, Misclosure, Step, TrackSample, Trajectory};
+pub use trajectory::{
+    misclosure, Diagnostics, Misclosure, Step, TrackSample, Trajectory, UpdateRecord,
+};

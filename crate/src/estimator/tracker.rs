@@ -12,7 +12,7 @@ use crate::estimator::ins::strapdown::attitude_from_gravity;
 use crate::estimator::ins::{ErrorStateEkf, NavState};
 use crate::estimator::settings::TrackerSettings;
 use crate::estimator::stance::{DetectorInput, StanceDecision, StanceDetector};
-use crate::estimator::trajectory::{Diagnostics, Step, TrackSample, Trajectory};
+use crate::estimator::trajectory::{Diagnostics, Step, TrackSample, Trajectory, UpdateRecord};
 use crate::math::wrap_angle;
 use crate::recording::UltrasoundFrame;
 use nalgebra::Vector3;
@@ -62,6 +62,8 @@ pub struct Tracker {
     diagnostics: Diagnostics,
     nis_sum: f64,
     finished: bool,
+    /// Every update's record, when asked for ([`Tracker::with_update_log`]).
+    update_log: Option<Vec<UpdateRecord>>,
     /// Inter-foot range updates and the pulses waiting for their sample time.
     ranging: Option<(Box<dyn PulseAiding>, VecDeque<UltrasoundFrame>)>,
 }
@@ -99,6 +101,7 @@ impl Tracker {
             nis_sum: 0.0,
             finished: false,
             ranging: None,
+            update_log: None,
         })
     }
 
@@ -107,6 +110,49 @@ impl Tracker {
     pub fn with_pulse_aiding(mut self, aiding: Box<dyn PulseAiding>) -> Self {
         self.ranging = Some((aiding, VecDeque::new()));
         self
+    }
+
+    /// Also keep a record of every measurement update (kind, sample, time, innovation, NIS), drained with
+    /// [`Tracker::drain_updates`]. Off by default: it costs a push per update.
+    pub fn with_update_log(mut self) -> Self {
+        self.update_log = Some(Vec::new());
+        self
+    }
+
+    /// Take the update records made since the last call (none without [`Tracker::with_update_log`]).
+    pub fn drain_updates(&mut self) -> Vec<UpdateRecord> {
+        self.update_log
+            .as_mut()
+            .map(std::mem::take)
+            .unwrap_or_default()
+    }
+
+    /// Keep `reports` of the updates applied at sample `sample`, time `time_s`, when logging.
+    fn log(
+        &mut self,
+        sample: usize,
+        time_s: f64,
+        reports: &[(&'static str, Option<UpdateReport>)],
+    ) {
+        if let Some(log) = self.update_log.as_mut() {
+            for (kind, r) in reports {
+                if let Some(r) = r {
+                    let dim = if matches!(*kind, "zupt" | "zaru") {
+                        3
+                    } else {
+                        1
+                    };
+                    log.push(UpdateRecord {
+                        kind,
+                        sample,
+                        time_s,
+                        dim,
+                        innovation: r.innovation,
+                        nis: r.nis,
+                    });
+                }
+            }
+        }
     }
 
     /// Add one ultrasound pulse (times must not decrease). It is applied when the filter reaches its time.
@@ -347,16 +393,18 @@ impl Tracker {
             }
         }
         self.prev = Some(*input);
+        let mut stance_reports = None;
         if decision.stance {
             self.stance.add(
                 &input.detector.accel_in_body_mps2,
                 &input.detector.gyro_in_body_radps,
             );
             if self.stance.count >= self.zupt_every {
-                let report = stance_update(f, &self.stance, self.floor);
+                let reports = stance_update(f, &self.stance, self.floor);
                 self.stance = StanceSamples::default();
-                self.nis_sum += report.nis;
+                self.nis_sum += reports.zupt.nis;
                 self.diagnostics.zupt_updates += 1;
+                stance_reports = Some(reports);
             }
             self.diagnostics.stance_samples += 1;
             if self.stance_first.is_none() {
@@ -382,6 +430,9 @@ impl Tracker {
             },
             stance: decision,
         });
+        if let Some(r) = stance_reports {
+            self.log(index, input.time_s, &r.records());
+        }
     }
 
     /// Close a stance phase that ended at sample `last`: HDR, then the step event.
@@ -395,12 +446,20 @@ impl Tracker {
         let closed = self.close_stance(&mut f, first, last);
         self.filter = Some(f);
         self.stance = StanceSamples::default();
-        if let Some(nis) = closed.zupt_nis {
-            self.nis_sum += nis;
+        if let Some(r) = closed.stance {
+            self.nis_sum += r.zupt.nis;
             self.diagnostics.zupt_updates += 1;
         }
         self.diagnostics.hdr_updates += usize::from(closed.step.hdr_applied);
-        self.diagnostics.hde_updates += usize::from(closed.hde_applied);
+        self.diagnostics.hde_updates += usize::from(closed.hde.is_some());
+        if self.update_log.is_some() {
+            // At the stance's last sample, the time of the sample integrated last.
+            let t = self.prev.map_or(0.0, |p| p.time_s);
+            if let Some(r) = closed.stance {
+                self.log(last, t, &r.records());
+            }
+            self.log(last, t, &[("hdr", closed.hdr), ("hde", closed.hde)]);
+        }
         self.stance_times_s.clear();
         let step = closed.step;
         self.floor
@@ -434,11 +493,9 @@ impl Tracker {
     /// level-floor hold still due for the stance samples since the last ones, HDR (Eq. 7) against the previous
     /// step, HDE when enabled, then the step event at mid-stance.
     fn close_stance(&self, f: &mut Filter, first: usize, last: usize) -> ClosedStance {
-        let zupt_nis =
-            (self.stance.count > 0).then(|| stance_update(f, &self.stance, self.floor).nis);
+        let stance = (self.stance.count > 0).then(|| stance_update(f, &self.stance, self.floor));
         let previous = self.last_step.as_ref();
-        let hdr_applied =
-            previous.is_some_and(|p| hdr::hdr(&mut f.ekf, &mut f.nav, p.heading_rad).is_some());
+        let hdr = previous.and_then(|p| hdr::hdr(&mut f.ekf, &mut f.nav, p.heading_rad));
         // The stride from the previous footstep, before HDE turns the heading for the strides to come.
         let stride = previous.map_or((0.0, 0.0), |p| {
             let d = [
@@ -448,11 +505,10 @@ impl Tracker {
             (d[1].atan2(d[0]), d[0].hypot(d[1]))
         });
         // No previous footstep: a zero stride, which HDE never takes.
-        let hde_applied = self
+        let hde = self
             .grid
             .deviation(&self.settings.ekf, stride.0, stride.1)
-            .map(|error| hde::hde(&mut f.ekf, &mut f.nav, error))
-            .is_some();
+            .map(|error| hde::hde(&mut f.ekf, &mut f.nav, error));
         let pos = f.nav.pos_in_nav_m;
         let heading = f.nav.yaw_rad();
         let (length_m, heading_change_rad, number) = match previous {
@@ -480,34 +536,57 @@ impl Tracker {
                 heading_rad: heading,
                 length_m,
                 heading_change_rad,
-                hdr_applied,
+                hdr_applied: hdr.is_some(),
             },
-            zupt_nis,
-            hde_applied,
+            stance,
+            hdr,
+            hde,
             stride,
         }
     }
 }
 
 /// The stance measurements of the still samples `still`, in order: the ZUPT, ZARU (when enabled), then the
-/// level-floor hold against the height of the floor the walk is on. Returns the ZUPT's report.
-fn stance_update(f: &mut Filter, still: &StanceSamples, floor: level::Floor) -> UpdateReport {
+/// level-floor hold against the height of the floor the walk is on.
+fn stance_update(f: &mut Filter, still: &StanceSamples, floor: level::Floor) -> StanceReports {
     let n = still.count;
-    let report = zupt::zupt(&mut f.ekf, &mut f.nav, n);
-    if f.ekf.settings().zaru_enabled {
-        let _ = zaru::zaru(&mut f.ekf, &mut f.nav, &still.mean_gyro_radps(), n);
+    let zupt = zupt::zupt(&mut f.ekf, &mut f.nav, n);
+    let zaru = f
+        .ekf
+        .settings()
+        .zaru_enabled
+        .then(|| zaru::zaru(&mut f.ekf, &mut f.nav, &still.mean_gyro_radps(), n));
+    let level = level::level_hold(&mut f.ekf, &mut f.nav, floor.height_m, n);
+    StanceReports { zupt, zaru, level }
+}
+
+/// What a stance update did: each measurement's report, `None` where it did not apply.
+#[derive(Debug, Clone, Copy)]
+struct StanceReports {
+    zupt: UpdateReport,
+    zaru: Option<UpdateReport>,
+    level: Option<UpdateReport>,
+}
+
+impl StanceReports {
+    fn records(&self) -> [(&'static str, Option<UpdateReport>); 3] {
+        [
+            ("zupt", Some(self.zupt)),
+            ("zaru", self.zaru),
+            ("level", self.level),
+        ]
     }
-    let _ = level::level_hold(&mut f.ekf, &mut f.nav, floor.height_m, n);
-    report
 }
 
 /// What closing a stance did.
 struct ClosedStance {
     step: Step,
-    /// NIS of the stance's last ZUPT, if one was still due.
-    zupt_nis: Option<f64>,
-    /// Whether HDE turned the heading.
-    hde_applied: bool,
+    /// The stance's last stance update, if one was still due.
+    stance: Option<StanceReports>,
+    /// HDR's update, when it applied.
+    hdr: Option<UpdateReport>,
+    /// HDE's update, when it turned the heading.
+    hde: Option<UpdateReport>,
     /// The stride from the previous footstep: direction, rad, and length, m.
     stride: (f64, f64),
 }

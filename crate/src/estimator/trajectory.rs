@@ -85,6 +85,24 @@ pub struct Diagnostics {
     pub range_aiding: Option<RangeAidingDiagnostics>,
 }
 
+/// One measurement update, as `footpath track --diagnostics` writes it (a filter is consistent when the NIS of
+/// a measurement of dimension d averages about d).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct UpdateRecord {
+    /// `zupt`, `zaru`, `level`, `hdr` or `hde`.
+    pub kind: &'static str,
+    /// The sample it was applied at.
+    pub sample: usize,
+    /// Its time, s.
+    pub time_s: f64,
+    /// Dimension of the measurement: 3 (ZUPT, ZARU) or 1.
+    pub dim: usize,
+    /// Innovation y, the first `dim` entries (m/s, rad/s, m or rad).
+    pub innovation: [f64; 3],
+    /// Normalised innovation squared yᵀ S⁻¹ y.
+    pub nis: f64,
+}
+
 /// Batch output, struct-of-arrays.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Trajectory {
@@ -105,6 +123,8 @@ pub struct Trajectory {
     pub stance_threshold: Vec<f64>,
     /// Footsteps.
     pub steps: Vec<Step>,
+    /// Every measurement update, when the run logged them (empty otherwise).
+    pub updates: Vec<UpdateRecord>,
     /// Diagnostics.
     pub diagnostics: Diagnostics,
 }

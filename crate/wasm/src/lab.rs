@@ -190,6 +190,7 @@ impl RawRecording {
                     &self.rec.ultrasound,
                     &settings,
                     &us,
+                    false,
                 )
                 .map_err(js_err)?;
                 Ok(RawTrajectory { t, us: None })

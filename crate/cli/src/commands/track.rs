@@ -2,7 +2,7 @@
 use crate::args::TrackArgs;
 use crate::inputs::*;
 use footpath::calibration::{calibrate_and_average, ImuSamples};
-use footpath::estimator::{track, TrackerSettings, Trajectory};
+use footpath::estimator::{track_aided, BatchOptions, TrackerSettings, Trajectory};
 use footpath::eval::metrics;
 use footpath::recording::Recording;
 use footpath::systems::imu_us::UltrasoundSettings;
@@ -34,11 +34,24 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
             ),
         ));
     }
+    let log_updates = args.diagnostics.is_some();
     let mut t = if wants_us && args.us_method == "ekf" {
-        track_with_ranges(&samples, &rec, &settings, &us_settings)?
+        track_with_ranges(&samples, &rec, &settings, &us_settings, log_updates)?
     } else {
-        track(&samples, rec.proximity.as_ref(), &settings)?
+        let options = BatchOptions {
+            log_updates,
+            ..Default::default()
+        };
+        track_aided(
+            &samples,
+            rec.proximity.as_ref(),
+            options,
+            &settings,
+            &mut |_, _| {},
+        )?
     };
+    // The IMU tracker's updates, before IMU/US or IUP move the steps.
+    write(&args.diagnostics, || footpath::export::updates_csv(&t))?;
     let iup = if mode == "iup" {
         Some(load_iup_inputs(
             &args.map,
@@ -69,6 +82,7 @@ fn track_with_ranges(
     rec: &Recording,
     settings: &TrackerSettings,
     us_settings: &UltrasoundSettings,
+    log_updates: bool,
 ) -> Result<Trajectory, Error> {
     let t = footpath::systems::imu_us::track_with_range_updates(
         samples,
@@ -76,6 +90,7 @@ fn track_with_ranges(
         &rec.ultrasound,
         settings,
         us_settings,
+        log_updates,
     )?;
     let d = t.diagnostics.range_aiding.clone().unwrap_or_default();
     println!(

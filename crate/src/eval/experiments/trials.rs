@@ -169,6 +169,7 @@ pub fn imu_us_ekf_trial(
         &sim.recording.ultrasound,
         settings,
         &trial_ultrasound_settings(scene),
+        false,
     )?;
     let report = evaluate(scene, seed, "IMU/US (EKF ranges)", sim, &t)?;
     Ok(Some((t, report)))

@@ -18,7 +18,7 @@ use crate::estimator::aiding::range::{
     range_update, PulseAiding, RangeAidingDiagnostics, RangeMeasurement,
 };
 use crate::estimator::ins::{ErrorStateEkf, NavState};
-use crate::estimator::{track_aided, TrackerSettings, Trajectory};
+use crate::estimator::{track_aided, BatchOptions, TrackerSettings, Trajectory};
 use crate::math::mean_angle;
 use crate::recording::{Proximity, UltrasoundFrame};
 use nalgebra::{Matrix2, Vector2, Vector3};
@@ -237,20 +237,20 @@ impl PulseAiding for RangeAiding {
 }
 
 /// Batch run with the inter-foot ranges as EKF updates (the IMU/US system's "ekf" method): the tracker with a
-/// [`RangeAiding`], every pulse pushed before the samples (they are applied at their times).
+/// [`RangeAiding`], every pulse pushed before the samples (they are applied at their times); `log_updates`
+/// keeps the IMU tracker's update records.
 pub fn track_with_range_updates(
     samples: &ImuSamples,
     proximity: Option<&Proximity>,
     pulses: &[UltrasoundFrame],
     settings: &TrackerSettings,
     ultrasound: &UltrasoundSettings,
+    log_updates: bool,
 ) -> crate::Result<Trajectory> {
     let aiding = Box::new(RangeAiding::new(ultrasound)?);
-    track_aided(
-        samples,
-        proximity,
-        Some((pulses, aiding)),
-        settings,
-        &mut |_, _| {},
-    )
+    let options = BatchOptions {
+        ranging: Some((pulses, aiding)),
+        log_updates,
+    };
+    track_aided(samples, proximity, options, settings, &mut |_, _| {})
 }
