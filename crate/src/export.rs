@@ -7,17 +7,18 @@ pub fn trajectory_csv(t: &Trajectory) -> String {
     let mut out = String::with_capacity(t.time_s.len() * 120);
     out.push_str(
         "time (s),x (m),y (m),z (m),vx (m/s),vy (m/s),vz (m/s),roll (rad),pitch (rad),yaw (rad),stance,\
-         stance statistic,stance threshold\n",
+         stance statistic,stance threshold,sigma x (m),sigma y (m),sigma z (m)\n",
     );
     for i in 0..t.time_s.len() {
-        let (p, v, a) = (
+        let (p, v, a, sd) = (
             t.pos_in_nav_m[i],
             t.vel_in_nav_mps[i],
             t.roll_pitch_yaw_rad(i),
+            t.pos_std_m(i),
         );
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             t.time_s[i],
             p[0],
             p[1],
@@ -30,7 +31,10 @@ pub fn trajectory_csv(t: &Trajectory) -> String {
             a[2],
             u8::from(t.stance[i]),
             t.stance_statistic[i],
-            t.stance_threshold[i]
+            t.stance_threshold[i],
+            sd[0],
+            sd[1],
+            sd[2]
         );
     }
     out

@@ -178,6 +178,20 @@ fn gdins_footprints_mean_error_and_final_error() {
                 ratios.iter().sum::<f64>() / ratios.len() as f64
             );
             println!("{}: gdins {n}: error budget: {}", c.name, errors.budget);
+            let coverage = footpath::eval::metrics::footprint_coverage_95(
+                &t.pos_in_nav_m,
+                &t.pos_cov_xx_xy_yy_zz_m2,
+                &truth_xy,
+                &idx,
+            )
+            .unwrap();
+            println!(
+                "{}: gdins {n}: mean ZUPT NIS {:.2} (about 3 when consistent); footprints inside the filter's 95 % \
+                 region {:.0} %",
+                c.name,
+                t.diagnostics.zupt_mean_nis,
+                100.0 * coverage
+            );
             // Guards: [defaults, indoors] for the mean (m) and the final error (%).
             let (mean_guard, final_guard) = match n {
                 31 => ([0.45, 0.28], [2.6, 2.0]),
@@ -199,6 +213,65 @@ fn gdins_footprints_mean_error_and_final_error() {
                 &mut failures,
             );
         }
+    }
+    check(failures);
+}
+
+/// The gdins walks the defaults were never tuned on: running (35), fast (38) and irregular timing (40). Each
+/// line gives the figures of issue 23 (its targets: mean per-step error <= 0.30 m, final <= 1.5 %, mean ZUPT
+/// NIS 1.5-6, 80-99 % of footprints inside the filter's 95 % region); the guards hold today's figures.
+#[test]
+fn gdins_running_fast_and_irregular_walks() {
+    let Some(d) = data_dir() else { return };
+    let mut failures = Vec::new();
+    let map = column_map("gdins-sensorconnect.json");
+    let dir = d.join("gdins-footprints");
+    // (walk, guard on the mean per-step error m, guard on the final error %): today's figures plus a margin.
+    for (n, mean_guard, final_guard) in [(35, 6.5, 21.0), (38, 2.5, 7.5), (40, 4.6, 10.0)] {
+        let t = run(
+            &dir.join(format!("SensorConnectData_{n}.csv")),
+            Some(&map),
+            &TrackerSettings::default(),
+        );
+        let f = |s: &str| std::fs::read(dir.join(format!("SensorConnectData_{n}{s}"))).unwrap();
+        let (gcp, idx) = (f("_gcp.csv"), f("_strideIndex_timestamp_gcpX_gcpY.csv"));
+        let (truth_xy, idx) =
+            truth::indexed_footprints(&[("gcp", &gcp[..]), ("idx", &idx[..])]).unwrap();
+        let e = footpath::eval::metrics::footprint_errors(&t.pos_in_nav_m, &truth_xy, &idx)
+            .unwrap()
+            .first_step;
+        let coverage = footpath::eval::metrics::footprint_coverage_95(
+            &t.pos_in_nav_m,
+            &t.pos_cov_xx_xy_yy_zz_m2,
+            &truth_xy,
+            &idx,
+        )
+        .unwrap();
+        println!(
+            "defaults: gdins {n}: {} footprints, {} stances found; mean {:.3} m, final {:.2} %; mean ZUPT NIS {:.1}; \
+             footprints inside the 95 % region {:.0} %",
+            truth_xy.len(),
+            t.steps.len(),
+            e.mean_m,
+            e.final_percent,
+            t.diagnostics.zupt_mean_nis,
+            100.0 * coverage
+        );
+        assert!((0.0..=1.0).contains(&coverage) && t.diagnostics.zupt_mean_nis.is_finite());
+        grade(
+            &format!("defaults: gdins {n} mean per-step error m"),
+            e.mean_m,
+            0.30,
+            mean_guard,
+            &mut failures,
+        );
+        grade(
+            &format!("defaults: gdins {n} final error %"),
+            e.final_percent,
+            1.5,
+            final_guard,
+            &mut failures,
+        );
     }
     check(failures);
 }

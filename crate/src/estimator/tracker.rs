@@ -428,6 +428,10 @@ impl Tracker {
                 let q = f.nav.nav_from_body.quaternion();
                 [q.w, q.i, q.j, q.k]
             },
+            pos_cov_xx_xy_yy_zz_m2: {
+                let c = f.ekf.position_cov_as_propagated();
+                [c[(0, 0)], c[(0, 1)], c[(1, 1)], c[(2, 2)]]
+            },
             stance: decision,
         });
         if let Some(r) = stance_reports {

@@ -45,6 +45,9 @@ pub struct TrackSample {
     pub vel_in_nav_mps: [f64; 3],
     /// Attitude `nav_from_body` as a unit quaternion (w, x, y, z).
     pub nav_from_body_wxyz: [f64; 4],
+    /// The filter's position covariance, m^2, nav frame: (xx, xy, yy, zz), as of its last propagation
+    /// ([`crate::estimator::ins::ErrorStateEkf::position_cov_as_propagated`]).
+    pub pos_cov_xx_xy_yy_zz_m2: [f64; 4],
     /// Stance decision and detector statistic.
     pub stance: StanceDecision,
 }
@@ -115,6 +118,9 @@ pub struct Trajectory {
     /// Attitude `nav_from_body` per sample, unit quaternion (w, x, y, z); Euler angles from
     /// [`Trajectory::roll_pitch_yaw_rad`] (computed on demand: three transcendental calls a sample).
     pub nav_from_body_wxyz: Vec<[f64; 4]>,
+    /// The filter's position covariance per sample, m^2, nav frame: (xx, xy, yy, zz) (see
+    /// [`TrackSample::pos_cov_xx_xy_yy_zz_m2`]). Zero for walks made of footsteps alone.
+    pub pos_cov_xx_xy_yy_zz_m2: Vec<[f64; 4]>,
     /// Stance decisions.
     pub stance: Vec<bool>,
     /// Detector statistic per sample (see [`StanceDecision::statistic`]).
@@ -137,6 +143,7 @@ impl Trajectory {
             pos_in_nav_m: Vec::with_capacity(n),
             vel_in_nav_mps: Vec::with_capacity(n),
             nav_from_body_wxyz: Vec::with_capacity(n),
+            pos_cov_xx_xy_yy_zz_m2: Vec::with_capacity(n),
             stance: Vec::with_capacity(n),
             stance_statistic: Vec::with_capacity(n),
             stance_threshold: Vec::with_capacity(n),
@@ -153,6 +160,8 @@ impl Trajectory {
             .extend(samples.iter().map(|s| s.vel_in_nav_mps));
         self.nav_from_body_wxyz
             .extend(samples.iter().map(|s| s.nav_from_body_wxyz));
+        self.pos_cov_xx_xy_yy_zz_m2
+            .extend(samples.iter().map(|s| s.pos_cov_xx_xy_yy_zz_m2));
         self.stance.extend(samples.iter().map(|s| s.stance.stance));
         self.stance_statistic
             .extend(samples.iter().map(|s| s.stance.statistic));
@@ -178,6 +187,7 @@ impl Trajectory {
             t.pos_in_nav_m.push([p[0], p[1], 0.0]);
             t.vel_in_nav_mps.push([0.0; 3]);
             t.nav_from_body_wxyz.push([c, 0.0, 0.0, s]);
+            t.pos_cov_xx_xy_yy_zz_m2.push([0.0; 4]);
             t.stance.push(true);
             t.stance_statistic.push(0.0);
             t.stance_threshold.push(0.0);
@@ -303,6 +313,16 @@ impl Trajectory {
                 * nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z));
             *q = [r.w, r.i, r.j, r.k];
         }
+        // Σ' = R Σ Rᵀ for the horizontal block; zz is unchanged.
+        for v in &mut t.pos_cov_xx_xy_yy_zz_m2 {
+            let [xx, xy, yy, zz] = *v;
+            *v = [
+                c * c * xx - 2.0 * c * s * xy + s * s * yy,
+                c * s * (xx - yy) + (c * c - s * s) * xy,
+                s * s * xx + 2.0 * c * s * xy + c * c * yy,
+                zz,
+            ];
+        }
         for st in &mut t.steps {
             rot(&mut st.pos_in_nav_m, pivot_m, to_m);
             st.heading_rad = wrap_angle(st.heading_rad + yaw_rad);
@@ -313,6 +333,16 @@ impl Trajectory {
     /// Horizontal path length along the steps, m.
     pub fn path_length_m(&self) -> f64 {
         self.steps.iter().map(|s| s.length_m).sum()
+    }
+
+    /// 1-sigma position of sample `i`, m, nav frame x, y, z (0 where the walk has no covariance).
+    pub fn pos_std_m(&self, i: usize) -> [f64; 3] {
+        let [xx, _, yy, zz] = self
+            .pos_cov_xx_xy_yy_zz_m2
+            .get(i)
+            .copied()
+            .unwrap_or_default();
+        [xx.max(0.0).sqrt(), yy.max(0.0).sqrt(), zz.max(0.0).sqrt()]
     }
 
     /// Roll, pitch, yaw (ZYX Euler angles) of sample `i`, rad.

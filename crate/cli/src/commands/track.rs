@@ -239,6 +239,14 @@ fn print_footprint_errors(t: &Trajectory, fp: &Path, fs: &Path) -> Result<(), Er
         );
     }
     println!("footprints    {}", e.budget);
+    if let Some(c) =
+        metrics::footprint_coverage_95(&t.pos_in_nav_m, &t.pos_cov_xx_xy_yy_zz_m2, &truth, &idx)
+    {
+        println!(
+            "footprints    {:.0} % inside the filter's own 95 % horizontal region (a consistent filter: about 95 %)",
+            100.0 * c
+        );
+    }
     Ok(())
 }
 

@@ -93,6 +93,13 @@ impl ErrorStateEkf {
         SMatrix::from_fn(|r, c| self.p[r / 3][c / 3][(r % 3, c % 3)])
     }
 
+    /// The position covariance (x, y, z, m^2) as of the last propagation of P, without propagating the deferred
+    /// steps: at most `ekf.covariance_window_samples` samples old, and fresh after every update. Cheap enough
+    /// for every sample's output.
+    pub fn position_cov_as_propagated(&self) -> Matrix3<f64> {
+        self.p[B_POS][B_POS]
+    }
+
     /// 1-sigma of a named slice, e.g. `std_of(POS)`.
     pub fn std_of(&mut self, slice: std::ops::Range<usize>) -> [f64; 3] {
         self.flush();

@@ -142,6 +142,51 @@ pub(crate) fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
 }
 
+/// χ² with 2 degrees of freedom at 0.95: a horizontal error inside the 95 % region has a Mahalanobis distance
+/// squared below it.
+pub const CHI2_2DOF_95: f64 = 5.991;
+
+/// The share of the footprints after the start that lie inside the filter's own 95 % horizontal region, after
+/// first-step alignment (§3.1): e = t − (R x̂ + d), Σ' = R Σ Rᵀ with Σ the estimate's horizontal covariance at
+/// the footprint's sample, inside when eᵀ Σ'⁻¹ e ≤ χ²₂(0.95). A consistent filter gives about 0.95. `None`
+/// without covariances or footprints, or when the indices do not fit the walk.
+pub fn footprint_coverage_95(
+    positions: &[[f64; 3]],
+    pos_cov_xx_xy_yy_zz_m2: &[[f64; 4]],
+    footprints: &[[f64; 2]],
+    sample_indices: &[usize],
+) -> Option<f64> {
+    if footprints.len() < 2 || footprints.len() != sample_indices.len() {
+        return None;
+    }
+    let estimate: Vec<[f64; 2]> = sample_indices
+        .iter()
+        .map(|&i| positions.get(i).map(|p| [p[0], p[1]]))
+        .collect::<Option<_>>()?;
+    let a = align_on_first_step(&estimate, footprints, 1)?;
+    let (s, c) = a.rotation_rad.sin_cos();
+    let mut inside = 0;
+    for k in 1..footprints.len() {
+        let [xx, xy, yy, _] = *pos_cov_xx_xy_yy_zz_m2.get(sample_indices[k])?;
+        // Σ' = R Σ Rᵀ
+        let (pxx, pxy, pyy) = (
+            c * c * xx - 2.0 * c * s * xy + s * s * yy,
+            c * s * (xx - yy) + (c * c - s * s) * xy,
+            s * s * xx + 2.0 * c * s * xy + c * c * yy,
+        );
+        let p = a.apply(estimate[k]);
+        let e = [footprints[k][0] - p[0], footprints[k][1] - p[1]];
+        let det = pxx * pyy - pxy * pxy;
+        if det.is_nan() || det <= 0.0 {
+            continue; // no region to be inside
+        }
+        // eᵀ Σ'⁻¹ e with Σ'⁻¹ = [pyy, −pxy; −pxy, pxx] / det
+        let d2 = (pyy * e[0] * e[0] - 2.0 * pxy * e[0] * e[1] + pxx * e[1] * e[1]) / det;
+        inside += usize::from(d2 <= CHI2_2DOF_95);
+    }
+    Some(inside as f64 / (footprints.len() - 1) as f64)
+}
+
 /// Per-step errors against measured footprints under both alignments.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FootprintErrors {
@@ -208,6 +253,29 @@ pub fn footprint_errors(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn coverage_counts_the_footprints_inside_the_turned_95_percent_region() {
+        // The estimate walks along y, the footprints along x: first-step alignment turns it by −90°. Its
+        // covariance is long along y (σ 0.3 m) and narrow along x (σ 0.01 m): turned, long along x.
+        let n = 11;
+        let positions: Vec<[f64; 3]> = (0..n).map(|k| [0.0, k as f64, 0.0]).collect();
+        let cov = vec![[0.01f64.powi(2), 0.0, 0.3f64.powi(2), 0.0]; n];
+        let idx: Vec<usize> = (0..n).collect();
+        // Footprints off the aligned estimate by 0.3 m along x (inside: 1 σ of the long axis) for the even
+        // steps, by 0.3 m along y (outside: 30 σ of the narrow axis) for the odd ones; the first step exact.
+        let truth: Vec<[f64; 2]> = (0..n)
+            .map(|k| match k {
+                0 | 1 => [k as f64, 0.0],
+                k if k % 2 == 0 => [k as f64 + 0.3, 0.0],
+                k => [k as f64, 0.3],
+            })
+            .collect();
+        let c = footprint_coverage_95(&positions, &cov, &truth, &idx).unwrap();
+        // Step 1 and the 5 even steps inside, the 4 odd ones after step 1 outside: 6 of 10.
+        assert!((c - 0.6).abs() < 1e-12, "{c}");
+        assert!(footprint_coverage_95(&positions, &cov, &truth[..1], &idx[..1]).is_none());
+    }
 
     #[test]
     fn footprints_in_another_frame_come_back_onto_a_perfect_walk() {
