@@ -295,7 +295,8 @@ fn no_files_use_each_other_in_a_circle() {
     }
 }
 
-/// Lines of each function outside tests: from its `fn` line to the closing brace at the same indent.
+/// Lines of each function outside tests, comments included: from its `fn` line to the closing brace at the same
+/// indent.
 fn longest_function(code: &[&str]) -> usize {
     let mut longest = 0;
     for (i, line) in code.iter().enumerate() {
@@ -331,17 +332,22 @@ fn files_and_functions_stay_small() {
         all.extend(sources_under(dir, crate_dir));
     }
     for s in all {
-        let code = code_lines(&s.text);
+        // Every line before the test modules, comments and blank lines too.
+        let before_tests: Vec<&str> = s
+            .text
+            .lines()
+            .take_while(|l| !l.starts_with("#[cfg(test)]"))
+            .collect();
+        let lines = before_tests.len();
         let file_max = FILE_LIMIT;
-        if code.len() > file_max {
+        if lines > file_max {
             wrong.push(format!(
-                "{}: {} lines outside tests (at most {file_max})",
-                s.rel,
-                code.len()
+                "{}: {lines} lines outside tests (at most {file_max})",
+                s.rel
             ));
         }
         let fn_max = FUNCTION_LIMIT;
-        let longest = longest_function(&code);
+        let longest = longest_function(&before_tests);
         if longest > fn_max {
             wrong.push(format!(
                 "{}: a function of {longest} lines (at most {fn_max})",
