@@ -312,7 +312,12 @@ function drawHeight() {
     z[i] = positions[3 * i + 2] - positions[2];
     if (i > 0) dist[i] = dist[i - 1] + Math.hypot(positions[3 * i] - positions[3 * i - 3], positions[3 * i + 1] - positions[3 * i - 2]);
   }
-  heightPlot.show({ time: dist, values: z, threshold: null, stance: null, unit: 'height (m)', label: 'height', xLabel: 'distance walked (m)' });
+  // The filter's own 95 % band of the height (±1.96 σ_z): where it stops believing itself, the band widens.
+  const sd = state.current.positionStd;
+  const band = sd && sd.length === 3 * n
+    ? { lo: z.map((v, i) => v - 1.96 * sd[3 * i + 2]), hi: z.map((v, i) => v + 1.96 * sd[3 * i + 2]), label: 'filter 95 %' }
+    : null;
+  heightPlot.show({ time: dist, values: z, threshold: null, stance: null, unit: 'height (m)', label: 'height', xLabel: 'distance walked (m)', band });
 }
 
 $('trajectory').addEventListener('mousemove', (e) => {

@@ -45,9 +45,9 @@ export class Trace {
   size() { return { width: Math.max(300, this.el.clientWidth), height: 220 }; }
 
   /** Draw `values` (and `threshold`, or null) against `time` (s, from the recording's start; or any x with
-   * `xLabel`), `unit` on y, with the `stance` flags shaded when given and `marks` ([time, text], same time base
-   * as `time`) written along the top. */
-  show({ time, values, threshold, stance, unit, label, xLabel = 'time (s)', marks = [] }) {
+   * `xLabel`), `unit` on y, with the `stance` flags shaded when given, `marks` ([time, text], same time base
+   * as `time`) written along the top, and `band` ({ lo, hi, label }, or null) as two dashed edges. */
+  show({ time, values, threshold, stance, unit, label, xLabel = 'time (s)', marks = [], band = null }) {
     const t0 = time[0] ?? 0;
     const x = Float64Array.from(time, (t) => t - t0);
     this.runs = stance ? stanceRuns(x, stance) : [];
@@ -65,6 +65,13 @@ export class Trace {
     if (threshold) {
       series.push({ label: 'threshold', stroke: css('--end'), width: 1, dash: [5, 4], value: (u, v) => (v == null ? '–' : v.toFixed(2)) });
       data.push(threshold);
+    }
+    // An uncertainty band, drawn as its two edges (`band.lo`, `band.hi`, same x as `values`).
+    if (band) {
+      for (const [edge, side] of [[band.lo, 'lower'], [band.hi, 'upper']]) {
+        series.push({ label: `${band.label}, ${side}`, stroke: css('--muted'), width: 1, dash: [2, 3], value: (u, v) => (v == null ? '–' : v.toFixed(2)) });
+        data.push(edge);
+      }
     }
     const opts = {
       ...this.size(),

@@ -246,14 +246,14 @@ self.onmessage = async (event) => {
     const result = reply.result(id, {
       name, header, columnMap: map, report, usPositions, usSummary, stepFields: core.stepFields(),
       summary: t.summary(),
-      time: t.timeS(), positions: t.positionsM(), stance: t.stance(),
+      time: t.timeS(), positions: t.positionsM(), positionStd: t.positionStdM(), stance: t.stance(),
       statistic: t.stanceStatistic(), threshold: t.stanceThreshold(), steps: t.steps(), gyroDps, accelMps2,
       detector: (settings ?? {}).stance?.detector ?? 'adaptive', calibrated: Boolean(calibration),
     });
     rec.free();
     shown?.t.free();
     shown = { t, api, job: { name, data, map, settings, calibration } };
-    const transfer = [result.time, result.positions, result.stance, result.statistic, result.threshold, result.steps,
+    const transfer = [result.time, result.positions, result.positionStd, result.stance, result.statistic, result.threshold, result.steps,
       result.gyroDps, result.accelMps2]
       .map((a) => a.buffer);
     self.postMessage(result, transfer);

@@ -25,6 +25,9 @@ test('the page opens with the demo walk processed and drawn', async () => {
   // Height against distance: over the whole walk, from 0 m.
   const h = await page.evaluate(() => [Number(document.getElementById('height').dataset.xmin), Number(document.getElementById('height').dataset.xmax)]);
   assert.ok(h[0] === 0 && h[1] > 20, `height plot over ${h[0]}..${h[1]} m`);
+  // With the filter's own 95 % band of the height, its two edges in the legend.
+  const legend = await page.evaluate(() => [...document.querySelectorAll('#height .u-series .u-label')].map((e) => e.textContent));
+  assert.ok(legend.includes('filter 95 %, lower') && legend.includes('filter 95 %, upper'), `height legend: ${legend}`);
   await page.screenshot({ path: `${OUTPUT}demo.png`, fullPage: true });
   // The trace can show the angular rate instead of the detector statistic.
   const trace = () => page.evaluate(() => document.querySelector('#trace canvas').toDataURL());

@@ -348,6 +348,14 @@ impl RawTrajectory {
     pub fn positions_m(&self) -> Float64Array {
         flat3(&self.t.pos_in_nav_m)
     }
+    /// The filter's 1-sigma position, m, nav frame, flat x y z per sample (as of its last propagation of P).
+    #[wasm_bindgen(js_name = positionStdM)]
+    pub fn position_std_m(&self) -> Float64Array {
+        let sd: Vec<[f64; 3]> = (0..self.t.time_s.len())
+            .map(|i| self.t.pos_std_m(i))
+            .collect();
+        flat3(&sd)
+    }
     /// Velocities, m/s, nav frame, flat x y z per sample.
     #[wasm_bindgen(js_name = velocitiesMps)]
     pub fn velocities_mps(&self) -> Float64Array {

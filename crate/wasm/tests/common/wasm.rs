@@ -37,6 +37,11 @@ fn demo_walk_matches_the_native_reference() {
         }
     }
     assert_eq!(t.positions_m().length() as usize, 3 * t.length());
+    // The filter's 1-sigma position, per sample: positive and growing from the start's near zero.
+    let sd = t.position_std_m().to_vec();
+    assert_eq!(sd.len(), 3 * t.length());
+    assert!(sd.iter().all(|v| v.is_finite() && *v >= 0.0));
+    assert!(sd[sd.len() - 3] > sd[0]);
 }
 
 #[wasm_bindgen_test]
