@@ -55,6 +55,16 @@ pub fn point_segment_distance2(p: [f64; 2], w: &[f64; 4]) -> f64 {
     (p[0] - w[0] - t * dx).powi(2) + (p[1] - w[1] - t * dy).powi(2)
 }
 
+/// A 2-D covariance (xx, xy, yy) turned by the rotation of angle θ given as (sin θ, cos θ): Σ' = R Σ Rᵀ.
+pub fn rotate_cov2(sin_cos: (f64, f64), [xx, xy, yy]: [f64; 3]) -> [f64; 3] {
+    let (s, c) = sin_cos;
+    [
+        c * c * xx - 2.0 * c * s * xy + s * s * yy,
+        c * s * (xx - yy) + (c * c - s * s) * xy,
+        s * s * xx + 2.0 * c * s * xy + c * c * yy,
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -88,6 +98,18 @@ mod tests {
             let got = quat_exp(&theta);
             let want = UnitQuaternion::from_scaled_axis(theta);
             assert!(got.angle_to(&want) < 1e-10, "{theta:?}");
+        }
+    }
+
+    #[test]
+    fn rotate_cov2_is_r_sigma_r_transposed() {
+        let (a, cov) = (0.7f64, [0.04, 0.01, 0.09]);
+        let r = nalgebra::Matrix2::new(a.cos(), -a.sin(), a.sin(), a.cos());
+        let m = nalgebra::Matrix2::new(cov[0], cov[1], cov[1], cov[2]);
+        let want = r * m * r.transpose();
+        let got = rotate_cov2(a.sin_cos(), cov);
+        for (g, w) in got.iter().zip([want[(0, 0)], want[(0, 1)], want[(1, 1)]]) {
+            assert!((g - w).abs() < 1e-15);
         }
     }
 }

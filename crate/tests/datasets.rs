@@ -133,23 +133,54 @@ fn xio_loops_close_within_0_3_percent() {
     check(failures);
 }
 
+/// A gdins walk tracked with `settings`, its footprints and the sample of each, and the share of footprints
+/// inside the filter's own 95 % region.
+struct GdinsWalk {
+    t: Trajectory,
+    truth_xy: Vec<[f64; 2]>,
+    idx: Vec<usize>,
+    coverage: f64,
+}
+
+fn gdins_walk(d: &std::path::Path, n: u32, settings: &TrackerSettings) -> GdinsWalk {
+    let dir = d.join("gdins-footprints");
+    let map = column_map("gdins-sensorconnect.json");
+    let t = run(
+        &dir.join(format!("SensorConnectData_{n}.csv")),
+        Some(&map),
+        settings,
+    );
+    let f = |s: &str| std::fs::read(dir.join(format!("SensorConnectData_{n}{s}"))).unwrap();
+    let (gcp, idx) = (f("_gcp.csv"), f("_strideIndex_timestamp_gcpX_gcpY.csv"));
+    let (truth_xy, idx) =
+        truth::indexed_footprints(&[("gcp", &gcp[..]), ("idx", &idx[..])]).unwrap();
+    let coverage = footpath::eval::metrics::footprint_coverage_95(
+        &t.pos_in_nav_m,
+        &t.pos_cov_xx_xy_yy_zz_m2,
+        &truth_xy,
+        &idx,
+    )
+    .unwrap();
+    GdinsWalk {
+        t,
+        truth_xy,
+        idx,
+        coverage,
+    }
+}
+
 #[test]
 fn gdins_footprints_mean_error_and_final_error() {
     let Some(d) = data_dir() else { return };
     let mut failures = Vec::new();
-    let map = column_map("gdins-sensorconnect.json");
     for c in configurations() {
         for n in [31, 32, 33] {
-            let dir = d.join("gdins-footprints");
-            let t = run(
-                &dir.join(format!("SensorConnectData_{n}.csv")),
-                Some(&map),
-                &c.settings,
-            );
-            let f = |s: &str| std::fs::read(dir.join(format!("SensorConnectData_{n}{s}"))).unwrap();
-            let (gcp, idx) = (f("_gcp.csv"), f("_strideIndex_timestamp_gcpX_gcpY.csv"));
-            let (truth_xy, idx) =
-                truth::indexed_footprints(&[("gcp", &gcp[..]), ("idx", &idx[..])]).unwrap();
+            let GdinsWalk {
+                t,
+                truth_xy,
+                idx,
+                coverage,
+            } = gdins_walk(&d, n, &c.settings);
             let errors =
                 footpath::eval::metrics::footprint_errors(&t.pos_in_nav_m, &truth_xy, &idx)
                     .unwrap();
@@ -178,13 +209,6 @@ fn gdins_footprints_mean_error_and_final_error() {
                 ratios.iter().sum::<f64>() / ratios.len() as f64
             );
             println!("{}: gdins {n}: error budget: {}", c.name, errors.budget);
-            let coverage = footpath::eval::metrics::footprint_coverage_95(
-                &t.pos_in_nav_m,
-                &t.pos_cov_xx_xy_yy_zz_m2,
-                &truth_xy,
-                &idx,
-            )
-            .unwrap();
             println!(
                 "{}: gdins {n}: mean ZUPT NIS {:.2} (about 3 when consistent); footprints inside the filter's 95 % \
                  region {:.0} %",
@@ -224,29 +248,17 @@ fn gdins_footprints_mean_error_and_final_error() {
 fn gdins_running_fast_and_irregular_walks() {
     let Some(d) = data_dir() else { return };
     let mut failures = Vec::new();
-    let map = column_map("gdins-sensorconnect.json");
-    let dir = d.join("gdins-footprints");
     // (walk, guard on the mean per-step error m, guard on the final error %): today's figures plus a margin.
     for (n, mean_guard, final_guard) in [(35, 6.5, 21.0), (38, 2.5, 7.5), (40, 4.6, 10.0)] {
-        let t = run(
-            &dir.join(format!("SensorConnectData_{n}.csv")),
-            Some(&map),
-            &TrackerSettings::default(),
-        );
-        let f = |s: &str| std::fs::read(dir.join(format!("SensorConnectData_{n}{s}"))).unwrap();
-        let (gcp, idx) = (f("_gcp.csv"), f("_strideIndex_timestamp_gcpX_gcpY.csv"));
-        let (truth_xy, idx) =
-            truth::indexed_footprints(&[("gcp", &gcp[..]), ("idx", &idx[..])]).unwrap();
+        let GdinsWalk {
+            t,
+            truth_xy,
+            idx,
+            coverage,
+        } = gdins_walk(&d, n, &TrackerSettings::default());
         let e = footpath::eval::metrics::footprint_errors(&t.pos_in_nav_m, &truth_xy, &idx)
             .unwrap()
             .first_step;
-        let coverage = footpath::eval::metrics::footprint_coverage_95(
-            &t.pos_in_nav_m,
-            &t.pos_cov_xx_xy_yy_zz_m2,
-            &truth_xy,
-            &idx,
-        )
-        .unwrap();
         println!(
             "defaults: gdins {n}: {} footprints, {} stances found; mean {:.3} m, final {:.2} %; mean ZUPT NIS {:.1}; \
              footprints inside the 95 % region {:.0} %",

@@ -137,16 +137,11 @@ impl Tracker {
         if let Some(log) = self.update_log.as_mut() {
             for (kind, r) in reports {
                 if let Some(r) = r {
-                    let dim = if matches!(*kind, "zupt" | "zaru") {
-                        3
-                    } else {
-                        1
-                    };
                     log.push(UpdateRecord {
                         kind,
                         sample,
                         time_s,
-                        dim,
+                        dim: r.dim,
                         innovation: r.innovation,
                         nis: r.nis,
                     });
@@ -395,10 +390,7 @@ impl Tracker {
         self.prev = Some(*input);
         let mut stance_reports = None;
         if decision.stance {
-            self.stance.add(
-                &input.detector.accel_in_body_mps2,
-                &input.detector.gyro_in_body_radps,
-            );
+            self.stance.add(&input.detector.gyro_in_body_radps);
             if self.stance.count >= self.zupt_every {
                 let reports = stance_update(f, &self.stance, self.floor);
                 self.stance = StanceSamples::default();

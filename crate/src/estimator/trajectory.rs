@@ -3,7 +3,7 @@
 //! types it holds.
 use crate::estimator::aiding::range::RangeAidingDiagnostics;
 use crate::estimator::stance::StanceDecision;
-use crate::math::wrap_angle;
+use crate::math::{rotate_cov2, wrap_angle};
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -315,13 +315,8 @@ impl Trajectory {
         }
         // Σ' = R Σ Rᵀ for the horizontal block; zz is unchanged.
         for v in &mut t.pos_cov_xx_xy_yy_zz_m2 {
-            let [xx, xy, yy, zz] = *v;
-            *v = [
-                c * c * xx - 2.0 * c * s * xy + s * s * yy,
-                c * s * (xx - yy) + (c * c - s * s) * xy,
-                s * s * xx + 2.0 * c * s * xy + c * c * yy,
-                zz,
-            ];
+            let [xx, xy, yy] = rotate_cov2((s, c), [v[0], v[1], v[2]]);
+            *v = [xx, xy, yy, v[3]];
         }
         for st in &mut t.steps {
             rot(&mut st.pos_in_nav_m, pivot_m, to_m);

@@ -25,23 +25,21 @@ use nalgebra::Vector3;
 
 /// The still samples a stance update stands for, gathered by the tracker since the previous one: what every
 /// stance measurement reads (the count scales R; the mean rate is ZARU's measurement). A new stance
-/// measurement takes what it needs from here, and is one more line in the tracker's `stance_update`.
+/// measurement takes what it needs from here (add a sum when one needs it), and is one more line in the
+/// tracker's `stance_update`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StanceSamples {
     /// Samples.
     pub count: usize,
     /// Sum of the measured angular rate, rad/s, body frame.
     pub gyro_sum_radps: Vector3<f64>,
-    /// Sum of the measured specific force, m/s^2, body frame.
-    pub accel_sum_mps2: Vector3<f64>,
 }
 
 impl StanceSamples {
     /// One more still sample.
-    pub fn add(&mut self, accel_in_body_mps2: &[f64; 3], gyro_in_body_radps: &[f64; 3]) {
+    pub fn add(&mut self, gyro_in_body_radps: &[f64; 3]) {
         self.count += 1;
         self.gyro_sum_radps += Vector3::from(*gyro_in_body_radps);
-        self.accel_sum_mps2 += Vector3::from(*accel_in_body_mps2);
     }
 
     /// Their mean measured angular rate, rad/s, body frame.

@@ -25,6 +25,8 @@ pub type ErrorState = SVector<f64, N>;
 /// Outcome of one measurement update, for diagnostics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UpdateReport {
+    /// Dimension of the measurement: 3 for a block update, 1 for a scalar one.
+    pub dim: usize,
     /// Innovation y (first `dim` entries used).
     pub innovation: [f64; 3],
     /// Normalised innovation squared yᵀ S⁻¹ y.
@@ -306,6 +308,7 @@ impl ErrorStateEkf {
         let dx: [Vector3<f64>; 5] = std::array::from_fn(|i| k[i] * y);
         inject(nav, &dx);
         UpdateReport {
+            dim: 3,
             innovation: [y.x, y.y, y.z],
             nis: (y.transpose() * s_inv * y)[0],
         }
@@ -334,6 +337,7 @@ impl ErrorStateEkf {
         let dx: [Vector3<f64>; 5] = std::array::from_fn(|i| l[i] * (y / sv));
         inject(nav, &dx);
         UpdateReport {
+            dim: 1,
             innovation: [y, 0.0, 0.0],
             nis: y * y / sv,
         }

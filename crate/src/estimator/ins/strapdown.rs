@@ -1,29 +1,6 @@
 //! Strapdown mechanisation: the nominal navigation state and one integration step.
-use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
-
-/// Skew-symmetric matrix [v]× with [v]× u = v × u.
-#[rustfmt::skip]
-pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(
-        0.0,  -v.z,  v.y,
-        v.z,   0.0, -v.x,
-       -v.y,   v.x,  0.0,
-    )
-}
-
-/// Rotation exp([θ]×) as a unit quaternion, exact for any angle.
-pub fn quat_exp(theta: &Vector3<f64>) -> UnitQuaternion<f64> {
-    let angle2 = theta.norm_squared();
-    if angle2 < 1e-2 {
-        // Taylor series of cos(|θ|/2) and sin(|θ|/2)/|θ| to 4th order; the first omitted terms are
-        // |θ|⁶/46080 and |θ|⁶/645120, below 3e-11 for |θ| < 0.1 rad (one sample turns by < 0.05 rad).
-        let w = 1.0 - angle2 / 8.0 + angle2 * angle2 / 384.0;
-        let s = 0.5 - angle2 / 48.0 + angle2 * angle2 / 3840.0;
-        UnitQuaternion::new_normalize(Quaternion::new(w, s * theta.x, s * theta.y, s * theta.z))
-    } else {
-        UnitQuaternion::from_scaled_axis(*theta)
-    }
-}
+use crate::math::quat_exp;
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 /// The nominal state the EKF corrects.
 #[derive(Debug, Clone, Copy, PartialEq)]

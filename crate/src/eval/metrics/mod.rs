@@ -164,16 +164,12 @@ pub fn footprint_coverage_95(
         .map(|&i| positions.get(i).map(|p| [p[0], p[1]]))
         .collect::<Option<_>>()?;
     let a = align_on_first_step(&estimate, footprints, 1)?;
-    let (s, c) = a.rotation_rad.sin_cos();
+    let turn = a.rotation_rad.sin_cos();
     let mut inside = 0;
     for k in 1..footprints.len() {
         let [xx, xy, yy, _] = *pos_cov_xx_xy_yy_zz_m2.get(sample_indices[k])?;
         // Σ' = R Σ Rᵀ
-        let (pxx, pxy, pyy) = (
-            c * c * xx - 2.0 * c * s * xy + s * s * yy,
-            c * s * (xx - yy) + (c * c - s * s) * xy,
-            s * s * xx + 2.0 * c * s * xy + c * c * yy,
-        );
+        let [pxx, pxy, pyy] = crate::math::rotate_cov2(turn, [xx, xy, yy]);
         let p = a.apply(estimate[k]);
         let e = [footprints[k][0] - p[0], footprints[k][1] - p[1]];
         let det = pxx * pyy - pxy * pxy;
