@@ -1,11 +1,13 @@
 //! Evaluation metrics (§3): alignment, per-step error, loop misclosure.
 pub mod budget;
 pub mod matching;
+pub mod path;
 pub mod truth;
 
 pub use crate::estimator::trajectory::{misclosure, Misclosure};
 pub use budget::{error_budget, ErrorBudget};
 pub use matching::{landmark_visits, match_stances, LandmarkVisit};
+pub use path::{path_errors, PathErrors};
 
 use serde::Serialize;
 

@@ -163,3 +163,18 @@ pub fn mocap_marker_xy(file: &str, bytes: &[u8], marker: &str) -> Result<Vec<[f6
         .map(|r| [r[x] * 1e-3, r[x + 1] * 1e-3])
         .collect())
 }
+
+/// A position track with one row per IMU sample (`X (m)`, `Y (m)`, `Z (m)` columns, as the pyshoe-vicon
+/// `_vicon.csv` files give it), m. `NaN` rows (a lost marker) stay NaN.
+pub fn positions_xyz(file: &str, bytes: &[u8]) -> Result<Vec<[f64; 3]>> {
+    let (header, rows) = numeric_table(file, bytes, 1)?;
+    let c = [
+        column(file, &header, "X (m)")?,
+        column(file, &header, "Y (m)")?,
+        column(file, &header, "Z (m)")?,
+    ];
+    Ok(rows
+        .iter()
+        .map(|r| c.map(|k| r.get(k).copied().unwrap_or(f64::NAN)))
+        .collect())
+}
