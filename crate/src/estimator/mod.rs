@@ -1,9 +1,10 @@
-//! The IMU estimator (§2.2–2.4), bottom to top: [`stance`] detection and the [`ins`] (strapdown and the
+//! The IMU estimator (§2.2–2.4), bottom to top: the gyro's [`saturation`] repair, [`stance`] detection and the [`ins`] (strapdown and the
 //! error-state EKF core), the [`aiding`] measurements (one file each), the output types ([`trajectory`]) and
 //! [`settings`] with their [`schema`], the [`tracker`] state machine that schedules the measurements, and the [`batch`] runs.
 pub mod aiding;
 pub mod batch;
 pub mod ins;
+pub mod saturation;
 pub mod schema;
 pub mod settings;
 pub mod stance;

@@ -10,6 +10,7 @@ use crate::estimator::ins::ekf::UpdateReport;
 use crate::estimator::ins::state::POS;
 use crate::estimator::ins::strapdown::attitude_from_gravity;
 use crate::estimator::ins::{ErrorStateEkf, NavState};
+use crate::estimator::saturation::{GyroDesaturator, Repairable};
 use crate::estimator::settings::TrackerSettings;
 use crate::estimator::stance::{DetectorInput, StanceDecision, StanceDetector};
 use crate::estimator::trajectory::{Diagnostics, Step, TrackSample, Trajectory, UpdateRecord};
@@ -22,7 +23,15 @@ use std::collections::VecDeque;
 struct Input {
     time_s: f64,
     detector: DetectorInput,
+    /// A repaired clipped gyro sample's variance per axis, (rad/s)² (0 otherwise).
+    gyro_repair_var_radps2: [f64; 3],
 }
+
+/// What rides with a sample through the saturation repair: specific force and proximity.
+type Passenger = ([f64; 3], Option<[f64; 2]>);
+
+/// The longest clipped run repaired, s (gdins's running swing clips for up to 0.18 s).
+const MAX_CLIPPED_RUN_S: f64 = 0.3;
 
 #[derive(Debug, Clone)]
 struct Filter {
@@ -34,6 +43,10 @@ struct Filter {
 #[derive(Debug, Clone)]
 pub struct Tracker {
     settings: TrackerSettings,
+    /// The gyro's saturation repair, ahead of everything else (`ekf.gyro_desaturate`).
+    desaturator: Option<GyroDesaturator<Passenger>>,
+    /// Samples the repair has released, waiting to be taken in (a buffer kept between pushes).
+    released: Vec<Repairable<Passenger>>,
     detector: StanceDetector,
     init_samples: usize,
     pending: VecDeque<Input>,
@@ -73,8 +86,18 @@ impl Tracker {
     pub fn new(settings: &TrackerSettings, sample_rate_hz: f64) -> Result<Self> {
         settings.validate()?;
         let detector = StanceDetector::new(&settings.stance, sample_rate_hz)?;
+        let ekf = &settings.ekf;
         Ok(Self {
             settings: settings.clone(),
+            desaturator: ekf.gyro_desaturate.then(|| {
+                GyroDesaturator::new(
+                    ekf.gyro_range_dps,
+                    ekf.gyro_saturation_min_dps,
+                    MAX_CLIPPED_RUN_S,
+                    sample_rate_hz,
+                )
+            }),
+            released: Vec::new(),
             detector,
             init_samples: ((settings.ekf.init_duration_s * sample_rate_hz).round() as usize).max(1),
             pending: VecDeque::new(),
@@ -218,15 +241,41 @@ impl Tracker {
         }
         self.last_time_s = Some(time_s);
         self.pushed += 1;
-        let detector = DetectorInput {
-            accel_in_body_mps2,
+        let sample = Repairable {
+            time_s,
             gyro_in_body_radps,
-            toe_heel_m,
+            repair_var_radps2: [0.0; 3],
+            rest: (accel_in_body_mps2, toe_heel_m),
         };
-        self.detector.push(&detector);
-        self.pending.push_back(Input { time_s, detector });
-        self.advance(false);
+        match self.desaturator.as_mut() {
+            Some(d) => {
+                let mut released = std::mem::take(&mut self.released);
+                d.push(sample, &mut released);
+                self.take_in(&mut released);
+                self.released = released;
+            }
+            None => self.take_in(&mut vec![sample]),
+        }
         Ok(())
+    }
+
+    /// Samples out of the saturation repair go to the stance detector and wait for its decisions.
+    fn take_in(&mut self, samples: &mut Vec<Repairable<Passenger>>) {
+        for s in samples.drain(..) {
+            let (accel_in_body_mps2, toe_heel_m) = s.rest;
+            let detector = DetectorInput {
+                accel_in_body_mps2,
+                gyro_in_body_radps: s.gyro_in_body_radps,
+                toe_heel_m,
+            };
+            self.detector.push(&detector);
+            self.pending.push_back(Input {
+                time_s: s.time_s,
+                detector,
+                gyro_repair_var_radps2: s.repair_var_radps2,
+            });
+            self.advance(false);
+        }
     }
 
     /// End of data: decide and process what is still buffered.
@@ -235,6 +284,11 @@ impl Tracker {
             return;
         }
         self.finished = true;
+        if let Some(d) = self.desaturator.as_mut() {
+            let mut released = Vec::new();
+            d.finish(&mut released);
+            self.take_in(&mut released);
+        }
         self.detector.finish();
         self.advance(true);
         if self.stance_first.is_some() {
@@ -381,9 +435,10 @@ impl Tracker {
                     let u = j as f64 / n as f64;
                     (a0.lerp(&a1, u), g0.lerp(&g1, u))
                 };
-                let lin = f
-                    .nav
-                    .propagate(&accel, &gyro, dt / n as f64, ekf_settings.gravity_mps2);
+                let mut lin =
+                    f.nav
+                        .propagate(&accel, &gyro, dt / n as f64, ekf_settings.gravity_mps2);
+                lin.gyro_repair_var_radps2 = input.gyro_repair_var_radps2.into();
                 f.ekf.predict(&lin);
             }
         }

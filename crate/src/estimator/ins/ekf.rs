@@ -170,14 +170,16 @@ impl ErrorStateEkf {
         w.single = (a, lin.accel_in_nav_mps2 * -dt, d, dt);
         w.steps += 1;
         // Q (§2.4): white noise plus the residual calibration error (a fraction of each measured axis),
-        // per sample in the body frame, rotated into nav: Q_φ = C diag(σ_ω² + (k_ω ω_i)²) Cᵀ dt², likewise Q_v.
+        // per sample in the body frame, rotated into nav: Q_φ = C diag(σ_ω² + (k_ω ω_i)² + σ_repair,i²) Cᵀ dt²,
+        // likewise Q_v (σ_repair: a repaired clipped gyro sample's uncertainty, else 0).
         // C diag(v) Cᵀ = Σ_i v_i c_i c_iᵀ over the columns c_i of C.
         let (c_gyro, c_accel) = (lin.nav_from_body_before, lin.nav_from_body_mid);
         let om = lin.gyro_in_body_radps;
         let f = lin.accel_in_body_mps2;
         let dt2 = dt * dt;
-        let gyro_var = om
-            .map(|v| (s.gyro_noise_std_radps.powi(2) + (s.gyro_scale_error_std * v).powi(2)) * dt2);
+        let gyro_var = om.zip_map(&lin.gyro_repair_var_radps2, |v, repair| {
+            (s.gyro_noise_std_radps.powi(2) + (s.gyro_scale_error_std * v).powi(2) + repair) * dt2
+        });
         let accel_var = f.map(|v| {
             (s.accel_noise_std_mps2.powi(2) + (s.accel_scale_error_std * v).powi(2)) * dt2
         });

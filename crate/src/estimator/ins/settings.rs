@@ -86,6 +86,13 @@ pub struct EkfSettings {
     /// ZUPT's R, see `zupt_max_rate_hz`); it includes the foot's own roll in stance, so well above the
     /// gyro's white noise. 1e-4 = (0.57 deg/s)^2.
     pub zaru_rate_var_rad2ps2: f64,
+    /// Repair clipped gyro runs before the INS and the stance detector use them
+    /// ([`crate::estimator::saturation`]): a running swing exceeds many gyros' range.
+    pub gyro_desaturate: bool,
+    /// The gyro's range, deg/s: |ω| at this is clipped. 0 = inferred, the largest |ω| on the axis so far.
+    pub gyro_range_dps: f64,
+    /// An inferred range below this is not a saturation (a slow walk's peak), deg/s.
+    pub gyro_saturation_min_dps: f64,
     /// Samples without a measurement whose transitions are multiplied before P is propagated once
     /// (1 = propagate at every sample). Not in the paper: a speed setting, see `ErrorStateEkf::predict`.
     pub covariance_window_samples: usize,
@@ -136,6 +143,9 @@ impl Default for EkfSettings {
             init_rest_accel_tolerance: 0.05,
             zaru_enabled: false,
             zaru_rate_var_rad2ps2: 1e-4,
+            gyro_desaturate: true,
+            gyro_range_dps: 0.0,
+            gyro_saturation_min_dps: 200.0,
             covariance_window_samples: 16,
             zupt_max_rate_hz: 12.5,
             max_dt_s: 0.1,
@@ -185,6 +195,8 @@ impl EkfSettings {
             ("ekf.level_threshold_m", self.level_threshold_m),
             ("ekf.zupt_max_rate_hz", self.zupt_max_rate_hz),
             ("ekf.init_duration_s", self.init_duration_s),
+            ("ekf.gyro_range_dps", self.gyro_range_dps),
+            ("ekf.gyro_saturation_min_dps", self.gyro_saturation_min_dps),
         ];
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {

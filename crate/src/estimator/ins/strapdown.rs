@@ -32,6 +32,9 @@ pub struct StepLinearisation {
     pub gyro_in_body_radps: Vector3<f64>,
     /// Step length, s.
     pub dt_s: f64,
+    /// Extra gyro variance of this step per body axis, (rad/s)²: a repaired clipped sample's
+    /// ([`crate::estimator::saturation`]); 0 from `propagate`.
+    pub gyro_repair_var_radps2: Vector3<f64>,
 }
 
 impl NavState {
@@ -76,6 +79,7 @@ impl NavState {
             accel_in_body_mps2: f_body,
             gyro_in_body_radps: w_body,
             dt_s,
+            gyro_repair_var_radps2: Vector3::zeros(),
         }
     }
 
