@@ -3,7 +3,8 @@
 //!
 //!     cargo run --release -p footpath --example datasets -- [settings.json] [kind ...]
 //!
-//! `kind` keeps only those recordings (walking, running, stairs, crawling, "walking and running").
+//! `kind` keeps only those recordings: a kind (walking, running, stairs, crawling, "walking and running") or the
+//! start of a name (gdins, pyshoe, x-io, gaitmap).
 #[path = "../tests/common/recordings.rs"]
 mod recordings;
 
@@ -22,7 +23,12 @@ fn main() {
     };
     let all: Vec<_> = recordings::all(&d)
         .into_iter()
-        .filter(|r| kinds.is_empty() || kinds.iter().any(|k| **k == r.kind()))
+        .filter(|r| {
+            kinds.is_empty()
+                || kinds
+                    .iter()
+                    .any(|k| **k == r.kind() || r.name().starts_with(k.as_str()))
+        })
         .collect();
     let figures = recordings::evaluate_all(&d, &all, &settings);
     for f in &figures {

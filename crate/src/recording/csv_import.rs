@@ -43,6 +43,9 @@ pub struct ImportReport {
     pub truncated_last_line: bool,
     /// Gaps longer than 3 median intervals.
     pub gaps: Vec<Gap>,
+    /// The regular clock the samples were given, when the time column bunched around one
+    /// ([`crate::recording::timing`]).
+    pub regular_clock: Option<super::timing::RegularClock>,
     /// Human-readable notes on all of the above.
     pub warnings: Vec<String>,
 }
@@ -289,7 +292,7 @@ pub fn import_csv(
         ..
     } = out;
     rec.proximity = proximity;
-    finish_report(file, &rec, &lines, &mut report)?;
+    finish_report(file, &mut rec, &lines, &mut report)?;
     report.column_map = Some(map.clone());
     Ok((rec, report))
 }
@@ -452,10 +455,11 @@ fn read_row(
     Ok(RowKind::Sample)
 }
 
-/// After the last row: at least two samples, the gaps, and the warnings that sum up what was dropped.
+/// After the last row: at least two samples, the sample clock, the gaps, and the warnings that sum up what was
+/// dropped or changed.
 fn finish_report(
     file: &str,
-    rec: &Recording,
+    rec: &mut Recording,
     lines: &[u64],
     report: &mut ImportReport,
 ) -> Result<()> {
@@ -465,6 +469,20 @@ fn finish_report(
             file: file.into(),
             message: format!("needs at least 2 IMU samples, found {}", rec.time_s.len()),
         });
+    }
+    if let Some(clock) = super::timing::regular_clock(&rec.time_s) {
+        for (k, t) in rec.time_s.iter_mut().enumerate() {
+            *t = clock.time_s(k);
+        }
+        report.warnings.push(format!(
+            "{file}: the time column is stamped in bunches (median interval {:.2} ms, mean {:.3} ms): the samples are \
+             taken as regular at {:.2} Hz, each stamp moved by at most {:.2} ms",
+            clock.median_interval_s * 1e3,
+            clock.period_s * 1e3,
+            1.0 / clock.period_s,
+            clock.max_deviation_s * 1e3
+        ));
+        report.regular_clock = Some(clock);
     }
     let dt = median_dt_s(&rec.time_s);
     for (k, w) in rec.time_s.windows(2).enumerate() {

@@ -7,6 +7,7 @@ pub mod column_map;
 pub mod csv_import;
 pub mod footpath_format;
 pub mod protocol;
+pub mod timing;
 pub mod units;
 
 pub use column_map::{detect_column_map, ColumnMap, ColumnRef, ImuColumns, TimeSource};
