@@ -182,6 +182,7 @@ function show(r) {
   showRecordings();
   drawTrajectory();
   drawTrace();
+  drawNis();
   drawHeight();
   walkChanged();
   if (truth) requestTruth(truth.files); else { $('truth').hidden = true; $('truth-legend').hidden = true; }
@@ -301,6 +302,17 @@ function drawTrace() {
   trace.show({ time: state.current.time, values, threshold, stance: state.current.stance, unit, label: SIGNAL_LABELS[$('trace-signal').value] });
 }
 $('trace-signal').addEventListener('change', () => state.current && drawTrace());
+
+// The ZUPT's NIS over the same time axis: χ²₃ has mean 3 and 95 % of its mass below 7.81.
+const nisPlot = new Trace($('nis'));
+function drawNis() {
+  const { zuptTime, zuptNis, time } = state.current;
+  if (!zuptTime?.length) return;
+  // NIS of 0 cannot sit on a log axis: floor it at 1e-3.
+  const values = zuptNis.map((v) => Math.max(v, 1e-3));
+  nisPlot.show({ time: zuptTime, values, threshold: new Float64Array(values.length).fill(7.81), stance: null,
+    unit: 'NIS', label: 'ZUPT NIS', t0: time[0], thresholdLabel: 'χ² 95 % (7.81)', logY: true });
+}
 
 // Height against the horizontal distance walked: stairs and ramps show as slopes, level walking as a flat line.
 const heightPlot = new Trace($('height'));
@@ -620,7 +632,7 @@ async function loadDemo() {
 }
 $('demo-button').addEventListener('click', loadDemo);
 window.addEventListener('resize', () => { if (state.current) drawTrajectory(); });
-matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => { if (state.current) { drawTrajectory(); drawTrace(); drawHeight(); } });
+matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => { if (state.current) { drawTrajectory(); drawTrace(); drawNis(); drawHeight(); } });
 function request(message) {
   const id = state.nextId++;
   state.requested.add(id);

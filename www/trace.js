@@ -46,9 +46,11 @@ export class Trace {
 
   /** Draw `values` (and `threshold`, or null) against `time` (s, from the recording's start; or any x with
    * `xLabel`), `unit` on y, with the `stance` flags shaded when given, `marks` ([time, text], same time base
-   * as `time`) written along the top, and `band` ({ lo, hi, label }, or null) as two dashed edges. */
-  show({ time, values, threshold, stance, unit, label, xLabel = 'time (s)', marks = [], band = null }) {
-    const t0 = time[0] ?? 0;
+   * as `time`) written along the top, and `band` ({ lo, hi, label }, or null) as two dashed edges. `t0` is
+   * the time the x axis starts from (default the first of `time`), `thresholdLabel` names the dashed line, and
+   * `logY` draws y on a log scale. */
+  show({ time, values, threshold, stance, unit, label, xLabel = 'time (s)', marks = [], band = null, t0 = time[0] ?? 0,
+    thresholdLabel = 'threshold', logY = false }) {
     const x = Float64Array.from(time, (t) => t - t0);
     this.runs = stance ? stanceRuns(x, stance) : [];
     this.marks = marks.map(([t, text]) => [t - t0, text]);
@@ -63,7 +65,7 @@ export class Trace {
       { label, stroke: css('--path'), width: 1, value: (u, v) => (v == null ? '–' : v.toFixed(2)) }];
     const data = [x, values];
     if (threshold) {
-      series.push({ label: 'threshold', stroke: css('--end'), width: 1, dash: [5, 4], value: (u, v) => (v == null ? '–' : v.toFixed(2)) });
+      series.push({ label: thresholdLabel, stroke: css('--end'), width: 1, dash: [5, 4], value: (u, v) => (v == null ? '–' : v.toFixed(2)) });
       data.push(threshold);
     }
     // An uncertainty band, drawn as its two edges (`band.lo`, `band.hi`, same x as `values`).
@@ -75,7 +77,7 @@ export class Trace {
     }
     const opts = {
       ...this.size(),
-      scales: { x: { time: false } },
+      scales: { x: { time: false }, ...(logY ? { y: { distr: 3 } } : {}) },
       series,
       axes: [{ ...axis, label: xLabel }, { ...axis, label: unit, size: 60 }],
       cursor: {

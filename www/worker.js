@@ -248,13 +248,14 @@ self.onmessage = async (event) => {
       summary: t.summary(),
       time: t.timeS(), positions: t.positionsM(), positionStd: t.positionStdM(), stance: t.stance(),
       statistic: t.stanceStatistic(), threshold: t.stanceThreshold(), steps: t.steps(), gyroDps, accelMps2,
+      zuptTime: t.updateTimesS('zupt'), zuptNis: t.updateNis('zupt'),
       detector: (settings ?? {}).stance?.detector ?? 'adaptive', calibrated: Boolean(calibration),
     });
     rec.free();
     shown?.t.free();
     shown = { t, api, job: { name, data, map, settings, calibration } };
     const transfer = [result.time, result.positions, result.positionStd, result.stance, result.statistic, result.threshold, result.steps,
-      result.gyroDps, result.accelMps2]
+      result.gyroDps, result.accelMps2, result.zuptTime, result.zuptNis]
       .map((a) => a.buffer);
     self.postMessage(result, transfer);
   } catch (e) {

@@ -182,17 +182,39 @@ impl<T: Copy> GyroDesaturator<T> {
     }
 }
 
-/// Least-squares c₀ + c₁ t + c₂ t² through `points` (t, v): the normal equations (AᵀA) c = Aᵀv.
+/// Least-squares c₀ + c₁ t + c₂ t² through `points` (t, v): the normal equations (AᵀA) c = Aᵀv, solved by
+/// Cramer's rule (AᵀA is 3 × 3 and symmetric, with the power sums m_j = Σ tʲ).
 fn fit_quadratic(points: &[(f64, f64)]) -> Option<[f64; 3]> {
-    let mut ata = nalgebra::Matrix3::<f64>::zeros();
-    let mut atv = nalgebra::Vector3::<f64>::zeros();
+    let (mut m, mut r) = ([0.0f64; 5], [0.0f64; 3]);
     for &(t, v) in points {
-        let row = nalgebra::Vector3::new(1.0, t, t * t);
-        ata += row * row.transpose();
-        atv += row * v;
+        let mut p = 1.0;
+        for (j, mj) in m.iter_mut().enumerate() {
+            *mj += p;
+            if j < 3 {
+                r[j] += p * v;
+            }
+            p *= t;
+        }
     }
-    let c = ata.lu().solve(&atv)?;
-    c.iter().all(|x| x.is_finite()).then(|| [c[0], c[1], c[2]])
+    let a = [[m[0], m[1], m[2]], [m[1], m[2], m[3]], [m[2], m[3], m[4]]];
+    let det3 = |a: [[f64; 3]; 3]| {
+        a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+    };
+    let d = det3(a);
+    if d.abs() <= 1e-300 {
+        return None;
+    }
+    // c_k = det(A with column k replaced by r) / det(A)
+    let c: [f64; 3] = std::array::from_fn(|k| {
+        let mut ak = a;
+        for (row, rv) in ak.iter_mut().zip(r) {
+            row[k] = rv;
+        }
+        det3(ak) / d
+    });
+    c.iter().all(|x| x.is_finite()).then_some(c)
 }
 
 #[cfg(test)]

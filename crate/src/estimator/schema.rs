@@ -565,6 +565,17 @@ pub const TRACKER_SETTINGS: &[SettingInfo] = &[
         help: "The start counts as at rest only while its mean |a| is within this fraction of gravity (0.05 = 5 %).",
     },
     SettingInfo {
+        path: "ekf.noise_from_rest",
+        label: "Noise from the still start",
+        unit: "",
+        min: None,
+        min_exclusive: false,
+        max: None,
+        max_exclusive: false,
+        choices: &[],
+        help: "Off by default. When the recording starts at rest, the filter takes the sensor's noise as at least what it measures there, so a noisier sensor than the settings say is not trusted too much.",
+    },
+    SettingInfo {
         path: "ekf.zaru_enabled",
         label: "ZARU on",
         unit: "",

@@ -30,6 +30,9 @@ struct Input {
 /// What rides with a sample through the saturation repair: specific force and proximity.
 type Passenger = ([f64; 3], Option<[f64; 2]>);
 
+/// Noise from the rest at the start is at most this many times the setting's.
+const NOISE_FROM_REST_CAP: f64 = 10.0;
+
 /// The longest clipped run repaired, s (gdins's running swing clips for up to 0.18 s).
 const MAX_CLIPPED_RUN_S: f64 = 0.3;
 
@@ -369,13 +372,14 @@ impl Tracker {
         }
         accel /= n as f64;
         gyro /= n as f64;
-        // Scatter of ω about its mean, per axis, rad/s.
+        // Scatter of ω about its mean, per axis, (rad/s)².
         let mut scatter = Vector3::<f64>::zeros();
         for s in self.pending.iter().take(n) {
             let d = Vector3::from(s.detector.gyro_in_body_radps) - gyro;
             scatter += d.component_mul(&d);
         }
         let scatter_radps = (scatter / n as f64).map(f64::sqrt).max();
+        let (gyro_white, accel_white) = white_noise_var(self.pending.iter().take(n));
         let ekf = &self.settings.ekf;
         let g = ekf.gravity_mps2;
         // At rest: |ω| stays under `ekf.init_rest_gyro_max_dps` (the paper's 20 °/s) and the mean |a| is within
@@ -390,9 +394,23 @@ impl Tracker {
         self.diagnostics.init_gyro_bias_from_rest = from_rest;
         let bias = if from_rest { gyro } else { Vector3::zeros() };
         let nav = NavState::at_rest(attitude_from_gravity(&accel), bias);
+        // Noise from the data: at a start at rest, Q's white noise is at least this sensor's there, σ = sqrt(mean
+        // of the three axes' white-noise variances), capped at NOISE_FROM_REST_CAP times the setting.
+        let mut q = self.settings.ekf.clone();
+        if at_rest && q.noise_from_rest {
+            let measured = |var: Vector3<f64>, set: f64| {
+                (var.sum() / 3.0)
+                    .sqrt()
+                    .clamp(set, NOISE_FROM_REST_CAP * set)
+            };
+            q.gyro_noise_std_radps = measured(gyro_white, q.gyro_noise_std_radps);
+            q.accel_noise_std_mps2 = measured(accel_white, q.accel_noise_std_mps2);
+        }
+        self.diagnostics.gyro_noise_std_radps = q.gyro_noise_std_radps;
+        self.diagnostics.accel_noise_std_mps2 = q.accel_noise_std_mps2;
         self.filter = Some(Filter {
             nav,
-            ekf: ErrorStateEkf::new(&self.settings.ekf),
+            ekf: ErrorStateEkf::new(&q),
         });
     }
 
@@ -611,6 +629,36 @@ fn stance_update(f: &mut Filter, still: &StanceSamples, floor: level::Floor) -> 
     StanceReports { zupt, zaru, level }
 }
 
+/// Samples averaged per block for the Allan variance of the white noise at the start.
+const ALLAN_BLOCK: usize = 8;
+
+/// The white-noise variance per sample of ω and f, per axis, (rad/s)² and (m/s²)², from the Allan variance at
+/// blocks of m = `ALLAN_BLOCK` samples: AVAR = ½ ⟨(ȳ_{k+1} − ȳ_k)²⟩ over successive block means, σ² = m AVAR.
+/// It sees the noise that integrates into the attitude and velocity (an oversampled, filtered sensor's
+/// sample-to-sample scatter does not), and differencing the blocks leaves out a slow sway of the foot.
+fn white_noise_var<'a>(window: impl Iterator<Item = &'a Input>) -> (Vector3<f64>, Vector3<f64>) {
+    let mut means: Vec<(Vector3<f64>, Vector3<f64>)> = Vec::new();
+    let (mut g, mut a, mut k) = (Vector3::zeros(), Vector3::zeros(), 0);
+    for s in window {
+        g += Vector3::from(s.detector.gyro_in_body_radps);
+        a += Vector3::from(s.detector.accel_in_body_mps2);
+        k += 1;
+        if k == ALLAN_BLOCK {
+            means.push((g / k as f64, a / k as f64));
+            (g, a, k) = (Vector3::zeros(), Vector3::zeros(), 0);
+        }
+    }
+    let (mut gv, mut av) = (Vector3::zeros(), Vector3::zeros());
+    for w in means.windows(2) {
+        let (dg, da) = (w[1].0 - w[0].0, w[1].1 - w[0].1);
+        gv += dg.component_mul(&dg);
+        av += da.component_mul(&da);
+    }
+    // σ² = m · ½ Σ d² / (blocks − 1)
+    let scale = ALLAN_BLOCK as f64 / (2.0 * (means.len().max(2) - 1) as f64);
+    (gv * scale, av * scale)
+}
+
 /// What a stance update did: each measurement's report, `None` where it did not apply.
 #[derive(Debug, Clone, Copy)]
 struct StanceReports {
@@ -688,5 +736,63 @@ mod tests {
         // Off (the default): never.
         let off = track(&walk(0.0), None, &TrackerSettings::default()).unwrap();
         assert!(!off.diagnostics.init_gyro_bias_from_rest);
+    }
+
+    #[test]
+    fn noise_from_rest_is_the_start_s_allan_white_noise_and_ignores_a_slow_sway() {
+        // A still start whose gyro and accelerometer carry white noise of 5 times the settings (a deterministic
+        // pseudo-random sequence), with and without a slow 0.2 Hz sway of 2 deg/s about z.
+        let set = TrackerSettings::default();
+        let (sg, sa) = (
+            5.0 * set.ekf.gyro_noise_std_radps,
+            5.0 * set.ekf.accel_noise_std_mps2,
+        );
+        let walk = |sway_dps: f64| {
+            let n = 400;
+            let mut state = 12345u64;
+            let mut gauss = move || {
+                // Sum of 12 uniforms − 6: near-Gaussian, unit variance.
+                (0..12)
+                    .map(|_| {
+                        state = state
+                            .wrapping_mul(6364136223846793005)
+                            .wrapping_add(1442695040888963407);
+                        (state >> 11) as f64 / (1u64 << 53) as f64
+                    })
+                    .sum::<f64>()
+                    - 6.0
+            };
+            let mut s = ImuSamples {
+                time_s: (0..n).map(|i| i as f64 * 0.005).collect(),
+                accel_in_body_mps2: Vec::with_capacity(n),
+                gyro_in_body_radps: Vec::with_capacity(n),
+            };
+            for i in 0..n {
+                let sway =
+                    sway_dps.to_radians() * (i as f64 * 0.005 * 0.4 * std::f64::consts::PI).sin();
+                s.gyro_in_body_radps
+                    .push([sg * gauss(), sg * gauss(), sg * gauss() + sway]);
+                s.accel_in_body_mps2
+                    .push([sa * gauss(), sa * gauss(), 9.80665 + sa * gauss()]);
+            }
+            s
+        };
+        let mut on = set.clone();
+        on.ekf.noise_from_rest = true;
+        for sway in [0.0, 2.0] {
+            let d = track(&walk(sway), None, &on).unwrap().diagnostics;
+            assert!(d.init_at_rest, "{d:?}");
+            // 100 samples give 12 blocks: the estimate is within about ±40 % of the truth.
+            for (got, want) in [(d.gyro_noise_std_radps, sg), (d.accel_noise_std_mps2, sa)] {
+                assert!(
+                    (got / want - 1.0).abs() < 0.4,
+                    "sway {sway}: {got} for {want}"
+                );
+            }
+        }
+        // Off (the default): the settings.
+        let d = track(&walk(0.0), None, &set).unwrap().diagnostics;
+        assert_eq!(d.gyro_noise_std_radps, set.ekf.gyro_noise_std_radps);
+        assert_eq!(d.accel_noise_std_mps2, set.ekf.accel_noise_std_mps2);
     }
 }

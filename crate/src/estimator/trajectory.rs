@@ -76,6 +76,11 @@ pub struct Diagnostics {
     /// Whether the initial gyro bias was taken from the initial window (`ekf.init_gyro_bias_from_rest`, and the
     /// window still to within `ekf.init_still_gyro_std_dps`).
     pub init_gyro_bias_from_rest: bool,
+    /// The gyro's white noise the filter used, 1-sigma per sample, rad/s: `ekf.gyro_noise_std_radps`, or more
+    /// where the start at rest scattered more (`ekf.noise_from_rest`).
+    pub gyro_noise_std_radps: f64,
+    /// The accelerometer's white noise the filter used, 1-sigma per sample, m/s^2 (likewise).
+    pub accel_noise_std_mps2: f64,
     /// Mean normalised innovation squared of the ZUPTs (about 3 when R fits).
     pub zupt_mean_nis: f64,
     /// Final position 1-sigma, m, nav x/y/z.

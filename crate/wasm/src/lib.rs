@@ -220,7 +220,8 @@ impl RawRecording {
         Ok(RawTrajectory { t, us: None })
     }
     /// `track` that calls `progress(done, total)` (in samples) every 4096 samples and at the end, so a worker
-    /// can post a progress bar's value while a long recording is processed.
+    /// can post a progress bar's value while a long recording is processed. It also keeps every update's record
+    /// (`updateTimesS`, `updateNis`).
     #[wasm_bindgen(js_name = trackWithProgress)]
     pub fn track_with_progress(
         &self,
@@ -230,9 +231,15 @@ impl RawRecording {
     ) -> Result<RawTrajectory, JsError> {
         let settings = settings_from(settings)?;
         let samples = self.calibrated(calibration)?;
-        let t = footpath::estimator::track_with_progress(
+        // The update log rides along (a few records per stance), for the page's consistency plot.
+        let options = footpath::estimator::BatchOptions {
+            log_updates: true,
+            ..Default::default()
+        };
+        let t = footpath::estimator::track_aided(
             &samples,
             self.rec.proximity.as_ref(),
+            options,
             &settings,
             &mut |done, total| {
                 // A throwing callback must not stop the tracking: its error is ignored.
@@ -331,6 +338,15 @@ pub struct RawTrajectory {
     us: Option<Vec<footpath::systems::imu_us::UltrasoundStep>>,
 }
 
+impl RawTrajectory {
+    fn updates<'a>(
+        &'a self,
+        kind: &'a str,
+    ) -> impl Iterator<Item = &'a footpath::estimator::UpdateRecord> + 'a {
+        self.t.updates.iter().filter(move |u| u.kind == kind)
+    }
+}
+
 #[wasm_bindgen]
 impl RawTrajectory {
     /// Number of samples.
@@ -355,6 +371,20 @@ impl RawTrajectory {
             .map(|i| self.t.pos_std_m(i))
             .collect();
         flat3(&sd)
+    }
+    /// Times of the updates of one `kind` (`zupt`, `zaru`, `level`, `hdr`, `hde`), s; empty unless the run kept
+    /// its update log (`trackWithProgress` does).
+    #[wasm_bindgen(js_name = updateTimesS)]
+    pub fn update_times_s(&self, kind: &str) -> Float64Array {
+        let v: Vec<f64> = self.updates(kind).map(|u| u.time_s).collect();
+        Float64Array::from(&v[..])
+    }
+    /// The normalised innovation squared of each update of `kind`, in the order of `updateTimesS` (a consistent
+    /// filter's d-dimensional NIS averages d).
+    #[wasm_bindgen(js_name = updateNis)]
+    pub fn update_nis(&self, kind: &str) -> Float64Array {
+        let v: Vec<f64> = self.updates(kind).map(|u| u.nis).collect();
+        Float64Array::from(&v[..])
     }
     /// Velocities, m/s, nav frame, flat x y z per sample.
     #[wasm_bindgen(js_name = velocitiesMps)]

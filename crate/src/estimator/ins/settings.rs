@@ -79,6 +79,10 @@ pub struct EkfSettings {
     pub init_rest_gyro_max_dps: f64,
     /// ... and its mean |a| is within this fraction of g (0.05 = 5 %).
     pub init_rest_accel_tolerance: f64,
+    /// Noise from the data (off by default, docs/RESULTS.md): when the start is at rest, the gyro and
+    /// accelerometer white noise in Q are at least the sensor's there, from the Allan variance of 8-sample
+    /// blocks (up to 10 times the settings above, which stay the floor).
+    pub noise_from_rest: bool,
     /// ZARU, the zero angular rate update (not in the paper; off by default): in stance the gyro reads its bias
     /// ([`crate::estimator::aiding::zaru`]).
     pub zaru_enabled: bool,
@@ -141,6 +145,7 @@ impl Default for EkfSettings {
             init_still_gyro_std_dps: 0.15,
             init_rest_gyro_max_dps: 20.0,
             init_rest_accel_tolerance: 0.05,
+            noise_from_rest: false,
             zaru_enabled: false,
             zaru_rate_var_rad2ps2: 1e-4,
             gyro_desaturate: true,
