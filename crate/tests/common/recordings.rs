@@ -135,6 +135,8 @@ pub struct Figures {
     pub coverage_95: Option<f64>,
     /// Vertical extent of the track, m (max − min height).
     pub height_range_m: f64,
+    /// gdins: the error budget under first-step alignment (stride direction against stride length).
+    pub budget: Option<String>,
 }
 
 impl Figures {
@@ -191,9 +193,9 @@ pub fn evaluate(d: &Path, r: &Recording, settings: &TrackerSettings) -> Figures 
             );
             let (xy, idx) =
                 truth::indexed_footprints(&[("gcp", &gcp[..]), ("idx", &idx[..])]).unwrap();
-            let e = footprint_errors(&t.pos_in_nav_m, &xy, &idx)
-                .unwrap()
-                .first_step;
+            let errors = footprint_errors(&t.pos_in_nav_m, &xy, &idx).unwrap();
+            f.budget = Some(errors.budget.to_string());
+            let e = errors.first_step;
             f.mean_step_m = Some(e.mean_m);
             f.final_percent = Some(e.final_percent);
             f.footprints = Some(xy.len());
