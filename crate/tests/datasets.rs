@@ -317,3 +317,39 @@ fn pyshoe_vicon_trials_armse_and_stairs_height() {
     }
     check(failures);
 }
+
+/// The gyro's saturation repair was designed on gdins walk 35 (its clipped plateaus set the run and plateau
+/// rules); this grades it on recordings it was not designed on: the pyshoe-vicon trials with running, whose
+/// gyro clips at ±9.1 rad/s. Held out, the repair must lower their median ARMSE, and change the walking
+/// trials by little.
+#[test]
+fn gyro_repair_fitted_on_gdins_35_helps_the_held_out_pyshoe_running_trials() {
+    let Some(d) = recordings::data_dir() else {
+        return;
+    };
+    let trials = recordings::pyshoe_trials(&d);
+    let mut off = TrackerSettings::default();
+    off.ekf.gyro_desaturate = false;
+    let (with, without) = (
+        recordings::evaluate_all(&d, &trials, &TrackerSettings::default()),
+        recordings::evaluate_all(&d, &trials, &off),
+    );
+    let median = |figures: &[Figures], running: bool| {
+        let v: Vec<f64> = figures
+            .iter()
+            .filter(|f| f.kind.contains("running") == running)
+            .filter_map(|f| f.armse_m)
+            .collect();
+        quantile(&v, 0.5)
+    };
+    for running in [true, false] {
+        println!(
+            "pyshoe-vicon {} trials, median ARMSE: repair on {:.3} m, off {:.3} m",
+            if running { "running" } else { "other" },
+            median(&with, running),
+            median(&without, running)
+        );
+    }
+    assert!(median(&with, true) < median(&without, true));
+    assert!(median(&with, false) <= median(&without, false) + 0.01);
+}
