@@ -271,6 +271,7 @@ fn pyshoe_vicon_trials_armse_and_stairs_height() {
         quantile(&tuned, 0.9)
     );
     let mut kinds: Vec<String> = figures.iter().map(|f| f.kind.clone()).collect();
+    kinds.sort_unstable();
     kinds.dedup();
     for kind in kinds {
         let k: Vec<f64> = figures

@@ -28,6 +28,13 @@ test('the page opens with the demo walk processed and drawn', async () => {
   // With the filter's own 95 % band of the height, its two edges in the legend.
   const legend = await page.evaluate(() => [...document.querySelectorAll('#height .u-series .u-label')].map((e) => e.textContent));
   assert.ok(legend.includes('filter 95 %, lower') && legend.includes('filter 95 %, upper'), `height legend: ${legend}`);
+  // The ZUPT's NIS over the walk's time, on a log axis, with the χ² 95 % line.
+  const nis = await page.evaluate(() => ({
+    labels: [...document.querySelectorAll('#nis .u-series .u-label')].map((e) => e.textContent),
+    x: [Number(document.getElementById('nis').dataset.xmin), Number(document.getElementById('nis').dataset.xmax)],
+  }));
+  assert.ok(nis.labels.includes('ZUPT NIS') && nis.labels.includes('χ² 95 % (7.81)'), `NIS legend: ${nis.labels}`);
+  assert.ok(nis.x[0] >= 0 && nis.x[1] > 30, `NIS plot over ${nis.x[0]}..${nis.x[1]} s`);
   await page.screenshot({ path: `${OUTPUT}demo.png`, fullPage: true });
   // The trace can show the angular rate instead of the detector statistic.
   const trace = () => page.evaluate(() => document.querySelector('#trace canvas').toDataURL());

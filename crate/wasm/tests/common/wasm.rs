@@ -42,6 +42,19 @@ fn demo_walk_matches_the_native_reference() {
     assert_eq!(sd.len(), 3 * t.length());
     assert!(sd.iter().all(|v| v.is_finite() && *v >= 0.0));
     assert!(sd[sd.len() - 3] > sd[0]);
+    // The update log: empty from `track`, kept by `trackWithProgress`, one time and NIS per ZUPT.
+    assert_eq!(t.update_nis("zupt").length(), 0);
+    let logged = rec
+        .track_with_progress(JsValue::UNDEFINED, None, &js_sys::Function::new_no_args(""))
+        .unwrap();
+    let (times, nis) = (
+        logged.update_times_s("zupt").to_vec(),
+        logged.update_nis("zupt").to_vec(),
+    );
+    assert!(nis.len() > 100 && nis.len() == times.len());
+    assert!(times.windows(2).all(|w| w[0] <= w[1]));
+    assert!(nis.iter().all(|v| v.is_finite() && *v >= 0.0));
+    assert!(logged.update_nis("no such kind").length() == 0);
 }
 
 #[wasm_bindgen_test]
