@@ -12,7 +12,8 @@
 //! The range is the setting `ekf.gyro_range_dps`, or inferred: the largest |ω| seen so far on the axis, when
 //! above `ekf.gyro_saturation_min_dps`. A run is clipped where at least `MIN_RUN` successive samples are within
 //! `HOT_FRACTION` of the range. A true smooth peak that passes for a clipped run is refitted by a quadratic
-//! through its own shoulders, which reproduces it. Streaming, with a fixed delay of `max_run + K + 1` samples.
+//! through its own shoulders, which reproduces it: a repair that lifts a run by less than `PEAK_LIFT_FRACTION`
+//! of the range is not made. Streaming, with a fixed delay of `max_run + K + 1` samples.
 use std::collections::VecDeque;
 
 /// Unclipped samples fitted on each side of a clipped run.
@@ -23,6 +24,8 @@ const HOT_FRACTION: f64 = 0.015;
 const WARM_FRACTION: f64 = 0.955;
 /// Successive clipped samples that make a run.
 const MIN_RUN: usize = 3;
+/// A run whose repair would lift it by less than this fraction of the range is a true peak, not a clip.
+const PEAK_LIFT_FRACTION: f64 = 0.02;
 
 /// One sample passing through: its time, gyro (repaired in place) and the repair's variance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -168,12 +171,24 @@ impl<T: Copy> GyroDesaturator<T> {
             self.unrepaired_runs += 1;
             return;
         };
-        for s in self.buf.iter_mut().take(end) {
+        // ω̂ = s · max(s · (c₀ + c₁ t + c₂ t²), |ω|)
+        let repair = |s: &Repairable<T>| {
             let t = s.time_s - t0;
-            let v = s.gyro_in_body_radps[axis];
-            // ω̂ = s · max(s · (c₀ + c₁ t + c₂ t²), |ω|)
             let fit = c[0] + c[1] * t + c[2] * t * t;
-            let repaired = sign * (sign * fit).max(v.abs());
+            sign * (sign * fit).max(w(s).abs())
+        };
+        // A curve through the shoulders that hardly rises above the run is a true peak's: left as it is.
+        let lift = self
+            .buf
+            .iter()
+            .take(end)
+            .map(|s| (repair(s) - w(s)).abs())
+            .fold(0.0, f64::max);
+        if lift < PEAK_LIFT_FRACTION * range {
+            return;
+        }
+        for s in self.buf.iter_mut().take(end) {
+            let (v, repaired) = (w(s), repair(s));
             s.gyro_in_body_radps[axis] = repaired;
             // σ² = (½ (ω̂ − ω))²
             s.repair_var_radps2[axis] = (0.5 * (repaired - v)).powi(2);
@@ -281,14 +296,16 @@ mod tests {
     }
 
     #[test]
-    fn an_unclipped_signal_passes_unchanged_or_nearly() {
+    fn an_unclipped_signal_passes_unchanged() {
         let truth = bumps(-12.0);
-        let (out, _) = run(&truth, 0.0);
-        // Its peaks pass for clipped runs with an inferred range; the quadratic through their shoulders gives
-        // the peak back within a few per cent.
-        for (s, v) in out.iter().zip(&truth) {
-            assert!((s.gyro_in_body_radps[1] - v).abs() <= 0.03 * v.abs() + 1e-12);
-        }
+        // Its peaks pass for clipped runs with an inferred range, but the quadratic through their shoulders
+        // hardly rises above them (a true peak's): nothing is changed.
+        let (out, runs) = run(&truth, 0.0);
+        assert_eq!(runs, 0);
+        assert!(out
+            .iter()
+            .zip(&truth)
+            .all(|(s, v)| s.gyro_in_body_radps[1] == *v));
         // A slow walk, under the minimum range, is never touched.
         let slow = bumps(-3.0);
         let (out, runs) = run(&slow, 0.0);

@@ -337,6 +337,10 @@ impl Tracker {
             0.0
         };
         d.range_aiding = self.ranging.as_ref().map(|(a, _)| a.diagnostics());
+        if let Some(r) = self.desaturator.as_ref() {
+            d.gyro_clipped_runs_repaired = r.repaired_runs;
+            d.gyro_clipped_runs_unrepaired = r.unrepaired_runs;
+        }
         d
     }
 

@@ -81,6 +81,10 @@ pub struct Diagnostics {
     pub gyro_noise_std_radps: f64,
     /// The accelerometer's white noise the filter used, 1-sigma per sample, m/s^2 (likewise).
     pub accel_noise_std_mps2: f64,
+    /// Runs of samples where the gyro sat at its range and was repaired ([`crate::estimator::saturation`]).
+    pub gyro_clipped_runs_repaired: usize,
+    /// Clipped runs left as measured: too long, or without unclipped samples either side.
+    pub gyro_clipped_runs_unrepaired: usize,
     /// Mean normalised innovation squared of the ZUPTs (about 3 when R fits).
     pub zupt_mean_nis: f64,
     /// Final position 1-sigma, m, nav x/y/z.

@@ -202,6 +202,12 @@ fn print_summary(t: &Trajectory, rec: &Recording, settings: &TrackerSettings, fi
             );
         }
     }
+    if d.gyro_clipped_runs_repaired + d.gyro_clipped_runs_unrepaired > 0 {
+        println!(
+            "gyro clipping {} runs at the gyro's range repaired from the samples either side, {} left as measured",
+            d.gyro_clipped_runs_repaired, d.gyro_clipped_runs_unrepaired
+        );
+    }
     if d.bridged_gaps + d.capped_steps > 0 {
         println!(
             "gaps          {} bridged (the lost samples interpolated), {} longer than {} s capped",
