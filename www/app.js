@@ -314,7 +314,7 @@ function drawNis() {
   // NIS of 0 cannot sit on a log axis: floor it at 1e-3.
   const values = zuptNis.map((v) => Math.max(v, 1e-3));
   nisPlot.show({ time: zuptTime, values, threshold: new Float64Array(values.length).fill(7.81), stance: null,
-    unit: 'NIS', label: 'ZUPT NIS', t0: time[0], thresholdLabel: 'χ² 95 % (7.81)', logY: true });
+    unit: 'NIS', label: 'ZUPT NIS', t0: time[0], thresholdLabel: 'χ² 95 % (7.81)', logY: true, pointsOnly: true });
 }
 
 // Height against the horizontal distance walked: stairs and ramps show as slopes, level walking as a flat line.

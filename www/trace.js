@@ -48,9 +48,9 @@ export class Trace {
    * `xLabel`), `unit` on y, with the `stance` flags shaded when given, `marks` ([time, text], same time base
    * as `time`) written along the top, and `band` ({ lo, hi, label }, or null) as two dashed edges. `t0` is
    * the time the x axis starts from (default the first of `time`), `thresholdLabel` names the dashed line, and
-   * `logY` draws y on a log scale. */
+   * `logY` draws y on a log scale, and `pointsOnly` draws `values` as dots (events, not a signal). */
   show({ time, values, threshold, stance, unit, label, xLabel = 'time (s)', marks = [], band = null, t0 = time[0] ?? 0,
-    thresholdLabel = 'threshold', logY = false }) {
+    thresholdLabel = 'threshold', logY = false, pointsOnly = false }) {
     const x = Float64Array.from(time, (t) => t - t0);
     this.runs = stance ? stanceRuns(x, stance) : [];
     this.marks = marks.map(([t, text]) => [t - t0, text]);
@@ -62,7 +62,9 @@ export class Trace {
     this.plot?.destroy();
     const axis = { stroke: css('--muted'), grid: { stroke: css('--grid'), width: 1 }, ticks: { stroke: css('--grid'), width: 1 } };
     const series = [{ label: xLabel, value: (u, v) => (v == null ? '–' : v.toFixed(2)) },
-      { label, stroke: css('--path'), width: 1, value: (u, v) => (v == null ? '–' : v.toFixed(2)) }];
+      { label, stroke: css('--path'), width: 1, value: (u, v) => (v == null ? '–' : v.toFixed(2)),
+        // Separate events (one per update) are dots: a line between them would invent values in between.
+        ...(pointsOnly ? { paths: () => null, points: { show: true, size: 4, fill: css('--path') } } : {}) }];
     const data = [x, values];
     if (threshold) {
       series.push({ label: thresholdLabel, stroke: css('--end'), width: 1, dash: [5, 4], value: (u, v) => (v == null ? '–' : v.toFixed(2)) });
