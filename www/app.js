@@ -310,7 +310,9 @@ $('trace-signal').addEventListener('change', () => state.current && drawTrace())
 const nisPlot = new Trace($('nis'));
 function drawNis() {
   const { zuptTime, zuptNis, time } = state.current;
-  if (!zuptTime?.length) return;
+  // A walk without ZUPTs (no stance found) has nothing to plot: hide the last walk's plot rather than keep it.
+  $('nis').hidden = !zuptTime?.length;
+  if ($('nis').hidden) return;
   // NIS of 0 cannot sit on a log axis: floor it at 1e-3.
   const values = zuptNis.map((v) => Math.max(v, 1e-3));
   nisPlot.show({ time: zuptTime, values, threshold: new Float64Array(values.length).fill(7.81), stance: null,

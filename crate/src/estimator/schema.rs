@@ -624,7 +624,7 @@ pub const TRACKER_SETTINGS: &[SettingInfo] = &[
         label: "Smallest clipping range",
         unit: "°/s",
         min: Some(0.0),
-        min_exclusive: false,
+        min_exclusive: true,
         max: None,
         max_exclusive: false,
         choices: &[],

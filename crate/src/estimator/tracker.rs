@@ -250,15 +250,14 @@ impl Tracker {
             repair_var_radps2: [0.0; 3],
             rest: (accel_in_body_mps2, toe_heel_m),
         };
+        // One buffer, kept between pushes, carries the released samples either way.
+        let mut released = std::mem::take(&mut self.released);
         match self.desaturator.as_mut() {
-            Some(d) => {
-                let mut released = std::mem::take(&mut self.released);
-                d.push(sample, &mut released);
-                self.take_in(&mut released);
-                self.released = released;
-            }
-            None => self.take_in(&mut vec![sample]),
+            Some(d) => d.push(sample, &mut released),
+            None => released.push(sample),
         }
+        self.take_in(&mut released);
+        self.released = released;
         Ok(())
     }
 
@@ -383,7 +382,6 @@ impl Tracker {
             scatter += d.component_mul(&d);
         }
         let scatter_radps = (scatter / n as f64).map(f64::sqrt).max();
-        let (gyro_white, accel_white) = white_noise_var(self.pending.iter().take(n));
         let ekf = &self.settings.ekf;
         let g = ekf.gravity_mps2;
         // At rest: |ω| stays under `ekf.init_rest_gyro_max_dps` (the paper's 20 °/s) and the mean |a| is within
@@ -402,6 +400,7 @@ impl Tracker {
         // of the three axes' white-noise variances), capped at NOISE_FROM_REST_CAP times the setting.
         let mut q = self.settings.ekf.clone();
         if at_rest && q.noise_from_rest {
+            let (gyro_white, accel_white) = white_noise_var(self.pending.iter().take(n));
             let measured = |var: Vector3<f64>, set: f64| {
                 (var.sum() / 3.0)
                     .sqrt()

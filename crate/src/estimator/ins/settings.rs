@@ -185,6 +185,7 @@ impl EkfSettings {
                 self.init_rest_accel_tolerance,
             ),
             ("ekf.zaru_rate_var_rad2ps2", self.zaru_rate_var_rad2ps2),
+            ("ekf.gyro_saturation_min_dps", self.gyro_saturation_min_dps),
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
@@ -201,7 +202,6 @@ impl EkfSettings {
             ("ekf.zupt_max_rate_hz", self.zupt_max_rate_hz),
             ("ekf.init_duration_s", self.init_duration_s),
             ("ekf.gyro_range_dps", self.gyro_range_dps),
-            ("ekf.gyro_saturation_min_dps", self.gyro_saturation_min_dps),
         ];
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {

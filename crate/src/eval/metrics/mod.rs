@@ -166,23 +166,25 @@ pub fn footprint_coverage_95(
         .map(|&i| positions.get(i).map(|p| [p[0], p[1]]))
         .collect::<Option<_>>()?;
     let a = align_on_first_step(&estimate, footprints, 1)?;
-    let turn = a.rotation_rad.sin_cos();
     let mut inside = 0;
     for k in 1..footprints.len() {
         let [xx, xy, yy, _] = *pos_cov_xx_xy_yy_zz_m2.get(sample_indices[k])?;
-        // Σ' = R Σ Rᵀ
-        let [pxx, pxy, pyy] = crate::math::rotate_cov2(turn, [xx, xy, yy]);
         let p = a.apply(estimate[k]);
         let e = [footprints[k][0] - p[0], footprints[k][1] - p[1]];
-        let det = pxx * pyy - pxy * pxy;
-        if det.is_nan() || det <= 0.0 {
-            continue; // no region to be inside
-        }
-        // eᵀ Σ'⁻¹ e with Σ'⁻¹ = [pyy, −pxy; −pxy, pxx] / det
-        let d2 = (pyy * e[0] * e[0] - 2.0 * pxy * e[0] * e[1] + pxx * e[1] * e[1]) / det;
-        inside += usize::from(d2 <= CHI2_2DOF_95);
+        inside += usize::from(inside_95(&a, [xx, xy, yy], e));
     }
     Some(inside as f64 / (footprints.len() - 1) as f64)
+}
+
+/// Whether the error `e` (truth − aligned estimate, m) lies inside the 95 % region of the estimate's horizontal
+/// covariance `[xx, xy, yy]` (m²) turned by the alignment `a`: Σ' = R Σ Rᵀ, eᵀ Σ'⁻¹ e ≤ χ²₂(0.95). False
+/// without a region (a covariance that is not positive definite).
+pub(crate) fn inside_95(a: &Alignment2d, cov_xx_xy_yy_m2: [f64; 3], e: [f64; 2]) -> bool {
+    let [pxx, pxy, pyy] = crate::math::rotate_cov2(a.rotation_rad.sin_cos(), cov_xx_xy_yy_m2);
+    let det = pxx * pyy - pxy * pxy;
+    // eᵀ Σ'⁻¹ e with Σ'⁻¹ = [pyy, −pxy; −pxy, pxx] / det
+    det > 0.0
+        && (pyy * e[0] * e[0] - 2.0 * pxy * e[0] * e[1] + pxx * e[1] * e[1]) / det <= CHI2_2DOF_95
 }
 
 /// Per-step errors against measured footprints under both alignments.

@@ -1,6 +1,6 @@
 //! Errors against a truth track with a position at every sample (motion capture): pyshoe's ARMSE, the height
 //! error, and how often the truth lies inside the filter's own 95 % region.
-use super::{dist, Alignment2d, CHI2_2DOF_95};
+use super::{align_on_first_step, dist, inside_95};
 use serde::Serialize;
 
 /// Errors of an estimated track against a truth track sampled at the same instants.
@@ -37,37 +37,24 @@ pub fn path_errors(
         *estimate.first()?,
         *truth.iter().find(|t| t[0].is_finite())?,
     );
-    let rel = |p: [f64; 3], o: [f64; 3]| [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
-    let k = estimate.iter().zip(truth).position(|(e, t)| {
-        t[0].is_finite() && dist([e[0], e[1]], [e0[0], e0[1]]) >= align_after_m
-    })?;
-    let (e, t) = (rel(estimate[k], e0), rel(truth[k], t0));
-    // θ = atan2(t_y, t_x) − atan2(e_y, e_x)
-    let rotation_rad = t[1].atan2(t[0]) - e[1].atan2(e[0]);
-    let a = Alignment2d {
-        rotation_rad,
-        translation_m: [0.0, 0.0],
-    };
-    let turn = rotation_rad.sin_cos();
+    let xy = |p: [f64; 3]| [p[0], p[1]];
+    let k = estimate
+        .iter()
+        .zip(truth)
+        .position(|(e, t)| t[0].is_finite() && dist(xy(*e), xy(e0)) >= align_after_m)?;
+    // The start onto the truth's start, and the estimate's point k onto the truth's direction to it.
+    let a = align_on_first_step(&[xy(e0), xy(estimate[k])], &[xy(t0), xy(truth[k])], 1)?;
     let (mut sum_h, mut sum_z2, mut inside, mut n) = (0.0, 0.0, 0usize, 0usize);
     for ((e, t), c) in estimate.iter().zip(truth).zip(pos_cov_xx_xy_yy_zz_m2) {
         if !t.iter().all(|v| v.is_finite()) {
             continue;
         }
-        let (e, t) = (rel(*e, e0), rel(*t, t0));
-        let p = a.apply([e[0], e[1]]);
+        let p = a.apply(xy(*e));
         let err = [t[0] - p[0], t[1] - p[1]];
         // RMSE_k = sqrt((e_x² + e_y²) / 2), as pyshoe's compute_error has it
         sum_h += err[0].hypot(err[1]) * std::f64::consts::FRAC_1_SQRT_2;
-        sum_z2 += (t[2] - e[2]).powi(2);
-        // eᵀ Σ'⁻¹ e ≤ χ²₂(0.95) with Σ' = R Σ Rᵀ
-        let [pxx, pxy, pyy] = crate::math::rotate_cov2(turn, [c[0], c[1], c[2]]);
-        let det = pxx * pyy - pxy * pxy;
-        if det > 0.0 {
-            let d2 =
-                (pyy * err[0] * err[0] - 2.0 * pxy * err[0] * err[1] + pxx * err[1] * err[1]) / det;
-            inside += usize::from(d2 <= CHI2_2DOF_95);
-        }
+        sum_z2 += ((t[2] - t0[2]) - (e[2] - e0[2])).powi(2);
+        inside += usize::from(inside_95(&a, [c[0], c[1], c[2]], err));
         n += 1;
     }
     if n == 0 {
@@ -77,7 +64,7 @@ pub fn path_errors(
         armse_m: sum_h / n as f64,
         height_rms_m: (sum_z2 / n as f64).sqrt(),
         coverage_95: inside as f64 / n as f64,
-        rotation_rad,
+        rotation_rad: a.rotation_rad,
         samples: n,
     })
 }
