@@ -22,5 +22,7 @@ node -e '
     const ms = JSON.parse(fs.readFileSync(`${pf}/${b}/new/estimates.json`)).median.point_estimate / 1e6;
     console.log(`  ${b.padEnd(60)} ${ms.toFixed(3)} ms` + (ms < 50 ? ` = ${(1000 / ms).toFixed(0)} steps/s` : ""));
   }'
+cargo build --release --bin footpath
+node scripts/bench-cli.mjs
 bash scripts/build-wasm.sh
 node scripts/bench.mjs

@@ -1,67 +1,150 @@
 //! Text outputs shared by the CLI and the wasm API: trajectory and step CSVs with units in the header.
+use crate::estimator::trajectory::{
+    pos_std_m, roll_pitch_yaw_rad, Step, TrackSample, UpdateRecord,
+};
 use crate::estimator::Trajectory;
 use std::fmt::Write;
 
+/// The trajectory CSV's header line.
+pub const TRAJECTORY_CSV_HEADER: &str =
+    "time (s),x (m),y (m),z (m),vx (m/s),vy (m/s),vz (m/s),roll (rad),pitch (rad),yaw (rad),stance,\
+     stance statistic,stance threshold,sigma x (m),sigma y (m),sigma z (m)\n";
+
 /// Trajectory CSV, one row per sample.
 pub fn trajectory_csv(t: &Trajectory) -> String {
-    let mut out = String::with_capacity(t.time_s.len() * 120);
-    out.push_str(
-        "time (s),x (m),y (m),z (m),vx (m/s),vy (m/s),vz (m/s),roll (rad),pitch (rad),yaw (rad),stance,\
-         stance statistic,stance threshold,sigma x (m),sigma y (m),sigma z (m)\n",
-    );
+    let mut out = String::with_capacity(t.time_s.len() * 200);
+    out.push_str(TRAJECTORY_CSV_HEADER);
+    let mut f = Formatter::default();
     for i in 0..t.time_s.len() {
-        let (p, v, a, sd) = (
+        f.trajectory_row(
+            &mut out,
+            t.time_s[i],
             t.pos_in_nav_m[i],
             t.vel_in_nav_mps[i],
             t.roll_pitch_yaw_rad(i),
+            (t.stance[i], t.stance_statistic[i], t.stance_threshold[i]),
             t.pos_std_m(i),
-        );
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            t.time_s[i],
-            p[0],
-            p[1],
-            p[2],
-            v[0],
-            v[1],
-            v[2],
-            a[0],
-            a[1],
-            a[2],
-            u8::from(t.stance[i]),
-            t.stance_statistic[i],
-            t.stance_threshold[i],
-            sd[0],
-            sd[1],
-            sd[2]
         );
     }
     out
 }
 
+/// Append the trajectory CSV's row for one streamed sample (the same text [`trajectory_csv`] writes for it).
+pub fn push_trajectory_row(out: &mut String, f: &mut Formatter, s: &TrackSample) {
+    f.trajectory_row(
+        out,
+        s.time_s,
+        s.pos_in_nav_m,
+        s.vel_in_nav_mps,
+        roll_pitch_yaw_rad(s.nav_from_body_wxyz),
+        (s.stance.stance, s.stance.statistic, s.stance.threshold),
+        pos_std_m(s.pos_cov_xx_xy_yy_zz_m2),
+    );
+}
+
+/// Number formatting for the CSV outputs: floats as the shortest text that reads back to the same bits (ryu),
+/// integers by itoa; no locale.
+#[derive(Default)]
+pub struct Formatter {
+    float: ryu::Buffer,
+    int: itoa::Buffer,
+}
+
+impl Formatter {
+    /// `v` then `sep`; a non-finite value (never in a trajectory) as `NaN` or `inf`.
+    #[inline]
+    fn float(&mut self, out: &mut String, v: f64, sep: char) {
+        if v.is_finite() {
+            out.push_str(self.float.format_finite(v));
+        } else {
+            out.push_str(&v.to_string());
+        }
+        out.push(sep);
+    }
+
+    #[inline]
+    fn int(&mut self, out: &mut String, v: impl itoa::Integer, sep: char) {
+        out.push_str(self.int.format(v));
+        out.push(sep);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn trajectory_row(
+        &mut self,
+        out: &mut String,
+        time_s: f64,
+        p: [f64; 3],
+        v: [f64; 3],
+        rpy: [f64; 3],
+        (stance, statistic, threshold): (bool, f64, f64),
+        sd: [f64; 3],
+    ) {
+        self.float(out, time_s, ',');
+        for x in p.into_iter().chain(v).chain(rpy) {
+            self.float(out, x, ',');
+        }
+        self.int(out, u8::from(stance), ',');
+        self.float(out, statistic, ',');
+        self.float(out, threshold, ',');
+        self.float(out, sd[0], ',');
+        self.float(out, sd[1], ',');
+        self.float(out, sd[2], '\n');
+    }
+
+    fn step_row(&mut self, out: &mut String, s: &Step) {
+        let p = s.pos_in_nav_m;
+        self.int(out, s.number, ',');
+        self.int(out, s.index, ',');
+        for x in [s.time_s, p[0], p[1], p[2], s.heading_rad, s.length_m] {
+            self.float(out, x, ',');
+        }
+        self.float(out, s.heading_change_rad, ',');
+        self.int(out, u8::from(s.hdr_applied), '\n');
+    }
+
+    fn update_row(&mut self, out: &mut String, u: &UpdateRecord) {
+        out.push_str(u.kind);
+        out.push(',');
+        self.int(out, u.sample, ',');
+        self.float(out, u.time_s, ',');
+        self.int(out, u.dim, ',');
+        for k in 0..3 {
+            if k < u.dim {
+                self.float(out, u.innovation[k], ',');
+            } else {
+                out.push(',');
+            }
+        }
+        self.float(out, u.nis, '\n');
+    }
+}
+
+/// The step CSV's header line.
+pub const STEPS_CSV_HEADER: &str =
+    "step,index,time (s),x (m),y (m),z (m),heading (rad),length (m),heading change (rad),hdr\n";
+
+/// The update CSV's header line.
+pub const UPDATES_CSV_HEADER: &str =
+    "kind,sample,time (s),dim,innovation 1,innovation 2,innovation 3,nis\n";
+
+/// Append the step CSV's rows for `steps`.
+pub fn push_step_rows(out: &mut String, f: &mut Formatter, steps: &[Step]) {
+    for s in steps {
+        f.step_row(out, s);
+    }
+}
+
+/// Append the update CSV's rows for `updates`.
+pub fn push_update_rows(out: &mut String, f: &mut Formatter, updates: &[UpdateRecord]) {
+    for u in updates {
+        f.update_row(out, u);
+    }
+}
+
 /// Step CSV, one row per footstep.
 pub fn steps_csv(t: &Trajectory) -> String {
-    let mut out = String::from(
-        "step,index,time (s),x (m),y (m),z (m),heading (rad),length (m),heading change (rad),hdr\n",
-    );
-    for s in &t.steps {
-        let p = s.pos_in_nav_m;
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{}",
-            s.number,
-            s.index,
-            s.time_s,
-            p[0],
-            p[1],
-            p[2],
-            s.heading_rad,
-            s.length_m,
-            s.heading_change_rad,
-            u8::from(s.hdr_applied)
-        );
-    }
+    let mut out = String::from(STEPS_CSV_HEADER);
+    push_step_rows(&mut out, &mut Formatter::default(), &t.steps);
     out
 }
 
@@ -69,30 +152,8 @@ pub fn steps_csv(t: &Trajectory) -> String {
 /// was applied at, its dimension, the innovation's entries (m/s for `zupt`, rad/s for `zaru`, m for `level`,
 /// rad for `hdr` and `hde`; empty past the dimension) and the NIS.
 pub fn updates_csv(t: &Trajectory) -> String {
-    let mut out =
-        String::from("kind,sample,time (s),dim,innovation 1,innovation 2,innovation 3,nis\n");
-    for u in &t.updates {
-        let y = u.innovation;
-        let cell = |k: usize| {
-            if k < u.dim {
-                y[k].to_string()
-            } else {
-                String::new()
-            }
-        };
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{}",
-            u.kind,
-            u.sample,
-            u.time_s,
-            u.dim,
-            cell(0),
-            cell(1),
-            cell(2),
-            u.nis
-        );
-    }
+    let mut out = String::from(UPDATES_CSV_HEADER);
+    push_update_rows(&mut out, &mut Formatter::default(), &t.updates);
     out
 }
 

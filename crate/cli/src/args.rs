@@ -90,7 +90,9 @@ pub struct TrackArgs {
     /// Particle filter seed (the filter is deterministic for a seed).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Write the per-sample trajectory CSV here.
+    /// Write the per-sample trajectory CSV here. With --mode imu the run streams (flat memory on any length;
+    /// the file is written as `<out>.partial` and renamed when whole); --mode imu-us, iup and --footprints
+    /// hold the whole walk.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Write the per-step CSV here.

@@ -175,33 +175,75 @@ pub fn calibrate_and_average(rec: &Recording, cal: Option<&CalibrationFile>) -> 
     if rec.imus.is_empty() {
         return Err(setting("recording.imus", "the recording has no IMU"));
     }
+    let calibrator = Calibrator::new(cal, rec.imus.len());
     let n = rec.len();
     let mut out = ImuSamples {
         time_s: rec.time_s.clone(),
-        accel_in_body_mps2: vec![[0.0; 3]; n],
-        gyro_in_body_radps: vec![[0.0; 3]; n],
+        accel_in_body_mps2: Vec::with_capacity(n),
+        gyro_in_body_radps: Vec::with_capacity(n),
     };
-    let weight = 1.0 / rec.imus.len() as f64;
-    for (k, imu) in rec.imus.iter().enumerate() {
-        let c = cal
-            .and_then(|c| c.imus.iter().find(|i| i.imu == k))
-            .cloned()
-            .unwrap_or_else(|| ImuCalibration::identity(k));
-        let (ea, ba) = (
-            matrix(&c.accel_correction),
-            Vector3::from(c.accel_bias_mps2),
+    let mut readings = Vec::with_capacity(rec.imus.len());
+    for i in 0..n {
+        readings.clear();
+        readings.extend(
+            rec.imus
+                .iter()
+                .map(|imu| (imu.accel_in_body_mps2[i], imu.gyro_in_body_radps[i])),
         );
-        let (eg, bg) = (matrix(&c.gyro_correction), Vector3::from(c.gyro_bias_radps));
-        for i in 0..n {
-            // Eq. (2): a_c = E_a (a_r − b_a)
-            let a = ea * (Vector3::from(imu.accel_in_body_mps2[i]) - ba);
-            // Eq. (4): ω_c = E_ω (ω_r − b_ω)
-            let w = eg * (Vector3::from(imu.gyro_in_body_radps[i]) - bg);
-            for axis in 0..3 {
-                out.accel_in_body_mps2[i][axis] += weight * a[axis];
-                out.gyro_in_body_radps[i][axis] += weight * w[axis];
-            }
-        }
+        let (a, w) = calibrator.apply(&readings);
+        out.accel_in_body_mps2.push(a);
+        out.gyro_in_body_radps.push(w);
     }
     Ok(out)
+}
+
+/// One IMU's correction: E_a, b_a (m/s²), E_ω, b_ω (rad/s).
+type Correction = (Matrix3<f64>, Vector3<f64>, Matrix3<f64>, Vector3<f64>);
+
+/// Each IMU's calibration, applied one sample at a time (for a recording streamed from a file).
+#[derive(Debug, Clone)]
+pub struct Calibrator {
+    imus: Vec<Correction>,
+    weight: f64,
+}
+
+impl Calibrator {
+    /// The calibration of `imu_count` IMUs from `cal` (identity where it has none).
+    pub fn new(cal: Option<&CalibrationFile>, imu_count: usize) -> Self {
+        let imus = (0..imu_count)
+            .map(|k| {
+                let c = cal
+                    .and_then(|c| c.imus.iter().find(|i| i.imu == k))
+                    .cloned()
+                    .unwrap_or_else(|| ImuCalibration::identity(k));
+                (
+                    matrix(&c.accel_correction),
+                    Vector3::from(c.accel_bias_mps2),
+                    matrix(&c.gyro_correction),
+                    Vector3::from(c.gyro_bias_radps),
+                )
+            })
+            .collect();
+        Self {
+            imus,
+            weight: 1.0 / imu_count.max(1) as f64,
+        }
+    }
+
+    /// One sample of every IMU (specific force, m/s², angular rate, rad/s, each in its body frame), calibrated
+    /// and averaged.
+    pub fn apply(&self, readings: &[([f64; 3], [f64; 3])]) -> ([f64; 3], [f64; 3]) {
+        let (mut accel, mut gyro) = ([0.0; 3], [0.0; 3]);
+        for ((ea, ba, eg, bg), (a_raw, w_raw)) in self.imus.iter().zip(readings) {
+            // Eq. (2): a_c = E_a (a_r − b_a)
+            let a = ea * (Vector3::from(*a_raw) - ba);
+            // Eq. (4): ω_c = E_ω (ω_r − b_ω)
+            let w = eg * (Vector3::from(*w_raw) - bg);
+            for axis in 0..3 {
+                accel[axis] += self.weight * a[axis];
+                gyro[axis] += self.weight * w[axis];
+            }
+        }
+        (accel, gyro)
+    }
 }

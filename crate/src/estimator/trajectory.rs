@@ -341,20 +341,17 @@ impl Trajectory {
 
     /// 1-sigma position of sample `i`, m, nav frame x, y, z (0 where the walk has no covariance).
     pub fn pos_std_m(&self, i: usize) -> [f64; 3] {
-        let [xx, _, yy, zz] = self
-            .pos_cov_xx_xy_yy_zz_m2
-            .get(i)
-            .copied()
-            .unwrap_or_default();
-        [xx.max(0.0).sqrt(), yy.max(0.0).sqrt(), zz.max(0.0).sqrt()]
+        pos_std_m(
+            self.pos_cov_xx_xy_yy_zz_m2
+                .get(i)
+                .copied()
+                .unwrap_or_default(),
+        )
     }
 
     /// Roll, pitch, yaw (ZYX Euler angles) of sample `i`, rad.
     pub fn roll_pitch_yaw_rad(&self, i: usize) -> [f64; 3] {
-        let [w, x, y, z] = self.nav_from_body_wxyz[i];
-        let q = nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z));
-        let (r, p, yaw) = q.euler_angles();
-        [r, p, yaw]
+        roll_pitch_yaw_rad(self.nav_from_body_wxyz[i])
     }
 
     /// Footsteps taken: the steps after the stance at the start.
@@ -376,6 +373,18 @@ impl Trajectory {
         let last = self.pos_in_nav_m.last().copied().unwrap_or_default();
         misclosure(first, last, self.path_length_m())
     }
+}
+
+/// 1-sigma position, m, nav frame x, y, z, from the covariance (xx, xy, yy, zz), m².
+pub fn pos_std_m([xx, _, yy, zz]: [f64; 4]) -> [f64; 3] {
+    [xx.max(0.0).sqrt(), yy.max(0.0).sqrt(), zz.max(0.0).sqrt()]
+}
+
+/// Roll, pitch, yaw (ZYX Euler angles), rad, of the attitude `nav_from_body` (w, x, y, z).
+pub fn roll_pitch_yaw_rad([w, x, y, z]: [f64; 4]) -> [f64; 3] {
+    let q = nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z));
+    let (r, p, yaw) = q.euler_angles();
+    [r, p, yaw]
 }
 
 /// Loop misclosure: how far the end of a walk is from its start.

@@ -57,15 +57,17 @@ pub fn read_header(file: &str, bytes: &[u8], header_rows: Option<usize>) -> Resu
     header_names(file, &mut records, header_rows).map(|(names, _)| names)
 }
 
-fn reader(bytes: &[u8]) -> csv::Reader<&[u8]> {
+fn reader<R: std::io::Read>(source: R) -> csv::Reader<R> {
     csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
         .comment(Some(b'#'))
-        .from_reader(bytes)
+        // Big reads: the tokenizer is fastest with few, large refills.
+        .buffer_capacity(1 << 16)
+        .from_reader(source)
 }
 
-type Records<'r, 'a> = csv::ByteRecordsIter<'r, &'a [u8]>;
+type Records<'r, R> = csv::ByteRecordsIter<'r, R>;
 
 fn csv_error(file: &str, e: csv::Error) -> Error {
     let line = e.position().map(|p| p.line()).unwrap_or(0);
@@ -99,9 +101,9 @@ fn is_number(text: &str) -> bool {
 }
 
 /// Returns the names and, if the first data row was read while detecting a second header row, that row.
-fn header_names(
+fn header_names<R: std::io::Read>(
     file: &str,
-    records: &mut Records<'_, '_>,
+    records: &mut Records<'_, R>,
     header_rows: Option<usize>,
 ) -> Result<(Vec<String>, Option<csv::ByteRecord>)> {
     let first = loop {
@@ -194,117 +196,233 @@ pub fn import_csv(
     bytes: &[u8],
     map: Option<&ColumnMap>,
 ) -> Result<(Recording, ImportReport)> {
-    let mut rdr = reader(bytes);
-    let mut records = rdr.byte_records();
-    let (names, pending) = header_names(file, &mut records, map.and_then(|m| m.header_rows))?;
-    let detected;
-    let map = match map {
-        Some(m) => m,
-        None => {
-            detected = detect_column_map(file, &names)?;
-            &detected
-        }
-    };
-    let cols = resolve(file, &names, map)?;
-    let imu_cols: Vec<usize> = cols.imu_columns().collect();
-    let needed = imu_cols
-        .iter()
-        .copied()
-        .chain(cols.time.map(|t| t.0))
-        .chain(cols.toe.map(|t| t.0))
-        .chain(cols.heel.map(|t| t.0))
-        .max()
-        .unwrap_or(0)
-        + 1;
-
+    let mut rows = CsvRows::open(file, bytes, map)?;
     let mut rec = Recording {
         metadata: read_metadata(bytes),
         ..Default::default()
     };
-    rec.imus = vec![ImuStream::default(); cols.imus.len()];
-    let mut out = Samples {
-        rec,
-        proximity: cols.toe.map(|_| Proximity::default()),
-        lines: Vec::new(),
-        row_index: 0,
-    };
-    let mut report = ImportReport {
-        file: file.to_string(),
-        header: names.clone(),
-        ..Default::default()
-    };
-    let mut values = vec![0.0f64; names.len()];
-
-    // Two records, reused, one read ahead so the last line is known: no allocation per row. A read error of
-    // the next line is raised when that line's turn comes, after this line's own errors.
-    let mut record = csv::ByteRecord::new();
-    let mut next = csv::ByteRecord::new();
-    let mut next_read: std::result::Result<bool, csv::Error> = match pending {
-        Some(r) => {
-            next = r;
-            Ok(true)
+    rec.imus = vec![ImuStream::default(); rows.imu_count()];
+    let mut proximity = rows.has_proximity().then(Proximity::default);
+    let mut lines = Vec::new();
+    let mut sample = CsvSample::default();
+    while rows.next_sample(&mut sample)? {
+        if let Some(p) = proximity.as_mut() {
+            let [toe, heel] = sample.toe_heel_m.unwrap_or_default();
+            p.toe_m.push(toe);
+            p.heel_m.push(heel);
         }
-        None => rdr.read_byte_record(&mut next),
-    };
-    while next_read.map_err(|e| csv_error(file, e))? {
-        std::mem::swap(&mut record, &mut next);
-        next_read = rdr.read_byte_record(&mut next);
-        let line = record.position().map(|p| p.line()).unwrap_or(0);
-        if is_blank(&record) {
-            report.blank_lines += 1;
-            continue;
+        for (stream, (a, g)) in rec.imus.iter_mut().zip(&sample.imus) {
+            stream.accel_in_body_mps2.push(*a);
+            stream.gyro_in_body_radps.push(*g);
         }
-        report.rows += 1;
-        let is_last = matches!(next_read, Ok(false));
-        let row = Row {
-            record: &record,
-            file,
-            line,
-            names: &names,
-        };
-        if record.len() < needed {
-            if is_last {
-                report.truncated_last_line = true;
-                report.warnings.push(format!(
-                    "{file}:{line}: last line has {} of {} fields (cut short?); dropped",
-                    record.len(),
-                    names.len()
-                ));
-                break;
-            }
-            return Err(row.error(
-                Some(record.len() + 1),
-                format!(
-                    "line has {} fields, the header has {}",
-                    record.len(),
-                    names.len()
-                ),
-            ));
-        }
-        if read_row(&row, &cols, &imu_cols, &mut values, &mut out)? == RowKind::RepeatedTime {
-            report.duplicate_rows_dropped += 1;
-        }
+        rec.time_s.push(sample.time_s);
+        lines.push(sample.line);
     }
-    let Samples {
-        mut rec,
-        proximity,
-        lines,
-        ..
-    } = out;
+    rec.ultrasound = rows.take_ultrasound();
     rec.proximity = proximity;
+    let mut report = rows.into_report();
     finish_report(file, &mut rec, &lines, &mut report)?;
-    report.column_map = Some(map.clone());
     Ok((rec, report))
 }
 
-/// The samples read so far.
-struct Samples {
-    rec: Recording,
-    proximity: Option<Proximity>,
-    /// The line of each sample.
-    lines: Vec<u64>,
+/// One IMU sample as read from a row, in SI units: time, each IMU's specific force (m/s²) and angular rate
+/// (rad/s) in its own body frame, and the proximity ranges (m) when the file has them.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CsvSample {
+    /// Time, s (the time column's, before any regular clock is applied).
+    pub time_s: f64,
+    /// Line of the row in the file.
+    pub line: u64,
+    /// Per IMU: specific force, m/s², and angular rate, rad/s, body frame.
+    pub imus: Vec<([f64; 3], [f64; 3])>,
+    /// Toe and heel range, m.
+    pub toe_heel_m: Option<[f64; 2]>,
+}
+
+/// A CSV read row by row, so a recording of any length can be read in bounded memory: the reader holds two
+/// records and the ultrasound frames. [`import_csv`] is this over a whole file.
+pub struct CsvRows<R: std::io::Read> {
+    file: String,
+    rdr: csv::Reader<R>,
+    names: Vec<String>,
+    cols: Resolved,
+    imu_cols: Vec<usize>,
+    needed: usize,
+    values: Vec<f64>,
+    record: csv::ByteRecord,
+    next: csv::ByteRecord,
+    /// Whether `next` holds the next record; a read error is raised when that line's turn comes.
+    next_read: std::result::Result<bool, csv::Error>,
+    report: ImportReport,
     /// Data rows with a time so far (a row's time is `row_index / rate` without a time column).
     row_index: usize,
+    /// The previous sample's time and line.
+    previous: Option<(f64, u64)>,
+    ultrasound: Vec<UltrasoundFrame>,
+    done: bool,
+    /// Read only each sample's time: the IMU fields are checked for presence, not parsed (a first pass over the
+    /// time column).
+    times_only: bool,
+}
+
+impl<R: std::io::Read> CsvRows<R> {
+    /// Read the header of `source` (named `file` in errors) and resolve its columns.
+    pub fn open(file: &str, source: R, map: Option<&ColumnMap>) -> Result<Self> {
+        let mut rdr = reader(source);
+        let (names, pending) = {
+            let mut records = rdr.byte_records();
+            header_names(file, &mut records, map.and_then(|m| m.header_rows))?
+        };
+        let detected;
+        let map = match map {
+            Some(m) => m,
+            None => {
+                detected = detect_column_map(file, &names)?;
+                &detected
+            }
+        };
+        let cols = resolve(file, &names, map)?;
+        let imu_cols: Vec<usize> = cols.imu_columns().collect();
+        let needed = imu_cols
+            .iter()
+            .copied()
+            .chain(cols.time.map(|t| t.0))
+            .chain(cols.toe.map(|t| t.0))
+            .chain(cols.heel.map(|t| t.0))
+            .max()
+            .unwrap_or(0)
+            + 1;
+        let mut next = csv::ByteRecord::new();
+        let next_read = match pending {
+            Some(r) => {
+                next = r;
+                Ok(true)
+            }
+            None => rdr.read_byte_record(&mut next),
+        };
+        let report = ImportReport {
+            file: file.to_string(),
+            header: names.clone(),
+            column_map: Some(map.clone()),
+            ..Default::default()
+        };
+        Ok(Self {
+            file: file.to_string(),
+            rdr,
+            values: vec![0.0f64; names.len()],
+            names,
+            cols,
+            imu_cols,
+            needed,
+            record: csv::ByteRecord::new(),
+            next,
+            next_read,
+            report,
+            row_index: 0,
+            previous: None,
+            ultrasound: Vec::new(),
+            done: false,
+            times_only: false,
+        })
+    }
+
+    /// Read only the samples' times from here on ([`CsvSample::imus`] stays empty, ultrasound is not kept): a
+    /// first pass over a file, about twice as fast. A bad IMU number is found by the full pass.
+    pub fn times_only(mut self) -> Self {
+        self.times_only = true;
+        self
+    }
+
+    /// IMUs per sample.
+    pub fn imu_count(&self) -> usize {
+        self.cols.imus.len()
+    }
+
+    /// True when the file has toe and heel proximity columns.
+    pub fn has_proximity(&self) -> bool {
+        self.cols.toe.is_some()
+    }
+
+    /// Read up to the next IMU sample into `out`; `false` at the end of the file. Blank lines, rows repeating the
+    /// previous time and a cut-short last line are skipped and counted in the report; ultrasound frames are kept
+    /// ([`CsvRows::take_ultrasound`]).
+    pub fn next_sample(&mut self, out: &mut CsvSample) -> Result<bool> {
+        let file = self.file.as_str();
+        while !self.done {
+            let has = std::mem::replace(&mut self.next_read, Ok(false));
+            if !has.map_err(|e| csv_error(file, e))? {
+                self.done = true;
+                break;
+            }
+            std::mem::swap(&mut self.record, &mut self.next);
+            self.next_read = self.rdr.read_byte_record(&mut self.next);
+            let record = &self.record;
+            let line = record.position().map(|p| p.line()).unwrap_or(0);
+            if is_blank(record) {
+                self.report.blank_lines += 1;
+                continue;
+            }
+            self.report.rows += 1;
+            let is_last = matches!(self.next_read, Ok(false));
+            let row = Row {
+                record,
+                file,
+                line,
+                names: &self.names,
+            };
+            if record.len() < self.needed {
+                if is_last {
+                    self.report.truncated_last_line = true;
+                    self.report.warnings.push(format!(
+                        "{file}:{line}: last line has {} of {} fields (cut short?); dropped",
+                        record.len(),
+                        self.names.len()
+                    ));
+                    self.done = true;
+                    break;
+                }
+                return Err(row.error(
+                    Some(record.len() + 1),
+                    format!(
+                        "line has {} fields, the header has {}",
+                        record.len(),
+                        self.names.len()
+                    ),
+                ));
+            }
+            let mut state = RowState {
+                cols: &self.cols,
+                imu_cols: &self.imu_cols,
+                values: &mut self.values,
+                row_index: &mut self.row_index,
+                previous: self.previous,
+                ultrasound: &mut self.ultrasound,
+                times_only: self.times_only,
+            };
+            match read_row(&row, &mut state, out)? {
+                RowKind::RepeatedTime => self.report.duplicate_rows_dropped += 1,
+                RowKind::UltrasoundOnly => {}
+                RowKind::Sample => {
+                    out.line = line;
+                    self.previous = Some((out.time_s, line));
+                    self.report.samples += 1;
+                    return Ok(true);
+                }
+            }
+        }
+        Ok(false)
+    }
+
+    /// The ultrasound frames read so far, taken out of the reader.
+    pub fn take_ultrasound(&mut self) -> Vec<UltrasoundFrame> {
+        std::mem::take(&mut self.ultrasound)
+    }
+
+    /// What was read and skipped so far (the gaps and the regular clock are the caller's: they need every
+    /// sample's time).
+    pub fn into_report(self) -> ImportReport {
+        self.report
+    }
 }
 
 /// What a row held.
@@ -345,15 +463,19 @@ impl Row<'_> {
         if raw.is_empty() {
             return Ok(None);
         }
-        let text = std::str::from_utf8(raw).unwrap_or("");
-        match text.parse::<f64>() {
+        // fast-float2 reads the bytes as they are (no UTF-8 pass) and rounds exactly as `str::parse` does.
+        match fast_float2::parse::<f64, _>(raw) {
             Ok(v) if v.is_finite() => {
                 values[i] = v;
                 Ok(Some(v))
             }
             Ok(_) => Err(self.error(
                 Some(i + 1),
-                format!("`{}` is {text}, not a finite number", self.names[i]),
+                format!(
+                    "`{}` is {}, not a finite number",
+                    self.names[i],
+                    String::from_utf8_lossy(raw)
+                ),
             )),
             Err(_) => Err(self.error(
                 Some(i + 1),
@@ -373,22 +495,32 @@ impl Row<'_> {
     }
 }
 
+/// What reading a row needs besides the row: the columns, the values buffer, and the reader's running state.
+struct RowState<'a> {
+    cols: &'a Resolved,
+    imu_cols: &'a [usize],
+    values: &'a mut [f64],
+    row_index: &'a mut usize,
+    /// The previous sample's time and line.
+    previous: Option<(f64, u64)>,
+    ultrasound: &'a mut Vec<UltrasoundFrame>,
+    times_only: bool,
+}
+
 /// Read one data row into `out`: its time, an ultrasound frame if it has one, then the IMU sample with its
 /// proximity ranges, in SI units.
-fn read_row(
-    row: &Row,
-    cols: &Resolved,
-    imu_cols: &[usize],
-    values: &mut [f64],
-    out: &mut Samples,
-) -> Result<RowKind> {
-    let rec = &mut out.rec;
+fn read_row(row: &Row, st: &mut RowState, out: &mut CsvSample) -> Result<RowKind> {
+    let cols = st.cols;
+    let values = &mut *st.values;
     let time_s = match (cols.time, cols.rate_hz) {
         (Some((i, to_s)), _) => row.required(i, values)? * to_s,
-        (None, Some(hz)) => out.row_index as f64 / hz,
+        (None, Some(hz)) => *st.row_index as f64 / hz,
         (None, None) => unreachable!("resolve sets one time source"),
     };
-    out.row_index += 1;
+    *st.row_index += 1;
+    if st.times_only {
+        return read_time_only(row, st, out, time_s);
+    }
     // Ultrasound frame, when this row carries one.
     if let Some((tx_col, tof_cols)) = &cols.us {
         if let Some(tx) = row.number(*tx_col, values)? {
@@ -396,7 +528,7 @@ fn read_row(
             for &c in tof_cols {
                 tof_us.push(row.number(c, values)?.filter(|v| *v > 0.0));
             }
-            rec.ultrasound.push(UltrasoundFrame {
+            st.ultrasound.push(UltrasoundFrame {
                 time_s,
                 transmitter: tx.clamp(0.0, 255.0) as u8,
                 tof_us,
@@ -404,7 +536,7 @@ fn read_row(
         }
     }
     let mut present = 0;
-    for &c in imu_cols {
+    for &c in st.imu_cols {
         if row.number(c, values)?.is_some() {
             present += 1;
         }
@@ -412,20 +544,20 @@ fn read_row(
     if present == 0 && cols.us.is_some() {
         return Ok(RowKind::UltrasoundOnly);
     }
-    if present < imu_cols.len() {
-        let c = imu_cols
+    if present < st.imu_cols.len() {
+        let c = st
+            .imu_cols
             .iter()
             .copied()
             .find(|&c| field(row.record, c).is_empty())
             .unwrap_or(0);
         return Err(row.error(Some(c + 1), format!("`{}` is empty", row.names[c])));
     }
-    if let Some(&prev) = rec.time_s.last() {
+    if let Some((prev, previous_line)) = st.previous {
         if time_s == prev {
             return Ok(RowKind::RepeatedTime);
         }
         if time_s < prev {
-            let previous_line = out.lines.last().copied().unwrap_or(0);
             return Err(row.error(
                 cols.time.map(|t| t.0 + 1),
                 format!("time goes backwards: {time_s} s after {prev} s on line {previous_line}"),
@@ -438,20 +570,50 @@ fn read_row(
             prox[k] = row.required(*i, values)? * to_m;
         }
     }
-    if let Some(p) = out.proximity.as_mut() {
-        p.toe_m.push(prox[0]);
-        p.heel_m.push(prox[1]);
+    out.toe_heel_m = cols.toe.map(|_| prox);
+    out.imus.clear();
+    for (a, au, g, gu) in &cols.imus {
+        out.imus.push((
+            [values[a[0]] * au, values[a[1]] * au, values[a[2]] * au],
+            [values[g[0]] * gu, values[g[1]] * gu, values[g[2]] * gu],
+        ));
     }
-    for (stream, (a, au, g, gu)) in rec.imus.iter_mut().zip(&cols.imus) {
-        stream
-            .accel_in_body_mps2
-            .push([values[a[0]] * au, values[a[1]] * au, values[a[2]] * au]);
-        stream
-            .gyro_in_body_radps
-            .push([values[g[0]] * gu, values[g[1]] * gu, values[g[2]] * gu]);
+    out.time_s = time_s;
+    Ok(RowKind::Sample)
+}
+
+/// [`read_row`] for a first pass: which rows are samples, and their times; the values are not parsed.
+fn read_time_only(row: &Row, st: &RowState, out: &mut CsvSample, time_s: f64) -> Result<RowKind> {
+    let present = st
+        .imu_cols
+        .iter()
+        .filter(|&&c| !field(row.record, c).is_empty())
+        .count();
+    if present == 0 && st.cols.us.is_some() {
+        return Ok(RowKind::UltrasoundOnly);
     }
-    rec.time_s.push(time_s);
-    out.lines.push(row.line);
+    if present < st.imu_cols.len() {
+        let c = st
+            .imu_cols
+            .iter()
+            .copied()
+            .find(|&c| field(row.record, c).is_empty())
+            .unwrap_or(0);
+        return Err(row.error(Some(c + 1), format!("`{}` is empty", row.names[c])));
+    }
+    if let Some((prev, previous_line)) = st.previous {
+        if time_s == prev {
+            return Ok(RowKind::RepeatedTime);
+        }
+        if time_s < prev {
+            return Err(row.error(
+                st.cols.time.map(|t| t.0 + 1),
+                format!("time goes backwards: {time_s} s after {prev} s on line {previous_line}"),
+            ));
+        }
+    }
+    out.imus.clear();
+    out.time_s = time_s;
     Ok(RowKind::Sample)
 }
 
@@ -474,6 +636,31 @@ fn finish_report(
         for (k, t) in rec.time_s.iter_mut().enumerate() {
             *t = clock.time_s(k);
         }
+        report.regular_clock = Some(clock);
+    }
+    let dt = median_dt_s(&rec.time_s);
+    for (k, w) in rec.time_s.windows(2).enumerate() {
+        if is_gap(w[1] - w[0], dt) {
+            report.gaps.push(Gap {
+                line: lines[k + 1],
+                from_s: w[0],
+                to_s: w[1],
+            });
+        }
+    }
+    summary_warnings(file, report, dt);
+    Ok(())
+}
+
+/// An interval longer than three median intervals is a gap.
+pub fn is_gap(interval_s: f64, median_dt_s: f64) -> bool {
+    interval_s > 3.0 * median_dt_s
+}
+
+/// Add the warnings that sum up what the import changed or dropped, once the regular clock and the gaps are in
+/// `report`.
+pub fn summary_warnings(file: &str, report: &mut ImportReport, median_dt_s: f64) {
+    if let Some(clock) = &report.regular_clock {
         report.warnings.push(format!(
             "{file}: the time column is stamped in bunches (median interval {:.2} ms, mean {:.3} ms): the samples are \
              taken as regular at {:.2} Hz, each stamp moved by at most {:.2} ms",
@@ -482,17 +669,6 @@ fn finish_report(
             1.0 / clock.period_s,
             clock.max_deviation_s * 1e3
         ));
-        report.regular_clock = Some(clock);
-    }
-    let dt = median_dt_s(&rec.time_s);
-    for (k, w) in rec.time_s.windows(2).enumerate() {
-        if w[1] - w[0] > 3.0 * dt {
-            report.gaps.push(Gap {
-                line: lines[k + 1],
-                from_s: w[0],
-                to_s: w[1],
-            });
-        }
     }
     if report.duplicate_rows_dropped > 0 {
         report.warnings.push(format!(
@@ -511,10 +687,9 @@ fn finish_report(
             "{file}:{}: {} gaps of more than three sample intervals (median interval {:.2} ms), the first from {} s to {} s; the tracker interpolates the lost samples",
             g.line,
             report.gaps.len(),
-            dt * 1e3,
+            median_dt_s * 1e3,
             g.from_s,
             g.to_s
         ));
     }
-    Ok(())
 }

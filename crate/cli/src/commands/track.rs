@@ -2,7 +2,7 @@
 use crate::args::TrackArgs;
 use crate::inputs::*;
 use footpath::calibration::{calibrate_and_average, ImuSamples};
-use footpath::estimator::{track_aided, BatchOptions, TrackerSettings, Trajectory};
+use footpath::estimator::{track_aided, BatchOptions, Diagnostics, TrackerSettings, Trajectory};
 use footpath::eval::metrics;
 use footpath::recording::Recording;
 use footpath::systems::imu_us::UltrasoundSettings;
@@ -11,6 +11,20 @@ use std::path::{Path, PathBuf};
 
 pub fn run(args: TrackArgs) -> Result<(), Error> {
     let settings = load_settings(&args.config)?;
+    // The IMU system alone streams; ultrasound, the floor plan and footprints work on the whole walk.
+    if args.mode == "imu" && args.footprints.is_none() {
+        if args.iup_steps.is_some() || args.particles_out.is_some() {
+            return Err(flag_error(
+                if args.iup_steps.is_some() {
+                    "--iup-steps"
+                } else {
+                    "--particles-out"
+                },
+                "needs --mode iup",
+            ));
+        }
+        return super::track_stream::run(&args, &settings);
+    }
     let us_settings: UltrasoundSettings = load_json(&args.us_config, "ultrasound settings")?;
     let (rec, calibration) = load_input(&args.input)?;
     let samples = calibrate_and_average(&rec, calibration.as_ref())?;
@@ -68,7 +82,17 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
     if let Some(inputs) = iup {
         t = constrain_to_plan(&t, inputs, &args)?;
     }
-    print_summary(&t, &rec, &settings, &args.input.file);
+    let summary = Summary {
+        samples: rec.len(),
+        duration_s: rec.duration_s(),
+        median_dt_s: rec.median_dt_s(),
+        step_count: t.step_count(),
+        path_m: t.path_length_m(),
+        first_m: t.pos_in_nav_m.first().copied(),
+        last_m: t.pos_in_nav_m.last().copied().unwrap_or_default(),
+        diagnostics: &t.diagnostics,
+    };
+    print_summary(&summary, &settings, &args.input.file);
     if let (Some(fp), Some(fs)) = (&args.footprints, &args.footprint_samples) {
         print_footprint_errors(&t, fp, fs)?;
     }
@@ -155,19 +179,34 @@ fn constrain_to_plan(
     Ok(run.trajectory)
 }
 
+/// What the summary is made of, from a whole trajectory or from a stream.
+pub struct Summary<'a> {
+    pub samples: usize,
+    pub duration_s: f64,
+    pub median_dt_s: f64,
+    /// Footsteps taken (`Trajectory::step_count`) and the path along them, m (`Trajectory::path_length_m`).
+    pub step_count: usize,
+    pub path_m: f64,
+    /// First and last position, m, nav frame.
+    pub first_m: Option<[f64; 3]>,
+    pub last_m: [f64; 3],
+    pub diagnostics: &'a Diagnostics,
+}
+
 /// The summary lines: samples, steps, distance, misclosure, updates, and what the settings switched on.
-fn print_summary(t: &Trajectory, rec: &Recording, settings: &TrackerSettings, file: &Path) {
-    let path_m = t.path_length_m();
-    let m = t.loop_misclosure();
-    let d = &t.diagnostics;
+pub fn print_summary(s: &Summary, settings: &TrackerSettings, file: &Path) {
+    // `Trajectory::loop_misclosure`'s figures.
+    let (path_m, step_count) = (s.path_m, s.step_count);
+    let m = metrics::misclosure(s.first_m.unwrap_or_default(), s.last_m, path_m);
+    let d = s.diagnostics;
     println!("file          {}", file.display());
     println!(
         "samples       {} over {:.1} s ({:.1} Hz)",
-        rec.len(),
-        rec.duration_s(),
-        1.0 / rec.median_dt_s()
+        s.samples,
+        s.duration_s,
+        1.0 / s.median_dt_s
     );
-    println!("steps         {}", t.step_count());
+    println!("steps         {step_count}");
     println!("distance      {path_m:.3} m");
     println!(
         "misclosure    {:.3} m horizontal ({:.2} %), {:.3} m 3-D ({:.2} %)",
@@ -184,7 +223,7 @@ fn print_summary(t: &Trajectory, rec: &Recording, settings: &TrackerSettings, fi
         println!(
             "hde           {} of {} strides pulled onto the dominant directions",
             d.hde_updates,
-            t.step_count().saturating_sub(1)
+            step_count.saturating_sub(1)
         );
     }
     if settings.ekf.init_gyro_bias_from_rest {

@@ -1,0 +1,408 @@
+//! `footpath track` in one streaming pass: the file is read, filtered and written row by row, so memory stays
+//! flat on a recording of any length. Two quick passes over the time column come first: the tracker needs the
+//! median sample interval before the first sample, and a bunched time column needs its regular clock
+//! ([`footpath::recording::timing`]). The figures are the batch run's, to the bit.
+use super::track::{print_summary, Summary};
+use crate::args::TrackArgs;
+use crate::inputs::*;
+use footpath::calibration::{CalibrationFile, Calibrator};
+use footpath::estimator::{Step, TrackSample, Tracker, TrackerSettings, UpdateRecord};
+use footpath::export::{self, Formatter};
+use footpath::recording::csv_import::{
+    is_gap, summary_warnings, CsvRows, CsvSample, Gap, ImportReport,
+};
+use footpath::recording::timing::{regular_clock, IntervalMedian, RegularClock};
+use footpath::recording::ColumnMap;
+use footpath::Error;
+use std::fs::File;
+use std::io::{BufReader, Write};
+use std::path::{Path, PathBuf};
+
+/// Output text is written in blocks of about this many bytes.
+const WRITE_BLOCK: usize = 1 << 20;
+/// Samples pushed between drains of the tracker.
+const DRAIN_EVERY: usize = 4096;
+
+/// Track `args.input` with `--mode imu`, streaming, and print the summary.
+pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
+    let columns = load_columns(&args.input.columns)?;
+    let calibration = match &args.input.calibration {
+        Some(p) => Some(CalibrationFile::from_json(
+            &p.display().to_string(),
+            &String::from_utf8_lossy(&read(p)?),
+        )?),
+        None => None,
+    };
+    let file = &args.input.file;
+    let clock = scan_clock(file, columns.as_ref())?;
+    let mut rows = open_rows(file, columns.as_ref())?;
+    let calibrator = Calibrator::new(calibration.as_ref(), rows.imu_count());
+    let dt = clock.median_dt_s;
+    if dt.is_nan() || dt <= 0.0 {
+        return Err(Error::Setting {
+            name: "samples.time_s".into(),
+            message: "times do not increase".into(),
+        });
+    }
+    let mut tracker = Tracker::new(settings, 1.0 / dt)?;
+    if args.diagnostics.is_some() {
+        tracker = tracker.with_update_log();
+    }
+    let writer = Writer::start(args)?;
+    let mut walk = Walk::default();
+    let mut sample = CsvSample::default();
+    let mut gaps = Vec::new();
+    let mut readings = Vec::new();
+    let mut previous_s: Option<f64> = None;
+    let mut k = 0;
+    while rows.next_sample(&mut sample)? {
+        let time_s = clock.regular.map_or(sample.time_s, |c| c.time_s(k));
+        if let Some(p) = previous_s {
+            if is_gap(time_s - p, dt) {
+                gaps.push(Gap {
+                    line: sample.line,
+                    from_s: p,
+                    to_s: time_s,
+                });
+            }
+        }
+        previous_s = Some(time_s);
+        readings.clear();
+        readings.extend_from_slice(&sample.imus);
+        let (accel, gyro) = calibrator.apply(&readings);
+        tracker.push(time_s, accel, gyro, sample.toe_heel_m)?;
+        k += 1;
+        if k % DRAIN_EVERY == 0 {
+            walk.drain(&mut tracker, &writer)?;
+        }
+    }
+    tracker.finish();
+    walk.drain(&mut tracker, &writer)?;
+    let name = file.display().to_string();
+    let mut report: ImportReport = rows.into_report();
+    report.gaps = gaps;
+    report.regular_clock = clock.regular;
+    summary_warnings(&name, &mut report, dt);
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
+    }
+    writer.finish()?;
+    let diagnostics = tracker.diagnostics();
+    let summary = Summary {
+        samples: k,
+        duration_s: walk.last_time_s - walk.first_time_s,
+        median_dt_s: dt,
+        step_count: walk.steps.saturating_sub(1),
+        path_m: walk.path_m,
+        first_m: walk.first_m,
+        last_m: walk.last_m,
+        diagnostics: &diagnostics,
+    };
+    print_summary(&summary, settings, file);
+    Ok(())
+}
+
+/// What the summary needs of what the tracker gave so far (the rest goes to the writer).
+#[derive(Default)]
+struct Walk {
+    /// Steps so far, and their lengths' sum, m (in order, as `Trajectory::path_length_m` sums them).
+    steps: usize,
+    path_m: f64,
+    first_m: Option<[f64; 3]>,
+    last_m: [f64; 3],
+    first_time_s: f64,
+    last_time_s: f64,
+}
+
+impl Walk {
+    /// Take what the tracker has finalised, check it and hand it to the writer.
+    fn drain(&mut self, tracker: &mut Tracker, writer: &Writer) -> Result<(), Error> {
+        let samples = tracker.drain_samples();
+        for s in &samples {
+            if !s.pos_in_nav_m.iter().all(|v| v.is_finite()) {
+                return Err(Error::Diverged {
+                    index: s.index,
+                    time_s: s.time_s,
+                });
+            }
+        }
+        if let (Some(first), Some(last)) = (samples.first(), samples.last()) {
+            if self.first_m.is_none() {
+                self.first_m = Some(first.pos_in_nav_m);
+                self.first_time_s = first.time_s;
+            }
+            self.last_m = last.pos_in_nav_m;
+            self.last_time_s = last.time_s;
+        }
+        writer.send(Batch::Samples(samples));
+        writer.send(Batch::Updates(tracker.drain_updates()));
+        let steps = tracker.drain_steps();
+        for s in &steps {
+            self.path_m += s.length_m;
+        }
+        self.steps += steps.len();
+        writer.send(Batch::Steps(steps));
+        Ok(())
+    }
+}
+
+/// Work for the writer thread.
+enum Batch {
+    Samples(Vec<TrackSample>),
+    Updates(Vec<UpdateRecord>),
+    Steps(Vec<Step>),
+    /// Everything was sent and checked: give the files their names.
+    Commit,
+}
+
+/// Batches in flight between the filter and the writer (each at most `DRAIN_EVERY` samples or so): this bounds
+/// the memory while the two run on their own cores.
+const BATCHES_IN_FLIGHT: usize = 4;
+
+/// The trajectory and update CSVs, formatted and written on their own thread while the filter runs.
+struct Writer {
+    sender: Option<std::sync::mpsc::SyncSender<Batch>>,
+    thread: Option<std::thread::JoinHandle<Result<(), Error>>>,
+}
+
+impl Writer {
+    fn start(args: &TrackArgs) -> Result<Self, Error> {
+        let mut out = Output::create(&args.out, export::TRAJECTORY_CSV_HEADER)?;
+        let mut updates = Output::create(&args.diagnostics, export::UPDATES_CSV_HEADER)?;
+        let mut steps = Output::create(&args.steps, export::STEPS_CSV_HEADER)?;
+        let (sender, receiver) = std::sync::mpsc::sync_channel::<Batch>(BATCHES_IN_FLIGHT);
+        let thread = std::thread::spawn(move || -> Result<(), Error> {
+            let mut f = Formatter::default();
+            for batch in receiver {
+                match batch {
+                    Batch::Samples(samples) => {
+                        if let Some(text) = out.text() {
+                            for s in &samples {
+                                export::push_trajectory_row(text, &mut f, s);
+                            }
+                        }
+                        out.flush_block()?;
+                    }
+                    Batch::Updates(records) => {
+                        if let Some(text) = updates.text() {
+                            export::push_update_rows(text, &mut f, &records);
+                        }
+                        updates.flush_block()?;
+                    }
+                    Batch::Steps(records) => {
+                        if let Some(text) = steps.text() {
+                            export::push_step_rows(text, &mut f, &records);
+                        }
+                        steps.flush_block()?;
+                    }
+                    Batch::Commit => {
+                        out.commit()?;
+                        steps.commit()?;
+                        return updates.commit();
+                    }
+                }
+            }
+            // The filter stopped without committing: the partial files are removed as `out` and `updates` drop.
+            Ok(())
+        });
+        Ok(Self {
+            sender: Some(sender),
+            thread: Some(thread),
+        })
+    }
+
+    /// Hand a batch over (a writer that failed has stopped listening; its error comes from `finish`).
+    fn send(&self, batch: Batch) {
+        if let Some(s) = &self.sender {
+            let _ = s.send(batch);
+        }
+    }
+
+    /// Commit the files and wait for the writer; its error if it had one.
+    fn finish(mut self) -> Result<(), Error> {
+        self.send(Batch::Commit);
+        self.join()
+    }
+
+    fn join(&mut self) -> Result<(), Error> {
+        self.sender = None;
+        match self.thread.take().map(|t| t.join()) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => Err(Error::File {
+                file: "output".into(),
+                message: "the writer thread panicked".into(),
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for Writer {
+    /// A writer dropped without `finish` (an error on the way) stops and leaves no output.
+    fn drop(&mut self) {
+        let _ = self.join();
+    }
+}
+
+/// An output CSV written in blocks to `<file>.partial`, renamed to `<file>` when complete: a run that fails or
+/// is killed leaves no file that looks whole.
+struct Output {
+    /// The file's name, the name written to, and the open file.
+    target: Option<(PathBuf, PathBuf, File)>,
+    text: String,
+    /// Written straight to a device or pipe, not renamed.
+    direct: bool,
+}
+
+impl Output {
+    fn create(path: &Option<PathBuf>, header: &str) -> Result<Self, Error> {
+        let Some(p) = path else {
+            return Ok(Self {
+                target: None,
+                text: String::new(),
+                direct: false,
+            });
+        };
+        let mut text = String::with_capacity(WRITE_BLOCK + (1 << 16));
+        text.push_str(header);
+        // A device or a pipe (`/dev/stdout`, `/dev/null`) is written as it is: there is nothing to rename.
+        if p.exists() && !p.is_file() {
+            let file = std::fs::OpenOptions::new()
+                .write(true)
+                .open(p)
+                .map_err(|e| file_error(p, e))?;
+            return Ok(Self {
+                target: Some((p.clone(), p.clone(), file)),
+                text,
+                direct: true,
+            });
+        }
+        let mut partial = p.clone().into_os_string();
+        partial.push(".partial");
+        let partial = PathBuf::from(partial);
+        let file = File::create(&partial).map_err(|e| file_error(&partial, e))?;
+        Ok(Self {
+            target: Some((p.clone(), partial, file)),
+            text,
+            direct: false,
+        })
+    }
+
+    fn text(&mut self) -> Option<&mut String> {
+        self.target.as_ref().map(|_| &mut self.text)
+    }
+
+    fn flush_block(&mut self) -> Result<(), Error> {
+        if self.text.len() >= WRITE_BLOCK {
+            self.write_out()?;
+        }
+        Ok(())
+    }
+
+    fn write_out(&mut self) -> Result<(), Error> {
+        if let Some((_, partial, file)) = self.target.as_mut() {
+            file.write_all(self.text.as_bytes())
+                .map_err(|e| file_error(&*partial, e))?;
+        }
+        self.text.clear();
+        Ok(())
+    }
+
+    /// Write the rest and give the file its name.
+    fn commit(&mut self) -> Result<(), Error> {
+        self.write_out()?;
+        if let Some((path, partial, file)) = self.target.take() {
+            drop(file);
+            if !self.direct {
+                std::fs::rename(&partial, &path).map_err(|e| file_error(&path, e))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Output {
+    /// An output not committed (an error on the way) is removed.
+    fn drop(&mut self) {
+        if let Some((_, partial, _)) = self.target.take() {
+            if !self.direct {
+                let _ = std::fs::remove_file(partial);
+            }
+        }
+    }
+}
+
+fn open_rows(file: &Path, columns: Option<&ColumnMap>) -> Result<CsvRows<BufReader<File>>, Error> {
+    let f = File::open(file).map_err(|e| file_error(file, e))?;
+    CsvRows::open(
+        &file.display().to_string(),
+        BufReader::with_capacity(1 << 16, f),
+        columns,
+    )
+}
+
+/// The sample clock: the median interval the tracker runs at, and the regular clock under bunched stamps.
+struct Clock {
+    median_dt_s: f64,
+    regular: Option<RegularClock>,
+}
+
+/// The first passes over the time column: the median interval, and, when the stamps are bunched (the median far
+/// from the mean), the regular clock under them. Only then are the times held, 8 bytes a sample, for the fit.
+/// An error is the one the batch import gives.
+fn scan_clock(file: &Path, columns: Option<&ColumnMap>) -> Result<Clock, Error> {
+    match scan_times(file, columns) {
+        Ok(clock) => Ok(clock),
+        // The time pass does not parse the IMU values, so an earlier bad value may hide behind its error: the
+        // full reader finds the first one, as the batch import does.
+        Err(e) => {
+            let mut rows = open_rows(file, columns)?;
+            let mut sample = CsvSample::default();
+            while rows.next_sample(&mut sample)? {}
+            Err(e)
+        }
+    }
+}
+
+fn scan_times(file: &Path, columns: Option<&ColumnMap>) -> Result<Clock, Error> {
+    let mut rows = open_rows(file, columns)?.times_only();
+    let mut median = IntervalMedian::default();
+    let mut sample = CsvSample::default();
+    let (mut n, mut first, mut last) = (0usize, 0.0, 0.0);
+    while rows.next_sample(&mut sample)? {
+        if n == 0 {
+            first = sample.time_s;
+        }
+        last = sample.time_s;
+        median.push(sample.time_s);
+        n += 1;
+    }
+    if n < 2 {
+        return Err(Error::File {
+            file: file.display().to_string(),
+            message: format!("needs at least 2 IMU samples, found {n}"),
+        });
+    }
+    let mut clock = Clock {
+        median_dt_s: median.median_s(),
+        regular: None,
+    };
+    if footpath::recording::timing::may_be_bunched(n, clock.median_dt_s, first, last) {
+        let mut rows = open_rows(file, columns)?.times_only();
+        let mut times = Vec::with_capacity(n);
+        while rows.next_sample(&mut sample)? {
+            times.push(sample.time_s);
+        }
+        if let Some(c) = regular_clock(&times) {
+            let mut m = IntervalMedian::default();
+            for k in 0..n {
+                m.push(c.time_s(k));
+            }
+            clock = Clock {
+                median_dt_s: m.median_s(),
+                regular: Some(c),
+            };
+        }
+    }
+    Ok(clock)
+}

@@ -1,0 +1,250 @@
+//! `footpath track` streams: the same bits as the batch run, whole-or-absent outputs, and flat memory.
+use footpath::calibration::calibrate_and_average;
+use footpath::estimator::{track_aided, BatchOptions, TrackerSettings, Trajectory};
+use footpath::export;
+use footpath::recording::import_csv;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn demo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../www/demo/short_walk.csv")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("footpath-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn footpath(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_footpath"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// The library's batch run over the whole file, with the update log.
+fn batch(path: &Path) -> Trajectory {
+    let bytes = std::fs::read(path).unwrap();
+    let (rec, _) = import_csv(&path.display().to_string(), &bytes, None).unwrap();
+    let samples = calibrate_and_average(&rec, None).unwrap();
+    let options = BatchOptions {
+        log_updates: true,
+        ..Default::default()
+    };
+    track_aided(
+        &samples,
+        rec.proximity.as_ref(),
+        options,
+        &TrackerSettings::default(),
+        &mut |_, _| {},
+    )
+    .unwrap()
+}
+
+/// The demo walk with its time column stamped in bunches of three (as gdins 40 is): the streamed run must find
+/// the same regular clock under it as the batch import.
+fn bunched_demo(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(demo()).unwrap();
+    let mut lines = text.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    for (k, line) in lines.enumerate() {
+        let rest = &line[line.find(',').unwrap()..];
+        // Arrival stamps: every third sample's time, to the ms.
+        let t = ((k / 3 * 3) as f64 * 2.5).floor() / 1000.0 + 0.001 * (k % 3) as f64 * 0.1;
+        out.push_str(&format!("{t}{rest}\n"));
+    }
+    let p = dir.join("bunched.csv");
+    std::fs::write(&p, out).unwrap();
+    p
+}
+
+#[test]
+fn streamed_outputs_are_the_batch_run_to_the_bit() {
+    let dir = temp_dir("stream-bits");
+    for input in [demo(), bunched_demo(&dir)] {
+        let (o, s, u) = (dir.join("o.csv"), dir.join("s.csv"), dir.join("u.csv"));
+        let run = footpath(&[
+            "track",
+            input.to_str().unwrap(),
+            "--out",
+            o.to_str().unwrap(),
+            "--steps",
+            s.to_str().unwrap(),
+            "--diagnostics",
+            u.to_str().unwrap(),
+        ]);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let t = batch(&input);
+        let out = std::fs::read_to_string(&o).unwrap();
+        assert!(
+            out == export::trajectory_csv(&t),
+            "{}: trajectory differs",
+            input.display()
+        );
+        assert_eq!(std::fs::read_to_string(&s).unwrap(), export::steps_csv(&t));
+        assert_eq!(
+            std::fs::read_to_string(&u).unwrap(),
+            export::updates_csv(&t)
+        );
+        let stdout = String::from_utf8_lossy(&run.stdout);
+        assert!(
+            stdout.contains(&format!("steps         {}\n", t.step_count())),
+            "{stdout}"
+        );
+        // Round trip: the CSV reads back to the trajectory's bits.
+        for (i, row) in out.lines().skip(1).enumerate() {
+            let v: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
+            assert_eq!(v[0].to_bits(), t.time_s[i].to_bits());
+            for k in 0..3 {
+                assert_eq!(v[1 + k].to_bits(), t.pos_in_nav_m[i][k].to_bits());
+                assert_eq!(v[4 + k].to_bits(), t.vel_in_nav_mps[i][k].to_bits());
+            }
+            assert_eq!(v[13].to_bits(), t.pos_std_m(i)[0].to_bits());
+        }
+    }
+    let stderr =
+        String::from_utf8_lossy(&footpath(&["track", bunched_demo(&dir).to_str().unwrap()]).stderr)
+            .into_owned();
+    assert!(stderr.contains("stamped in bunches"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_run_that_fails_leaves_the_old_output_and_no_partial_file() {
+    let dir = temp_dir("stream-fail");
+    let text = std::fs::read_to_string(demo()).unwrap();
+    let n = text.lines().count();
+    // A bad number two lines before the end: found after most of the walk was read.
+    let bad: String = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == n - 2 {
+                "41.6,1,2,x,4,5,6\n".to_string()
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    let input = dir.join("bad.csv");
+    std::fs::write(&input, bad).unwrap();
+    let o = dir.join("o.csv");
+    std::fs::write(&o, "old\n").unwrap();
+    let run = footpath(&[
+        "track",
+        input.to_str().unwrap(),
+        "--out",
+        o.to_str().unwrap(),
+    ]);
+    assert!(!run.status.success());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains(&format!("bad.csv:{}:4", n - 1)), "{stderr}");
+    assert_eq!(std::fs::read_to_string(&o).unwrap(), "old\n");
+    assert!(!dir.join("o.csv.partial").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Run `footpath` with `args` and return its peak resident memory, bytes: the largest `VmHWM` (the process's
+/// own high-water mark since its exec, unlike rusage, which also counts the forked test process) read from
+/// `/proc` every 5 ms while it runs.
+#[cfg(target_os = "linux")]
+fn peak_rss_bytes(args: &[&str]) -> u64 {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_footpath"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let status_file = format!("/proc/{}/status", child.id());
+    let mut peak_kb = 0u64;
+    loop {
+        if let Ok(text) = std::fs::read_to_string(&status_file) {
+            if let Some(kb) = text
+                .lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+            {
+                peak_kb = peak_kb.max(kb);
+            }
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            assert!(status.success());
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(peak_kb > 0, "no VmHWM read");
+    peak_kb * 1024
+}
+
+/// `hours` of 200 Hz walking: the demo walk (every other sample of its 400 Hz) repeated, on a regular clock.
+fn long_walk(dir: &Path, hours: f64) -> PathBuf {
+    use std::io::Write;
+    let text = std::fs::read_to_string(demo()).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let rows: Vec<Vec<f64>> = lines
+        .step_by(2)
+        .map(|l| l.split(',').skip(1).map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let p = dir.join(format!("walk-{hours}h.csv"));
+    let mut f = std::io::BufWriter::new(std::fs::File::create(&p).unwrap());
+    writeln!(f, "{header}").unwrap();
+    let n = (hours * 3600.0 * 200.0) as usize;
+    for k in 0..n {
+        let r = &rows[k % rows.len()];
+        writeln!(
+            f,
+            "{:.3},{:.3},{:.3},{:.3},{:.4},{:.4},{:.4}",
+            k as f64 * 0.005,
+            r[0],
+            r[1],
+            r[2],
+            r[3],
+            r[4],
+            r[5]
+        )
+        .unwrap();
+    }
+    f.flush().unwrap();
+    p
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn memory_stays_flat_from_one_hour_to_ten() {
+    let dir = temp_dir("stream-rss");
+    let mut peaks = Vec::new();
+    for hours in [1.0, 10.0] {
+        let input = long_walk(&dir, hours);
+        let out = dir.join("out.csv");
+        let peak = peak_rss_bytes(&[
+            "track",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let rows =
+            std::io::BufRead::lines(std::io::BufReader::new(std::fs::File::open(&out).unwrap()))
+                .count();
+        assert_eq!(
+            rows as f64,
+            hours * 3600.0 * 200.0 + 1.0,
+            "every sample written"
+        );
+        println!("{hours} h: peak RSS {:.1} MB", peak as f64 / 1e6);
+        peaks.push(peak as f64);
+        std::fs::remove_file(&input).unwrap();
+        std::fs::remove_file(&out).unwrap();
+    }
+    assert!(peaks.iter().all(|&p| p <= 64e6), "{peaks:?}");
+    assert!(
+        peaks[1] <= 1.1 * peaks[0],
+        "10 h within 10 % of 1 h: {peaks:?}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
