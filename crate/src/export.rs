@@ -46,26 +46,36 @@ pub fn push_trajectory_row(out: &mut String, f: &mut Formatter, s: &TrackSample)
 /// integers by itoa; no locale.
 #[derive(Default)]
 pub struct Formatter {
-    float: ryu::Buffer,
     int: itoa::Buffer,
 }
 
 impl Formatter {
     /// `v` then `sep`; a non-finite value (never in a trajectory) as `NaN` or `inf`.
     #[inline]
-    fn float(&mut self, out: &mut String, v: f64, sep: char) {
+    fn float(&mut self, out: &mut String, v: f64, sep: u8) {
         if v.is_finite() {
-            out.push_str(self.float.format_finite(v));
+            // Straight into the string's spare capacity, without ryu's own buffer and a copy (a third of the
+            // trajectory CSV's cost).
+            // SAFETY: `reserve` leaves at least 25 bytes; ryu writes at most 24 ASCII bytes for a finite value,
+            // and `sep` is ASCII, so the string stays valid UTF-8 up to its new length.
+            unsafe {
+                let buf = out.as_mut_vec();
+                buf.reserve(25);
+                let len = buf.len();
+                let n = ryu::raw::format64(v, buf.as_mut_ptr().add(len));
+                *buf.as_mut_ptr().add(len + n) = sep;
+                buf.set_len(len + n + 1);
+            }
         } else {
             out.push_str(&v.to_string());
+            out.push(char::from(sep));
         }
-        out.push(sep);
     }
 
     #[inline]
-    fn int(&mut self, out: &mut String, v: impl itoa::Integer, sep: char) {
+    fn int(&mut self, out: &mut String, v: impl itoa::Integer, sep: u8) {
         out.push_str(self.int.format(v));
-        out.push(sep);
+        out.push(char::from(sep));
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -79,43 +89,43 @@ impl Formatter {
         (stance, statistic, threshold): (bool, f64, f64),
         sd: [f64; 3],
     ) {
-        self.float(out, time_s, ',');
+        self.float(out, time_s, b',');
         for x in p.into_iter().chain(v).chain(rpy) {
-            self.float(out, x, ',');
+            self.float(out, x, b',');
         }
-        self.int(out, u8::from(stance), ',');
-        self.float(out, statistic, ',');
-        self.float(out, threshold, ',');
-        self.float(out, sd[0], ',');
-        self.float(out, sd[1], ',');
-        self.float(out, sd[2], '\n');
+        self.int(out, u8::from(stance), b',');
+        self.float(out, statistic, b',');
+        self.float(out, threshold, b',');
+        self.float(out, sd[0], b',');
+        self.float(out, sd[1], b',');
+        self.float(out, sd[2], b'\n');
     }
 
     fn step_row(&mut self, out: &mut String, s: &Step) {
         let p = s.pos_in_nav_m;
-        self.int(out, s.number, ',');
-        self.int(out, s.index, ',');
+        self.int(out, s.number, b',');
+        self.int(out, s.index, b',');
         for x in [s.time_s, p[0], p[1], p[2], s.heading_rad, s.length_m] {
-            self.float(out, x, ',');
+            self.float(out, x, b',');
         }
-        self.float(out, s.heading_change_rad, ',');
-        self.int(out, u8::from(s.hdr_applied), '\n');
+        self.float(out, s.heading_change_rad, b',');
+        self.int(out, u8::from(s.hdr_applied), b'\n');
     }
 
     fn update_row(&mut self, out: &mut String, u: &UpdateRecord) {
         out.push_str(u.kind);
         out.push(',');
-        self.int(out, u.sample, ',');
-        self.float(out, u.time_s, ',');
-        self.int(out, u.dim, ',');
+        self.int(out, u.sample, b',');
+        self.float(out, u.time_s, b',');
+        self.int(out, u.dim, b',');
         for k in 0..3 {
             if k < u.dim {
-                self.float(out, u.innovation[k], ',');
+                self.float(out, u.innovation[k], b',');
             } else {
                 out.push(',');
             }
         }
-        self.float(out, u.nis, '\n');
+        self.float(out, u.nis, b'\n');
     }
 }
 

@@ -35,8 +35,6 @@ pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
     };
     let file = &args.input.file;
     let clock = scan_clock(file, columns.as_ref())?;
-    let mut rows = open_rows(file, columns.as_ref())?;
-    let calibrator = Calibrator::new(calibration.as_ref(), rows.imu_count());
     let dt = clock.median_dt_s;
     if dt.is_nan() || dt <= 0.0 {
         return Err(Error::Setting {
@@ -48,41 +46,25 @@ pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
     if args.diagnostics.is_some() {
         tracker = tracker.with_update_log();
     }
+    let rows = open_rows(file, columns.as_ref())?;
+    let calibrator = Calibrator::new(calibration.as_ref(), rows.imu_count());
+    let reader = Reader::start(rows, calibrator, clock.regular, dt);
     let writer = Writer::start(args)?;
     let mut walk = Walk::default();
-    let mut sample = CsvSample::default();
-    let mut gaps = Vec::new();
-    let mut readings = Vec::new();
-    let mut previous_s: Option<f64> = None;
     let mut k = 0;
-    while rows.next_sample(&mut sample)? {
-        let time_s = clock.regular.map_or(sample.time_s, |c| c.time_s(k));
-        if let Some(p) = previous_s {
-            if is_gap(time_s - p, dt) {
-                gaps.push(Gap {
-                    line: sample.line,
-                    from_s: p,
-                    to_s: time_s,
-                });
-            }
+    // Three threads: the reader parses and calibrates, this one filters, the writer formats.
+    for batch in &reader.batches {
+        for r in &batch {
+            tracker.push(r.time_s, r.accel, r.gyro, r.toe_heel_m)?;
         }
-        previous_s = Some(time_s);
-        readings.clear();
-        readings.extend_from_slice(&sample.imus);
-        let (accel, gyro) = calibrator.apply(&readings);
-        tracker.push(time_s, accel, gyro, sample.toe_heel_m)?;
-        k += 1;
-        if k % DRAIN_EVERY == 0 {
-            walk.drain(&mut tracker, &writer)?;
-        }
+        k += batch.len();
+        walk.drain(&mut tracker, &writer)?;
     }
+    let mut report = reader.finish()?;
     tracker.finish();
     walk.drain(&mut tracker, &writer)?;
-    let name = file.display().to_string();
-    let mut report: ImportReport = rows.into_report();
-    report.gaps = gaps;
     report.regular_clock = clock.regular;
-    summary_warnings(&name, &mut report, dt);
+    summary_warnings(&file.display().to_string(), &mut report, dt);
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
@@ -100,6 +82,85 @@ pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
     };
     print_summary(&summary, settings, file);
     Ok(())
+}
+
+/// One calibrated sample on its way to the tracker.
+struct Reading {
+    time_s: f64,
+    accel: [f64; 3],
+    gyro: [f64; 3],
+    toe_heel_m: Option<[f64; 2]>,
+}
+
+/// The file read, on its own thread, in batches of `DRAIN_EVERY` calibrated samples; the times on the regular
+/// clock when there is one, and the gaps found on them.
+struct Reader {
+    batches: std::sync::mpsc::Receiver<Vec<Reading>>,
+    thread: std::thread::JoinHandle<Result<ImportReport, Error>>,
+}
+
+impl Reader {
+    fn start(
+        mut rows: CsvRows<BufReader<File>>,
+        calibrator: Calibrator,
+        regular: Option<RegularClock>,
+        dt: f64,
+    ) -> Self {
+        let (sender, batches) = std::sync::mpsc::sync_channel(BATCHES_IN_FLIGHT);
+        let thread = std::thread::spawn(move || -> Result<ImportReport, Error> {
+            let mut sample = CsvSample::default();
+            let mut gaps = Vec::new();
+            let mut previous_s: Option<f64> = None;
+            let mut batch = Vec::with_capacity(DRAIN_EVERY);
+            let mut k = 0;
+            while rows.next_sample(&mut sample)? {
+                let time_s = regular.map_or(sample.time_s, |c| c.time_s(k));
+                if let Some(p) = previous_s {
+                    if is_gap(time_s - p, dt) {
+                        gaps.push(Gap {
+                            line: sample.line,
+                            from_s: p,
+                            to_s: time_s,
+                        });
+                    }
+                }
+                previous_s = Some(time_s);
+                let (accel, gyro) = calibrator.apply(&sample.imus);
+                batch.push(Reading {
+                    time_s,
+                    accel,
+                    gyro,
+                    toe_heel_m: sample.toe_heel_m,
+                });
+                k += 1;
+                if batch.len() == DRAIN_EVERY {
+                    let full = std::mem::replace(&mut batch, Vec::with_capacity(DRAIN_EVERY));
+                    if sender.send(full).is_err() {
+                        // The filter stopped (an error of its own): nothing more to read.
+                        break;
+                    }
+                }
+            }
+            if !batch.is_empty() {
+                let _ = sender.send(batch);
+            }
+            let mut report = rows.into_report();
+            report.gaps = gaps;
+            Ok(report)
+        });
+        Self { batches, thread }
+    }
+
+    /// The import report once every batch was taken, or the error that stopped the reading.
+    fn finish(self) -> Result<ImportReport, Error> {
+        drop(self.batches);
+        self.thread.join().unwrap_or_else(|_| {
+            Err(Error::File {
+                file: "input".into(),
+                message: "the reader thread panicked".into(),
+            })
+        })
+    }
 }
 
 /// What the summary needs of what the tracker gave so far (the rest goes to the writer).
