@@ -1,9 +1,10 @@
 // CLI end-to-end benchmark: `footpath track` on an hour of 200 Hz walking (the demo walk repeated) with and
 // without `--out`, run in turn; median wall time and the peak resident memory (VmHWM, read from /proc while it
-// runs). Run by `npm run bench` after `cargo build --release --bin footpath`.
+// runs); and a batch of 20 such hours with one job and with one per core. Run by `npm run bench` after
+// `cargo build --release --bin footpath`.
 import { spawn } from 'node:child_process';
-import { mkdtempSync, readFileSync, writeFileSync, rmSync, statSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+import { mkdirSync, mkdtempSync, readFileSync, rmSync, statSync, symlinkSync, writeFileSync } from 'node:fs';
+import { availableParallelism, tmpdir } from 'node:os';
 import { join } from 'node:path';
 
 const runs = Number(process.env.BENCH_RUNS || 5);
@@ -26,7 +27,9 @@ function walk(hours) {
 function run(args) {
   return new Promise((resolve, reject) => {
     const t0 = performance.now();
-    const child = spawn(bin, args, { stdio: ['ignore', 'ignore', 'inherit'] });
+    const child = spawn(bin, args, { stdio: ['ignore', 'ignore', 'pipe'] });
+    let stderr = '';
+    child.stderr.on('data', (d) => { stderr += d; });
     let peakKb = 0;
     const poll = setInterval(() => {
       try {
@@ -36,7 +39,7 @@ function run(args) {
     }, 5);
     child.on('exit', (code) => {
       clearInterval(poll);
-      if (code !== 0) reject(new Error(`footpath ${args.join(' ')} exited ${code}`));
+      if (code !== 0) reject(new Error(`footpath ${args.join(' ')} exited ${code}: ${stderr}`));
       else resolve({ s: (performance.now() - t0) / 1000, rss: peakKb * 1024 });
     });
   });
@@ -57,4 +60,21 @@ for (const [name, r] of Object.entries(cases)) {
   console.log(`  ${name.padEnd(15)} ${(n / t[name] / 1e6).toFixed(2)} M samples/s (${(t[name] * 1000).toFixed(0)} ms), peak RSS ${(Math.max(...r.map((x) => x.rss)) / 1e6).toFixed(1)} MB`);
 }
 console.log(`  with / without --out, speed: ${(t['without --out'] / t['with --out']).toFixed(2)} (target 0.9)`);
+
+// Batch: 20 copies of the hour (links to one file) in one folder, one job against one per core, in turn.
+const folder = join(dir, 'batch');
+mkdirSync(folder);
+for (let i = 0; i < 20; i++) symlinkSync(file, join(folder, `walk${String(i).padStart(2, '0')}.csv`));
+const cores = availableParallelism();
+const batchRuns = Number(process.env.BENCH_BATCH_RUNS || 3);
+const batch = { 1: [], [cores]: [] };
+for (let i = 0; i < batchRuns; i++) {
+  for (const jobs of [1, cores]) batch[jobs].push(await run(['track', folder, '--jobs', String(jobs), '--summary', join(dir, 'summary.csv')]));
+}
+const b1 = median(batch[1].map((x) => x.s));
+const bn = median(batch[cores].map((x) => x.s));
+console.log(`batch (footpath track folder/), 20 x 1 h, median of ${batchRuns}, run in turn:`);
+console.log(`  --jobs 1:     ${(20 * n / b1 / 1e6).toFixed(2)} M samples/s (${b1.toFixed(2)} s), peak RSS ${(Math.max(...batch[1].map((x) => x.rss)) / 1e6).toFixed(1)} MB`);
+console.log(`  --jobs ${cores}:     ${(20 * n / bn / 1e6).toFixed(2)} M samples/s (${bn.toFixed(2)} s), peak RSS ${(Math.max(...batch[cores].map((x) => x.rss)) / 1e6).toFixed(1)} MB`);
+console.log(`  speed-up on ${cores} cores: ${(b1 / bn).toFixed(2)} (target 1.8 on 2)`);
 rmSync(dir, { recursive: true, force: true });

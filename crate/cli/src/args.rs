@@ -110,6 +110,20 @@ pub struct TrackArgs {
     /// particle a step in memory, about 30 on disk).
     #[arg(long)]
     pub particles_out: Option<PathBuf>,
+    /// More recordings, or folders of them (every `.csv` directly inside): a batch run on every core, one row
+    /// per recording in the summary table (--summary) and one trajectory each (--out-dir). A folder as the
+    /// only input is a batch too.
+    #[arg(value_name = "MORE")]
+    pub more: Vec<PathBuf>,
+    /// Batch: write `<name>.trajectory.csv` and `<name>.steps.csv` for each recording into this folder.
+    #[arg(long)]
+    pub out_dir: Option<PathBuf>,
+    /// Batch: write the summary table (CSV, a row per recording) here; without it, it goes to standard output.
+    #[arg(long)]
+    pub summary: Option<PathBuf>,
+    /// Batch: recordings tracked at once (default: one per core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
     /// Measured footprints (`stride_no, gcp_x_m, gcp_y_m`, as gdins `_gcp.csv`): print per-step errors.
     #[arg(long, requires = "footprint_samples")]
     pub footprints: Option<PathBuf>,

@@ -248,3 +248,67 @@ fn memory_stays_flat_from_one_hour_to_ten() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_batch_reports_every_file_and_a_bad_one_stops_no_other() {
+    let dir = temp_dir("batch");
+    let inputs = dir.join("in");
+    std::fs::create_dir_all(&inputs).unwrap();
+    std::fs::copy(demo(), inputs.join("a.csv")).unwrap();
+    let bunched = bunched_demo(&dir);
+    std::fs::copy(&bunched, inputs.join("b.csv")).unwrap();
+    std::fs::write(
+        inputs.join("c-bad.csv"),
+        "Time (s),Gyroscope X (deg/s)\n0,x\n",
+    )
+    .unwrap();
+    std::fs::write(inputs.join("d-empty.csv"), "").unwrap();
+    std::fs::write(inputs.join("notes.txt"), "not a recording").unwrap();
+    let (out, summary) = (dir.join("out"), dir.join("summary.csv"));
+    let run = footpath(&[
+        "track",
+        inputs.to_str().unwrap(),
+        "--out-dir",
+        out.to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ]);
+    assert!(!run.status.success(), "a failed file makes the batch fail");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("tracked 2 of 4 recordings"), "{stderr}");
+    let table = std::fs::read_to_string(&summary).unwrap();
+    let rows: Vec<&str> = table.lines().collect();
+    assert_eq!(rows.len(), 5, "{table}");
+    assert!(rows[0].starts_with("file,samples,duration (s),steps,distance (m)"));
+    for (row, input) in rows[1..3].iter().zip([demo(), bunched]) {
+        let t = batch(&input);
+        let fields: Vec<&str> = row.split(',').collect();
+        assert_eq!(fields[1], t.time_s.len().to_string(), "{row}");
+        assert_eq!(fields[3], t.step_count().to_string(), "{row}");
+        assert!(row.ends_with(','), "no error: {row}");
+    }
+    assert!(rows[3].contains("c-bad.csv") && rows[3].contains("not found in the header"));
+    assert!(rows[4].contains("d-empty.csv") && rows[4].contains("the file is empty"));
+    // Every good output is whole: the single-file run's bytes.
+    for name in ["a", "b"] {
+        let single = dir.join("single.csv");
+        let input = inputs.join(format!("{name}.csv"));
+        let r = footpath(&[
+            "track",
+            input.to_str().unwrap(),
+            "--out",
+            single.to_str().unwrap(),
+        ]);
+        assert!(r.status.success());
+        assert_eq!(
+            std::fs::read(out.join(format!("{name}.trajectory.csv"))).unwrap(),
+            std::fs::read(&single).unwrap()
+        );
+        assert!(out.join(format!("{name}.steps.csv")).is_file());
+    }
+    assert!(!out.join("c-bad.trajectory.csv").exists());
+    assert!(!out.join("c-bad.trajectory.csv.partial").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -10,6 +10,7 @@ mod settings;
 mod simulate;
 mod simulate_session;
 mod track;
+mod track_batch;
 mod track_stream;
 
 /// Run the parsed command line.

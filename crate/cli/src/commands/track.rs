@@ -11,6 +11,9 @@ use std::path::{Path, PathBuf};
 
 pub fn run(args: TrackArgs) -> Result<(), Error> {
     let settings = load_settings(&args.config)?;
+    if super::track_batch::is_batch(&args) {
+        return super::track_batch::run(&args, &settings);
+    }
     // The IMU system alone streams; ultrasound, the floor plan and footprints work on the whole walk.
     if args.mode == "imu" && args.footprints.is_none() {
         if args.iup_steps.is_some() || args.particles_out.is_some() {

@@ -6,6 +6,7 @@ use super::track::{print_summary, Summary};
 use crate::args::TrackArgs;
 use crate::inputs::*;
 use footpath::calibration::{CalibrationFile, Calibrator};
+use footpath::estimator::Diagnostics;
 use footpath::estimator::{Step, TrackSample, Tracker, TrackerSettings, UpdateRecord};
 use footpath::export::{self, Formatter};
 use footpath::recording::csv_import::{
@@ -26,15 +27,87 @@ const DRAIN_EVERY: usize = 4096;
 /// Track `args.input` with `--mode imu`, streaming, and print the summary.
 pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
     let columns = load_columns(&args.input.columns)?;
-    let calibration = match &args.input.calibration {
-        Some(p) => Some(CalibrationFile::from_json(
-            &p.display().to_string(),
-            &String::from_utf8_lossy(&read(p)?),
-        )?),
-        None => None,
+    let calibration = load_calibration(&args.input.calibration)?;
+    let outputs = Outputs {
+        out: args.out.clone(),
+        steps: args.steps.clone(),
+        diagnostics: args.diagnostics.clone(),
     };
     let file = &args.input.file;
-    let clock = scan_clock(file, columns.as_ref())?;
+    let tracked = track_file(
+        file,
+        columns.as_ref(),
+        calibration.as_ref(),
+        settings,
+        &outputs,
+        true,
+    )?;
+    for w in &tracked.warnings {
+        eprintln!("warning: {w}");
+    }
+    print_summary(&tracked.summary(), settings, file);
+    Ok(())
+}
+
+/// The calibration file, if one was given.
+pub fn load_calibration(path: &Option<PathBuf>) -> Result<Option<CalibrationFile>, Error> {
+    match path {
+        Some(p) => Ok(Some(CalibrationFile::from_json(
+            &p.display().to_string(),
+            &String::from_utf8_lossy(&read(p)?),
+        )?)),
+        None => Ok(None),
+    }
+}
+
+/// Where a tracked file's outputs go (each optional).
+#[derive(Debug, Clone, Default)]
+pub struct Outputs {
+    pub out: Option<PathBuf>,
+    pub steps: Option<PathBuf>,
+    pub diagnostics: Option<PathBuf>,
+}
+
+/// What tracking one file gave, for its summary.
+pub struct Tracked {
+    pub samples: usize,
+    pub duration_s: f64,
+    pub median_dt_s: f64,
+    pub steps: usize,
+    pub path_m: f64,
+    pub first_m: Option<[f64; 3]>,
+    pub last_m: [f64; 3],
+    pub diagnostics: Diagnostics,
+    /// The import's warnings (repeated rows, blank lines, gaps, a regular clock).
+    pub warnings: Vec<String>,
+}
+
+impl Tracked {
+    pub fn summary(&self) -> Summary<'_> {
+        Summary {
+            samples: self.samples,
+            duration_s: self.duration_s,
+            median_dt_s: self.median_dt_s,
+            step_count: self.steps.saturating_sub(1),
+            path_m: self.path_m,
+            first_m: self.first_m,
+            last_m: self.last_m,
+            diagnostics: &self.diagnostics,
+        }
+    }
+}
+
+/// Track one file, streaming. With `threads`, the reading and the writing run on threads of their own beside
+/// the filter; without, everything runs on the caller's thread (one job of a batch over many files).
+pub fn track_file(
+    file: &Path,
+    columns: Option<&ColumnMap>,
+    calibration: Option<&CalibrationFile>,
+    settings: &TrackerSettings,
+    outputs: &Outputs,
+    threads: bool,
+) -> Result<Tracked, Error> {
+    let clock = scan_clock(file, columns)?;
     let dt = clock.median_dt_s;
     if dt.is_nan() || dt <= 0.0 {
         return Err(Error::Setting {
@@ -43,45 +116,63 @@ pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
         });
     }
     let mut tracker = Tracker::new(settings, 1.0 / dt)?;
-    if args.diagnostics.is_some() {
+    if outputs.diagnostics.is_some() {
         tracker = tracker.with_update_log();
     }
-    let rows = open_rows(file, columns.as_ref())?;
-    let calibrator = Calibrator::new(calibration.as_ref(), rows.imu_count());
-    let reader = Reader::start(rows, calibrator, clock.regular, dt);
-    let writer = Writer::start(args)?;
+    let rows = open_rows(file, columns)?;
+    let calibrator = Calibrator::new(calibration, rows.imu_count());
+    let mut writer = Writer::start(outputs, threads)?;
     let mut walk = Walk::default();
     let mut k = 0;
-    // Three threads: the reader parses and calibrates, this one filters, the writer formats.
-    for batch in &reader.batches {
-        for r in &batch {
-            tracker.push(r.time_s, r.accel, r.gyro, r.toe_heel_m)?;
-        }
+    let mut failed = None;
+    let mut filter = |batch: Vec<Reading>| -> bool {
+        let pushed = batch
+            .iter()
+            .try_for_each(|r| tracker.push(r.time_s, r.accel, r.gyro, r.toe_heel_m))
+            .and_then(|()| walk.drain(&mut tracker, &mut writer));
         k += batch.len();
-        walk.drain(&mut tracker, &writer)?;
+        match pushed {
+            Ok(()) => true,
+            Err(e) => {
+                failed = Some(e);
+                false
+            }
+        }
+    };
+    // The trajectory's formatting takes a core of its own (a quarter of the run's time); the reading then shares
+    // this thread with the filter, which is faster on two cores than three busy threads.
+    let read = if threads && outputs.out.is_none() {
+        // The reader parses and calibrates on its own thread while this one filters.
+        let reader = Reader::start(rows, calibrator, clock.regular, dt);
+        for batch in &reader.batches {
+            if !filter(batch) {
+                break;
+            }
+        }
+        reader.finish()
+    } else {
+        read_batches(rows, &calibrator, clock.regular, dt, &mut filter)
+    };
+    if let Some(e) = failed {
+        return Err(e);
     }
-    let mut report = reader.finish()?;
+    let mut report = read?;
     tracker.finish();
-    walk.drain(&mut tracker, &writer)?;
+    walk.drain(&mut tracker, &mut writer)?;
     report.regular_clock = clock.regular;
     summary_warnings(&file.display().to_string(), &mut report, dt);
-    for w in &report.warnings {
-        eprintln!("warning: {w}");
-    }
     writer.finish()?;
-    let diagnostics = tracker.diagnostics();
-    let summary = Summary {
+    Ok(Tracked {
         samples: k,
         duration_s: walk.last_time_s - walk.first_time_s,
         median_dt_s: dt,
-        step_count: walk.steps.saturating_sub(1),
+        steps: walk.steps,
         path_m: walk.path_m,
         first_m: walk.first_m,
         last_m: walk.last_m,
-        diagnostics: &diagnostics,
-    };
-    print_summary(&summary, settings, file);
-    Ok(())
+        diagnostics: tracker.diagnostics(),
+        warnings: report.warnings,
+    })
 }
 
 /// One calibrated sample on its way to the tracker.
@@ -101,52 +192,17 @@ struct Reader {
 
 impl Reader {
     fn start(
-        mut rows: CsvRows<BufReader<File>>,
+        rows: CsvRows<BufReader<File>>,
         calibrator: Calibrator,
         regular: Option<RegularClock>,
         dt: f64,
     ) -> Self {
         let (sender, batches) = std::sync::mpsc::sync_channel(BATCHES_IN_FLIGHT);
-        let thread = std::thread::spawn(move || -> Result<ImportReport, Error> {
-            let mut sample = CsvSample::default();
-            let mut gaps = Vec::new();
-            let mut previous_s: Option<f64> = None;
-            let mut batch = Vec::with_capacity(DRAIN_EVERY);
-            let mut k = 0;
-            while rows.next_sample(&mut sample)? {
-                let time_s = regular.map_or(sample.time_s, |c| c.time_s(k));
-                if let Some(p) = previous_s {
-                    if is_gap(time_s - p, dt) {
-                        gaps.push(Gap {
-                            line: sample.line,
-                            from_s: p,
-                            to_s: time_s,
-                        });
-                    }
-                }
-                previous_s = Some(time_s);
-                let (accel, gyro) = calibrator.apply(&sample.imus);
-                batch.push(Reading {
-                    time_s,
-                    accel,
-                    gyro,
-                    toe_heel_m: sample.toe_heel_m,
-                });
-                k += 1;
-                if batch.len() == DRAIN_EVERY {
-                    let full = std::mem::replace(&mut batch, Vec::with_capacity(DRAIN_EVERY));
-                    if sender.send(full).is_err() {
-                        // The filter stopped (an error of its own): nothing more to read.
-                        break;
-                    }
-                }
-            }
-            if !batch.is_empty() {
-                let _ = sender.send(batch);
-            }
-            let mut report = rows.into_report();
-            report.gaps = gaps;
-            Ok(report)
+        let thread = std::thread::spawn(move || {
+            // A failed send: the filter stopped (an error of its own), nothing more to read.
+            read_batches(rows, &calibrator, regular, dt, &mut |b| {
+                sender.send(b).is_ok()
+            })
         });
         Self { batches, thread }
     }
@@ -163,6 +219,55 @@ impl Reader {
     }
 }
 
+/// Read every sample of `rows`, calibrated, in batches of `DRAIN_EVERY` to `take` (which says whether to go
+/// on); the times on the regular clock when there is one. Returns the import report with the gaps.
+fn read_batches(
+    mut rows: CsvRows<BufReader<File>>,
+    calibrator: &Calibrator,
+    regular: Option<RegularClock>,
+    dt: f64,
+    take: &mut dyn FnMut(Vec<Reading>) -> bool,
+) -> Result<ImportReport, Error> {
+    let mut sample = CsvSample::default();
+    let mut gaps = Vec::new();
+    let mut previous_s: Option<f64> = None;
+    let mut batch = Vec::with_capacity(DRAIN_EVERY);
+    let mut k = 0;
+    while rows.next_sample(&mut sample)? {
+        let time_s = regular.map_or(sample.time_s, |c| c.time_s(k));
+        if let Some(p) = previous_s {
+            if is_gap(time_s - p, dt) {
+                gaps.push(Gap {
+                    line: sample.line,
+                    from_s: p,
+                    to_s: time_s,
+                });
+            }
+        }
+        previous_s = Some(time_s);
+        let (accel, gyro) = calibrator.apply(&sample.imus);
+        batch.push(Reading {
+            time_s,
+            accel,
+            gyro,
+            toe_heel_m: sample.toe_heel_m,
+        });
+        k += 1;
+        if batch.len() == DRAIN_EVERY {
+            let full = std::mem::replace(&mut batch, Vec::with_capacity(DRAIN_EVERY));
+            if !take(full) {
+                break;
+            }
+        }
+    }
+    if !batch.is_empty() {
+        take(batch);
+    }
+    let mut report = rows.into_report();
+    report.gaps = gaps;
+    Ok(report)
+}
+
 /// What the summary needs of what the tracker gave so far (the rest goes to the writer).
 #[derive(Default)]
 struct Walk {
@@ -177,7 +282,7 @@ struct Walk {
 
 impl Walk {
     /// Take what the tracker has finalised, check it and hand it to the writer.
-    fn drain(&mut self, tracker: &mut Tracker, writer: &Writer) -> Result<(), Error> {
+    fn drain(&mut self, tracker: &mut Tracker, writer: &mut Writer) -> Result<(), Error> {
         let samples = tracker.drain_samples();
         for s in &samples {
             if !s.pos_in_nav_m.iter().all(|v| v.is_finite()) {
@@ -195,15 +300,14 @@ impl Walk {
             self.last_m = last.pos_in_nav_m;
             self.last_time_s = last.time_s;
         }
-        writer.send(Batch::Samples(samples));
-        writer.send(Batch::Updates(tracker.drain_updates()));
+        writer.send(Batch::Samples(samples))?;
+        writer.send(Batch::Updates(tracker.drain_updates()))?;
         let steps = tracker.drain_steps();
         for s in &steps {
             self.path_m += s.length_m;
         }
         self.steps += steps.len();
-        writer.send(Batch::Steps(steps));
-        Ok(())
+        writer.send(Batch::Steps(steps))
     }
 }
 
@@ -220,74 +324,111 @@ enum Batch {
 /// the memory while the two run on their own cores.
 const BATCHES_IN_FLIGHT: usize = 4;
 
-/// The trajectory and update CSVs, formatted and written on their own thread while the filter runs.
-struct Writer {
-    sender: Option<std::sync::mpsc::SyncSender<Batch>>,
-    thread: Option<std::thread::JoinHandle<Result<(), Error>>>,
+/// The trajectory, step and update CSVs, formatted and written as the batches come.
+struct Sink {
+    out: Output,
+    updates: Output,
+    steps: Output,
+    f: Formatter,
+}
+
+impl Sink {
+    /// Handle one batch; `true` once committed.
+    fn take(&mut self, batch: Batch) -> Result<bool, Error> {
+        match batch {
+            Batch::Samples(samples) => {
+                if let Some(text) = self.out.text() {
+                    for s in &samples {
+                        export::push_trajectory_row(text, &mut self.f, s);
+                    }
+                }
+                self.out.flush_block()?;
+            }
+            Batch::Updates(records) => {
+                if let Some(text) = self.updates.text() {
+                    export::push_update_rows(text, &mut self.f, &records);
+                }
+                self.updates.flush_block()?;
+            }
+            Batch::Steps(records) => {
+                if let Some(text) = self.steps.text() {
+                    export::push_step_rows(text, &mut self.f, &records);
+                }
+                self.steps.flush_block()?;
+            }
+            Batch::Commit => {
+                self.out.commit()?;
+                self.steps.commit()?;
+                self.updates.commit()?;
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+}
+
+/// The outputs, written on a thread of their own while the filter runs, or inline. Dropped without `finish`
+/// (an error on the way), it leaves no output.
+enum Writer {
+    Thread {
+        sender: Option<std::sync::mpsc::SyncSender<Batch>>,
+        thread: Option<std::thread::JoinHandle<Result<(), Error>>>,
+    },
+    Inline(Box<Sink>),
 }
 
 impl Writer {
-    fn start(args: &TrackArgs) -> Result<Self, Error> {
-        let mut out = Output::create(&args.out, export::TRAJECTORY_CSV_HEADER)?;
-        let mut updates = Output::create(&args.diagnostics, export::UPDATES_CSV_HEADER)?;
-        let mut steps = Output::create(&args.steps, export::STEPS_CSV_HEADER)?;
+    fn start(outputs: &Outputs, thread: bool) -> Result<Self, Error> {
+        let mut sink = Sink {
+            out: Output::create(&outputs.out, export::TRAJECTORY_CSV_HEADER)?,
+            updates: Output::create(&outputs.diagnostics, export::UPDATES_CSV_HEADER)?,
+            steps: Output::create(&outputs.steps, export::STEPS_CSV_HEADER)?,
+            f: Formatter::default(),
+        };
+        if !thread {
+            return Ok(Writer::Inline(Box::new(sink)));
+        }
         let (sender, receiver) = std::sync::mpsc::sync_channel::<Batch>(BATCHES_IN_FLIGHT);
         let thread = std::thread::spawn(move || -> Result<(), Error> {
-            let mut f = Formatter::default();
             for batch in receiver {
-                match batch {
-                    Batch::Samples(samples) => {
-                        if let Some(text) = out.text() {
-                            for s in &samples {
-                                export::push_trajectory_row(text, &mut f, s);
-                            }
-                        }
-                        out.flush_block()?;
-                    }
-                    Batch::Updates(records) => {
-                        if let Some(text) = updates.text() {
-                            export::push_update_rows(text, &mut f, &records);
-                        }
-                        updates.flush_block()?;
-                    }
-                    Batch::Steps(records) => {
-                        if let Some(text) = steps.text() {
-                            export::push_step_rows(text, &mut f, &records);
-                        }
-                        steps.flush_block()?;
-                    }
-                    Batch::Commit => {
-                        out.commit()?;
-                        steps.commit()?;
-                        return updates.commit();
-                    }
+                if sink.take(batch)? {
+                    break;
                 }
             }
-            // The filter stopped without committing: the partial files are removed as `out` and `updates` drop.
+            // Without a commit the partial files are removed as the sink drops.
             Ok(())
         });
-        Ok(Self {
+        Ok(Writer::Thread {
             sender: Some(sender),
             thread: Some(thread),
         })
     }
 
-    /// Hand a batch over (a writer that failed has stopped listening; its error comes from `finish`).
-    fn send(&self, batch: Batch) {
-        if let Some(s) = &self.sender {
-            let _ = s.send(batch);
+    /// Hand a batch over. A writer thread that failed has stopped listening; its error comes from `finish`.
+    fn send(&mut self, batch: Batch) -> Result<(), Error> {
+        match self {
+            Writer::Thread { sender, .. } => {
+                if let Some(s) = sender {
+                    let _ = s.send(batch);
+                }
+                Ok(())
+            }
+            Writer::Inline(sink) => sink.take(batch).map(|_| ()),
         }
     }
 
-    /// Commit the files and wait for the writer; its error if it had one.
+    /// Commit the files (and wait for the writer thread); the first error writing them.
     fn finish(mut self) -> Result<(), Error> {
-        self.send(Batch::Commit);
+        self.send(Batch::Commit)?;
         self.join()
     }
 
     fn join(&mut self) -> Result<(), Error> {
-        self.sender = None;
-        match self.thread.take().map(|t| t.join()) {
+        let Writer::Thread { sender, thread } = self else {
+            return Ok(());
+        };
+        *sender = None;
+        match thread.take().map(|t| t.join()) {
             Some(Ok(r)) => r,
             Some(Err(_)) => Err(Error::File {
                 file: "output".into(),
@@ -299,7 +440,6 @@ impl Writer {
 }
 
 impl Drop for Writer {
-    /// A writer dropped without `finish` (an error on the way) stops and leaves no output.
     fn drop(&mut self) {
         let _ = self.join();
     }
