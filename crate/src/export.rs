@@ -29,6 +29,105 @@ pub fn trajectory_csv(t: &Trajectory) -> String {
     out
 }
 
+/// The trajectory CSV's columns, in order: the key that names each (`footpath track --columns-out`) and its
+/// header.
+pub const TRAJECTORY_COLUMNS: [(&str, &str); 16] = [
+    ("time", "time (s)"),
+    ("x", "x (m)"),
+    ("y", "y (m)"),
+    ("z", "z (m)"),
+    ("vx", "vx (m/s)"),
+    ("vy", "vy (m/s)"),
+    ("vz", "vz (m/s)"),
+    ("roll", "roll (rad)"),
+    ("pitch", "pitch (rad)"),
+    ("yaw", "yaw (rad)"),
+    ("stance", "stance"),
+    ("statistic", "stance statistic"),
+    ("threshold", "stance threshold"),
+    ("sigma_x", "sigma x (m)"),
+    ("sigma_y", "sigma y (m)"),
+    ("sigma_z", "sigma z (m)"),
+];
+
+/// A choice of the trajectory CSV's columns (indices into [`TRAJECTORY_COLUMNS`], in the order written).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TrajectoryColumns(Vec<usize>);
+
+impl Default for TrajectoryColumns {
+    /// Every column, in the standard order.
+    fn default() -> Self {
+        Self((0..TRAJECTORY_COLUMNS.len()).collect())
+    }
+}
+
+impl TrajectoryColumns {
+    /// Columns from their keys, comma-separated (`time,x,y,sigma_x`); `flag` names the input in errors.
+    pub fn parse(flag: &str, keys: &str) -> crate::Result<Self> {
+        let mut out = Vec::new();
+        for key in keys.split(',').map(str::trim) {
+            let Some(i) = TRAJECTORY_COLUMNS.iter().position(|(k, _)| *k == key) else {
+                let valid: Vec<&str> = TRAJECTORY_COLUMNS.iter().map(|(k, _)| *k).collect();
+                return Err(crate::Error::Flag {
+                    flag: flag.into(),
+                    message: format!(
+                        "unknown column `{key}`; the columns are {}",
+                        valid.join(", ")
+                    ),
+                });
+            };
+            if out.contains(&i) {
+                return Err(crate::Error::Flag {
+                    flag: flag.into(),
+                    message: format!("column `{key}` is given twice"),
+                });
+            }
+            out.push(i);
+        }
+        Ok(Self(out))
+    }
+
+    /// The header line for these columns.
+    pub fn header(&self) -> String {
+        let names: Vec<&str> = self.0.iter().map(|&i| TRAJECTORY_COLUMNS[i].1).collect();
+        format!("{}\n", names.join(","))
+    }
+
+    /// Append one streamed sample's row with these columns.
+    pub fn push_row(&self, out: &mut String, f: &mut Formatter, s: &TrackSample) {
+        if self.0.len() == TRAJECTORY_COLUMNS.len()
+            && self.0.iter().enumerate().all(|(k, &i)| k == i)
+        {
+            return push_trajectory_row(out, f, s);
+        }
+        let wants = |from: usize, to: usize| self.0.iter().any(|&i| (from..to).contains(&i));
+        let rpy = if wants(7, 10) {
+            roll_pitch_yaw_rad(s.nav_from_body_wxyz)
+        } else {
+            [0.0; 3]
+        };
+        let sd = if wants(13, 16) {
+            pos_std_m(s.pos_cov_xx_xy_yy_zz_m2)
+        } else {
+            [0.0; 3]
+        };
+        let (p, v) = (s.pos_in_nav_m, s.vel_in_nav_mps);
+        for (k, &i) in self.0.iter().enumerate() {
+            let sep = if k + 1 == self.0.len() { b'\n' } else { b',' };
+            match i {
+                0 => f.float(out, s.time_s, sep),
+                1..=3 => f.float(out, p[i - 1], sep),
+                4..=6 => f.float(out, v[i - 4], sep),
+                7..=9 => f.float(out, rpy[i - 7], sep),
+                10 => f.int(out, u8::from(s.stance.stance), sep),
+                11 => f.float(out, s.stance.statistic, sep),
+                12 => f.float(out, s.stance.threshold, sep),
+                _ => f.float(out, sd[i - 13], sep),
+            }
+        }
+    }
+}
+
 /// Append the trajectory CSV's row for one streamed sample (the same text [`trajectory_csv`] writes for it).
 pub fn push_trajectory_row(out: &mut String, f: &mut Formatter, s: &TrackSample) {
     f.trajectory_row(

@@ -95,6 +95,11 @@ pub struct TrackArgs {
     /// hold the whole walk.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// The trajectory CSV's columns, comma-separated, in the order wanted: time, x, y, z, vx, vy, vz, roll,
+    /// pitch, yaw, stance, statistic, threshold, sigma_x, sigma_y, sigma_z (default: all). Fewer columns
+    /// write faster.
+    #[arg(long, value_name = "KEYS")]
+    pub columns_out: Option<String>,
     /// Write the per-step CSV here.
     #[arg(long)]
     pub steps: Option<PathBuf>,

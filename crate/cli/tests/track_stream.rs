@@ -312,3 +312,39 @@ fn a_batch_reports_every_file_and_a_bad_one_stops_no_other() {
     assert!(!out.join("c-bad.trajectory.csv.partial").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn columns_out_writes_the_chosen_columns_with_the_same_text() {
+    let dir = temp_dir("columns-out");
+    let (all, some) = (dir.join("all.csv"), dir.join("some.csv"));
+    let input = demo();
+    let input = input.to_str().unwrap();
+    assert!(footpath(&["track", input, "--out", all.to_str().unwrap()])
+        .status
+        .success());
+    let run = footpath(&[
+        "track",
+        input,
+        "--out",
+        some.to_str().unwrap(),
+        "--columns-out",
+        "sigma_y,time,yaw,stance",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let all = std::fs::read_to_string(&all).unwrap();
+    let some = std::fs::read_to_string(&some).unwrap();
+    assert_eq!(all.lines().count(), some.lines().count());
+    for (k, (a, s)) in all.lines().zip(some.lines()).enumerate() {
+        let a: Vec<&str> = a.split(',').collect();
+        let want = [a[14], a[0], a[9], a[10]].join(",");
+        assert_eq!(s, want, "line {}", k + 1);
+    }
+    let bad = footpath(&["track", input, "--columns-out", "time,speed"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--columns-out: unknown column `speed`"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -32,6 +32,12 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
     let (rec, calibration) = load_input(&args.input)?;
     let samples = calibrate_and_average(&rec, calibration.as_ref())?;
     let mode = args.mode.as_str();
+    if args.columns_out.is_some() {
+        return Err(flag_error(
+            "--columns-out",
+            "is for --mode imu without --footprints (the streaming run)",
+        ));
+    }
     if mode != "iup" && (args.iup_steps.is_some() || args.particles_out.is_some()) {
         return Err(flag_error(
             if args.iup_steps.is_some() {

@@ -42,6 +42,7 @@ pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
         std::fs::create_dir_all(d).map_err(|e| file_error(d, e))?;
     }
     let names = output_names(&inputs);
+    let columns_out = super::track_stream::out_columns(args)?;
     let jobs = match args.jobs {
         Some(0) => return Err(flag_error("--jobs", "must be at least 1")),
         Some(n) => n,
@@ -67,6 +68,7 @@ pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
             .zip(&names)
             .map(|(file, name)| {
                 let outputs = Outputs {
+                    columns: columns_out.clone(),
                     out: args
                         .out_dir
                         .as_ref()

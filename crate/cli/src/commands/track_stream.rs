@@ -8,7 +8,7 @@ use crate::inputs::*;
 use footpath::calibration::{CalibrationFile, Calibrator};
 use footpath::estimator::Diagnostics;
 use footpath::estimator::{Step, TrackSample, Tracker, TrackerSettings, UpdateRecord};
-use footpath::export::{self, Formatter};
+use footpath::export::{self, Formatter, TrajectoryColumns};
 use footpath::recording::csv_import::{
     is_gap, summary_warnings, CsvRows, CsvSample, Gap, ImportReport,
 };
@@ -30,6 +30,7 @@ pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
     let calibration = load_calibration(&args.input.calibration)?;
     let outputs = Outputs {
         out: args.out.clone(),
+        columns: out_columns(args)?,
         steps: args.steps.clone(),
         diagnostics: args.diagnostics.clone(),
     };
@@ -49,6 +50,15 @@ pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
     Ok(())
 }
 
+/// The trajectory's columns from `--columns-out` (all without it).
+pub fn out_columns(args: &TrackArgs) -> Result<TrajectoryColumns, Error> {
+    args.columns_out
+        .as_deref()
+        .map_or(Ok(TrajectoryColumns::default()), |k| {
+            TrajectoryColumns::parse("--columns-out", k)
+        })
+}
+
 /// The calibration file, if one was given.
 pub fn load_calibration(path: &Option<PathBuf>) -> Result<Option<CalibrationFile>, Error> {
     match path {
@@ -64,6 +74,8 @@ pub fn load_calibration(path: &Option<PathBuf>) -> Result<Option<CalibrationFile
 #[derive(Debug, Clone, Default)]
 pub struct Outputs {
     pub out: Option<PathBuf>,
+    /// The trajectory's columns.
+    pub columns: TrajectoryColumns,
     pub steps: Option<PathBuf>,
     pub diagnostics: Option<PathBuf>,
 }
@@ -327,6 +339,7 @@ const BATCHES_IN_FLIGHT: usize = 4;
 /// The trajectory, step and update CSVs, formatted and written as the batches come.
 struct Sink {
     out: Output,
+    columns: TrajectoryColumns,
     updates: Output,
     steps: Output,
     f: Formatter,
@@ -339,7 +352,7 @@ impl Sink {
             Batch::Samples(samples) => {
                 if let Some(text) = self.out.text() {
                     for s in &samples {
-                        export::push_trajectory_row(text, &mut self.f, s);
+                        self.columns.push_row(text, &mut self.f, s);
                     }
                 }
                 self.out.flush_block()?;
@@ -380,7 +393,8 @@ enum Writer {
 impl Writer {
     fn start(outputs: &Outputs, thread: bool) -> Result<Self, Error> {
         let mut sink = Sink {
-            out: Output::create(&outputs.out, export::TRAJECTORY_CSV_HEADER)?,
+            out: Output::create(&outputs.out, &outputs.columns.header())?,
+            columns: outputs.columns.clone(),
             updates: Output::create(&outputs.diagnostics, export::UPDATES_CSV_HEADER)?,
             steps: Output::create(&outputs.steps, export::STEPS_CSV_HEADER)?,
             f: Formatter::default(),
