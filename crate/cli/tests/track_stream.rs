@@ -348,3 +348,51 @@ fn columns_out_writes_the_chosen_columns_with_the_same_text() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--columns-out: unknown column `speed`"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_streamed_convert_writes_the_whole_file_importers_recording() {
+    let dir = temp_dir("convert");
+    // A simulated walk with proximity and ultrasound, long enough for several parts.
+    let mut scene = footpath::eval::simulator::Scene::from_json(
+        "type1",
+        &std::fs::read_to_string(
+            demo()
+                .parent()
+                .unwrap()
+                .join("../scenes/type1-gait-lab.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    scene.path.laps = 3;
+    let sim = footpath::eval::simulator::simulate(&scene, 2).unwrap();
+    let simulated = dir.join("sim.csv");
+    std::fs::write(
+        &simulated,
+        footpath::recording::write_footpath_csv(&sim.recording),
+    )
+    .unwrap();
+    for input in [demo(), bunched_demo(&dir), simulated] {
+        let out = dir.join("out.footpath.csv");
+        let run = footpath(&[
+            "convert",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let bytes = std::fs::read(&input).unwrap();
+        let (rec, _) = import_csv(&input.display().to_string(), &bytes, None).unwrap();
+        assert!(
+            std::fs::read_to_string(&out).unwrap() == footpath::recording::write_footpath_csv(&rec),
+            "{}",
+            input.display()
+        );
+        assert!(!dir.join("out.footpath.csv.partial").exists());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

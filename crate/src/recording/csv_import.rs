@@ -170,9 +170,9 @@ fn header_names<R: std::io::Read>(
     }
 }
 
-/// Split `Name (unit)` into name and unit.
-/// Parse `# key: value` lines at the top of the file.
-fn read_metadata(bytes: &[u8]) -> BTreeMap<String, String> {
+/// Parse `# key: value` lines at the top of the file (the head of a file is enough: it stops at the first line
+/// that is neither a comment nor blank).
+pub fn read_metadata(bytes: &[u8]) -> BTreeMap<String, String> {
     let mut metadata = BTreeMap::new();
     for line in bytes.split(|&b| b == b'\n') {
         let text = String::from_utf8_lossy(line);
@@ -263,6 +263,8 @@ pub struct CsvRows<R: std::io::Read> {
     /// Read only each sample's time: the IMU fields are checked for presence, not parsed (a first pass over the
     /// time column).
     times_only: bool,
+    /// Rows that carried an ultrasound frame.
+    ultrasound_rows: usize,
 }
 
 impl<R: std::io::Read> CsvRows<R> {
@@ -323,6 +325,7 @@ impl<R: std::io::Read> CsvRows<R> {
             ultrasound: Vec::new(),
             done: false,
             times_only: false,
+            ultrasound_rows: 0,
         })
     }
 
@@ -398,6 +401,7 @@ impl<R: std::io::Read> CsvRows<R> {
                 previous: self.previous,
                 ultrasound: &mut self.ultrasound,
                 times_only: self.times_only,
+                ultrasound_rows: &mut self.ultrasound_rows,
             };
             match read_row(&row, &mut state, out)? {
                 RowKind::RepeatedTime => self.report.duplicate_rows_dropped += 1,
@@ -411,6 +415,16 @@ impl<R: std::io::Read> CsvRows<R> {
             }
         }
         Ok(false)
+    }
+
+    /// Rows read so far that carried an ultrasound frame (counted in a times-only pass too).
+    pub fn ultrasound_rows(&self) -> usize {
+        self.ultrasound_rows
+    }
+
+    /// Receivers per ultrasound frame (0 without ultrasound columns).
+    pub fn ultrasound_receivers(&self) -> usize {
+        self.cols.us.as_ref().map_or(0, |(_, tof)| tof.len())
     }
 
     /// The ultrasound frames read so far, taken out of the reader.
@@ -505,6 +519,7 @@ struct RowState<'a> {
     previous: Option<(f64, u64)>,
     ultrasound: &'a mut Vec<UltrasoundFrame>,
     times_only: bool,
+    ultrasound_rows: &'a mut usize,
 }
 
 /// Read one data row into `out`: its time, an ultrasound frame if it has one, then the IMU sample with its
@@ -518,6 +533,11 @@ fn read_row(row: &Row, st: &mut RowState, out: &mut CsvSample) -> Result<RowKind
         (None, None) => unreachable!("resolve sets one time source"),
     };
     *st.row_index += 1;
+    if let Some((tx_col, _)) = &cols.us {
+        if !field(row.record, *tx_col).is_empty() {
+            *st.ultrasound_rows += 1;
+        }
+    }
     if st.times_only {
         return read_time_only(row, st, out, time_s);
     }

@@ -12,45 +12,99 @@ pub const FORMAT_VERSION: u32 = 1;
 
 /// Write a recording in the Footpath format.
 pub fn write_footpath_csv(rec: &Recording) -> String {
+    let mut w = FootpathWriter::new(&RecordingShape::of(rec));
     let mut out = String::with_capacity(rec.len() * 64 * rec.imus.len().max(1));
-    let _ = writeln!(out, "# footpath-recording: {FORMAT_VERSION}");
-    for (k, v) in &rec.metadata {
-        if k != "footpath-recording" {
-            let _ = writeln!(out, "# {}: {}", k.replace(':', "_"), v.replace('\n', " "));
+    w.header(&mut out, &rec.metadata);
+    w.rows(&mut out, rec);
+    w.finish(&mut out);
+    out
+}
+
+/// What the Footpath format's header depends on: the IMUs, whether there is proximity, and the ultrasound
+/// frames' receivers (none: no ultrasound columns).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RecordingShape {
+    /// IMUs per sample.
+    pub imus: usize,
+    /// The recording has toe and heel ranges.
+    pub proximity: bool,
+    /// Ultrasound frames in the whole recording.
+    pub ultrasound_frames: usize,
+    /// The most receivers an ultrasound frame has.
+    pub receivers: usize,
+}
+
+impl RecordingShape {
+    /// The shape of a whole recording.
+    pub fn of(rec: &Recording) -> Self {
+        let mut s = Self::default();
+        s.see(rec);
+        s
+    }
+
+    /// Take in one part of a recording (a streamed recording's shape is known after its last part).
+    pub fn see(&mut self, part: &Recording) {
+        self.imus = self.imus.max(part.imus.len());
+        self.proximity |= part.proximity.is_some();
+        self.ultrasound_frames += part.ultrasound.len();
+        for f in &part.ultrasound {
+            self.receivers = self.receivers.max(f.tof_us.len());
         }
     }
-    let receivers = rec
-        .ultrasound
-        .iter()
-        .map(|f| f.tof_us.len())
-        .max()
-        .unwrap_or(0);
-    let mut header = vec!["time (s)".to_string()];
-    for i in 0..rec.imus.len() {
-        for axis in ["x", "y", "z"] {
-            header.push(format!("imu{i} accel {axis} (m/s^2)"));
-        }
-        for axis in ["x", "y", "z"] {
-            header.push(format!("imu{i} gyro {axis} (rad/s)"));
-        }
-    }
-    if rec.proximity.is_some() {
-        header.push("toe (m)".into());
-        header.push("heel (m)".into());
-    }
-    if !rec.ultrasound.is_empty() {
-        header.push("us tx".into());
-        for r in 0..receivers {
-            header.push(format!("us tof {r} (us)"));
+}
+
+/// Writes the Footpath format part by part: the header, then the rows of each part of a recording in turn
+/// (ultrasound frames interleaved by time across the parts), then [`FootpathWriter::finish`].
+#[derive(Debug, Clone)]
+pub struct FootpathWriter {
+    shape: RecordingShape,
+    /// Ultrasound frames not yet written: later than the last sample written.
+    pending: std::collections::VecDeque<super::UltrasoundFrame>,
+}
+
+impl FootpathWriter {
+    /// A writer for a recording of this shape.
+    pub fn new(shape: &RecordingShape) -> Self {
+        Self {
+            shape: shape.clone(),
+            pending: Default::default(),
         }
     }
-    out.push_str(&header.join(","));
-    out.push('\n');
-    let imu_cells = rec.imus.len() * 6 + if rec.proximity.is_some() { 2 } else { 0 };
-    let mut us = rec.ultrasound.iter().peekable();
-    let write_us = |out: &mut String, f: &super::UltrasoundFrame| {
+
+    /// The metadata lines and the header line.
+    pub fn header(&self, out: &mut String, metadata: &std::collections::BTreeMap<String, String>) {
+        let _ = writeln!(out, "# footpath-recording: {FORMAT_VERSION}");
+        for (k, v) in metadata {
+            if k != "footpath-recording" {
+                let _ = writeln!(out, "# {}: {}", k.replace(':', "_"), v.replace('\n', " "));
+            }
+        }
+        let mut header = vec!["time (s)".to_string()];
+        for i in 0..self.shape.imus {
+            for axis in ["x", "y", "z"] {
+                header.push(format!("imu{i} accel {axis} (m/s^2)"));
+            }
+            for axis in ["x", "y", "z"] {
+                header.push(format!("imu{i} gyro {axis} (rad/s)"));
+            }
+        }
+        if self.shape.proximity {
+            header.push("toe (m)".into());
+            header.push("heel (m)".into());
+        }
+        if self.shape.ultrasound_frames > 0 {
+            header.push("us tx".into());
+            for r in 0..self.shape.receivers {
+                header.push(format!("us tof {r} (us)"));
+            }
+        }
+        out.push_str(&header.join(","));
+        out.push('\n');
+    }
+
+    fn ultrasound_cells(&self, out: &mut String, f: &super::UltrasoundFrame) {
         let _ = write!(out, ",{}", f.transmitter);
-        for r in 0..receivers {
+        for r in 0..self.shape.receivers {
             match f.tof_us.get(r).copied().flatten() {
                 Some(v) => {
                     let _ = write!(out, ",{v}");
@@ -58,40 +112,55 @@ pub fn write_footpath_csv(rec: &Recording) -> String {
                 None => out.push(','),
             }
         }
-    };
-    for (i, &t) in rec.time_s.iter().enumerate() {
-        while let Some(f) = us.next_if(|f| f.time_s < t) {
-            let _ = write!(out, "{}", f.time_s);
-            out.push_str(&",".repeat(imu_cells));
-            write_us(&mut out, f);
-            out.push('\n');
-        }
-        let _ = write!(out, "{t}");
-        for imu in &rec.imus {
-            let a = imu.accel_in_body_mps2[i];
-            let g = imu.gyro_in_body_radps[i];
-            let _ = write!(
-                out,
-                ",{},{},{},{},{},{}",
-                a[0], a[1], a[2], g[0], g[1], g[2]
-            );
-        }
-        if let Some(p) = &rec.proximity {
-            let _ = write!(out, ",{},{}", p.toe_m[i], p.heel_m[i]);
-        }
-        if !rec.ultrasound.is_empty() {
-            match us.next_if(|f| f.time_s == t) {
-                Some(f) => write_us(&mut out, f),
-                None => out.push_str(&",".repeat(receivers + 1)),
-            }
-        }
-        out.push('\n');
     }
-    for f in us {
+
+    /// A row holding only an ultrasound frame.
+    fn ultrasound_row(&self, out: &mut String, f: &super::UltrasoundFrame) {
+        let imu_cells = self.shape.imus * 6 + if self.shape.proximity { 2 } else { 0 };
         let _ = write!(out, "{}", f.time_s);
         out.push_str(&",".repeat(imu_cells));
-        write_us(&mut out, f);
+        self.ultrasound_cells(out, f);
         out.push('\n');
     }
-    out
+
+    /// The rows of one part: its samples, with its ultrasound frames and the earlier parts' later ones
+    /// interleaved by time; frames after its last sample wait for the next part.
+    pub fn rows(&mut self, out: &mut String, part: &Recording) {
+        self.pending.extend(part.ultrasound.iter().cloned());
+        for (i, &t) in part.time_s.iter().enumerate() {
+            while self.pending.front().is_some_and(|f| f.time_s < t) {
+                let f = self.pending.pop_front().expect("checked");
+                self.ultrasound_row(out, &f);
+            }
+            let _ = write!(out, "{t}");
+            for imu in &part.imus {
+                let a = imu.accel_in_body_mps2[i];
+                let g = imu.gyro_in_body_radps[i];
+                let _ = write!(
+                    out,
+                    ",{},{},{},{},{},{}",
+                    a[0], a[1], a[2], g[0], g[1], g[2]
+                );
+            }
+            if let Some(p) = &part.proximity {
+                let _ = write!(out, ",{},{}", p.toe_m[i], p.heel_m[i]);
+            }
+            if self.shape.ultrasound_frames > 0 {
+                if self.pending.front().is_some_and(|f| f.time_s == t) {
+                    let f = self.pending.pop_front().expect("checked");
+                    self.ultrasound_cells(out, &f);
+                } else {
+                    out.push_str(&",".repeat(self.shape.receivers + 1));
+                }
+            }
+            out.push('\n');
+        }
+    }
+
+    /// The frames after the last sample.
+    pub fn finish(&mut self, out: &mut String) {
+        while let Some(f) = self.pending.pop_front() {
+            self.ultrasound_row(out, &f);
+        }
+    }
 }

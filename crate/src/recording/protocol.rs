@@ -553,6 +553,8 @@ pub struct RecordingBuilder {
     conversion: Option<Conversion>,
     /// IMU frames dropped because no hello had arrived, or with the wrong IMU count, or not after the last.
     pub skipped: u64,
+    /// Time of the last IMU sample taken, s (kept when the samples are drained).
+    last_time_s: Option<f64>,
 }
 
 impl RecordingBuilder {
@@ -585,11 +587,12 @@ impl RecordingBuilder {
                 };
                 let t = self.clock.seconds(f.time_us);
                 if f.imus.len() != self.recording.imus.len()
-                    || self.recording.time_s.last().is_some_and(|&last| t <= last)
+                    || self.last_time_s.is_some_and(|last| t <= last)
                 {
                     self.skipped += 1;
                     return;
                 }
+                self.last_time_s = Some(t);
                 self.recording.time_s.push(t);
                 for (stream, raw) in self.recording.imus.iter_mut().zip(&f.imus) {
                     stream
@@ -622,6 +625,32 @@ impl RecordingBuilder {
                 });
             }
             Message::Status(_) | Message::Error(..) => {}
+        }
+    }
+}
+
+impl RecordingBuilder {
+    /// Take out the samples and ultrasound frames built so far, with the metadata as it stands; the builder
+    /// keeps what the next messages need (the IMU count, the clock, the conversion, the last time). For a
+    /// capture of any length in bounded memory.
+    pub fn drain(&mut self) -> Recording {
+        let rec = &mut self.recording;
+        Recording {
+            metadata: rec.metadata.clone(),
+            time_s: std::mem::take(&mut rec.time_s),
+            imus: rec
+                .imus
+                .iter_mut()
+                .map(|s| ImuStream {
+                    accel_in_body_mps2: std::mem::take(&mut s.accel_in_body_mps2),
+                    gyro_in_body_radps: std::mem::take(&mut s.gyro_in_body_radps),
+                })
+                .collect(),
+            proximity: rec.proximity.as_mut().map(|p| Proximity {
+                toe_m: std::mem::take(&mut p.toe_m),
+                heel_m: std::mem::take(&mut p.heel_m),
+            }),
+            ultrasound: std::mem::take(&mut rec.ultrasound),
         }
     }
 }

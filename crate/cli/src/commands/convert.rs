@@ -1,14 +1,121 @@
-//! `footpath convert`: any supported CSV into the Footpath recording format.
+//! `footpath convert`: any supported CSV into the Footpath recording format, streaming: a pass over the time
+//! column (the regular clock under bunched stamps, whether there is ultrasound), then the rows, written part by
+//! part to `<out>.partial` and renamed when whole. Memory stays flat on a file of any length.
+use super::track_stream::{open_rows, scan_clock};
 use crate::args::ConvertArgs;
 use crate::inputs::*;
-use footpath::recording::write_footpath_csv;
+use footpath::recording::csv_import::{is_gap, read_metadata, summary_warnings, CsvSample, Gap};
+use footpath::recording::footpath_format::{FootpathWriter, RecordingShape};
+use footpath::recording::{ImuStream, Proximity, Recording};
 use footpath::Error;
+use std::io::{Read, Write};
+use std::path::PathBuf;
+
+/// Samples written per part.
+const PART: usize = 8192;
+/// The head of the file read for its `# key: value` metadata lines.
+const HEAD: u64 = 1 << 20;
 
 pub fn run(args: ConvertArgs) -> Result<(), Error> {
     let ConvertArgs { input, out } = args;
-    let (rec, _) = load_input(&input)?;
-    std::fs::write(&out, write_footpath_csv(&rec)).map_err(|e| file_error(&out, e))?;
-    println!("wrote {} samples to {}", rec.len(), out.display());
-
+    let file = &input.file;
+    let columns = load_columns(&input.columns)?;
+    let clock = scan_clock(file, columns.as_ref())?;
+    let mut head = Vec::new();
+    std::fs::File::open(file)
+        .and_then(|f| f.take(HEAD).read_to_end(&mut head))
+        .map_err(|e| file_error(file, e))?;
+    let metadata = read_metadata(&head);
+    let mut rows = open_rows(file, columns.as_ref())?;
+    let shape = RecordingShape {
+        imus: rows.imu_count(),
+        proximity: rows.has_proximity(),
+        ultrasound_frames: clock.ultrasound_rows,
+        receivers: if clock.ultrasound_rows > 0 {
+            rows.ultrasound_receivers()
+        } else {
+            0
+        },
+    };
+    let mut partial = out.as_os_str().to_owned();
+    partial.push(".partial");
+    let partial = PathBuf::from(partial);
+    let dt = clock.median_dt_s;
+    let written = (|| -> Result<(usize, Vec<String>), Error> {
+        let mut sink = std::io::BufWriter::with_capacity(
+            1 << 16,
+            std::fs::File::create(&partial).map_err(|e| file_error(&partial, e))?,
+        );
+        let mut writer = FootpathWriter::new(&shape);
+        let mut text = String::new();
+        writer.header(&mut text, &metadata);
+        let mut part = empty_part(&shape);
+        let mut sample = CsvSample::default();
+        let (mut k, mut gaps, mut previous_s) = (0usize, Vec::new(), None::<f64>);
+        let mut flush = |part: &mut Recording, text: &mut String, writer: &mut FootpathWriter| {
+            writer.rows(text, part);
+            *part = empty_part(&shape);
+            let r = sink.write_all(text.as_bytes());
+            text.clear();
+            r.map_err(|e| file_error(&partial, e))
+        };
+        while rows.next_sample(&mut sample)? {
+            // The regular clock's time, as the whole-file import gives it.
+            let t = clock.regular.map_or(sample.time_s, |c| c.time_s(k));
+            if previous_s.is_some_and(|p| is_gap(t - p, dt)) {
+                gaps.push(Gap {
+                    line: sample.line,
+                    from_s: previous_s.unwrap_or(t),
+                    to_s: t,
+                });
+            }
+            previous_s = Some(t);
+            part.time_s.push(t);
+            for (stream, (a, g)) in part.imus.iter_mut().zip(&sample.imus) {
+                stream.accel_in_body_mps2.push(*a);
+                stream.gyro_in_body_radps.push(*g);
+            }
+            if let (Some(p), Some([toe, heel])) = (part.proximity.as_mut(), sample.toe_heel_m) {
+                p.toe_m.push(toe);
+                p.heel_m.push(heel);
+            }
+            k += 1;
+            if part.len() == PART {
+                part.ultrasound = rows.take_ultrasound();
+                flush(&mut part, &mut text, &mut writer)?;
+            }
+        }
+        part.ultrasound = rows.take_ultrasound();
+        flush(&mut part, &mut text, &mut writer)?;
+        writer.finish(&mut text);
+        flush(&mut part, &mut text, &mut writer)?;
+        sink.flush().map_err(|e| file_error(&partial, e))?;
+        let mut report = rows.into_report();
+        report.gaps = gaps;
+        report.regular_clock = clock.regular;
+        summary_warnings(&file.display().to_string(), &mut report, dt);
+        Ok((k, report.warnings))
+    })();
+    let (samples, warnings) = match written {
+        Ok(w) => w,
+        Err(e) => {
+            let _ = std::fs::remove_file(&partial);
+            return Err(e);
+        }
+    };
+    std::fs::rename(&partial, &out).map_err(|e| file_error(&out, e))?;
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    println!("wrote {samples} samples to {}", out.display());
     Ok(())
+}
+
+/// A part with no samples, shaped like the recording.
+fn empty_part(shape: &RecordingShape) -> Recording {
+    Recording {
+        imus: vec![ImuStream::default(); shape.imus],
+        proximity: shape.proximity.then(Proximity::default),
+        ..Default::default()
+    }
 }

@@ -1,13 +1,38 @@
-//! `footpath decode`: a byte capture of the board's serial stream, counted and optionally written out.
+//! `footpath decode`: a byte capture of the board's serial stream, counted and optionally written out. The
+//! capture is read in blocks, twice when written: the first pass counts and finds the header's shape (the
+//! IMUs, the ultrasound receivers, the metadata of the last hello), the second writes the rows. Memory stays
+//! flat on a capture of any length.
 use crate::args::DecodeArgs;
 use crate::inputs::*;
-use footpath::recording::write_footpath_csv;
+use footpath::recording::footpath_format::{FootpathWriter, RecordingShape};
+use footpath::recording::protocol::{Decoder, DecoderStats, RecordingBuilder};
+use footpath::recording::Recording;
 use footpath::Error;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+/// Bytes read at a time.
+const BLOCK: usize = 1 << 16;
+/// Samples built between drains of the builder.
+const DRAIN_SAMPLES: usize = 8192;
 
 pub fn run(args: DecodeArgs) -> Result<(), Error> {
     let DecodeArgs { file, out } = args;
-    let bytes = read(&file)?;
-    let (rec, stats, skipped) = footpath::recording::protocol::decode_capture(&bytes);
+    // First pass: the counts and the header's shape.
+    let mut shape = RecordingShape::default();
+    let (mut samples, mut first_s, mut last_s) = (0usize, None, 0.0);
+    let (stats, builder) = decode(&file, &mut |part| {
+        shape.see(part);
+        if let (None, Some(&t)) = (first_s, part.time_s.first()) {
+            first_s = Some(t);
+        }
+        if let Some(&t) = part.time_s.last() {
+            last_s = t;
+        }
+        samples += part.len();
+        Ok(())
+    })?;
+    let metadata = builder.recording.metadata.clone();
     println!("file          {}", file.display());
     println!(
         "bytes         {} in {} frames ({} IMU, {} ultrasound)",
@@ -17,30 +42,96 @@ pub fn run(args: DecodeArgs) -> Result<(), Error> {
         "errors        {} CRC errors, {} bad frames, {} IMU and {} ultrasound frames lost",
         stats.crc_errors, stats.bad_frames, stats.lost_imu_frames, stats.lost_ultrasound_frames
     );
-    if let Some(fw) = rec.metadata.get("firmware") {
+    if let Some(fw) = metadata.get("firmware") {
         println!(
             "board         {} firmware {fw}",
-            rec.metadata.get("board_id").map_or("?", |s| s.as_str())
+            metadata.get("board_id").map_or("?", |s| s.as_str())
         );
     }
-    if rec.len() > 1 {
+    if samples > 1 {
+        let duration_s = last_s - first_s.unwrap_or(0.0);
         println!(
-            "samples       {} over {:.3} s: {:.3} Hz measured",
-            rec.len(),
-            rec.duration_s(),
-            (rec.len() - 1) as f64 / rec.duration_s()
+            "samples       {samples} over {duration_s:.3} s: {:.3} Hz measured",
+            (samples - 1) as f64 / duration_s
         );
     }
-    if skipped > 0 {
-        println!("skipped       {skipped} IMU frames before the first hello or out of order");
+    if builder.skipped > 0 {
+        println!(
+            "skipped       {} IMU frames before the first hello or out of order",
+            builder.skipped
+        );
     }
     if let Some(out) = out {
-        if rec.is_empty() {
+        if samples == 0 {
             return Err(file_error(&file, "no IMU samples to write"));
         }
-        std::fs::write(&out, write_footpath_csv(&rec)).map_err(|e| file_error(&out, e))?;
+        write_recording(&file, &out, &shape, &metadata)?;
         println!("wrote {}", out.display());
     }
-
     Ok(())
+}
+
+/// Decode `file` block by block, handing the samples built so far to `part` every `DRAIN_SAMPLES` (and at the
+/// end); returns the decoder's counts and the builder (its metadata, its skipped frames).
+fn decode(
+    file: &Path,
+    part: &mut dyn FnMut(&Recording) -> Result<(), Error>,
+) -> Result<(DecoderStats, RecordingBuilder), Error> {
+    let mut f = std::fs::File::open(file).map_err(|e| file_error(file, e))?;
+    let mut decoder = Decoder::new();
+    let mut builder = RecordingBuilder::new();
+    let mut block = vec![0u8; BLOCK];
+    loop {
+        let n = f.read(&mut block).map_err(|e| file_error(file, e))?;
+        if n == 0 {
+            break;
+        }
+        for m in decoder.feed(&block[..n]) {
+            builder.push(&m);
+        }
+        if builder.recording.len() >= DRAIN_SAMPLES {
+            part(&builder.drain())?;
+        }
+    }
+    part(&builder.drain())?;
+    Ok((decoder.stats, builder))
+}
+
+/// Second pass: the Footpath recording, written to `<out>.partial` and renamed when whole.
+fn write_recording(
+    file: &Path,
+    out: &Path,
+    shape: &RecordingShape,
+    metadata: &std::collections::BTreeMap<String, String>,
+) -> Result<(), Error> {
+    let mut partial = out.as_os_str().to_owned();
+    partial.push(".partial");
+    let partial = PathBuf::from(partial);
+    let written = (|| -> Result<(), Error> {
+        let mut sink = std::io::BufWriter::with_capacity(
+            BLOCK,
+            std::fs::File::create(&partial).map_err(|e| file_error(&partial, e))?,
+        );
+        let mut writer = FootpathWriter::new(shape);
+        let mut text = String::new();
+        writer.header(&mut text, metadata);
+        decode(file, &mut |part| {
+            writer.rows(&mut text, part);
+            sink.write_all(text.as_bytes())
+                .map_err(|e| file_error(&partial, e))?;
+            text.clear();
+            Ok(())
+        })?;
+        writer.finish(&mut text);
+        sink.write_all(text.as_bytes())
+            .and_then(|()| sink.flush())
+            .map_err(|e| file_error(&partial, e))
+    })();
+    match written {
+        Ok(()) => std::fs::rename(&partial, out).map_err(|e| file_error(out, e)),
+        Err(e) => {
+            let _ = std::fs::remove_file(&partial);
+            Err(e)
+        }
+    }
 }

@@ -547,7 +547,10 @@ impl Drop for Output {
     }
 }
 
-fn open_rows(file: &Path, columns: Option<&ColumnMap>) -> Result<CsvRows<BufReader<File>>, Error> {
+pub fn open_rows(
+    file: &Path,
+    columns: Option<&ColumnMap>,
+) -> Result<CsvRows<BufReader<File>>, Error> {
     let f = File::open(file).map_err(|e| file_error(file, e))?;
     CsvRows::open(
         &file.display().to_string(),
@@ -557,15 +560,17 @@ fn open_rows(file: &Path, columns: Option<&ColumnMap>) -> Result<CsvRows<BufRead
 }
 
 /// The sample clock: the median interval the tracker runs at, and the regular clock under bunched stamps.
-struct Clock {
-    median_dt_s: f64,
-    regular: Option<RegularClock>,
+pub struct Clock {
+    pub median_dt_s: f64,
+    pub regular: Option<RegularClock>,
+    /// Rows with an ultrasound frame.
+    pub ultrasound_rows: usize,
 }
 
 /// The first passes over the time column: the median interval, and, when the stamps are bunched (the median far
 /// from the mean), the regular clock under them. Only then are the times held, 8 bytes a sample, for the fit.
 /// An error is the one the batch import gives.
-fn scan_clock(file: &Path, columns: Option<&ColumnMap>) -> Result<Clock, Error> {
+pub fn scan_clock(file: &Path, columns: Option<&ColumnMap>) -> Result<Clock, Error> {
     match scan_times(file, columns) {
         Ok(clock) => Ok(clock),
         // The time pass does not parse the IMU values, so an earlier bad value may hide behind its error: the
@@ -601,6 +606,7 @@ fn scan_times(file: &Path, columns: Option<&ColumnMap>) -> Result<Clock, Error> 
     let mut clock = Clock {
         median_dt_s: median.median_s(),
         regular: None,
+        ultrasound_rows: rows.ultrasound_rows(),
     };
     if footpath::recording::timing::may_be_bunched(n, clock.median_dt_s, first, last) {
         let mut rows = open_rows(file, columns)?.times_only();
@@ -616,6 +622,7 @@ fn scan_times(file: &Path, columns: Option<&ColumnMap>) -> Result<Clock, Error> 
             clock = Clock {
                 median_dt_s: m.median_s(),
                 regular: Some(c),
+                ultrasound_rows: clock.ultrasound_rows,
             };
         }
     }
