@@ -15,7 +15,8 @@ pub struct Cli {
 
 #[derive(clap::Args)]
 pub struct InputArgs {
-    /// Recording: Footpath format or any CSV with `Name (unit)` headers (or give --columns).
+    /// Recording: Footpath format or any CSV with `Name (unit)` headers (or give --columns). For `track`,
+    /// `-` reads standard input in one pass (its sample interval from the first 4096 samples).
     pub file: PathBuf,
     /// Column map: a JSON file, or inline JSON starting with `{` (see docs/FORMAT.md and docs/column-maps/).
     #[arg(long)]

@@ -156,3 +156,70 @@ pub fn load_iup_inputs(
     ps.validate()?;
     Ok((plan, start, ps))
 }
+
+/// An output file that is whole or absent: written to `<file>.partial` and renamed when [`PartialFile::commit`]
+/// is called; dropped without it (an error on the way), the partial file is removed and an older `<file>`
+/// stays. A device, a pipe or a symbolic link (`/dev/stdout`, `/dev/null`) is written as it is.
+pub struct PartialFile {
+    file: Option<std::fs::File>,
+    path: PathBuf,
+    partial: Option<PathBuf>,
+}
+
+/// A path written through as it is, not by a rename: a symbolic link (`/dev/stdout` is one), a device or a pipe.
+pub fn is_stream(path: &Path) -> bool {
+    std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink())
+        || (path.exists() && !path.is_file())
+}
+
+impl PartialFile {
+    pub fn create(path: &Path) -> Result<Self, Error> {
+        if is_stream(path) {
+            let file = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| file_error(path, e))?;
+            return Ok(Self {
+                file: Some(file),
+                path: path.to_path_buf(),
+                partial: None,
+            });
+        }
+        let mut partial = path.as_os_str().to_owned();
+        partial.push(".partial");
+        let partial = PathBuf::from(partial);
+        let file = std::fs::File::create(&partial).map_err(|e| file_error(&partial, e))?;
+        Ok(Self {
+            file: Some(file),
+            path: path.to_path_buf(),
+            partial: Some(partial),
+        })
+    }
+
+    pub fn write_all(&mut self, bytes: &[u8]) -> Result<(), Error> {
+        use std::io::Write;
+        let name = self.partial.as_ref().unwrap_or(&self.path);
+        match self.file.as_mut() {
+            Some(f) => f.write_all(bytes).map_err(|e| file_error(name, e)),
+            None => Ok(()),
+        }
+    }
+
+    /// Close the file and give it its name.
+    pub fn commit(mut self) -> Result<(), Error> {
+        drop(self.file.take());
+        if let Some(partial) = self.partial.take() {
+            std::fs::rename(&partial, &self.path).map_err(|e| file_error(&self.path, e))?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for PartialFile {
+    fn drop(&mut self) {
+        drop(self.file.take());
+        if let Some(partial) = self.partial.take() {
+            let _ = std::fs::remove_file(partial);
+        }
+    }
+}

@@ -149,16 +149,25 @@ fn a_run_that_fails_leaves_the_old_output_and_no_partial_file() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// Run `footpath` with `args` and return its peak resident memory, bytes: the largest `VmHWM` (the process's
-/// own high-water mark since its exec, unlike rusage, which also counts the forked test process) read from
-/// `/proc` every 5 ms while it runs.
+/// Run `footpath` with `args`, `input` written to its standard input from another thread, and return its
+/// peak resident memory, bytes: the largest `VmHWM` (the process's own high-water mark since its exec, unlike
+/// rusage, which also counts the forked test process) read from `/proc` every 5 ms while it runs.
 #[cfg(target_os = "linux")]
-fn peak_rss_bytes(args: &[&str]) -> u64 {
+fn peak_rss_bytes(
+    args: &[&str],
+    input: impl FnOnce(&mut dyn std::io::Write) + Send + 'static,
+) -> u64 {
     let mut child = Command::new(env!("CARGO_BIN_EXE_footpath"))
         .args(args)
+        .stdin(std::process::Stdio::piped())
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let feeder = std::thread::spawn(move || {
+        let mut w = std::io::BufWriter::with_capacity(1 << 16, &mut stdin);
+        input(&mut w);
+    });
     let status_file = format!("/proc/{}/status", child.id());
     let mut peak_kb = 0u64;
     loop {
@@ -177,76 +186,91 @@ fn peak_rss_bytes(args: &[&str]) -> u64 {
         }
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
+    feeder.join().unwrap();
     assert!(peak_kb > 0, "no VmHWM read");
     peak_kb * 1024
 }
 
-/// `hours` of 200 Hz walking: the demo walk (every other sample of its 400 Hz) repeated, on a regular clock.
-fn long_walk(dir: &Path, hours: f64) -> PathBuf {
-    use std::io::Write;
+/// Write `hours` of 200 Hz walking to `w`: the demo walk (every other sample of its 400 Hz) repeated, on a
+/// regular clock.
+fn long_walk(hours: f64) -> impl FnOnce(&mut dyn std::io::Write) + Send + 'static {
     let text = std::fs::read_to_string(demo()).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap();
-    let rows: Vec<Vec<f64>> = lines
-        .step_by(2)
-        .map(|l| l.split(',').skip(1).map(|x| x.parse().unwrap()).collect())
-        .collect();
-    let p = dir.join(format!("walk-{hours}h.csv"));
-    let mut f = std::io::BufWriter::new(std::fs::File::create(&p).unwrap());
-    writeln!(f, "{header}").unwrap();
-    let n = (hours * 3600.0 * 200.0) as usize;
-    for k in 0..n {
-        let r = &rows[k % rows.len()];
-        writeln!(
-            f,
-            "{:.3},{:.3},{:.3},{:.3},{:.4},{:.4},{:.4}",
-            k as f64 * 0.005,
-            r[0],
-            r[1],
-            r[2],
-            r[3],
-            r[4],
-            r[5]
-        )
-        .unwrap();
+    move |w| {
+        let mut lines = text.lines();
+        let header = lines.next().unwrap();
+        let rows: Vec<Vec<f64>> = lines
+            .step_by(2)
+            .map(|l| l.split(',').skip(1).map(|x| x.parse().unwrap()).collect())
+            .collect();
+        writeln!(w, "{header}").unwrap();
+        let n = (hours * 3600.0 * 200.0) as usize;
+        for k in 0..n {
+            let r = &rows[k % rows.len()];
+            writeln!(
+                w,
+                "{:.3},{:.3},{:.3},{:.3},{:.4},{:.4},{:.4}",
+                k as f64 * 0.005,
+                r[0],
+                r[1],
+                r[2],
+                r[3],
+                r[4],
+                r[5]
+            )
+            .unwrap();
+        }
+        w.flush().unwrap();
     }
-    f.flush().unwrap();
-    p
 }
 
 #[cfg(target_os = "linux")]
 #[test]
 fn memory_stays_flat_from_one_hour_to_ten() {
     let dir = temp_dir("stream-rss");
-    let mut peaks = Vec::new();
-    for hours in [1.0, 10.0] {
-        let input = long_walk(&dir, hours);
-        let out = dir.join("out.csv");
-        let peak = peak_rss_bytes(&[
-            "track",
-            input.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        let rows =
-            std::io::BufRead::lines(std::io::BufReader::new(std::fs::File::open(&out).unwrap()))
-                .count();
-        assert_eq!(
-            rows as f64,
-            hours * 3600.0 * 200.0 + 1.0,
-            "every sample written"
-        );
-        println!("{hours} h: peak RSS {:.1} MB", peak as f64 / 1e6);
-        peaks.push(peak as f64);
-        std::fs::remove_file(&input).unwrap();
-        std::fs::remove_file(&out).unwrap();
-    }
-    assert!(peaks.iter().all(|&p| p <= 64e6), "{peaks:?}");
+    let out = dir.join("out.csv");
+    // One hour to a file (every sample written), ten to /dev/null (2 GB of text formatted all the same).
+    let one = peak_rss_bytes(
+        &["track", "-", "--out", out.to_str().unwrap()],
+        long_walk(1.0),
+    );
+    let rows = std::io::BufRead::lines(std::io::BufReader::new(std::fs::File::open(&out).unwrap()))
+        .count();
+    assert_eq!(rows, 3600 * 200 + 1, "every sample written");
+    let ten = peak_rss_bytes(&["track", "-", "--out", "/dev/null"], long_walk(10.0));
+    println!(
+        "peak RSS: 1 h {:.1} MB, 10 h {:.1} MB",
+        one as f64 / 1e6,
+        ten as f64 / 1e6
+    );
+    assert!(one <= 64_000_000 && ten <= 64_000_000, "{one} {ten}");
     assert!(
-        peaks[1] <= 1.1 * peaks[0],
-        "10 h within 10 % of 1 h: {peaks:?}"
+        ten as f64 <= 1.1 * one as f64,
+        "10 h within 10 % of 1 h: {one} {ten}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn standard_input_is_tracked_like_the_file() {
+    let input = demo();
+    let from_file = footpath(&["track", input.to_str().unwrap()]);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_footpath"))
+        .args(["track", "-"])
+        .stdin(std::fs::File::open(&input).unwrap())
+        .output()
+        .unwrap();
+    assert!(
+        child.status.success(),
+        "{}",
+        String::from_utf8_lossy(&child.stderr)
+    );
+    let (a, b) = (
+        String::from_utf8_lossy(&from_file.stdout).into_owned(),
+        String::from_utf8_lossy(&std::mem::take(&mut child.stdout)).into_owned(),
+    );
+    // The same walk: the lines after `file`.
+    let tail = |s: &str| s.lines().skip(1).take(4).collect::<Vec<_>>().join("\n");
+    assert_eq!(tail(&a), tail(&b));
 }
 
 #[test]

@@ -8,8 +8,7 @@ use footpath::recording::csv_import::{is_gap, read_metadata, summary_warnings, C
 use footpath::recording::footpath_format::{FootpathWriter, RecordingShape};
 use footpath::recording::{ImuStream, Proximity, Recording};
 use footpath::Error;
-use std::io::{Read, Write};
-use std::path::PathBuf;
+use std::io::Read;
 
 /// Samples written per part.
 const PART: usize = 8192;
@@ -19,6 +18,12 @@ const HEAD: u64 = 1 << 20;
 pub fn run(args: ConvertArgs) -> Result<(), Error> {
     let ConvertArgs { input, out } = args;
     let file = &input.file;
+    if super::track_stream::is_stdin(file) {
+        return Err(flag_error(
+            "convert -",
+            "convert reads a file by name (it reads its time column first)",
+        ));
+    }
     let columns = load_columns(&input.columns)?;
     let clock = scan_clock(file, columns.as_ref())?;
     let mut head = Vec::new();
@@ -37,15 +42,9 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
             0
         },
     };
-    let mut partial = out.as_os_str().to_owned();
-    partial.push(".partial");
-    let partial = PathBuf::from(partial);
     let dt = clock.median_dt_s;
+    let mut sink = PartialFile::create(&out)?;
     let written = (|| -> Result<(usize, Vec<String>), Error> {
-        let mut sink = std::io::BufWriter::with_capacity(
-            1 << 16,
-            std::fs::File::create(&partial).map_err(|e| file_error(&partial, e))?,
-        );
         let mut writer = FootpathWriter::new(&shape);
         let mut text = String::new();
         writer.header(&mut text, &metadata);
@@ -57,7 +56,7 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
             *part = empty_part(&shape);
             let r = sink.write_all(text.as_bytes());
             text.clear();
-            r.map_err(|e| file_error(&partial, e))
+            r
         };
         while rows.next_sample(&mut sample)? {
             // The regular clock's time, as the whole-file import gives it.
@@ -89,21 +88,14 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
         flush(&mut part, &mut text, &mut writer)?;
         writer.finish(&mut text);
         flush(&mut part, &mut text, &mut writer)?;
-        sink.flush().map_err(|e| file_error(&partial, e))?;
         let mut report = rows.into_report();
         report.gaps = gaps;
         report.regular_clock = clock.regular;
         summary_warnings(&file.display().to_string(), &mut report, dt);
         Ok((k, report.warnings))
     })();
-    let (samples, warnings) = match written {
-        Ok(w) => w,
-        Err(e) => {
-            let _ = std::fs::remove_file(&partial);
-            return Err(e);
-        }
-    };
-    std::fs::rename(&partial, &out).map_err(|e| file_error(&out, e))?;
+    let (samples, warnings) = written?;
+    sink.commit()?;
     for w in &warnings {
         eprintln!("warning: {w}");
     }

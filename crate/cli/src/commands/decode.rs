@@ -8,8 +8,8 @@ use footpath::recording::footpath_format::{FootpathWriter, RecordingShape};
 use footpath::recording::protocol::{Decoder, DecoderStats, RecordingBuilder};
 use footpath::recording::Recording;
 use footpath::Error;
-use std::io::{Read, Write};
-use std::path::{Path, PathBuf};
+use std::io::Read;
+use std::path::Path;
 
 /// Bytes read at a time.
 const BLOCK: usize = 1 << 16;
@@ -33,40 +33,49 @@ pub fn run(args: DecodeArgs) -> Result<(), Error> {
         Ok(())
     })?;
     let metadata = builder.recording.metadata.clone();
-    println!("file          {}", file.display());
-    println!(
+    // With the recording written to standard output (`--out /dev/stdout`), the summary goes to standard error.
+    let to_stream = out.as_deref().is_some_and(is_stream);
+    let say = |line: String| {
+        if to_stream {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
+    };
+    say(format!("file          {}", file.display()));
+    say(format!(
         "bytes         {} in {} frames ({} IMU, {} ultrasound)",
         stats.bytes, stats.frames, stats.imu_frames, stats.ultrasound_frames
-    );
-    println!(
+    ));
+    say(format!(
         "errors        {} CRC errors, {} bad frames, {} IMU and {} ultrasound frames lost",
         stats.crc_errors, stats.bad_frames, stats.lost_imu_frames, stats.lost_ultrasound_frames
-    );
+    ));
     if let Some(fw) = metadata.get("firmware") {
-        println!(
+        say(format!(
             "board         {} firmware {fw}",
             metadata.get("board_id").map_or("?", |s| s.as_str())
-        );
+        ));
     }
     if samples > 1 {
         let duration_s = last_s - first_s.unwrap_or(0.0);
-        println!(
+        say(format!(
             "samples       {samples} over {duration_s:.3} s: {:.3} Hz measured",
             (samples - 1) as f64 / duration_s
-        );
+        ));
     }
     if builder.skipped > 0 {
-        println!(
+        say(format!(
             "skipped       {} IMU frames before the first hello or out of order",
             builder.skipped
-        );
+        ));
     }
     if let Some(out) = out {
         if samples == 0 {
             return Err(file_error(&file, "no IMU samples to write"));
         }
         write_recording(&file, &out, &shape, &metadata)?;
-        println!("wrote {}", out.display());
+        say(format!("wrote {}", out.display()));
     }
     Ok(())
 }
@@ -97,41 +106,24 @@ fn decode(
     Ok((decoder.stats, builder))
 }
 
-/// Second pass: the Footpath recording, written to `<out>.partial` and renamed when whole.
+/// Second pass: the Footpath recording, whole or absent ([`PartialFile`]).
 fn write_recording(
     file: &Path,
     out: &Path,
     shape: &RecordingShape,
     metadata: &std::collections::BTreeMap<String, String>,
 ) -> Result<(), Error> {
-    let mut partial = out.as_os_str().to_owned();
-    partial.push(".partial");
-    let partial = PathBuf::from(partial);
-    let written = (|| -> Result<(), Error> {
-        let mut sink = std::io::BufWriter::with_capacity(
-            BLOCK,
-            std::fs::File::create(&partial).map_err(|e| file_error(&partial, e))?,
-        );
-        let mut writer = FootpathWriter::new(shape);
-        let mut text = String::new();
-        writer.header(&mut text, metadata);
-        decode(file, &mut |part| {
-            writer.rows(&mut text, part);
-            sink.write_all(text.as_bytes())
-                .map_err(|e| file_error(&partial, e))?;
-            text.clear();
-            Ok(())
-        })?;
-        writer.finish(&mut text);
-        sink.write_all(text.as_bytes())
-            .and_then(|()| sink.flush())
-            .map_err(|e| file_error(&partial, e))
-    })();
-    match written {
-        Ok(()) => std::fs::rename(&partial, out).map_err(|e| file_error(out, e)),
-        Err(e) => {
-            let _ = std::fs::remove_file(&partial);
-            Err(e)
-        }
-    }
+    let mut sink = PartialFile::create(out)?;
+    let mut writer = FootpathWriter::new(shape);
+    let mut text = String::new();
+    writer.header(&mut text, metadata);
+    decode(file, &mut |part| {
+        writer.rows(&mut text, part);
+        let r = sink.write_all(text.as_bytes());
+        text.clear();
+        r
+    })?;
+    writer.finish(&mut text);
+    sink.write_all(text.as_bytes())?;
+    sink.commit()
 }

@@ -7,6 +7,7 @@ use footpath::eval::metrics;
 use footpath::recording::Recording;
 use footpath::systems::imu_us::UltrasoundSettings;
 use footpath::Error;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 pub fn run(args: TrackArgs) -> Result<(), Error> {
@@ -101,7 +102,12 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
         last_m: t.pos_in_nav_m.last().copied().unwrap_or_default(),
         diagnostics: &t.diagnostics,
     };
-    print_summary(&summary, &settings, &args.input.file);
+    print_summary(
+        &summary,
+        &settings,
+        &args.input.file,
+        &mut std::io::stdout(),
+    );
     if let (Some(fp), Some(fs)) = (&args.footprints, &args.footprint_samples) {
         print_footprint_errors(&t, fp, fs)?;
     }
@@ -203,25 +209,28 @@ pub struct Summary<'a> {
 }
 
 /// The summary lines: samples, steps, distance, misclosure, updates, and what the settings switched on.
-pub fn print_summary(s: &Summary, settings: &TrackerSettings, file: &Path) {
+pub fn print_summary(s: &Summary, settings: &TrackerSettings, file: &Path, to: &mut dyn Write) {
     // `Trajectory::loop_misclosure`'s figures.
     let (path_m, step_count) = (s.path_m, s.step_count);
     let m = metrics::misclosure(s.first_m.unwrap_or_default(), s.last_m, path_m);
     let d = s.diagnostics;
-    println!("file          {}", file.display());
-    println!(
+    let _ = writeln!(to, "file          {}", file.display());
+    let _ = writeln!(
+        to,
         "samples       {} over {:.1} s ({:.1} Hz)",
         s.samples,
         s.duration_s,
         1.0 / s.median_dt_s
     );
-    println!("steps         {step_count}");
-    println!("distance      {path_m:.3} m");
-    println!(
+    let _ = writeln!(to, "steps         {step_count}");
+    let _ = writeln!(to, "distance      {path_m:.3} m");
+    let _ = writeln!(
+        to,
         "misclosure    {:.3} m horizontal ({:.2} %), {:.3} m 3-D ({:.2} %)",
         m.horizontal_m, m.horizontal_percent, m.full_m, m.full_percent
     );
-    println!(
+    let _ = writeln!(
+        to,
         "stance        {:.1} % of samples; {} ZUPTs, {} HDR updates; mean ZUPT NIS {:.2}",
         100.0 * d.stance_samples as f64 / d.samples.max(1) as f64,
         d.zupt_updates,
@@ -229,7 +238,8 @@ pub fn print_summary(s: &Summary, settings: &TrackerSettings, file: &Path) {
         d.zupt_mean_nis
     );
     if settings.ekf.hde_enabled {
-        println!(
+        let _ = writeln!(
+            to,
             "hde           {} of {} strides pulled onto the dominant directions",
             d.hde_updates,
             step_count.saturating_sub(1)
@@ -239,25 +249,29 @@ pub fn print_summary(s: &Summary, settings: &TrackerSettings, file: &Path) {
         let scatter = d.init_gyro_scatter_radps.to_degrees();
         if d.init_gyro_bias_from_rest {
             let b = d.final_gyro_bias_radps.map(f64::to_degrees);
-            println!(
+            let _ = writeln!(
+                to,
                 "gyro bias     from the still start (scatter {scatter:.3} deg/s): final ({:.3}, {:.3}, {:.3}) deg/s",
                 b[0], b[1], b[2]
             );
         } else {
-            println!(
+            let _ = writeln!(
+                to,
                 "gyro bias     not from the start: it scatters by {scatter:.3} deg/s, over ekf.init_still_gyro_std_dps = {}",
                 settings.ekf.init_still_gyro_std_dps
             );
         }
     }
     if d.gyro_clipped_runs_repaired + d.gyro_clipped_runs_unrepaired > 0 {
-        println!(
+        let _ = writeln!(
+                to,
             "gyro clipping {} runs at the gyro's range repaired from the samples either side, {} left as measured",
             d.gyro_clipped_runs_repaired, d.gyro_clipped_runs_unrepaired
         );
     }
     if d.bridged_gaps + d.capped_steps > 0 {
-        println!(
+        let _ = writeln!(
+            to,
             "gaps          {} bridged (the lost samples interpolated), {} longer than {} s capped",
             d.bridged_gaps, d.capped_steps, settings.ekf.max_dt_s
         );

@@ -16,7 +16,7 @@ use footpath::recording::timing::{regular_clock, IntervalMedian, RegularClock};
 use footpath::recording::ColumnMap;
 use footpath::Error;
 use std::fs::File;
-use std::io::{BufReader, Write};
+use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
 
 /// Output text is written in blocks of about this many bytes.
@@ -46,7 +46,12 @@ pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
     for w in &tracked.warnings {
         eprintln!("warning: {w}");
     }
-    print_summary(&tracked.summary(), settings, file);
+    // With the trajectory written to standard output (`--out /dev/stdout`), the summary goes to standard error.
+    if args.out.as_deref().is_some_and(is_stream) {
+        print_summary(&tracked.summary(), settings, file, &mut std::io::stderr());
+    } else {
+        print_summary(&tracked.summary(), settings, file, &mut std::io::stdout());
+    }
     Ok(())
 }
 
@@ -119,7 +124,12 @@ pub fn track_file(
     outputs: &Outputs,
     threads: bool,
 ) -> Result<Tracked, Error> {
-    let clock = scan_clock(file, columns)?;
+    let (clock, rows, prefix) = if is_stdin(file) {
+        stdin_clock(columns)?
+    } else {
+        let clock = scan_clock(file, columns)?;
+        (clock, open_rows(file, columns)?, Vec::new())
+    };
     let dt = clock.median_dt_s;
     if dt.is_nan() || dt <= 0.0 {
         return Err(Error::Setting {
@@ -131,7 +141,6 @@ pub fn track_file(
     if outputs.diagnostics.is_some() {
         tracker = tracker.with_update_log();
     }
-    let rows = open_rows(file, columns)?;
     let calibrator = Calibrator::new(calibration, rows.imu_count());
     let mut writer = Writer::start(outputs, threads)?;
     let mut walk = Walk::default();
@@ -155,7 +164,7 @@ pub fn track_file(
     // this thread with the filter, which is faster on two cores than three busy threads.
     let read = if threads && outputs.out.is_none() {
         // The reader parses and calibrates on its own thread while this one filters.
-        let reader = Reader::start(rows, calibrator, clock.regular, dt);
+        let reader = Reader::start(rows, prefix, calibrator, clock.regular, dt);
         for batch in &reader.batches {
             if !filter(batch) {
                 break;
@@ -163,7 +172,7 @@ pub fn track_file(
         }
         reader.finish()
     } else {
-        read_batches(rows, &calibrator, clock.regular, dt, &mut filter)
+        read_batches(rows, prefix, &calibrator, clock.regular, dt, &mut filter)
     };
     if let Some(e) = failed {
         return Err(e);
@@ -173,6 +182,7 @@ pub fn track_file(
     walk.drain(&mut tracker, &mut writer)?;
     report.regular_clock = clock.regular;
     summary_warnings(&file.display().to_string(), &mut report, dt);
+    report.warnings.extend(clock.note);
     writer.finish()?;
     Ok(Tracked {
         samples: k,
@@ -204,7 +214,8 @@ struct Reader {
 
 impl Reader {
     fn start(
-        rows: CsvRows<BufReader<File>>,
+        rows: Rows,
+        prefix: Vec<CsvSample>,
         calibrator: Calibrator,
         regular: Option<RegularClock>,
         dt: f64,
@@ -212,7 +223,7 @@ impl Reader {
         let (sender, batches) = std::sync::mpsc::sync_channel(BATCHES_IN_FLIGHT);
         let thread = std::thread::spawn(move || {
             // A failed send: the filter stopped (an error of its own), nothing more to read.
-            read_batches(rows, &calibrator, regular, dt, &mut |b| {
+            read_batches(rows, prefix, &calibrator, regular, dt, &mut |b| {
                 sender.send(b).is_ok()
             })
         });
@@ -231,10 +242,12 @@ impl Reader {
     }
 }
 
-/// Read every sample of `rows`, calibrated, in batches of `DRAIN_EVERY` to `take` (which says whether to go
-/// on); the times on the regular clock when there is one. Returns the import report with the gaps.
+/// Read every sample of `rows`, after the ones already read in `prefix`, calibrated, in batches of
+/// `DRAIN_EVERY` to `take` (which says whether to go on); the times on the regular clock when there is one.
+/// Returns the import report with the gaps.
 fn read_batches(
-    mut rows: CsvRows<BufReader<File>>,
+    mut rows: Rows,
+    prefix: Vec<CsvSample>,
     calibrator: &Calibrator,
     regular: Option<RegularClock>,
     dt: f64,
@@ -245,7 +258,16 @@ fn read_batches(
     let mut previous_s: Option<f64> = None;
     let mut batch = Vec::with_capacity(DRAIN_EVERY);
     let mut k = 0;
-    while rows.next_sample(&mut sample)? {
+    let mut prefix = prefix.into_iter();
+    loop {
+        match prefix.next() {
+            Some(s) => sample = s,
+            None => {
+                if !rows.next_sample(&mut sample)? {
+                    break;
+                }
+            }
+        }
         let time_s = regular.map_or(sample.time_s, |c| c.time_s(k));
         if let Some(p) = previous_s {
             if is_gap(time_s - p, dt) {
@@ -459,52 +481,30 @@ impl Drop for Writer {
     }
 }
 
-/// An output CSV written in blocks to `<file>.partial`, renamed to `<file>` when complete: a run that fails or
-/// is killed leaves no file that looks whole.
+/// An output CSV written in blocks, whole or absent ([`PartialFile`]).
 struct Output {
-    /// The file's name, the name written to, and the open file.
-    target: Option<(PathBuf, PathBuf, File)>,
+    file: Option<PartialFile>,
     text: String,
-    /// Written straight to a device or pipe, not renamed.
-    direct: bool,
 }
 
 impl Output {
     fn create(path: &Option<PathBuf>, header: &str) -> Result<Self, Error> {
         let Some(p) = path else {
             return Ok(Self {
-                target: None,
+                file: None,
                 text: String::new(),
-                direct: false,
             });
         };
         let mut text = String::with_capacity(WRITE_BLOCK + (1 << 16));
         text.push_str(header);
-        // A device or a pipe (`/dev/stdout`, `/dev/null`) is written as it is: there is nothing to rename.
-        if p.exists() && !p.is_file() {
-            let file = std::fs::OpenOptions::new()
-                .write(true)
-                .open(p)
-                .map_err(|e| file_error(p, e))?;
-            return Ok(Self {
-                target: Some((p.clone(), p.clone(), file)),
-                text,
-                direct: true,
-            });
-        }
-        let mut partial = p.clone().into_os_string();
-        partial.push(".partial");
-        let partial = PathBuf::from(partial);
-        let file = File::create(&partial).map_err(|e| file_error(&partial, e))?;
         Ok(Self {
-            target: Some((p.clone(), partial, file)),
+            file: Some(PartialFile::create(p)?),
             text,
-            direct: false,
         })
     }
 
     fn text(&mut self) -> Option<&mut String> {
-        self.target.as_ref().map(|_| &mut self.text)
+        self.file.as_ref().map(|_| &mut self.text)
     }
 
     fn flush_block(&mut self) -> Result<(), Error> {
@@ -515,9 +515,8 @@ impl Output {
     }
 
     fn write_out(&mut self) -> Result<(), Error> {
-        if let Some((_, partial, file)) = self.target.as_mut() {
-            file.write_all(self.text.as_bytes())
-                .map_err(|e| file_error(&*partial, e))?;
+        if let Some(f) = self.file.as_mut() {
+            f.write_all(self.text.as_bytes())?;
         }
         self.text.clear();
         Ok(())
@@ -526,37 +525,76 @@ impl Output {
     /// Write the rest and give the file its name.
     fn commit(&mut self) -> Result<(), Error> {
         self.write_out()?;
-        if let Some((path, partial, file)) = self.target.take() {
-            drop(file);
-            if !self.direct {
-                std::fs::rename(&partial, &path).map_err(|e| file_error(&path, e))?;
-            }
-        }
-        Ok(())
-    }
-}
-
-impl Drop for Output {
-    /// An output not committed (an error on the way) is removed.
-    fn drop(&mut self) {
-        if let Some((_, partial, _)) = self.target.take() {
-            if !self.direct {
-                let _ = std::fs::remove_file(partial);
-            }
+        match self.file.take() {
+            Some(f) => f.commit(),
+            None => Ok(()),
         }
     }
 }
 
-pub fn open_rows(
-    file: &Path,
-    columns: Option<&ColumnMap>,
-) -> Result<CsvRows<BufReader<File>>, Error> {
-    let f = File::open(file).map_err(|e| file_error(file, e))?;
+/// The rows of `file` (`-`: standard input).
+pub fn open_rows(file: &Path, columns: Option<&ColumnMap>) -> Result<Rows, Error> {
+    let f: Box<dyn Read + Send> = if is_stdin(file) {
+        Box::new(std::io::stdin())
+    } else {
+        Box::new(File::open(file).map_err(|e| file_error(file, e))?)
+    };
     CsvRows::open(
         &file.display().to_string(),
         BufReader::with_capacity(1 << 16, f),
         columns,
     )
+}
+
+/// Rows of a file or of standard input.
+pub type Rows = CsvRows<BufReader<Box<dyn Read + Send>>>;
+
+/// `-` names standard input.
+pub fn is_stdin(file: &Path) -> bool {
+    file.as_os_str() == "-"
+}
+
+/// Samples of standard input read ahead for its sample interval (20 s at 200 Hz).
+const STDIN_PREFIX: usize = 4096;
+
+/// Standard input is read once: its sample interval is the median of the first `STDIN_PREFIX` samples' (a
+/// file given by name uses every sample's), and a bunched time column keeps its times. Returns the clock, the
+/// rows and the samples read ahead.
+fn stdin_clock(columns: Option<&ColumnMap>) -> Result<(Clock, Rows, Vec<CsvSample>), Error> {
+    let file = Path::new("-");
+    let mut rows = open_rows(file, columns)?;
+    let mut prefix = Vec::new();
+    let mut median = IntervalMedian::default();
+    let mut sample = CsvSample::default();
+    while prefix.len() < STDIN_PREFIX && rows.next_sample(&mut sample)? {
+        median.push(sample.time_s);
+        prefix.push(sample.clone());
+    }
+    let n = prefix.len();
+    if n < 2 {
+        return Err(Error::File {
+            file: "-".into(),
+            message: format!("needs at least 2 IMU samples, found {n}"),
+        });
+    }
+    let median_dt_s = median.median_s();
+    let bunched = footpath::recording::timing::may_be_bunched(
+        n,
+        median_dt_s,
+        prefix[0].time_s,
+        prefix[n - 1].time_s,
+    );
+    let clock = Clock {
+        median_dt_s,
+        regular: None,
+        ultrasound_rows: 0,
+        note: bunched.then(|| {
+            "-: the time column looks stamped in bunches; read from standard input it keeps its times \
+             (give the file by name for its regular clock)"
+                .to_string()
+        }),
+    };
+    Ok((clock, rows, prefix))
 }
 
 /// The sample clock: the median interval the tracker runs at, and the regular clock under bunched stamps.
@@ -565,6 +603,8 @@ pub struct Clock {
     pub regular: Option<RegularClock>,
     /// Rows with an ultrasound frame.
     pub ultrasound_rows: usize,
+    /// A warning about the clock, if any.
+    pub note: Option<String>,
 }
 
 /// The first passes over the time column: the median interval, and, when the stamps are bunched (the median far
@@ -607,6 +647,7 @@ fn scan_times(file: &Path, columns: Option<&ColumnMap>) -> Result<Clock, Error> 
         median_dt_s: median.median_s(),
         regular: None,
         ultrasound_rows: rows.ultrasound_rows(),
+        note: None,
     };
     if footpath::recording::timing::may_be_bunched(n, clock.median_dt_s, first, last) {
         let mut rows = open_rows(file, columns)?.times_only();
@@ -623,6 +664,7 @@ fn scan_times(file: &Path, columns: Option<&ColumnMap>) -> Result<Clock, Error> 
                 median_dt_s: m.median_s(),
                 regular: Some(c),
                 ultrasound_rows: clock.ultrasound_rows,
+                note: None,
             };
         }
     }
