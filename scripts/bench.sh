@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Benchmarks: native (criterion) and wasm in Node, on the same hour of 200 Hz samples. Prints medians.
+# Benchmarks: native (criterion), the CLI end to end and in batches, wasm in Node, and the page in Chromium,
+# on the same hour of 200 Hz samples. Prints medians.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo bench -p footpath --bench pipeline -- --noplot
@@ -26,3 +27,4 @@ cargo build --release --bin footpath
 node scripts/bench-cli.mjs
 bash scripts/build-wasm.sh
 node scripts/bench.mjs
+node scripts/bench-page.mjs
