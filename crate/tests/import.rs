@@ -200,3 +200,30 @@ fn spaces_around_fields_and_whitespace_only_lines_are_ignored() {
     let text = rows(5).replace("\n0.02,1,", "\n0.02,  ,");
     assert_eq!(err(&text), "walk.csv:4:2: `Gyroscope X (deg/s)` is empty");
 }
+
+#[test]
+fn two_columns_of_one_name_and_fields_past_the_header_are_errors() {
+    use footpath::recording::import_csv;
+    let head =
+        "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),\
+                Accelerometer Y (g),Accelerometer Z (g)";
+    let dup = format!("{head},Accelerometer X (g)\n0,1,2,3,0,0,1,5\n0.1,1,2,3,0,0,1,5\n");
+    let e = import_csv("dup.csv", dup.as_bytes(), None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("dup.csv:1:8:") && e.contains("twice (columns 5 and 8)"),
+        "{e}"
+    );
+    let extra = format!("{head}\n0,1,2,3,0,0,1\n0.1,1,2,3,0,0,1,5,5\n0.2,1,2,3,0,0,1\n");
+    let e = import_csv("extra.csv", extra.as_bytes(), None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("extra.csv:3:8:") && e.contains("9 fields, the header names 7"),
+        "{e}"
+    );
+    // A trailing delimiter (an empty last field) is fine.
+    let trailing = format!("{head},\n0,1,2,3,0,0,1,\n0.1,1,2,3,0,0,1,\n");
+    assert!(import_csv("trailing.csv", trailing.as_bytes(), None).is_ok());
+}

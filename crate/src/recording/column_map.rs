@@ -303,22 +303,46 @@ fn resolve_column(file: &str, names: &[String], c: &ColumnRef, role: &str) -> Re
                 names.len()
             ),
         }),
-        ColumnRef::Name(n) => names
-            .iter()
-            .position(|h| h == n)
-            .or_else(|| names.iter().position(|h| h.eq_ignore_ascii_case(n)))
-            .or_else(|| {
-                names
-                    .iter()
-                    .position(|h| split_unit(h).0.eq_ignore_ascii_case(n))
-            })
-            .ok_or_else(|| Error::File {
-                file: file.to_string(),
-                message: format!(
-                    "{role}: no column named `{n}`; the columns are: {}",
-                    names.join(", ")
-                ),
-            }),
+        ColumnRef::Name(n) => {
+            let found = names
+                .iter()
+                .position(|h| h == n)
+                .or_else(|| names.iter().position(|h| h.eq_ignore_ascii_case(n)))
+                .or_else(|| {
+                    names
+                        .iter()
+                        .position(|h| split_unit(h).0.eq_ignore_ascii_case(n))
+                })
+                .ok_or_else(|| Error::File {
+                    file: file.to_string(),
+                    message: format!(
+                        "{role}: no column named `{n}`; the columns are: {}",
+                        names.join(", ")
+                    ),
+                })?;
+            // Two columns of that name: which one holds the data is a guess, so it is an error.
+            if let Some(other) = names
+                .iter()
+                .enumerate()
+                .position(|(i, h)| i != found && h == &names[found])
+            {
+                return Err(Error::Parse {
+                    at: crate::error::Location {
+                        file: file.to_string(),
+                        line: 1,
+                        column: Some(other + 1),
+                    },
+                    message: format!(
+                        "{role}: the header names `{}` twice (columns {} and {}); rename one, or give the \
+                         column by number in a column map",
+                        names[found],
+                        found + 1,
+                        other + 1
+                    ),
+                });
+            }
+            Ok(found)
+        }
     }
 }
 

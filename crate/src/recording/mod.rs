@@ -3,8 +3,10 @@
 //! A [`Recording`] holds time-stamped IMU samples (one or two IMUs on one foot), optional toe/heel proximity
 //! ranges per IMU sample, and ultrasound frames at their own rate. Arrays are struct-of-arrays so that bulk data
 //! crosses to JS as flat typed arrays.
+pub mod capture;
 pub mod column_map;
 pub mod csv_import;
+pub mod csv_rows;
 pub mod footpath_format;
 pub mod protocol;
 pub mod timing;
