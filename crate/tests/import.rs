@@ -227,3 +227,61 @@ fn two_columns_of_one_name_and_fields_past_the_header_are_errors() {
     let trailing = format!("{head},\n0,1,2,3,0,0,1,\n0.1,1,2,3,0,0,1,\n");
     assert!(import_csv("trailing.csv", trailing.as_bytes(), None).is_ok());
 }
+
+/// A still start of `n` rows at 100 Hz: `accel_z` along z, `gyro` on each axis, times in seconds.
+fn still_rows(n: usize, accel_z: f64, gyro: f64) -> String {
+    (0..n)
+        .map(|k| {
+            let wobble = 1e-3 * ((k % 5) as f64 - 2.0);
+            format!(
+                "{},{gyro},{gyro},{gyro},0,0,{}\n",
+                k as f64 * 0.01,
+                accel_z * (1.0 + wobble)
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn implausible_units_are_warned_with_the_unit_that_fits() {
+    use footpath::recording::import_csv;
+    let warnings = |header: &str, rows: String| {
+        let text = format!("{header}\n{rows}");
+        let (_, report) = import_csv("u.csv", text.as_bytes(), None).unwrap();
+        report.warnings.join("\n")
+    };
+    let head = |a: &str, g: &str, t: &str| {
+        format!(
+            "Time ({t}),Gyroscope X ({g}),Gyroscope Y ({g}),Gyroscope Z ({g}),Accelerometer X ({a}),\
+             Accelerometer Y ({a}),Accelerometer Z ({a})"
+        )
+    };
+    // Declared g, written in m/s²: 9.81 g at rest.
+    let w = warnings(&head("g", "deg/s", "s"), still_rows(200, 9.81, 0.1));
+    assert!(w.contains("that is 1 g in m/s²"), "{w}");
+    // Declared m/s², written in g.
+    let w = warnings(&head("m/s^2", "deg/s", "s"), still_rows(200, 1.0, 0.1));
+    assert!(w.contains("that is 1 g in g"), "{w}");
+    // Declared rad/s, written in deg/s: a still gyro's 0.5 deg/s read as 0.5 rad/s on each axis.
+    let w = warnings(&head("g", "rad/s", "s"), still_rows(200, 1.0, 0.5));
+    assert!(w.contains("Is the unit deg/s?"), "{w}");
+    // Declared ms, written in s: 100 kHz.
+    let w = warnings(&head("g", "deg/s", "ms"), still_rows(200, 1.0, 0.1));
+    assert!(
+        w.contains("beyond any IMU's rate: is the unit of `Time (ms)` right?"),
+        "{w}"
+    );
+    // Values of 1e30.
+    let mut rows = still_rows(200, 1.0, 0.1);
+    rows.push_str("2.0,1e30,0,0,0,0,1\n");
+    let w = warnings(&head("g", "deg/s", "s"), rows);
+    assert!(
+        w.contains("u.csv:202: 1 samples beyond any IMU's range"),
+        "{w}"
+    );
+    // The plausible file says nothing.
+    assert_eq!(
+        warnings(&head("g", "deg/s", "s"), still_rows(200, 1.0, 0.1)),
+        ""
+    );
+}

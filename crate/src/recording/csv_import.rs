@@ -127,6 +127,18 @@ pub fn summary_warnings(file: &str, report: &mut ImportReport, median_dt_s: f64)
             clock.max_deviation_s * 1e3
         ));
     }
+    // No IMU samples slower than 2 Hz or faster than 10 kHz: a wrong time unit.
+    let rate_hz = 1.0 / median_dt_s;
+    if median_dt_s > 0.0 && !(2.0..=10_000.0).contains(&rate_hz) {
+        let column = report
+            .time_column
+            .as_ref()
+            .map_or("the sample rate".to_string(), |c| format!("`{c}`"));
+        report.warnings.push(format!(
+            "{file}: the samples are {median_dt_s:.3e} s apart ({rate_hz:.4} Hz), beyond any IMU's rate: is the unit \
+             of {column} right?"
+        ));
+    }
     if report.duplicate_rows_dropped > 0 {
         report.warnings.push(format!(
             "{file}: {} rows repeated the previous timestamp and were dropped",

@@ -3,6 +3,7 @@
 //! [`ImportReport`]. Errors name the file, the line and the column. [`super::csv_import`] builds the whole-file
 //! import on it.
 use super::column_map::{detect_column_map, resolve, ColumnMap, Resolved};
+use super::plausibility::Plausibility;
 use super::UltrasoundFrame;
 use crate::error::{Error, Location, Result};
 use serde::Serialize;
@@ -42,6 +43,8 @@ pub struct ImportReport {
     /// The regular clock the samples were given, when the time column bunched around one
     /// ([`crate::recording::timing`]).
     pub regular_clock: Option<super::timing::RegularClock>,
+    /// The time column's header name, when the file has one (for the sample-rate check's message).
+    pub time_column: Option<String>,
     /// Human-readable notes on all of the above.
     pub warnings: Vec<String>,
 }
@@ -199,6 +202,8 @@ pub struct CsvRows<R: std::io::Read> {
     times_only: bool,
     /// Rows that carried an ultrasound frame.
     ultrasound_rows: usize,
+    /// What the samples say about the declared units.
+    plausibility: Plausibility,
 }
 
 impl<R: std::io::Read> CsvRows<R> {
@@ -240,6 +245,7 @@ impl<R: std::io::Read> CsvRows<R> {
             file: file.to_string(),
             header: names.clone(),
             column_map: Some(map.clone()),
+            time_column: cols.time.map(|(i, _)| names[i].clone()),
             ..Default::default()
         };
         Ok(Self {
@@ -260,6 +266,7 @@ impl<R: std::io::Read> CsvRows<R> {
             done: false,
             times_only: false,
             ultrasound_rows: 0,
+            plausibility: Plausibility::default(),
         })
     }
 
@@ -359,6 +366,9 @@ impl<R: std::io::Read> CsvRows<R> {
                     out.line = line;
                     self.previous = Some((out.time_s, line));
                     self.report.samples += 1;
+                    if !self.times_only {
+                        self.plausibility.see(&out.imus, out.line);
+                    }
                     return Ok(true);
                 }
             }
@@ -383,7 +393,11 @@ impl<R: std::io::Read> CsvRows<R> {
 
     /// What was read and skipped so far (the gaps and the regular clock are the caller's: they need every
     /// sample's time).
-    pub fn into_report(self) -> ImportReport {
+    pub fn into_report(mut self) -> ImportReport {
+        let w = self
+            .plausibility
+            .warnings(&self.file, &self.cols, &self.names);
+        self.report.warnings.extend(w);
         self.report
     }
 }

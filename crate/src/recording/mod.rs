@@ -8,6 +8,7 @@ pub mod column_map;
 pub mod csv_import;
 pub mod csv_rows;
 pub mod footpath_format;
+mod plausibility;
 pub mod protocol;
 pub mod timing;
 pub mod units;
