@@ -285,3 +285,77 @@ fn implausible_units_are_warned_with_the_unit_that_fits() {
         ""
     );
 }
+
+#[test]
+fn a_misspelt_column_map_field_a_newer_format_and_a_foreign_calibration_are_errors() {
+    use footpath::calibration::{calibrate_and_average, CalibrationFile, ImuCalibration};
+    // A typo in a column map names the fields there are.
+    let typo = r#"{"time":{"column":"Time","unit":"s"},"imus":[{"acel":["a","b","c"],"accel_unit":"g","gyro":["d","e","f"],"gyro_unit":"rad/s"}]}"#;
+    let e = serde_json::from_str::<ColumnMap>(typo)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("unknown field `acel`, expected one of `accel`"),
+        "{e}"
+    );
+    let time = r#"{"time":{"column":"Time","unit":"s","units":"s"},"imus":[]}"#;
+    let e = serde_json::from_str::<ColumnMap>(time)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("unknown field `units`"), "{e}");
+    let rate = r#"{"time":{"sample_rate_hz":100},"imus":[]}"#;
+    assert!(serde_json::from_str::<ColumnMap>(rate).is_ok());
+    // A Footpath recording of format version 99.
+    let rec = footpath::recording::import_csv("a.csv", rows(20).as_bytes(), None)
+        .unwrap()
+        .0;
+    let v99 =
+        write_footpath_csv(&rec).replace("# footpath-recording: 1", "# footpath-recording: 99");
+    let e = err_of(import_csv("v99.csv", v99.as_bytes(), None));
+    assert!(
+        e.contains("v99.csv: `# footpath-recording: 99`: this reader reads format version 1"),
+        "{e}"
+    );
+    // A calibration for IMU 5 on a one-IMU recording.
+    let mut cal = ImuCalibration::identity(5);
+    cal.imu = 5;
+    let file = CalibrationFile {
+        version: footpath::calibration::CALIBRATION_VERSION,
+        device: String::new(),
+        date: String::new(),
+        units: Default::default(),
+        imus: vec![cal],
+    };
+    let e = calibrate_and_average(&rec, Some(&file))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("calibration.imus[0].imu")
+            && e.contains("calibrates IMU 5, and the recording has 1 IMU"),
+        "{e}"
+    );
+    // An all-zero accelerometer is named.
+    let zeros =
+        "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),\
+                 Accelerometer Y (g),Accelerometer Z (g)\n"
+            .to_string()
+            + &(0..50)
+                .map(|k| format!("{},0,0,0,0,0,0\n", k as f64 * 0.01))
+                .collect::<String>();
+    let (_, report) = import_csv("zeros.csv", zeros.as_bytes(), None).unwrap();
+    assert!(
+        report
+            .warnings
+            .iter()
+            .any(|w| w.contains("the accelerometer reads 0")),
+        "{:?}",
+        report.warnings
+    );
+}
+
+fn err_of<T>(r: footpath::Result<T>) -> String {
+    match r {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => e.to_string(),
+    }
+}

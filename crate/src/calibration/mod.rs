@@ -175,7 +175,7 @@ pub fn calibrate_and_average(rec: &Recording, cal: Option<&CalibrationFile>) -> 
     if rec.imus.is_empty() {
         return Err(setting("recording.imus", "the recording has no IMU"));
     }
-    let calibrator = Calibrator::new(cal, rec.imus.len());
+    let calibrator = Calibrator::new(cal, rec.imus.len())?;
     let n = rec.len();
     let mut out = ImuSamples {
         time_s: rec.time_s.clone(),
@@ -208,8 +208,24 @@ pub struct Calibrator {
 }
 
 impl Calibrator {
-    /// The calibration of `imu_count` IMUs from `cal` (identity where it has none).
-    pub fn new(cal: Option<&CalibrationFile>, imu_count: usize) -> Self {
+    /// The calibration of `imu_count` IMUs from `cal` (identity where it has none). A calibration for an IMU
+    /// the recording does not have is an error: it was made for another board.
+    pub fn new(cal: Option<&CalibrationFile>, imu_count: usize) -> Result<Self> {
+        if let Some((k, c)) = cal
+            .into_iter()
+            .flat_map(|c| c.imus.iter().enumerate())
+            .find(|(_, c)| c.imu >= imu_count)
+        {
+            return Err(setting(
+                &format!("calibration.imus[{k}].imu"),
+                format!(
+                    "calibrates IMU {}, and the recording has {imu_count} IMU{} (0 to {}): a calibration for another board?",
+                    c.imu,
+                    if imu_count == 1 { "" } else { "s" },
+                    imu_count.saturating_sub(1)
+                ),
+            ));
+        }
         let imus = (0..imu_count)
             .map(|k| {
                 let c = cal
@@ -224,10 +240,10 @@ impl Calibrator {
                 )
             })
             .collect();
-        Self {
+        Ok(Self {
             imus,
             weight: 1.0 / imu_count.max(1) as f64,
-        }
+        })
     }
 
     /// One sample of every IMU (specific force, m/s², angular rate, rad/s, each in its body frame), calibrated

@@ -17,6 +17,8 @@ pub enum ColumnRef {
 
 /// A column holding one quantity, and the unit it is in.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+// A misspelt field (`acel`) is an error naming the fields there are, not a map that silently lacks it.
+#[serde(deny_unknown_fields)]
 pub struct ValueColumn {
     /// The column.
     pub column: ColumnRef,
@@ -25,7 +27,7 @@ pub struct ValueColumn {
 }
 
 /// Where sample times come from.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum TimeSource {
     /// A time column with its unit (`s`, `ms`, `us`).
@@ -42,8 +44,36 @@ pub enum TimeSource {
     },
 }
 
+impl<'de> Deserialize<'de> for TimeSource {
+    /// `{column, unit}` or `{sample_rate_hz}`; an unknown field, or a mix of the two, is an error that says which
+    /// fields there are (serde's untagged enums only say that nothing matched).
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        use serde::de::Error as _;
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Fields {
+            column: Option<ColumnRef>,
+            unit: Option<String>,
+            sample_rate_hz: Option<f64>,
+        }
+        let f = Fields::deserialize(d)?;
+        match (f.column, f.unit, f.sample_rate_hz) {
+            (Some(column), Some(unit), None) => Ok(TimeSource::Column { column, unit }),
+            (None, None, Some(sample_rate_hz)) => Ok(TimeSource::Rate { sample_rate_hz }),
+            (Some(_), None, None) => Err(D::Error::custom(
+                "time: the column needs its `unit` (s, ms or us)",
+            )),
+            _ => Err(D::Error::custom(
+                "time: give `column` and `unit`, or `sample_rate_hz`, one of the two",
+            )),
+        }
+    }
+}
+
 /// The six columns of one IMU.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+// A misspelt field (`acel`) is an error naming the fields there are, not a map that silently lacks it.
+#[serde(deny_unknown_fields)]
 pub struct ImuColumns {
     /// Accelerometer x, y, z.
     pub accel: [ColumnRef; 3],
@@ -57,6 +87,8 @@ pub struct ImuColumns {
 
 /// Ultrasound columns: transmitter id and one time of flight (µs, empty = no echo) per receiver.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+// A misspelt field (`acel`) is an error naming the fields there are, not a map that silently lacks it.
+#[serde(deny_unknown_fields)]
 pub struct UltrasoundColumns {
     /// Active transmitter id.
     pub transmitter: ColumnRef,
@@ -66,6 +98,8 @@ pub struct UltrasoundColumns {
 
 /// Which column holds what. JSON-serialisable; the CLI takes it with `--columns`, the page edits it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+// A misspelt field (`acel`) is an error naming the fields there are, not a map that silently lacks it.
+#[serde(deny_unknown_fields)]
 pub struct ColumnMap {
     /// Time column or sample rate.
     pub time: TimeSource,

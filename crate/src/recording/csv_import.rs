@@ -45,9 +45,11 @@ pub fn import_csv(
     bytes: &[u8],
     map: Option<&ColumnMap>,
 ) -> Result<(Recording, ImportReport)> {
+    let metadata = read_metadata(bytes);
+    super::footpath_format::check_version(file, &metadata)?;
     let mut rows = CsvRows::open(file, bytes, map)?;
     let mut rec = Recording {
-        metadata: read_metadata(bytes),
+        metadata,
         ..Default::default()
     };
     rec.imus = vec![ImuStream::default(); rows.imu_count()];

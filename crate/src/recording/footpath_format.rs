@@ -10,6 +10,23 @@ use std::fmt::Write;
 /// Format version written in the `footpath-recording` metadata line.
 pub const FORMAT_VERSION: u32 = 1;
 
+/// A file that says it is a Footpath recording of another format version than this reader's is an error (its
+/// columns may mean something else); a file without the line is a generic CSV.
+pub fn check_version(
+    file: &str,
+    metadata: &std::collections::BTreeMap<String, String>,
+) -> crate::Result<()> {
+    match metadata.get("footpath-recording") {
+        Some(v) if v.trim() != FORMAT_VERSION.to_string() => Err(crate::Error::File {
+            file: file.to_string(),
+            message: format!(
+                "`# footpath-recording: {v}`: this reader reads format version {FORMAT_VERSION} (docs/FORMAT.md)"
+            ),
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// Write a recording in the Footpath format.
 pub fn write_footpath_csv(rec: &Recording) -> String {
     let mut w = FootpathWriter::new(&RecordingShape::of(rec));

@@ -67,8 +67,16 @@ impl Plausibility {
         let n = self.n as f64;
         let (mean_a, mean_w) = (self.sum_a / n, self.sum_w / n);
         let sd_a = (self.sum_a2 / n - mean_a * mean_a).max(0.0).sqrt();
+        if mean_a < 1e-9 {
+            out.push(format!(
+                "{file}: the accelerometer reads 0 over the first {} samples, where gravity reads 1 g: are \
+                 the accelerometer columns empty or zero-filled?",
+                self.n
+            ));
+            return out;
+        }
         // Still: |a| steady over the first samples (a foot at rest, or a sensor on a table).
-        if mean_a <= 0.0 || sd_a > 0.05 * mean_a {
+        if sd_a > 0.05 * mean_a {
             return out;
         }
         const G: f64 = 9.80665;

@@ -1,19 +1,16 @@
 //! `footpath convert`: any supported CSV into the Footpath recording format, streaming: a pass over the time
 //! column (the regular clock under bunched stamps, whether there is ultrasound), then the rows, written part by
 //! part to `<out>.partial` and renamed when whole. Memory stays flat on a file of any length.
-use super::track_stream::{open_rows, scan_clock};
+use super::track_stream::{open_rows, read_head_metadata, scan_clock};
 use crate::args::ConvertArgs;
 use crate::inputs::*;
-use footpath::recording::csv_import::{is_gap, read_metadata, summary_warnings, CsvSample, Gap};
+use footpath::recording::csv_import::{is_gap, summary_warnings, CsvSample, Gap};
 use footpath::recording::footpath_format::{FootpathWriter, RecordingShape};
 use footpath::recording::{ImuStream, Proximity, Recording};
 use footpath::Error;
-use std::io::Read;
 
 /// Samples written per part.
 const PART: usize = 8192;
-/// The head of the file read for its `# key: value` metadata lines.
-const HEAD: u64 = 1 << 20;
 
 pub fn run(args: ConvertArgs) -> Result<(), Error> {
     let ConvertArgs { input, out } = args;
@@ -26,11 +23,8 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
     }
     let columns = load_columns(&input.columns)?;
     let clock = scan_clock(file, columns.as_ref())?;
-    let mut head = Vec::new();
-    std::fs::File::open(file)
-        .and_then(|f| f.take(HEAD).read_to_end(&mut head))
-        .map_err(|e| file_error(file, e))?;
-    let metadata = read_metadata(&head);
+    let metadata = read_head_metadata(file)?;
+    footpath::recording::footpath_format::check_version(&file.display().to_string(), &metadata)?;
     let mut rows = open_rows(file, columns.as_ref())?;
     let shape = RecordingShape {
         imus: rows.imu_count(),

@@ -127,6 +127,7 @@ pub fn track_file(
     let (clock, rows, prefix) = if is_stdin(file) {
         stdin_clock(columns)?
     } else {
+        check_version(file)?;
         let clock = scan_clock(file, columns)?;
         (clock, open_rows(file, columns)?, Vec::new())
     };
@@ -141,7 +142,7 @@ pub fn track_file(
     if outputs.diagnostics.is_some() {
         tracker = tracker.with_update_log();
     }
-    let calibrator = Calibrator::new(calibration, rows.imu_count());
+    let calibrator = Calibrator::new(calibration, rows.imu_count())?;
     let mut writer = Writer::start(outputs, threads)?;
     let mut walk = Walk::default();
     let mut k = 0;
@@ -543,6 +544,28 @@ pub fn open_rows(file: &Path, columns: Option<&ColumnMap>) -> Result<Rows, Error
         &file.display().to_string(),
         BufReader::with_capacity(1 << 16, f),
         columns,
+    )
+}
+
+/// The head of a file read for its `# key: value` metadata lines.
+const HEAD: u64 = 1 << 20;
+
+/// `file`'s metadata lines, from its head.
+pub fn read_head_metadata(
+    file: &Path,
+) -> Result<std::collections::BTreeMap<String, String>, Error> {
+    let mut head = Vec::new();
+    File::open(file)
+        .and_then(|f| f.take(HEAD).read_to_end(&mut head))
+        .map_err(|e| file_error(file, e))?;
+    Ok(footpath::recording::csv_import::read_metadata(&head))
+}
+
+/// A Footpath recording of another format version is an error, as in the whole-file import.
+fn check_version(file: &Path) -> Result<(), Error> {
+    footpath::recording::footpath_format::check_version(
+        &file.display().to_string(),
+        &read_head_metadata(file)?,
     )
 }
 
