@@ -12,6 +12,7 @@ use crate::estimator::ins::strapdown::attitude_from_gravity;
 use crate::estimator::ins::{ErrorStateEkf, NavState};
 use crate::estimator::saturation::{GyroDesaturator, Repairable};
 use crate::estimator::settings::TrackerSettings;
+use crate::estimator::stance::times::StanceTimes;
 use crate::estimator::stance::{DetectorInput, StanceDecision, StanceDetector};
 use crate::estimator::trajectory::{Diagnostics, Step, TrackSample, Trajectory, UpdateRecord};
 use crate::math::wrap_angle;
@@ -63,7 +64,9 @@ pub struct Tracker {
     /// Nominal sample interval, s.
     sample_period_s: f64,
     stance_first: Option<usize>,
-    stance_times_s: Vec<f64>,
+    /// The times of the current stance's samples from its middle on (the step takes the middle one's): half a
+    /// long rest, not all of it.
+    stance_times_s: StanceTimes,
     /// Every n-th stance sample carries the ZUPT (`ekf.zupt_max_rate_hz`).
     zupt_every: usize,
     /// The stance samples since the last stance update.
@@ -111,7 +114,7 @@ impl Tracker {
             prev: None,
             sample_period_s: 1.0 / sample_rate_hz,
             stance_first: None,
-            stance_times_s: Vec::new(),
+            stance_times_s: StanceTimes::default(),
             zupt_every: if settings.ekf.zupt_max_rate_hz > 0.0 {
                 ((sample_rate_hz / settings.ekf.zupt_max_rate_hz).floor() as usize).max(1)
             } else {
@@ -595,7 +598,6 @@ impl Tracker {
         let time_s = self
             .stance_times_s
             .get(mid - first)
-            .copied()
             .unwrap_or(self.prev.map_or(0.0, |p| p.time_s));
         ClosedStance {
             step: Step {
@@ -696,6 +698,7 @@ struct ClosedStance {
 #[cfg(test)]
 mod tests {
     use super::*;
+
     use crate::calibration::ImuSamples;
     use crate::estimator::batch::track;
 
