@@ -330,10 +330,14 @@ fn a_misspelt_column_map_field_a_newer_format_and_a_foreign_calibration_are_erro
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("calibration.imus[0].imu")
+        e.contains("calibration.imus")
             && e.contains("calibrates IMU 5, and the recording has 1 IMU"),
         "{e}"
     );
+    // A board's two-IMU calibration applies to a one-IMU recording's IMU 0.
+    let mut two = file.clone();
+    two.imus = vec![ImuCalibration::identity(0), ImuCalibration::identity(1)];
+    assert!(calibrate_and_average(&rec, Some(&two)).is_ok());
     // An all-zero accelerometer is named.
     let zeros =
         "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),\

@@ -208,23 +208,24 @@ pub struct Calibrator {
 }
 
 impl Calibrator {
-    /// The calibration of `imu_count` IMUs from `cal` (identity where it has none). A calibration for an IMU
-    /// the recording does not have is an error: it was made for another board.
+    /// The calibration of `imu_count` IMUs from `cal` (identity where it has none). A calibration none of
+    /// whose IMUs the recording has is an error: it was made for another board. (A board's calibration of two
+    /// IMUs applies to a one-IMU recording's IMU 0.)
     pub fn new(cal: Option<&CalibrationFile>, imu_count: usize) -> Result<Self> {
-        if let Some((k, c)) = cal
-            .into_iter()
-            .flat_map(|c| c.imus.iter().enumerate())
-            .find(|(_, c)| c.imu >= imu_count)
-        {
-            return Err(setting(
-                &format!("calibration.imus[{k}].imu"),
-                format!(
-                    "calibrates IMU {}, and the recording has {imu_count} IMU{} (0 to {}): a calibration for another board?",
-                    c.imu,
-                    if imu_count == 1 { "" } else { "s" },
-                    imu_count.saturating_sub(1)
-                ),
-            ));
+        if let Some(c) = cal {
+            if !c.imus.is_empty() && c.imus.iter().all(|i| i.imu >= imu_count) {
+                let listed: Vec<String> = c.imus.iter().map(|i| i.imu.to_string()).collect();
+                return Err(setting(
+                    "calibration.imus",
+                    format!(
+                        "calibrates IMU {}, and the recording has {imu_count} IMU{} (0 to {}): a calibration for \
+                         another board?",
+                        listed.join(", "),
+                        if imu_count == 1 { "" } else { "s" },
+                        imu_count.saturating_sub(1)
+                    ),
+                ));
+            }
         }
         let imus = (0..imu_count)
             .map(|k| {
