@@ -440,8 +440,7 @@ impl Row<'_> {
         if raw.is_empty() {
             return Ok(None);
         }
-        // fast-float2 reads the bytes as they are (no UTF-8 pass) and rounds exactly as `str::parse` does.
-        match fast_float2::parse::<f64, _>(raw) {
+        match parse_f64(raw) {
             Ok(v) if v.is_finite() => {
                 values[i] = v;
                 Ok(Some(v))
@@ -470,6 +469,21 @@ impl Row<'_> {
         self.number(i, values)?
             .ok_or_else(|| self.error(Some(i + 1), format!("`{}` is empty", self.names[i])))
     }
+}
+
+/// A number from a field's bytes. Natively fast-float2 reads the bytes as they are (no UTF-8 pass), several
+/// times faster than `str::parse`; in wasm `str::parse` keeps the page's first module 18 KB smaller. Both round
+/// exactly, so the values are the same bits.
+#[cfg(not(target_arch = "wasm32"))]
+fn parse_f64(raw: &[u8]) -> std::result::Result<f64, ()> {
+    fast_float2::parse::<f64, _>(raw).map_err(|_| ())
+}
+
+#[cfg(target_arch = "wasm32")]
+fn parse_f64(raw: &[u8]) -> std::result::Result<f64, ()> {
+    std::str::from_utf8(raw)
+        .map_err(|_| ())
+        .and_then(|t| t.parse::<f64>().map_err(|_| ()))
 }
 
 /// What reading a row needs besides the row: the columns, the values buffer, and the reader's running state.
