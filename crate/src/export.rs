@@ -5,26 +5,14 @@ use crate::estimator::trajectory::{
 use crate::estimator::Trajectory;
 use std::fmt::Write;
 
-/// The trajectory CSV's header line.
-pub const TRAJECTORY_CSV_HEADER: &str =
-    "time (s),x (m),y (m),z (m),vx (m/s),vy (m/s),vz (m/s),roll (rad),pitch (rad),yaw (rad),stance,\
-     stance statistic,stance threshold,sigma x (m),sigma y (m),sigma z (m)\n";
-
-/// Trajectory CSV, one row per sample.
+/// Trajectory CSV, one row per sample, every column.
 pub fn trajectory_csv(t: &Trajectory) -> String {
+    let columns = TrajectoryColumns::default();
     let mut out = String::with_capacity(t.time_s.len() * 200);
-    out.push_str(TRAJECTORY_CSV_HEADER);
+    out.push_str(&columns.header());
     let mut f = Formatter::default();
     for i in 0..t.time_s.len() {
-        f.trajectory_row(
-            &mut out,
-            t.time_s[i],
-            t.pos_in_nav_m[i],
-            t.vel_in_nav_mps[i],
-            t.roll_pitch_yaw_rad(i),
-            (t.stance[i], t.stance_statistic[i], t.stance_threshold[i]),
-            t.pos_std_m(i),
-        );
+        columns.push_row(&mut out, &mut f, &t.sample(i));
     }
     out
 }
@@ -93,13 +81,8 @@ impl TrajectoryColumns {
         format!("{}\n", names.join(","))
     }
 
-    /// Append one streamed sample's row with these columns.
+    /// Append one sample's row with these columns.
     pub fn push_row(&self, out: &mut String, f: &mut Formatter, s: &TrackSample) {
-        if self.0.len() == TRAJECTORY_COLUMNS.len()
-            && self.0.iter().enumerate().all(|(k, &i)| k == i)
-        {
-            return push_trajectory_row(out, f, s);
-        }
         let wants = |from: usize, to: usize| self.0.iter().any(|&i| (from..to).contains(&i));
         let rpy = if wants(7, 10) {
             roll_pitch_yaw_rad(s.nav_from_body_wxyz)
@@ -126,19 +109,6 @@ impl TrajectoryColumns {
             }
         }
     }
-}
-
-/// Append the trajectory CSV's row for one streamed sample (the same text [`trajectory_csv`] writes for it).
-pub fn push_trajectory_row(out: &mut String, f: &mut Formatter, s: &TrackSample) {
-    f.trajectory_row(
-        out,
-        s.time_s,
-        s.pos_in_nav_m,
-        s.vel_in_nav_mps,
-        roll_pitch_yaw_rad(s.nav_from_body_wxyz),
-        (s.stance.stance, s.stance.statistic, s.stance.threshold),
-        pos_std_m(s.pos_cov_xx_xy_yy_zz_m2),
-    );
 }
 
 /// Number formatting for the CSV outputs: floats as the shortest text that reads back to the same bits (ryu),
@@ -175,29 +145,6 @@ impl Formatter {
     fn int(&mut self, out: &mut String, v: impl itoa::Integer, sep: u8) {
         out.push_str(self.int.format(v));
         out.push(char::from(sep));
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn trajectory_row(
-        &mut self,
-        out: &mut String,
-        time_s: f64,
-        p: [f64; 3],
-        v: [f64; 3],
-        rpy: [f64; 3],
-        (stance, statistic, threshold): (bool, f64, f64),
-        sd: [f64; 3],
-    ) {
-        self.float(out, time_s, b',');
-        for x in p.into_iter().chain(v).chain(rpy) {
-            self.float(out, x, b',');
-        }
-        self.int(out, u8::from(stance), b',');
-        self.float(out, statistic, b',');
-        self.float(out, threshold, b',');
-        self.float(out, sd[0], b',');
-        self.float(out, sd[1], b',');
-        self.float(out, sd[2], b'\n');
     }
 
     fn step_row(&mut self, out: &mut String, s: &Step) {

@@ -178,6 +178,28 @@ impl Trajectory {
             .extend(samples.iter().map(|s| s.stance.threshold));
     }
 
+    /// Sample `i` as the tracker gave it (the inverse of `extend`; a walk without covariances gives zeros).
+    pub fn sample(&self, i: usize) -> TrackSample {
+        TrackSample {
+            index: i,
+            time_s: self.time_s[i],
+            pos_in_nav_m: self.pos_in_nav_m[i],
+            vel_in_nav_mps: self.vel_in_nav_mps[i],
+            nav_from_body_wxyz: self.nav_from_body_wxyz[i],
+            pos_cov_xx_xy_yy_zz_m2: self
+                .pos_cov_xx_xy_yy_zz_m2
+                .get(i)
+                .copied()
+                .unwrap_or_default(),
+            stance: StanceDecision {
+                index: i,
+                stance: self.stance[i],
+                statistic: self.stance_statistic[i],
+                threshold: self.stance_threshold[i],
+            },
+        }
+    }
+
     /// A walk of footsteps alone, one still stance sample a footstep, 1 s apart, headings along each step
     /// (the first along the second step): the input the step-level systems need, for tests and benchmarks.
     pub fn from_footsteps(xy_m: &[[f64; 2]]) -> Trajectory {

@@ -538,28 +538,8 @@ fn read_row(row: &Row, st: &mut RowState, out: &mut CsvSample) -> Result<RowKind
             present += 1;
         }
     }
-    if present == 0 && cols.us.is_some() {
-        return Ok(RowKind::UltrasoundOnly);
-    }
-    if present < st.imu_cols.len() {
-        let c = st
-            .imu_cols
-            .iter()
-            .copied()
-            .find(|&c| field(row.record, c).is_empty())
-            .unwrap_or(0);
-        return Err(row.error(Some(c + 1), format!("`{}` is empty", row.names[c])));
-    }
-    if let Some((prev, previous_line)) = st.previous {
-        if time_s == prev {
-            return Ok(RowKind::RepeatedTime);
-        }
-        if time_s < prev {
-            return Err(row.error(
-                cols.time.map(|t| t.0 + 1),
-                format!("time goes backwards: {time_s} s after {prev} s on line {previous_line}"),
-            ));
-        }
+    if let Some(kind) = not_a_sample(row, (st.cols, st.imu_cols, st.previous), present, time_s)? {
+        return Ok(kind);
     }
     let mut prox = [0.0; 2];
     for (k, c) in [cols.toe, cols.heel].iter().enumerate() {
@@ -586,30 +566,43 @@ fn read_time_only(row: &Row, st: &RowState, out: &mut CsvSample, time_s: f64) ->
         .iter()
         .filter(|&&c| !field(row.record, c).is_empty())
         .count();
-    if present == 0 && st.cols.us.is_some() {
-        return Ok(RowKind::UltrasoundOnly);
+    if let Some(kind) = not_a_sample(row, (st.cols, st.imu_cols, st.previous), present, time_s)? {
+        return Ok(kind);
     }
-    if present < st.imu_cols.len() {
-        let c = st
-            .imu_cols
+    out.imus.clear();
+    out.time_s = time_s;
+    Ok(RowKind::Sample)
+}
+
+/// What a row with `present` of its IMU fields filled, at `time_s`, is when it is not a sample: only an
+/// ultrasound frame, or the previous time repeated; an error when IMU fields are missing or time goes back.
+fn not_a_sample(
+    row: &Row,
+    (cols, imu_cols, previous): (&Resolved, &[usize], Option<(f64, u64)>),
+    present: usize,
+    time_s: f64,
+) -> Result<Option<RowKind>> {
+    if present == 0 && cols.us.is_some() {
+        return Ok(Some(RowKind::UltrasoundOnly));
+    }
+    if present < imu_cols.len() {
+        let c = imu_cols
             .iter()
             .copied()
             .find(|&c| field(row.record, c).is_empty())
             .unwrap_or(0);
         return Err(row.error(Some(c + 1), format!("`{}` is empty", row.names[c])));
     }
-    if let Some((prev, previous_line)) = st.previous {
+    if let Some((prev, previous_line)) = previous {
         if time_s == prev {
-            return Ok(RowKind::RepeatedTime);
+            return Ok(Some(RowKind::RepeatedTime));
         }
         if time_s < prev {
             return Err(row.error(
-                st.cols.time.map(|t| t.0 + 1),
+                cols.time.map(|t| t.0 + 1),
                 format!("time goes backwards: {time_s} s after {prev} s on line {previous_line}"),
             ));
         }
     }
-    out.imus.clear();
-    out.time_s = time_s;
-    Ok(RowKind::Sample)
+    Ok(None)
 }

@@ -1,10 +1,10 @@
 //! `footpath convert`: any supported CSV into the Footpath recording format, streaming: a pass over the time
 //! column (the regular clock under bunched stamps, whether there is ultrasound), then the rows, written part by
 //! part to `<out>.partial` and renamed when whole. Memory stays flat on a file of any length.
-use super::track_stream::{open_rows, read_head_metadata, scan_clock};
+use super::time_column::{is_stdin, open_rows, read_head_metadata, scan_clock, SampleTimes};
 use crate::args::ConvertArgs;
 use crate::inputs::*;
-use footpath::recording::csv_import::{is_gap, summary_warnings, CsvSample, Gap};
+use footpath::recording::csv_import::{summary_warnings, CsvSample};
 use footpath::recording::footpath_format::{FootpathWriter, RecordingShape};
 use footpath::recording::{ImuStream, Proximity, Recording};
 use footpath::Error;
@@ -15,7 +15,7 @@ const PART: usize = 8192;
 pub fn run(args: ConvertArgs) -> Result<(), Error> {
     let ConvertArgs { input, out } = args;
     let file = &input.file;
-    if super::track_stream::is_stdin(file) {
+    if is_stdin(file) {
         return Err(flag_error(
             "convert -",
             "convert reads a file by name (it reads its time column first)",
@@ -44,7 +44,7 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
         writer.header(&mut text, &metadata);
         let mut part = empty_part(&shape);
         let mut sample = CsvSample::default();
-        let (mut k, mut gaps, mut previous_s) = (0usize, Vec::new(), None::<f64>);
+        let (mut k, mut times) = (0usize, SampleTimes::new(clock.regular, dt));
         let mut flush = |part: &mut Recording, text: &mut String, writer: &mut FootpathWriter| {
             writer.rows(text, part);
             *part = empty_part(&shape);
@@ -53,17 +53,7 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
             r
         };
         while rows.next_sample(&mut sample)? {
-            // The regular clock's time, as the whole-file import gives it.
-            let t = clock.regular.map_or(sample.time_s, |c| c.time_s(k));
-            if previous_s.is_some_and(|p| is_gap(t - p, dt)) {
-                gaps.push(Gap {
-                    line: sample.line,
-                    from_s: previous_s.unwrap_or(t),
-                    to_s: t,
-                });
-            }
-            previous_s = Some(t);
-            part.time_s.push(t);
+            part.time_s.push(times.next(&sample));
             for (stream, (a, g)) in part.imus.iter_mut().zip(&sample.imus) {
                 stream.accel_in_body_mps2.push(*a);
                 stream.gyro_in_body_radps.push(*g);
@@ -83,7 +73,7 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
         writer.finish(&mut text);
         flush(&mut part, &mut text, &mut writer)?;
         let mut report = rows.into_report();
-        report.gaps = gaps;
+        report.gaps = times.gaps;
         report.regular_clock = clock.regular;
         summary_warnings(&file.display().to_string(), &mut report, dt);
         Ok((k, report.warnings))

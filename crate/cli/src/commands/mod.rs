@@ -9,6 +9,7 @@ mod eval;
 mod settings;
 mod simulate;
 mod simulate_session;
+mod time_column;
 mod track;
 mod track_batch;
 mod track_stream;

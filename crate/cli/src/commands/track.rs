@@ -15,30 +15,7 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
     if super::track_batch::is_batch(&args) {
         return super::track_batch::run(&args, &settings);
     }
-    // The IMU system alone streams; ultrasound, the floor plan and footprints work on the whole walk.
-    if args.mode == "imu" && args.footprints.is_none() {
-        if args.iup_steps.is_some() || args.particles_out.is_some() {
-            return Err(flag_error(
-                if args.iup_steps.is_some() {
-                    "--iup-steps"
-                } else {
-                    "--particles-out"
-                },
-                "needs --mode iup",
-            ));
-        }
-        return super::track_stream::run(&args, &settings);
-    }
-    let us_settings: UltrasoundSettings = load_json(&args.us_config, "ultrasound settings")?;
-    let (rec, calibration) = load_input(&args.input)?;
-    let samples = calibrate_and_average(&rec, calibration.as_ref())?;
     let mode = args.mode.as_str();
-    if args.columns_out.is_some() {
-        return Err(flag_error(
-            "--columns-out",
-            "is for --mode imu without --footprints (the streaming run)",
-        ));
-    }
     if mode != "iup" && (args.iup_steps.is_some() || args.particles_out.is_some()) {
         return Err(flag_error(
             if args.iup_steps.is_some() {
@@ -49,6 +26,19 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
             "needs --mode iup",
         ));
     }
+    // The IMU system alone streams; ultrasound, the floor plan and footprints work on the whole walk.
+    if mode == "imu" && args.footprints.is_none() {
+        return super::track_stream::run(&args, &settings);
+    }
+    if args.columns_out.is_some() {
+        return Err(flag_error(
+            "--columns-out",
+            "is for --mode imu without --footprints (the streaming run)",
+        ));
+    }
+    let us_settings: UltrasoundSettings = load_json(&args.us_config, "ultrasound settings")?;
+    let (rec, calibration) = load_input(&args.input)?;
+    let samples = calibrate_and_average(&rec, calibration.as_ref())?;
     let wants_us = mode == "imu-us" || (mode == "iup" && args.iup_input == "imu-us");
     if wants_us && rec.ultrasound.is_empty() {
         return Err(file_error(
@@ -100,7 +90,7 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
         path_m: t.path_length_m(),
         first_m: t.pos_in_nav_m.first().copied(),
         last_m: t.pos_in_nav_m.last().copied().unwrap_or_default(),
-        diagnostics: &t.diagnostics,
+        diagnostics: t.diagnostics.clone(),
     };
     print_summary(
         &summary,
@@ -195,7 +185,8 @@ fn constrain_to_plan(
 }
 
 /// What the summary is made of, from a whole trajectory or from a stream.
-pub struct Summary<'a> {
+#[derive(Debug, Clone)]
+pub struct Summary {
     pub samples: usize,
     pub duration_s: f64,
     pub median_dt_s: f64,
@@ -205,7 +196,7 @@ pub struct Summary<'a> {
     /// First and last position, m, nav frame.
     pub first_m: Option<[f64; 3]>,
     pub last_m: [f64; 3],
-    pub diagnostics: &'a Diagnostics,
+    pub diagnostics: Diagnostics,
 }
 
 /// The summary lines: samples, steps, distance, misclosure, updates, and what the settings switched on.
@@ -213,7 +204,7 @@ pub fn print_summary(s: &Summary, settings: &TrackerSettings, file: &Path, to: &
     // `Trajectory::loop_misclosure`'s figures.
     let (path_m, step_count) = (s.path_m, s.step_count);
     let m = metrics::misclosure(s.first_m.unwrap_or_default(), s.last_m, path_m);
-    let d = s.diagnostics;
+    let d = &s.diagnostics;
     let _ = writeln!(to, "file          {}", file.display());
     let _ = writeln!(
         to,

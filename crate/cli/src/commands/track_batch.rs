@@ -1,7 +1,6 @@
 //! `footpath track a.csv b.csv folder/`: many recordings on every core. Each is tracked as a single run would
 //! be (streaming, on one thread, so the jobs are what runs in parallel); a failing file gets its error in its row
 //! and the others go on. The summary table has a row per recording, in the order given.
-use super::track::Summary;
 use super::track_stream::{load_calibration, track_file, Outputs, Tracked};
 use crate::args::TrackArgs;
 use crate::inputs::*;
@@ -188,7 +187,7 @@ fn summary_table(inputs: &[PathBuf], results: &[Result<Tracked, Error>]) -> Resu
         let name = file.display().to_string();
         let row = match r {
             Ok(t) => {
-                let s: Summary = t.summary();
+                let s = &t.summary;
                 let m = metrics::misclosure(s.first_m.unwrap_or_default(), s.last_m, s.path_m);
                 vec![
                     name,

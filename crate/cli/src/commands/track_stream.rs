@@ -2,21 +2,19 @@
 //! flat on a recording of any length. Two quick passes over the time column come first: the tracker needs the
 //! median sample interval before the first sample, and a bunched time column needs its regular clock
 //! ([`footpath::recording::timing`]). The figures are the batch run's, to the bit.
+use super::time_column::{
+    check_version, is_stdin, open_rows, scan_clock, stdin_clock, Rows, SampleTimes,
+};
 use super::track::{print_summary, Summary};
 use crate::args::TrackArgs;
 use crate::inputs::*;
 use footpath::calibration::{CalibrationFile, Calibrator};
-use footpath::estimator::Diagnostics;
 use footpath::estimator::{Step, TrackSample, Tracker, TrackerSettings, UpdateRecord};
 use footpath::export::{self, Formatter, TrajectoryColumns};
-use footpath::recording::csv_import::{
-    is_gap, summary_warnings, CsvRows, CsvSample, Gap, ImportReport,
-};
-use footpath::recording::timing::{regular_clock, IntervalMedian, RegularClock};
+use footpath::recording::csv_import::{summary_warnings, CsvSample, ImportReport};
+use footpath::recording::timing::RegularClock;
 use footpath::recording::ColumnMap;
 use footpath::Error;
-use std::fs::File;
-use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
 
 /// Output text is written in blocks of about this many bytes.
@@ -48,9 +46,9 @@ pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
     }
     // With the trajectory written to standard output (`--out /dev/stdout`), the summary goes to standard error.
     if args.out.as_deref().is_some_and(is_stream) {
-        print_summary(&tracked.summary(), settings, file, &mut std::io::stderr());
+        print_summary(&tracked.summary, settings, file, &mut std::io::stderr());
     } else {
-        print_summary(&tracked.summary(), settings, file, &mut std::io::stdout());
+        print_summary(&tracked.summary, settings, file, &mut std::io::stdout());
     }
     Ok(())
 }
@@ -85,33 +83,11 @@ pub struct Outputs {
     pub diagnostics: Option<PathBuf>,
 }
 
-/// What tracking one file gave, for its summary.
+/// What tracking one file gave: its summary, and the import's warnings (repeated rows, blank lines, gaps, a
+/// regular clock).
 pub struct Tracked {
-    pub samples: usize,
-    pub duration_s: f64,
-    pub median_dt_s: f64,
-    pub steps: usize,
-    pub path_m: f64,
-    pub first_m: Option<[f64; 3]>,
-    pub last_m: [f64; 3],
-    pub diagnostics: Diagnostics,
-    /// The import's warnings (repeated rows, blank lines, gaps, a regular clock).
+    pub summary: Summary,
     pub warnings: Vec<String>,
-}
-
-impl Tracked {
-    pub fn summary(&self) -> Summary<'_> {
-        Summary {
-            samples: self.samples,
-            duration_s: self.duration_s,
-            median_dt_s: self.median_dt_s,
-            step_count: self.steps.saturating_sub(1),
-            path_m: self.path_m,
-            first_m: self.first_m,
-            last_m: self.last_m,
-            diagnostics: &self.diagnostics,
-        }
-    }
 }
 
 /// Track one file, streaming. With `threads`, the reading and the writing run on threads of their own beside
@@ -186,14 +162,16 @@ pub fn track_file(
     report.warnings.extend(clock.note);
     writer.finish()?;
     Ok(Tracked {
-        samples: k,
-        duration_s: walk.last_time_s - walk.first_time_s,
-        median_dt_s: dt,
-        steps: walk.steps,
-        path_m: walk.path_m,
-        first_m: walk.first_m,
-        last_m: walk.last_m,
-        diagnostics: tracker.diagnostics(),
+        summary: Summary {
+            samples: k,
+            duration_s: walk.last_time_s - walk.first_time_s,
+            median_dt_s: dt,
+            step_count: walk.steps.saturating_sub(1),
+            path_m: walk.path_m,
+            first_m: walk.first_m,
+            last_m: walk.last_m,
+            diagnostics: tracker.diagnostics(),
+        },
         warnings: report.warnings,
     })
 }
@@ -255,10 +233,8 @@ fn read_batches(
     take: &mut dyn FnMut(Vec<Reading>) -> bool,
 ) -> Result<ImportReport, Error> {
     let mut sample = CsvSample::default();
-    let mut gaps = Vec::new();
-    let mut previous_s: Option<f64> = None;
+    let mut times = SampleTimes::new(regular, dt);
     let mut batch = Vec::with_capacity(DRAIN_EVERY);
-    let mut k = 0;
     let mut prefix = prefix.into_iter();
     loop {
         match prefix.next() {
@@ -269,17 +245,7 @@ fn read_batches(
                 }
             }
         }
-        let time_s = regular.map_or(sample.time_s, |c| c.time_s(k));
-        if let Some(p) = previous_s {
-            if is_gap(time_s - p, dt) {
-                gaps.push(Gap {
-                    line: sample.line,
-                    from_s: p,
-                    to_s: time_s,
-                });
-            }
-        }
-        previous_s = Some(time_s);
+        let time_s = times.next(&sample);
         let (accel, gyro) = calibrator.apply(&sample.imus);
         batch.push(Reading {
             time_s,
@@ -287,7 +253,6 @@ fn read_batches(
             gyro,
             toe_heel_m: sample.toe_heel_m,
         });
-        k += 1;
         if batch.len() == DRAIN_EVERY {
             let full = std::mem::replace(&mut batch, Vec::with_capacity(DRAIN_EVERY));
             if !take(full) {
@@ -299,7 +264,7 @@ fn read_batches(
         take(batch);
     }
     let mut report = rows.into_report();
-    report.gaps = gaps;
+    report.gaps = times.gaps;
     Ok(report)
 }
 
@@ -531,165 +496,4 @@ impl Output {
             None => Ok(()),
         }
     }
-}
-
-/// The rows of `file` (`-`: standard input).
-pub fn open_rows(file: &Path, columns: Option<&ColumnMap>) -> Result<Rows, Error> {
-    let f: Box<dyn Read + Send> = if is_stdin(file) {
-        Box::new(std::io::stdin())
-    } else {
-        Box::new(File::open(file).map_err(|e| file_error(file, e))?)
-    };
-    CsvRows::open(
-        &file.display().to_string(),
-        BufReader::with_capacity(1 << 16, f),
-        columns,
-    )
-}
-
-/// The head of a file read for its `# key: value` metadata lines.
-const HEAD: u64 = 1 << 20;
-
-/// `file`'s metadata lines, from its head.
-pub fn read_head_metadata(
-    file: &Path,
-) -> Result<std::collections::BTreeMap<String, String>, Error> {
-    let mut head = Vec::new();
-    File::open(file)
-        .and_then(|f| f.take(HEAD).read_to_end(&mut head))
-        .map_err(|e| file_error(file, e))?;
-    Ok(footpath::recording::csv_import::read_metadata(&head))
-}
-
-/// A Footpath recording of another format version is an error, as in the whole-file import.
-fn check_version(file: &Path) -> Result<(), Error> {
-    footpath::recording::footpath_format::check_version(
-        &file.display().to_string(),
-        &read_head_metadata(file)?,
-    )
-}
-
-/// Rows of a file or of standard input.
-pub type Rows = CsvRows<BufReader<Box<dyn Read + Send>>>;
-
-/// `-` names standard input.
-pub fn is_stdin(file: &Path) -> bool {
-    file.as_os_str() == "-"
-}
-
-/// Samples of standard input read ahead for its sample interval (20 s at 200 Hz).
-const STDIN_PREFIX: usize = 4096;
-
-/// Standard input is read once: its sample interval is the median of the first `STDIN_PREFIX` samples' (a
-/// file given by name uses every sample's), and a bunched time column keeps its times. Returns the clock, the
-/// rows and the samples read ahead.
-fn stdin_clock(columns: Option<&ColumnMap>) -> Result<(Clock, Rows, Vec<CsvSample>), Error> {
-    let file = Path::new("-");
-    let mut rows = open_rows(file, columns)?;
-    let mut prefix = Vec::new();
-    let mut median = IntervalMedian::default();
-    let mut sample = CsvSample::default();
-    while prefix.len() < STDIN_PREFIX && rows.next_sample(&mut sample)? {
-        median.push(sample.time_s);
-        prefix.push(sample.clone());
-    }
-    let n = prefix.len();
-    if n < 2 {
-        return Err(Error::File {
-            file: "-".into(),
-            message: format!("needs at least 2 IMU samples, found {n}"),
-        });
-    }
-    let median_dt_s = median.median_s();
-    let bunched = footpath::recording::timing::may_be_bunched(
-        n,
-        median_dt_s,
-        prefix[0].time_s,
-        prefix[n - 1].time_s,
-    );
-    let clock = Clock {
-        median_dt_s,
-        regular: None,
-        ultrasound_rows: 0,
-        note: bunched.then(|| {
-            "-: the time column looks stamped in bunches; read from standard input it keeps its times \
-             (give the file by name for its regular clock)"
-                .to_string()
-        }),
-    };
-    Ok((clock, rows, prefix))
-}
-
-/// The sample clock: the median interval the tracker runs at, and the regular clock under bunched stamps.
-pub struct Clock {
-    pub median_dt_s: f64,
-    pub regular: Option<RegularClock>,
-    /// Rows with an ultrasound frame.
-    pub ultrasound_rows: usize,
-    /// A warning about the clock, if any.
-    pub note: Option<String>,
-}
-
-/// The first passes over the time column: the median interval, and, when the stamps are bunched (the median far
-/// from the mean), the regular clock under them. Only then are the times held, 8 bytes a sample, for the fit.
-/// An error is the one the batch import gives.
-pub fn scan_clock(file: &Path, columns: Option<&ColumnMap>) -> Result<Clock, Error> {
-    match scan_times(file, columns) {
-        Ok(clock) => Ok(clock),
-        // The time pass does not parse the IMU values, so an earlier bad value may hide behind its error: the
-        // full reader finds the first one, as the batch import does.
-        Err(e) => {
-            let mut rows = open_rows(file, columns)?;
-            let mut sample = CsvSample::default();
-            while rows.next_sample(&mut sample)? {}
-            Err(e)
-        }
-    }
-}
-
-fn scan_times(file: &Path, columns: Option<&ColumnMap>) -> Result<Clock, Error> {
-    let mut rows = open_rows(file, columns)?.times_only();
-    let mut median = IntervalMedian::default();
-    let mut sample = CsvSample::default();
-    let (mut n, mut first, mut last) = (0usize, 0.0, 0.0);
-    while rows.next_sample(&mut sample)? {
-        if n == 0 {
-            first = sample.time_s;
-        }
-        last = sample.time_s;
-        median.push(sample.time_s);
-        n += 1;
-    }
-    if n < 2 {
-        return Err(Error::File {
-            file: file.display().to_string(),
-            message: format!("needs at least 2 IMU samples, found {n}"),
-        });
-    }
-    let mut clock = Clock {
-        median_dt_s: median.median_s(),
-        regular: None,
-        ultrasound_rows: rows.ultrasound_rows(),
-        note: None,
-    };
-    if footpath::recording::timing::may_be_bunched(n, clock.median_dt_s, first, last) {
-        let mut rows = open_rows(file, columns)?.times_only();
-        let mut times = Vec::with_capacity(n);
-        while rows.next_sample(&mut sample)? {
-            times.push(sample.time_s);
-        }
-        if let Some(c) = regular_clock(&times) {
-            let mut m = IntervalMedian::default();
-            for k in 0..n {
-                m.push(c.time_s(k));
-            }
-            clock = Clock {
-                median_dt_s: m.median_s(),
-                regular: Some(c),
-                ultrasound_rows: clock.ultrasound_rows,
-                note: None,
-            };
-        }
-    }
-    Ok(clock)
 }
