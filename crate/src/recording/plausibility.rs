@@ -88,11 +88,11 @@ impl Plausibility {
                 .find(|(_, si)| (raw * si - G).abs() <= 0.1 * G);
             out.push(match fits {
                 Some((unit, _)) => format!(
-                    "{file}: at rest the accelerometer reads {raw:.4} in `{accel_name}`'s unit, {mean_a:.3} m/s²: \
+                    "{file}: at rest the accelerometer reads {raw:.4} as written in `{accel_name}` ({mean_a:.3} m/s²): \
                      that is 1 g in {unit}. Is the unit {unit}?"
                 ),
                 None => format!(
-                    "{file}: at rest the accelerometer reads {mean_a:.3} m/s² in `{accel_name}`'s unit, not 9.81 \
+                    "{file}: at rest the accelerometer reads {mean_a:.3} m/s² from `{accel_name}`, not 9.81 \
                      (1 g): a wrong unit or scale?"
                 ),
             });
@@ -103,12 +103,12 @@ impl Plausibility {
             let gyro_name = &names[g_cols[0]];
             out.push(if raw * std::f64::consts::PI / 180.0 <= 0.2 {
                 format!(
-                    "{file}: at rest the gyroscope reads {raw:.3} in `{gyro_name}`'s unit, {mean_w:.3} rad/s: as \
+                    "{file}: at rest the gyroscope reads {raw:.3} as written in `{gyro_name}` ({mean_w:.3} rad/s): as \
                      deg/s that is a still gyro. Is the unit deg/s?"
                 )
             } else {
                 format!(
-                    "{file}: at rest the gyroscope reads {mean_w:.3} rad/s in `{gyro_name}`'s unit: a wrong unit \
+                    "{file}: at rest the gyroscope reads {mean_w:.3} rad/s from `{gyro_name}`: a wrong unit \
                      or scale, or a start that is not still?"
                 )
             });
