@@ -258,6 +258,7 @@ fn results_doc_matches_footpath_eval() {
         &load("type1-gait-lab.json"),
         &load("type2-rooms.json"),
         &[1, 2, 3],
+        Some(footpath::eval::simulator::imu::ImuModelKind::SeedBoard),
         &TrackerSettings::default(),
     )
     .unwrap();

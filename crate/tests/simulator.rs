@@ -2,7 +2,8 @@
 use footpath::calibration::calibrate_and_average;
 use footpath::estimator::ins::strapdown::NavState;
 use footpath::estimator::{track, TrackerSettings};
-use footpath::eval::simulator::imu::{measure, ImuErrors, ImuModel};
+use footpath::eval::simulator::imu::{ImuErrors, ImuModel};
+use footpath::eval::simulator::measure::measure;
 use footpath::eval::simulator::ultrasound::{geometric_ranges, transducer_in_nav, UltrasoundModel};
 use footpath::eval::simulator::walker::FootPose;
 use footpath::eval::simulator::{simulate, GaitPhase, Scene};
@@ -213,7 +214,7 @@ fn static_noise_statistics_match_the_configured_model() {
     let w = vec![Vector3::zeros(); n];
     let mut m = model.clone();
     m.gyro_bias_walk_std = 0.0;
-    let (a, g) = measure(&m, &errors, 0.0, &f, &w, false, &mut rng);
+    let (a, g) = measure(&m, &errors, 0.0, &f, &w, None, false, &mut rng);
     let stats = |v: &[[f64; 3]], k: usize| {
         let mean = v.iter().map(|x| x[k]).sum::<f64>() / v.len() as f64;
         let var = v.iter().map(|x| (x[k] - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64;
@@ -570,7 +571,7 @@ fn the_error_scaling_table_names_a_scene_without_walls_instead_of_panicking() {
         &t1,
         &t2,
         &[1],
-        &[1.0],
+        &[footpath::eval::experiments::ErrorLevel::ideal(1.0)],
         &TrackerSettings::default(),
     )
     .unwrap_err()

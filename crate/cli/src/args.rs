@@ -200,6 +200,10 @@ pub struct EvalArgs {
     /// Tracker settings (JSON); absent fields keep the defaults.
     #[arg(long)]
     pub config: Option<PathBuf>,
+    /// The simulated IMU for Tables 1-3: `seed-board` (the paper's error level, docs/SCENES.md), `ideal` (white
+    /// noise and the paper's calibration residuals only) or `scene` (as the scene files say).
+    #[arg(long, default_value = "seed-board", value_parser = ["seed-board", "ideal", "scene"])]
+    pub imu_model: String,
     /// Replace the section between `<!-- eval:begin -->` and `<!-- eval:end -->` in this Markdown file.
     #[arg(long)]
     pub update: Option<PathBuf>,

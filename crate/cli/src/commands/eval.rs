@@ -9,8 +9,15 @@ pub fn run(args: EvalArgs) -> Result<(), Error> {
         scenes,
         seeds,
         config,
+        imu_model,
         update,
     } = args;
+    use footpath::eval::simulator::imu::ImuModelKind;
+    let imu_model = match imu_model.as_str() {
+        "ideal" => Some(ImuModelKind::Ideal),
+        "scene" => None,
+        _ => Some(ImuModelKind::SeedBoard),
+    };
     let settings = load_settings(&config)?;
     let load = |name: &str| -> Result<Scene, Error> {
         let p = scenes.join(name);
@@ -20,7 +27,8 @@ pub fn run(args: EvalArgs) -> Result<(), Error> {
         )
     };
     let (t1, t2) = (load("type1-gait-lab.json")?, load("type2-rooms.json")?);
-    let tables = footpath::eval::experiments::results_markdown(&t1, &t2, &seeds, &settings)?;
+    let tables =
+        footpath::eval::experiments::results_markdown(&t1, &t2, &seeds, imu_model, &settings)?;
     println!("{tables}");
     if let Some(p) = update {
         let text = String::from_utf8_lossy(&read(&p)?).into_owned();

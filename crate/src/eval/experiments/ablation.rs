@@ -2,6 +2,7 @@
 use super::report::TrialReport;
 use super::trials::{imu_us_trial, iup_report, run_imu_trial, tracked_trial};
 use crate::estimator::TrackerSettings;
+use crate::eval::simulator::imu::ImuModelKind;
 use crate::eval::simulator::Scene;
 use crate::systems::iup::particle_settings::ParticleSettings;
 use crate::{error::setting, Result};
@@ -139,8 +140,8 @@ pub fn markdown_ablation(rows: &[AblationRow]) -> String {
     s
 }
 
-/// The IMU's calibration residuals, biases and g-sensitivity multiplied by `factor`: a worse-calibrated board,
-/// up to the paper's error level (×10 gives Type 1 cumulative errors like its Table 1).
+/// The IMU's calibration residuals, biases and g-sensitivity, and the board's drift, shock, flex and mount,
+/// multiplied by `factor` (the mount at most 0.8 rad): a worse-calibrated board.
 pub fn scale_imu_errors(scene: &Scene, factor: f64) -> Scene {
     let mut s = scene.clone();
     let m = &mut s.sensors.imu;
@@ -149,7 +150,67 @@ pub fn scale_imu_errors(scene: &Scene, factor: f64) -> Scene {
     m.gyro_g_sensitivity_std *= factor;
     m.gyro_bias_std_radps *= factor;
     m.gyro_bias_walk_std *= factor;
+    m.gyro_bias_drift_std_radps_per_s *= factor;
+    m.accel_bias_drift_std_mps2_per_s *= factor;
+    m.heel_strike_shock_mps2 *= factor;
+    m.mount_flex_rad *= factor;
+    m.mount_yaw_rad = (m.mount_yaw_rad * factor).clamp(-0.8, 0.8);
+    m.mount_tilt_std_rad = (m.mount_tilt_std_rad * factor).min(0.8);
     s
+}
+
+/// One row of the error-level tables: an IMU model with its calibration residuals scaled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ErrorLevel {
+    /// The model the scene's IMU is replaced by.
+    pub model: ImuModelKind,
+    /// The factor on its calibration residuals, biases and g-sensitivity (`scale_imu_errors`).
+    pub factor: f64,
+    /// The factor `particles_for_error_factor` gets for the "IUP, noise ×f" column.
+    pub particle_factor: f64,
+}
+
+impl ErrorLevel {
+    /// The `ideal` model with its errors times `factor`.
+    pub fn ideal(factor: f64) -> Self {
+        Self {
+            model: ImuModelKind::Ideal,
+            factor,
+            particle_factor: factor,
+        }
+    }
+
+    /// The seed board as fitted; its particle noise is the ×10 level's (its errors are the paper's).
+    pub fn seed_board() -> Self {
+        Self {
+            model: ImuModelKind::SeedBoard,
+            factor: 1.0,
+            particle_factor: 10.0,
+        }
+    }
+
+    /// The row's label.
+    pub fn label(&self) -> String {
+        match self.model {
+            ImuModelKind::Ideal => format!("ideal ×{}", self.factor),
+            ImuModelKind::SeedBoard => format!("seed-board ×{}", self.factor),
+        }
+    }
+
+    /// `scene` at this level.
+    pub fn scene(&self, scene: &Scene) -> Scene {
+        scale_imu_errors(&scene.with_imu_model(self.model), self.factor)
+    }
+}
+
+/// The levels the eval's tables show: the ideal model ×1, ×5 and ×10, and the seed board.
+pub fn eval_error_levels() -> [ErrorLevel; 4] {
+    [
+        ErrorLevel::ideal(1.0),
+        ErrorLevel::ideal(5.0),
+        ErrorLevel::ideal(10.0),
+        ErrorLevel::seed_board(),
+    ]
 }
 
 /// Particle-filter noise for an IMU whose errors are `factor` times the simulated one's: heading noise
@@ -169,7 +230,7 @@ pub fn markdown_error_scaling(
     type1: &Scene,
     type2: &Scene,
     seeds: &[u64],
-    factors: &[f64],
+    levels: &[ErrorLevel],
     settings: &TrackerSettings,
 ) -> Result<String> {
     let mut s = String::from(
@@ -180,14 +241,14 @@ pub fn markdown_error_scaling(
          | error factor | Type 1 cum. error IMU (m) | IMU/US | IUP | IUP, noise ×f | IMU/US / IMU | IUP / IMU | IUP, noise ×f / IMU | Type 2 misclosure IMU (m) | IMU/US | IUP | IUP, noise ×f | Type 2 max landmark error IMU (m) | IMU/US | IUP | IUP, noise ×f | IUP estimates through a wall |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
-    for &f in factors {
+    for level in levels {
         let n = seeds.len().max(1) as f64;
         // Per system (IMU, IMU/US, IUP, IUP with scaled noise): Type 1 cumulative error, Type 2 misclosure,
         // Type 2 landmark error.
         let mut v = [[0.0; 3]; 4];
         let mut through = 0;
-        let scaled = particles_for_error_factor(f);
-        let (s1, s2) = (scale_imu_errors(type1, f), scale_imu_errors(type2, f));
+        let scaled = particles_for_error_factor(level.particle_factor);
+        let (s1, s2) = (level.scene(type1), level.scene(type2));
         for &seed in seeds {
             // Each walk is simulated and tracked once; the two filters run on the same steps.
             let systems = |scene: &Scene| -> Result<[Option<TrialReport>; 4]> {
@@ -217,7 +278,8 @@ pub fn markdown_error_scaling(
         let share = |x: f64| 100.0 * x / v[0][0].max(1e-12);
         let _ = writeln!(
             s,
-            "| ×{f} | {:.2} | {:.2} | {:.2} | {:.2} | {:.0} % | {:.0} % | {:.0} % | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {through} |",
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.0} % | {:.0} % | {:.0} % | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {through} |",
+            level.label(),
             v[0][0],
             v[1][0],
             v[2][0],

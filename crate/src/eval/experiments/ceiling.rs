@@ -1,5 +1,4 @@
 //! What bounds IMU/US: the ceiling of any step measurement, and where the ultrasound has line of sight.
-use super::ablation::scale_imu_errors;
 use super::report::matched_steps;
 use super::trials::{imu_us_trial, tracked_trial};
 use crate::estimator::{TrackerSettings, Trajectory};
@@ -58,7 +57,7 @@ pub fn markdown_step_ceiling(
     type1: &Scene,
     type2: &Scene,
     seeds: &[u64],
-    factors: &[f64],
+    levels: &[super::ErrorLevel],
     settings: &TrackerSettings,
 ) -> Result<String> {
     let mut s = String::from(
@@ -80,8 +79,8 @@ pub fn markdown_step_ceiling(
             _ => 0.0,
         }
     };
-    for &f in factors {
-        let (s1, s2) = (scale_imu_errors(type1, f), scale_imu_errors(type2, f));
+    for level in levels {
+        let (s1, s2) = (level.scene(type1), level.scene(type2));
         // Per scene: IMU, IMU/US, exact steps, exact where used (Type 1 cumulative error, Type 2 footsteps'
         // start to end).
         let mut v = [[0.0; 4]; 2];
@@ -119,7 +118,8 @@ pub fn markdown_step_ceiling(
         let share = |x: f64| 100.0 * x / v[0][0].max(1e-12);
         let _ = writeln!(
             s,
-            "| ×{f} | {:.2} | {:.2} | {:.2} | {:.2} | {:.0} % | {:.0} % | {:.0} % | {:.3} | {:.3} | {:.3} | {:.3} |",
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.0} % | {:.0} % | {:.0} % | {:.3} | {:.3} | {:.3} | {:.3} |",
+            level.label(),
             v[0][0],
             v[0][1],
             v[0][2],

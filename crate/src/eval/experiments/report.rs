@@ -2,6 +2,7 @@
 //! frame), their areas, the misclosure and the landmark errors.
 use crate::estimator::Trajectory;
 use crate::eval::metrics::{self, LandmarkVisit, Misclosure, StepErrors};
+use crate::eval::simulator::scene::Alignment;
 use crate::eval::simulator::{Scene, Simulation};
 use crate::{error::setting, Result};
 use serde::Serialize;
@@ -111,7 +112,17 @@ pub(super) fn evaluate_in(
         .map(|&(_, j)| xy(trajectory.steps[j].pos_in_nav_m))
         .collect();
     let alignment = if align {
-        metrics::align_on_first_step(&est_xy, &truth_xy, 1).expect("two pairs")
+        match scene.alignment {
+            Alignment::FirstStride => {
+                metrics::align_on_first_step(&est_xy, &truth_xy, 1).expect("two pairs")
+            }
+            Alignment::SensorFrame => metrics::align_on_first_pose(
+                est_xy[0],
+                trajectory.steps[pairs[0].1].heading_rad,
+                truth_xy[0],
+                truth.left_steps[pairs[0].0].heading_rad,
+            ),
+        }
     } else {
         metrics::Alignment2d {
             rotation_rad: 0.0,

@@ -52,6 +52,22 @@ pub fn align_on_first_step(
     Some(rigid_through(e0, t0, ht - he))
 }
 
+/// §3.1 as the paper states it: "the first footstep was used to align the IMU sensor frame": the estimate's
+/// first footstep goes onto the truth's, and the sensor's heading there onto the foot's. A board turned on the
+/// shoe keeps its yaw as a heading offset of the whole walk.
+pub fn align_on_first_pose(
+    estimate_xy: [f64; 2],
+    estimate_heading_rad: f64,
+    truth_xy: [f64; 2],
+    truth_heading_rad: f64,
+) -> Alignment2d {
+    rigid_through(
+        &estimate_xy,
+        &truth_xy,
+        truth_heading_rad - estimate_heading_rad,
+    )
+}
+
 fn rigid_through(e0: &[f64; 2], t0: &[f64; 2], rotation_rad: f64) -> Alignment2d {
     let (s, c) = rotation_rad.sin_cos();
     let r0 = [c * e0[0] - s * e0[1], s * e0[0] + c * e0[1]];

@@ -182,7 +182,9 @@ pub fn simulate_calibration_session(
             (_, 0) => 1.0,
             _ => -1.0,
         };
-        let (a, g) = imu::measure(&model, &errors, arm_sign, &accel, &gyro, false, &mut r);
+        let (a, g) = super::measure::measure(
+            &model, &errors, arm_sign, &accel, &gyro, None, false, &mut r,
+        );
         imus.push(ImuStream {
             accel_in_body_mps2: a,
             gyro_in_body_radps: g,

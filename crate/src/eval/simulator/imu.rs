@@ -16,6 +16,10 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ImuModel {
+    /// Which model the unset fields come from: `ideal` (white noise, quantisation and the paper's calibration
+    /// residuals only: the defaults below) or `seed-board` (that, plus the board's drift, clock, jitter, shock and
+    /// flex, fitted to the paper's Tables 1 and 2: `ImuModel::seed_board`, docs/SCENES.md).
+    pub model: ImuModelKind,
     /// Sample rate, Hz (ADXL345 ODR and ITG-3200 rate divider both allow 100 and 200 Hz).
     pub sample_rate_hz: f64,
     /// ADXL345 full-resolution scale factor, m/s^2 per count (datasheet: 3.9 mg/LSB typ).
@@ -44,6 +48,28 @@ pub struct ImuModel {
     pub gyro_bias_std_radps: f64,
     /// Gyro bias random walk, 1-sigma per sqrt(s), rad/s/sqrt(s).
     pub gyro_bias_walk_std: f64,
+    /// Gyro bias drift as the board warms after the rest calibration, 1-sigma per axis, rad/s per s (ITG-3200:
+    /// zero-rate output drifts ±40 °/s over 125 °C, about 0.3 °/s/°C; at 1 °C a minute, 0.005 °/s per s).
+    pub gyro_bias_drift_std_radps_per_s: f64,
+    /// Accelerometer bias drift as the board warms, 1-sigma per axis, m/s² per s (ADXL345: 0.8 mg/°C x/y,
+    /// 4.5 mg/°C z; at 1 °C a minute, about 0.0004 m/s² per s).
+    pub accel_bias_drift_std_mps2_per_s: f64,
+    /// The board's sample clock against its nominal rate, 1-sigma fraction (the ATmega328P's ceramic resonator:
+    /// ±0.5 %). The recording's stamps keep the nominal rate.
+    pub sample_clock_error_std: f64,
+    /// Each stamp is late by |N(0, σ)|, σ in s (the I²C read after the sample; at most 0.4 of an interval).
+    pub stamp_jitter_std_s: f64,
+    /// Heel-strike shock: 1-sigma peak of the mount's ringing along the sole's normal, m/s² (a 35 Hz ring decaying
+    /// in 12 ms, `board.rs`).
+    pub heel_strike_shock_mps2: f64,
+    /// Mount flex at heel strike: 1-sigma peak pitch of the board on the shoe, rad, ringing with the shock.
+    pub mount_flex_rad: f64,
+    /// The board's yaw on the shoe against the foot's long axis, rad: one board strapped once, the same in
+    /// every trial (set by eye; a prior of ±10°). The tracked path does not see it; a heading taken from the
+    /// sensor frame does (§3.1's alignment).
+    pub mount_yaw_rad: f64,
+    /// The board's roll and pitch on the shoe, 1-sigma each, rad (the rest levelling absorbs them).
+    pub mount_tilt_std_rad: f64,
     /// Lever arm of IMU 0 from the body origin, m, body frame (IMU 1 sits at the opposite arm).
     pub lever_arm_m: [f64; 3],
     /// What the recording holds: `calibrated` (the residual errors above) or `raw` (the uncalibrated sensor
@@ -63,6 +89,17 @@ pub struct ImuModel {
     pub raw_gyro_bias_std_radps: f64,
 }
 
+/// Where an `ImuModel`'s unset fields come from.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ImuModelKind {
+    /// White noise, quantisation, range and the paper's calibration residuals (the simulator before issue 28).
+    #[default]
+    Ideal,
+    /// The seed board as the paper's hardware errs: `ImuModel::seed_board`.
+    SeedBoard,
+}
+
 /// Which errors the simulated IMU output carries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -77,6 +114,7 @@ impl Default for ImuModel {
     fn default() -> Self {
         let g = 9.80665;
         Self {
+            model: ImuModelKind::Ideal,
             sample_rate_hz: 200.0,
             accel_lsb_mps2: 0.0039 * g,
             accel_range_mps2: 16.0 * g,
@@ -90,6 +128,14 @@ impl Default for ImuModel {
             gyro_g_sensitivity_std: 0.1f64.to_radians() / g,
             gyro_bias_std_radps: 0.02f64.to_radians(),
             gyro_bias_walk_std: 0.002f64.to_radians(),
+            gyro_bias_drift_std_radps_per_s: 0.0,
+            accel_bias_drift_std_mps2_per_s: 0.0,
+            sample_clock_error_std: 0.0,
+            stamp_jitter_std_s: 0.0,
+            heel_strike_shock_mps2: 0.0,
+            mount_flex_rad: 0.0,
+            mount_yaw_rad: 0.0,
+            mount_tilt_std_rad: 0.0,
             lever_arm_m: [0.0, 0.015, 0.0],
             output: ImuOutput::Calibrated,
             raw_accel_scale_std: 0.03,
@@ -103,6 +149,48 @@ impl Default for ImuModel {
 }
 
 impl ImuModel {
+    /// The seed board (issue 28): the datasheets' drift, clock and jitter, and the heel strike's shock and flex,
+    /// with the free magnitudes fitted to the paper's Tables 1 and 2 (docs/RESULTS.md, "The seed-board fit").
+    pub fn seed_board() -> Self {
+        Self {
+            model: ImuModelKind::SeedBoard,
+            // Fitted (docs/RESULTS.md, "The seed-board fit"): the warming drift at a quarter of the datasheet
+            // prior, and the board's yaw on the shoe.
+            gyro_bias_drift_std_radps_per_s: 2e-5,
+            mount_yaw_rad: 0.4,
+            // Datasheet priors.
+            accel_bias_drift_std_mps2_per_s: 0.0004,
+            sample_clock_error_std: 0.005,
+            stamp_jitter_std_s: 0.0002,
+            heel_strike_shock_mps2: 30.0,
+            mount_flex_rad: 0.01,
+            mount_tilt_std_rad: 3f64.to_radians(),
+            ..Self::default()
+        }
+    }
+
+    /// The model `kind`'s values.
+    pub fn preset(kind: ImuModelKind) -> Self {
+        match kind {
+            ImuModelKind::Ideal => Self::default(),
+            ImuModelKind::SeedBoard => Self::seed_board(),
+        }
+    }
+
+    /// Whether the board's own errors (`board.rs`) are all zero.
+    pub fn has_board_errors(&self) -> bool {
+        [
+            self.gyro_bias_drift_std_radps_per_s,
+            self.accel_bias_drift_std_mps2_per_s,
+            self.heel_strike_shock_mps2,
+            self.mount_flex_rad,
+            self.mount_yaw_rad,
+            self.mount_tilt_std_rad,
+        ]
+        .iter()
+        .any(|v| *v != 0.0)
+    }
+
     /// Check ranges.
     pub fn validate(&self) -> Result<()> {
         let pos = |name: &str, v: f64| {
@@ -150,6 +238,39 @@ impl ImuModel {
         nonneg("raw_gyro_scale_std", self.raw_gyro_scale_std)?;
         nonneg("raw_gyro_cross_axis_std", self.raw_gyro_cross_axis_std)?;
         nonneg("raw_gyro_bias_std_radps", self.raw_gyro_bias_std_radps)?;
+        nonneg(
+            "gyro_bias_drift_std_radps_per_s",
+            self.gyro_bias_drift_std_radps_per_s,
+        )?;
+        nonneg(
+            "accel_bias_drift_std_mps2_per_s",
+            self.accel_bias_drift_std_mps2_per_s,
+        )?;
+        nonneg("heel_strike_shock_mps2", self.heel_strike_shock_mps2)?;
+        nonneg("mount_flex_rad", self.mount_flex_rad)?;
+        for (name, v) in [
+            ("mount_yaw_rad", self.mount_yaw_rad.abs()),
+            ("mount_tilt_std_rad", self.mount_tilt_std_rad),
+        ] {
+            if !(0.0..=0.8).contains(&v) {
+                return Err(setting(
+                    &format!("sensors.imu.{name}"),
+                    "must be 0 to 0.8 rad",
+                ));
+            }
+        }
+        if !(0.0..=0.1).contains(&self.sample_clock_error_std) {
+            return Err(setting(
+                "sensors.imu.sample_clock_error_std",
+                "must be 0 to 0.1 (a fraction, 1-sigma)",
+            ));
+        }
+        if !(0.0..=0.01).contains(&self.stamp_jitter_std_s) {
+            return Err(setting(
+                "sensors.imu.stamp_jitter_std_s",
+                "must be 0 to 0.01 s",
+            ));
+        }
         if self
             .lever_arm_m
             .iter()
@@ -291,64 +412,26 @@ pub fn ideal_body_motion(
     (accel, gyro)
 }
 
-fn quantise(v: f64, lsb: f64, range: f64) -> f64 {
-    (v.clamp(-range, range) / lsb).round() * lsb
-}
-
-/// One IMU's measured samples from the ideal body motion: lever arm (sign ±1), errors, noise, quantisation to
-/// counts and saturation. With `ideal`, only the lever arm applies.
-pub fn measure(
-    model: &ImuModel,
-    errors: &ImuErrors,
-    arm_sign: f64,
-    accel_at_origin: &[Vector3<f64>],
-    gyro: &[Vector3<f64>],
-    ideal: bool,
-    rng: &mut impl Rng,
-) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
-    let n = gyro.len();
-    let dt = 1.0 / model.sample_rate_hz;
-    let arm = Vector3::from(model.lever_arm_m) * arm_sign;
-    let noise_scale = (model.sample_rate_hz / 100.0).sqrt();
-    let accel_noise =
-        Vector3::from(model.accel_noise_counts_at_100hz) * noise_scale * model.accel_lsb_mps2;
-    let mut bias = errors.gyro_bias_radps;
-    let flat_specific_force = Vector3::new(0.0, 0.0, 9.80665);
-    let mut accel_out = Vec::with_capacity(n);
-    let mut gyro_out = Vec::with_capacity(n);
-    for k in 0..n {
-        let w = gyro[k];
-        let alpha = if k == 0 || k + 1 == n {
-            Vector3::zeros()
-        } else {
-            (gyro[k + 1] - gyro[k - 1]) / (2.0 * dt)
-        };
-        let f = accel_at_origin[k] + alpha.cross(&arm) + w.cross(&w.cross(&arm));
-        if ideal {
-            accel_out.push(f.into());
-            gyro_out.push(w.into());
-            continue;
-        }
-        let f_meas = f
-            + errors.accel_scale * f
-            + errors.accel_bias_mps2
-            + accel_noise.component_mul(&normal3(rng, 1.0));
-        bias += normal3(rng, model.gyro_bias_walk_std * dt.sqrt());
-        let w_meas = w
-            + errors.gyro_scale * w
-            + errors.gyro_g_sensitivity * (f - flat_specific_force)
-            + bias
-            + normal3(rng, model.gyro_noise_std_radps);
-        accel_out.push(
-            f_meas
-                .map(|v| quantise(v, model.accel_lsb_mps2, model.accel_range_mps2))
-                .into(),
-        );
-        gyro_out.push(
-            w_meas
-                .map(|v| quantise(v, model.gyro_lsb_radps, model.gyro_range_radps))
-                .into(),
-        );
-    }
-    (accel_out, gyro_out)
+/// Deserialize `sensors.imu` with its unset fields taken from the model it names (`"model": "seed-board"`).
+pub fn deserialize_with_preset<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<ImuModel, D::Error> {
+    use serde::de::Error;
+    let given = serde_json::Value::deserialize(d)?;
+    let serde_json::Value::Object(fields) = given else {
+        return Err(D::Error::custom("sensors.imu must be an object"));
+    };
+    let kind = match fields.get("model") {
+        Some(v) => ImuModelKind::deserialize(v)
+            .map_err(|e| D::Error::custom(format!("sensors.imu.model: {e}")))?,
+        None => ImuModelKind::Ideal,
+    };
+    let serde_json::Value::Object(mut merged) =
+        serde_json::to_value(ImuModel::preset(kind)).map_err(D::Error::custom)?
+    else {
+        return Err(D::Error::custom("sensors.imu preset"));
+    };
+    merged.extend(fields);
+    ImuModel::deserialize(serde_json::Value::Object(merged))
+        .map_err(|e| D::Error::custom(format!("sensors.imu: {e}")))
 }

@@ -1,8 +1,10 @@
 //! The walk simulator: both feet walking a scene's path, and the seed hardware's sensors on them
 //! (two ADXL345 + ITG-3200 IMUs, toe/heel proximity, HC-SR04 ultrasound), with the truth. Deterministic for a
 //! given seed: each sensor draws from its own ChaCha8 stream.
+pub mod board;
 pub mod calibration_session;
 pub mod imu;
+pub mod measure;
 pub mod path;
 pub mod proximity;
 pub mod scene;
@@ -85,8 +87,16 @@ pub fn simulate(scene: &Scene, seed: u64) -> Result<Simulation> {
     let sensors = &scene.sensors;
     let rate = sensors.imu.sample_rate_hz;
     let dt = 1.0 / rate;
-    let n = (gait.end_s * rate).ceil() as usize + 1;
-    let time_s: Vec<f64> = (0..n).map(|i| i as f64 * dt).collect();
+    // The board's clock runs (1 + e) slow: true samples are dt (1 + e) apart, stamped dt apart (plus jitter).
+    let board = !sensors.ideal && sensors.imu.has_board_errors();
+    let clock = if sensors.ideal {
+        0.0
+    } else {
+        board::clock_error(&sensors.imu, &mut rng(seed, 50))
+    };
+    let true_dt = dt * (1.0 + clock);
+    let n = (gait.end_s / true_dt).ceil() as usize + 1;
+    let time_s: Vec<f64> = (0..n).map(|i| i as f64 * true_dt).collect();
 
     let track = |foot| {
         let mut cursor = 0;
@@ -100,33 +110,19 @@ pub fn simulate(scene: &Scene, seed: u64) -> Result<Simulation> {
 
     let pos: Vec<Vector3<f64>> = left.iter().map(|p| p.pos_in_nav_m).collect();
     let att: Vec<UnitQuaternion<f64>> = left.iter().map(|p| p.nav_from_body).collect();
-    let (accel, gyro) = imu::ideal_body_motion(&pos, &att, dt, sensors.gravity_mps2);
-    let mut imus = Vec::new();
-    let mut imu_errors = Vec::new();
-    for k in 0..sensors.imu_count {
-        let mut r = rng(seed, 10 + k as u64);
-        let errors = device_errors(&sensors.imu, sensors.ideal, seed, k, &mut r);
-        // With one IMU it sits at the body origin; two sit at opposite lever arms.
-        let arm_sign = match (sensors.imu_count, k) {
-            (1, _) => 0.0,
-            (_, 0) => 1.0,
-            _ => -1.0,
-        };
-        let (a, g) = imu::measure(
-            &sensors.imu,
-            &errors,
-            arm_sign,
-            &accel,
-            &gyro,
-            sensors.ideal,
-            &mut r,
-        );
-        imus.push(ImuStream {
-            accel_in_body_mps2: a,
-            gyro_in_body_radps: g,
-        });
-        imu_errors.push(errors);
+    let (mut accel, mut gyro) = imu::ideal_body_motion(&pos, &att, true_dt, sensors.gravity_mps2);
+    // The board sits on the shoe at foot_from_board: its IMUs and ultrasound receivers sense in its axes.
+    let foot_from_board = if board {
+        board::mount(&sensors.imu, &mut rng(seed, 52))
+    } else {
+        UnitQuaternion::identity()
+    };
+    if board {
+        for v in accel.iter_mut().chain(gyro.iter_mut()) {
+            *v = foot_from_board.inverse_transform_vector(v);
+        }
     }
+    let (imus, imu_errors) = imu_streams(sensors, seed, board, &accel, &gyro, &gait, true_dt);
 
     let proximity = sensors.proximity.enabled.then(|| {
         let mut r = rng(seed, 20);
@@ -137,14 +133,30 @@ pub fn simulate(scene: &Scene, seed: u64) -> Result<Simulation> {
         Proximity { toe_m, heel_m }
     });
 
-    let frames = if sensors.ultrasound.enabled {
-        ultrasound_frames(&sensors.ultrasound, &gait, sensors.ideal, seed)
+    let mut frames = if sensors.ultrasound.enabled {
+        ultrasound_frames(
+            &sensors.ultrasound,
+            &gait,
+            &foot_from_board,
+            sensors.ideal,
+            seed,
+        )
     } else {
         Vec::new()
     };
+    // What the board stamps: its own clock, each read a little late.
+    let recorded_time_s =
+        if (clock == 0.0 && sensors.imu.stamp_jitter_std_s == 0.0) || sensors.ideal {
+            time_s
+        } else {
+            for f in &mut frames {
+                f.time_s /= 1.0 + clock;
+            }
+            board::stamps(n, dt, sensors.imu.stamp_jitter_std_s, &mut rng(seed, 51))
+        };
 
     let mut recording = Recording {
-        time_s,
+        time_s: recorded_time_s,
         imus,
         proximity,
         ultrasound: frames,
@@ -159,10 +171,63 @@ pub fn simulate(scene: &Scene, seed: u64) -> Result<Simulation> {
     })
 }
 
+/// Each IMU's recording of the body motion (`accel`, `gyro` in the board's axes, `true_dt` apart), and the
+/// errors drawn for it.
+fn imu_streams(
+    sensors: &scene::SensorSettings,
+    seed: u64,
+    board: bool,
+    accel: &[Vector3<f64>],
+    gyro: &[Vector3<f64>],
+    gait: &walker::Gait,
+    true_dt: f64,
+) -> (Vec<ImuStream>, Vec<ImuErrors>) {
+    let n = accel.len();
+    let heel_strikes_s: Vec<f64> = gait.left.iter().map(|f| f.heel_strike_s).collect();
+    let mut imus = Vec::new();
+    let mut imu_errors = Vec::new();
+    for k in 0..sensors.imu_count {
+        let mut r = rng(seed, 10 + k as u64);
+        let errors = device_errors(&sensors.imu, sensors.ideal, seed, k, &mut r);
+        let signals = board.then(|| {
+            board::BoardSignals::draw(
+                &sensors.imu,
+                &heel_strikes_s,
+                n,
+                true_dt,
+                &mut rng(seed, 60 + k as u64),
+            )
+        });
+        // With one IMU it sits at the body origin; two sit at opposite lever arms.
+        let arm_sign = match (sensors.imu_count, k) {
+            (1, _) => 0.0,
+            (_, 0) => 1.0,
+            _ => -1.0,
+        };
+        let (a, g) = measure::measure(
+            &sensors.imu,
+            &errors,
+            arm_sign,
+            accel,
+            gyro,
+            signals.as_ref(),
+            sensors.ideal,
+            &mut r,
+        );
+        imus.push(ImuStream {
+            accel_in_body_mps2: a,
+            gyro_in_body_radps: g,
+        });
+        imu_errors.push(errors);
+    }
+    (imus, imu_errors)
+}
+
 /// The ultrasound frames of the walk: one pulse every `frame_interval_s`, transmitters alternating.
 fn ultrasound_frames(
     us: &ultrasound::UltrasoundModel,
     gait: &walker::Gait,
+    foot_from_board: &UnitQuaternion<f64>,
     ideal: bool,
     seed: u64,
 ) -> Vec<UltrasoundFrame> {
@@ -175,7 +240,8 @@ fn ultrasound_frames(
         if t > gait.end_s {
             break;
         }
-        let l = gait.pose(Foot::Left, t, &mut cl);
+        let mut l = gait.pose(Foot::Left, t, &mut cl);
+        l.nav_from_body *= foot_from_board;
         let rt = gait.pose(Foot::Right, t, &mut cr);
         frames.push(ultrasound::measure(
             us,

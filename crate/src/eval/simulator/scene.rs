@@ -33,6 +33,22 @@ pub struct Scene {
     /// Walls and landmarks (may be empty).
     #[serde(default)]
     pub map: FloorPlan,
+    /// How the evaluation puts the estimate in the truth's frame (§3.1).
+    #[serde(default)]
+    pub alignment: Alignment,
+}
+
+/// How an estimate is put in the truth's frame before its errors are taken.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Alignment {
+    /// The first footstep onto the truth's, and the first stride's direction onto the truth's: what a walk
+    /// without motion capture allows (Type 2).
+    #[default]
+    FirstStride,
+    /// The first footstep onto the truth's, and the sensor's heading there onto the foot's: §3.1's "the first
+    /// footstep was used to align the IMU sensor frame with the Vicon coordinate system" (Type 1).
+    SensorFrame,
 }
 
 /// The centre line as waypoints, in metres, in the map frame.
@@ -104,7 +120,8 @@ pub struct SensorSettings {
     pub ideal: bool,
     /// IMUs on the left foot (1 or 2; the seed hardware has 2).
     pub imu_count: usize,
-    /// The IMU model.
+    /// The IMU model; its unset fields come from the model `imu.model` names.
+    #[serde(deserialize_with = "super::imu::deserialize_with_preset")]
     pub imu: ImuModel,
     /// Toe and heel proximity.
     pub proximity: ProximityModel,
@@ -128,6 +145,19 @@ impl Default for SensorSettings {
 }
 
 impl Scene {
+    /// This scene with its IMU model replaced by `kind`'s (the rate and lever arm kept).
+    pub fn with_imu_model(&self, kind: super::imu::ImuModelKind) -> Self {
+        let mut s = self.clone();
+        let old = &self.sensors.imu;
+        s.sensors.imu = super::imu::ImuModel {
+            sample_rate_hz: old.sample_rate_hz,
+            lever_arm_m: old.lever_arm_m,
+            output: old.output,
+            ..super::imu::ImuModel::preset(kind)
+        };
+        s
+    }
+
     /// Parse and check a scene file; errors name the file, line and column, or the setting.
     pub fn from_json(file: &str, text: &str) -> Result<Self> {
         let scene: Scene =
