@@ -191,7 +191,9 @@ export function initSimulate(request, download) {
     try {
       const res = await fetch(`scenes/${scene}.json`);
       if (!res.ok) throw new Error(`scenes/${scene}.json: HTTP ${res.status}`);
-      const reply = await request(ask.simulate(`${scene}.json`, await res.text(), seed));
+      const sceneJson = await res.json();
+      sceneJson.sensors = { ...sceneJson.sensors, imu: { ...sceneJson.sensors?.imu, model: $('sim-imu').value } };
+      const reply = await request(ask.simulate(`${scene}.json`, JSON.stringify(sceneJson), seed));
       if (reply.type === 'sim-result') showSimulation(reply);
       else throw new Error(reply.message);
     } catch (err) {

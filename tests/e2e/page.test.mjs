@@ -179,6 +179,17 @@ test('simulating a scene draws truth, estimate and the per-step errors; a bad se
   // The recording downloads in the Footpath format.
   const [download] = await Promise.all([page.waitForEvent('download'), page.click('#sim-download-recording')]);
   assert.equal(download.suggestedFilename(), 'type2-rooms-seed2.csv');
+  // The seed board errs at the paper's level: Type 1's cumulative error is metres, not decimetres (Table 1).
+  await page.selectOption('#sim-scene', 'type1-gait-lab');
+  await page.selectOption('#sim-imu', 'seed-board');
+  await page.fill('#sim-seed', '1');
+  await page.evaluate(() => { document.body.dataset.sim = ''; });
+  await page.click('#sim-run');
+  await page.waitForSelector('body[data-sim="done"]', { timeout: 30000 });
+  const board = await page.textContent('#sim-summary');
+  const cumulative = Number(/Cumulative error \(Table 1\)\s*([\d.]+) m/.exec(board)[1]);
+  assert.ok(cumulative > 10 && cumulative < 25, `seed-board Type 1 cumulative error ${cumulative} m`);
+  await page.locator('#simulate').screenshot({ path: `${OUTPUT}simulate-seed-board.png` });
   await page.fill('#sim-seed', '-3');
   await page.click('#sim-run');
   await page.waitForSelector('#sim-status.error');
