@@ -658,22 +658,28 @@ fn stairs_keep_their_height_under_the_level_floor_hold_and_a_level_walk_stays_le
 fn the_step_ceiling_is_the_imu_itself_with_no_exact_step_and_exact_steps_leave_only_heading() {
     use footpath::eval::experiments::{exact_step_ceiling, tracked_trial};
     let settings = TrackerSettings::default();
-    let t = tracked_trial(&scene("type1-gait-lab"), 1, &settings).unwrap();
+    let t1 = scene("type1-gait-lab");
+    let t = tracked_trial(&t1, 1, &settings).unwrap();
     // No step replaced: the IMU's own cumulative error, by the same alignment.
-    let (none, _) = exact_step_ceiling(&t.sim, &t.trajectory, &|_| false).unwrap();
+    let (none, _) = exact_step_ceiling(&t.sim, &t.trajectory, t1.alignment, &|_| false).unwrap();
     assert!(
         (none - t.imu.errors.cumulative_m).abs() < 1e-9,
         "{none} against {}",
         t.imu.errors.cumulative_m
     );
-    let (all, _) = exact_step_ceiling(&t.sim, &t.trajectory, &|_| true).unwrap();
+    let (all, _) = exact_step_ceiling(&t.sim, &t.trajectory, t1.alignment, &|_| true).unwrap();
     println!("Type 1 seed 1: IMU {none:.3} m, exact steps {all:.3} m");
     assert!(all < none, "{all} against {none}");
     // With ideal sensors the INS heading is right to the integrator's own error, so exact steps leave
     // millimetres a footstep.
     let ideal_trial = tracked_trial(&ideal("type1-gait-lab"), 1, &settings).unwrap();
-    let (cum, end) =
-        exact_step_ceiling(&ideal_trial.sim, &ideal_trial.trajectory, &|_| true).unwrap();
+    let (cum, end) = exact_step_ceiling(
+        &ideal_trial.sim,
+        &ideal_trial.trajectory,
+        t1.alignment,
+        &|_| true,
+    )
+    .unwrap();
     let per_step = cum / ideal_trial.imu.errors.absolute_m.len() as f64;
     println!(
         "ideal sensors: IMU {:.3} m, exact steps {cum:.3} m cumulative, loop {end:.4} m",

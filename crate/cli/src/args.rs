@@ -235,4 +235,8 @@ pub struct SimulateArgs {
     /// `<stem>.truth-steps.csv`, the floor plan to `<stem>.map.json`.
     #[arg(long)]
     pub out: PathBuf,
+    /// Replace the scene's IMU with this model: `seed-board` (the paper's error level) or `ideal`
+    /// (docs/SCENES.md, "The IMU model"). Without it, the scene's `sensors.imu` is used as written.
+    #[arg(long, value_parser = ["seed-board", "ideal"])]
+    pub imu_model: Option<String>,
 }

@@ -7,9 +7,20 @@ use footpath::Error;
 use std::path::Path;
 
 pub fn run(args: SimulateArgs) -> Result<(), Error> {
-    let SimulateArgs { scene, seed, out } = args;
+    let SimulateArgs {
+        scene,
+        seed,
+        out,
+        imu_model,
+    } = args;
     let name = scene.display().to_string();
-    let scene = Scene::from_json(&name, &String::from_utf8_lossy(&read(&scene)?))?;
+    let mut scene = Scene::from_json(&name, &String::from_utf8_lossy(&read(&scene)?))?;
+    use footpath::eval::simulator::imu::ImuModelKind;
+    match imu_model.as_deref() {
+        Some("seed-board") => scene = scene.with_imu_model(ImuModelKind::SeedBoard),
+        Some(_) => scene = scene.with_imu_model(ImuModelKind::Ideal),
+        None => {}
+    }
     let sim = simulate(&scene, seed)?;
     let sibling = |suffix: &str| {
         let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned());

@@ -3,6 +3,7 @@ use super::report::matched_steps;
 use super::trials::{imu_us_trial, tracked_trial};
 use crate::estimator::{TrackerSettings, Trajectory};
 use crate::eval::metrics;
+use crate::eval::simulator::scene::Alignment;
 use crate::eval::simulator::{Scene, Simulation};
 use crate::{error::setting, Result};
 use serde::Serialize;
@@ -16,6 +17,7 @@ use std::fmt::Write;
 pub fn exact_step_ceiling(
     sim: &Simulation,
     trajectory: &Trajectory,
+    alignment: Alignment,
     exact_at: &dyn Fn(usize) -> bool,
 ) -> Option<(f64, f64)> {
     let pairs = matched_steps(sim, trajectory);
@@ -45,7 +47,8 @@ pub fn exact_step_ceiling(
         ];
         exact.push([p[0] + cs * d[0] - sn * d[1], p[1] + sn * d[0] + cs * d[1]]);
     }
-    let alignment = metrics::align_on_first_step(&exact, &truth_xy, 1)?;
+    let alignment =
+        super::report::align_steps(alignment, &exact, &truth_xy, trajectory, sim, &pairs)?;
     let errors = metrics::step_errors(&exact, &truth_xy, &alignment);
     let (a, b) = (exact.first()?, exact.last()?);
     Some((errors.cumulative_m, (b[0] - a[0]).hypot(b[1] - a[1])))
@@ -97,9 +100,12 @@ pub fn markdown_step_ceiling(
                 let used: std::collections::HashSet<usize> =
                     us_steps.iter().filter(|u| u.used).map(|u| u.step).collect();
                 let few = || setting("tracker", "a trial has fewer than two matched steps");
-                let all = exact_step_ceiling(&t.sim, &t.trajectory, &|_| true).ok_or_else(few)?;
-                let where_used = exact_step_ceiling(&t.sim, &t.trajectory, &|j| used.contains(&j))
+                let all = exact_step_ceiling(&t.sim, &t.trajectory, scene.alignment, &|_| true)
                     .ok_or_else(few)?;
+                let where_used = exact_step_ceiling(&t.sim, &t.trajectory, scene.alignment, &|j| {
+                    used.contains(&j)
+                })
+                .ok_or_else(few)?;
                 let figures = if k == 0 {
                     [
                         t.imu.errors.cumulative_m,

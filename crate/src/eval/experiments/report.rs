@@ -112,17 +112,8 @@ pub(super) fn evaluate_in(
         .map(|&(_, j)| xy(trajectory.steps[j].pos_in_nav_m))
         .collect();
     let alignment = if align {
-        match scene.alignment {
-            Alignment::FirstStride => {
-                metrics::align_on_first_step(&est_xy, &truth_xy, 1).expect("two pairs")
-            }
-            Alignment::SensorFrame => metrics::align_on_first_pose(
-                est_xy[0],
-                trajectory.steps[pairs[0].1].heading_rad,
-                truth_xy[0],
-                truth.left_steps[pairs[0].0].heading_rad,
-            ),
-        }
+        align_steps(scene.alignment, &est_xy, &truth_xy, trajectory, sim, &pairs)
+            .expect("two pairs")
     } else {
         metrics::Alignment2d {
             rotation_rad: 0.0,
@@ -165,6 +156,30 @@ pub(super) fn evaluate_in(
         truth_xy,
         estimate_xy: aligned,
     })
+}
+
+/// The estimate's matched footsteps `est_xy` put on the truth's `truth_xy` by `rule`; `pairs` are the (truth,
+/// estimate) step indices, whose first pair fixes the sensor-frame heading.
+pub fn align_steps(
+    rule: Alignment,
+    est_xy: &[[f64; 2]],
+    truth_xy: &[[f64; 2]],
+    trajectory: &Trajectory,
+    sim: &Simulation,
+    pairs: &[(usize, usize)],
+) -> Option<metrics::Alignment2d> {
+    match rule {
+        Alignment::FirstStride => metrics::align_on_first_step(est_xy, truth_xy, 1),
+        Alignment::SensorFrame => {
+            let &(i, j) = pairs.first()?;
+            Some(metrics::align_on_first_pose(
+                *est_xy.first()?,
+                trajectory.steps[j].heading_rad,
+                *truth_xy.first()?,
+                sim.truth.left_steps[i].heading_rad,
+            ))
+        }
+    }
 }
 
 /// Each true left-foot step paired with the estimated step whose stance overlaps it most: (truth, estimate)
