@@ -56,7 +56,9 @@ pub struct UltrasoundSettings {
     /// not in it: the ultrasound step is turned into the nav frame by the same INS heading and shares it.
     pub imu_cross_error_fraction: f64,
     /// Covariance fusion: error of the ultrasound step beyond the fixes' covariances (the right foot's rocking
-    /// between the fixes), 1-sigma per axis, m.
+    /// between the fixes, and biases that repeat from step to step), 1-sigma per axis, m. 0.05: of 0.005, 0.01,
+    /// 0.02 and 0.05, the one that brought IMU/US closest to IMU on simulated fit seeds (issue 28, docs/RESULTS.md
+    /// "Fusion that never hurts"); at 0.005 IMU/US was 114 % of IMU there.
     pub us_model_error_m: f64,
 }
 
@@ -89,7 +91,7 @@ impl Default for UltrasoundSettings {
             max_disagreement_m: 0.15,
             imu_along_error_fraction: 0.01,
             imu_cross_error_fraction: 0.005,
-            us_model_error_m: 0.005,
+            us_model_error_m: 0.05,
         }
     }
 }
