@@ -4,7 +4,9 @@
 //!
 //! Prints the means over the seeds of each system's Type 1 cumulative error and Type 2 misclosure, and the ratio.
 use footpath::estimator::TrackerSettings;
-use footpath::eval::experiments::{evaluate, scale_imu_errors, tracked_trial, trial_ultrasound_settings};
+use footpath::eval::experiments::{
+    evaluate, scale_imu_errors, tracked_trial, trial_ultrasound_settings,
+};
 use footpath::eval::simulator::imu::ImuModelKind;
 use footpath::eval::simulator::Scene;
 use footpath::systems::imu_us::{apply_ultrasound, UltrasoundSettings};
@@ -17,7 +19,11 @@ fn scene(name: &str) -> Scene {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let patch: serde_json::Value = serde_json::from_str(&args[0]).expect("settings JSON");
-    let kind = if args[1] == "seed-board" { ImuModelKind::SeedBoard } else { ImuModelKind::Ideal };
+    let kind = if args[1] == "seed-board" {
+        ImuModelKind::SeedBoard
+    } else {
+        ImuModelKind::Ideal
+    };
     let factor: f64 = args[2].parse().unwrap();
     let seeds: Vec<u64> = args
         .get(3)
@@ -36,12 +42,17 @@ fn main() {
         }
         let us_settings: UltrasoundSettings = serde_json::from_value(us_settings).unwrap();
         let figure = |r: &footpath::eval::experiments::TrialReport| {
-            if type1 { r.errors.cumulative_m } else { r.misclosure.horizontal_m }
+            if type1 {
+                r.errors.cumulative_m
+            } else {
+                r.misclosure.horizontal_m
+            }
         };
         let (mut a, mut b, mut used, mut all) = (0.0, 0.0, 0, 0);
         for &seed in &seeds {
             let t = tracked_trial(&sc, seed, &settings).unwrap();
-            let (c, steps) = apply_ultrasound(&t.trajectory, &t.sim.recording.ultrasound, &us_settings).unwrap();
+            let (c, steps) =
+                apply_ultrasound(&t.trajectory, &t.sim.recording.ultrasound, &us_settings).unwrap();
             let r = evaluate(&sc, seed, "IMU/US", &t.sim, &c).unwrap();
             a += figure(&t.imu);
             b += figure(&r);

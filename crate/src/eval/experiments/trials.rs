@@ -76,19 +76,26 @@ pub fn run_trial(scene: &Scene, seed: u64, settings: &TrackerSettings) -> Result
 
 /// The start pose a trial gives the particle filter: the true first stance, and the heading that puts the
 /// input's first step on the true first step (the same information the §3.1 alignment gives the other
-/// systems), with the default start uncertainty. `input_alignment` is the input's §3.1 alignment (from its
+/// systems). Its heading spread is the default's (2°) combined with what the walker knows of the board's yaw on
+/// the shoe (`mount_yaw_prior_std_rad`). `input_alignment` is the input's §3.1 alignment (from its
 /// [`evaluate`] report); `None` when the input has no step.
 pub fn trial_start(
     input: &Trajectory,
     input_alignment: &metrics::Alignment2d,
+    mount_yaw_prior_std_rad: f64,
 ) -> Option<StartPose> {
     let first = input.steps.first()?;
     let p = input_alignment.apply([first.pos_in_nav_m[0], first.pos_in_nav_m[1]]);
+    let default = StartPose::default();
     Some(StartPose {
         x_m: p[0],
         y_m: p[1],
         heading_deg: (first.heading_rad + input_alignment.rotation_rad).to_degrees(),
-        ..Default::default()
+        // σ² = σ_default² + σ_mount²
+        heading_std_deg: default
+            .heading_std_deg
+            .hypot(mount_yaw_prior_std_rad.to_degrees()),
+        ..default
     })
 }
 
@@ -107,8 +114,12 @@ pub fn iup_trial(
     if scene.map.walls.is_empty() {
         return Ok(None);
     }
-    let start = trial_start(input, &input_report.alignment)
-        .ok_or_else(|| setting("iup", "the tracked walk has no step"))?;
+    let start = trial_start(
+        input,
+        &input_report.alignment,
+        scene.sensors.imu.mount_yaw_prior_std_rad,
+    )
+    .ok_or_else(|| setting("iup", "the tracked walk has no step"))?;
     let run = run_iup(input, &scene.map, &start, settings, seed, keep_particles)?;
     let mut report = evaluate_in_map_frame(scene, seed, "IUP", sim, &run.trajectory)?;
     let summary = run.summary();

@@ -68,6 +68,9 @@ pub struct ImuModel {
     /// every trial (set by eye; a prior of ±10°). The tracked path does not see it; a heading taken from the
     /// sensor frame does (§3.1's alignment).
     pub mount_yaw_rad: f64,
+    /// What the walker knows of that yaw, 1-sigma, rad: the particle filter's start heading spread in the eval
+    /// gets it (the board set by eye: 10°).
+    pub mount_yaw_prior_std_rad: f64,
     /// The board's roll and pitch on the shoe, 1-sigma each, rad (the rest levelling absorbs them).
     pub mount_tilt_std_rad: f64,
     /// Lever arm of IMU 0 from the body origin, m, body frame (IMU 1 sits at the opposite arm).
@@ -135,6 +138,7 @@ impl Default for ImuModel {
             heel_strike_shock_mps2: 0.0,
             mount_flex_rad: 0.0,
             mount_yaw_rad: 0.0,
+            mount_yaw_prior_std_rad: 0.0,
             mount_tilt_std_rad: 0.0,
             lever_arm_m: [0.0, 0.015, 0.0],
             output: ImuOutput::Calibrated,
@@ -158,6 +162,7 @@ impl ImuModel {
             // prior, and the board's yaw on the shoe.
             gyro_bias_drift_std_radps_per_s: 2e-5,
             mount_yaw_rad: 0.4,
+            mount_yaw_prior_std_rad: 10f64.to_radians(),
             // Datasheet priors.
             accel_bias_drift_std_mps2_per_s: 0.0004,
             sample_clock_error_std: 0.005,
@@ -250,6 +255,7 @@ impl ImuModel {
         nonneg("mount_flex_rad", self.mount_flex_rad)?;
         for (name, v) in [
             ("mount_yaw_rad", self.mount_yaw_rad.abs()),
+            ("mount_yaw_prior_std_rad", self.mount_yaw_prior_std_rad),
             ("mount_tilt_std_rad", self.mount_tilt_std_rad),
         ] {
             if !(0.0..=0.8).contains(&v) {

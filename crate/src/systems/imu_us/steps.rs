@@ -496,7 +496,11 @@ mod tests {
 
     #[test]
     fn covariance_fusion_takes_each_axis_from_the_sensor_that_measures_it_better() {
-        let s = UltrasoundSettings::default();
+        // A 5 mm model error (the default is 5 cm, for a step whose bias repeats).
+        let s = UltrasoundSettings {
+            us_model_error_m: 0.005,
+            ..Default::default()
+        };
         // A 1.2 m step along x. The ultrasound step is 2 cm longer and 4 cm to the side; its fixes are tight
         // along the step (3 mm) and loose across it (5 cm).
         let imu = Vector2::new(1.2, 0.0);
