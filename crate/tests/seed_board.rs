@@ -151,3 +151,60 @@ fn the_seed_board_gives_the_papers_errors_on_seeds_it_was_not_fitted_on() {
     assert!(within(type1, 16.43), "Type 1 cumulative {type1:.2} m");
     assert!(within(type2, 0.349), "Type 2 misclosure {type2:.3} m");
 }
+
+/// Issue 28's targets that the seed board meets, on the eval's seeds 1-3 (nothing was fitted on them), means over
+/// the seeds: IUP at most half of IMU's Type 1 cumulative error; on Type 2 IUP's misclosure no worse than IMU's
+/// and its largest landmark error at most 70 % of IMU's. IMU/US is no worse than IMU at every level of the
+/// eval's error-level table (its ≤ 90 % target is not met: docs/RESULTS.md).
+#[test]
+fn the_seed_board_targets_that_are_met_stay_met() {
+    use footpath::eval::experiments::{
+        eval_error_levels, evaluate_all, imu_us_trial, tracked_trial,
+    };
+    let seeds = [1, 2, 3];
+    let settings = TrackerSettings::default();
+    let (t1, t2) = (
+        scene_with("type1-gait-lab", "{}").unwrap(),
+        scene_with("type2-rooms", "{}").unwrap(),
+    );
+    let board = |s: &Scene| s.with_imu_model(ImuModelKind::SeedBoard);
+    let e = evaluate_all(&board(&t1), &board(&t2), &seeds, &settings).unwrap();
+    let mean = |v: &[footpath::eval::experiments::TrialReport],
+                f: fn(&footpath::eval::experiments::TrialReport) -> f64| {
+        v.iter().map(f).sum::<f64>() / v.len() as f64
+    };
+    let cumulative = |r: &footpath::eval::experiments::TrialReport| r.errors.cumulative_m;
+    let closure = |r: &footpath::eval::experiments::TrialReport| r.misclosure.horizontal_m;
+    let landmark = |r: &footpath::eval::experiments::TrialReport| r.max_landmark_error_m.unwrap();
+    let iup_share = mean(&e.type1_iup, cumulative) / mean(&e.type1, cumulative);
+    println!("seed board: IUP / IMU on Type 1 {:.0} %", 100.0 * iup_share);
+    assert!(iup_share <= 0.5, "IUP / IMU {iup_share}");
+    assert!(mean(&e.type2_iup, closure) <= mean(&e.type2, closure));
+    assert!(mean(&e.type2_iup, landmark) <= 0.7 * mean(&e.type2, landmark));
+    for level in eval_error_levels() {
+        for (scene, type1) in [(&t1, true), (&t2, false)] {
+            let scene = level.scene(scene);
+            let (mut imu, mut us) = (0.0, 0.0);
+            for seed in seeds {
+                let t = tracked_trial(&scene, seed, &settings).unwrap();
+                let (_, _, r) = imu_us_trial(&scene, seed, &t.sim, &t.trajectory)
+                    .unwrap()
+                    .unwrap();
+                let figure = if type1 { cumulative } else { closure };
+                imu += figure(&t.imu);
+                us += figure(&r);
+            }
+            println!(
+                "{}: IMU/US / IMU {:.1} % ({})",
+                level.label(),
+                100.0 * us / imu,
+                scene.name
+            );
+            assert!(
+                us <= imu * 1.0 + 1e-9,
+                "{}: IMU/US {us} against IMU {imu}",
+                level.label()
+            );
+        }
+    }
+}
