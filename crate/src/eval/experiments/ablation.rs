@@ -234,11 +234,12 @@ pub fn markdown_error_scaling(
     settings: &TrackerSettings,
 ) -> Result<String> {
     let mut s = String::from(
-        "**The three systems as the sensor errors grow (mean over the seeds).** The IMU's calibration residuals, \
-         biases and g-sensitivity multiplied by a factor; ×10 reaches the paper's IMU error level. IUP runs with \
-         the default particle noise (tuned to the ×1 IMU), and as \"IUP, noise ×f\" with noise for the error level \
-         (`particles_for_error_factor`: 0.4°·f heading and 5 % length a step, 3,000 particles).\n\n\
-         | error factor | Type 1 cum. error IMU (m) | IMU/US | IUP | IUP, noise ×f | IMU/US / IMU | IUP / IMU | IUP, noise ×f / IMU | Type 2 misclosure IMU (m) | IMU/US | IUP | IUP, noise ×f | Type 2 max landmark error IMU (m) | IMU/US | IUP | IUP, noise ×f | IUP estimates through a wall |\n\
+        "**The three systems as the sensor errors grow (mean over the seeds).** The ideal IMU with its calibration \
+         residuals, biases and g-sensitivity multiplied by a factor, and the seed board (docs/SCENES.md), whose \
+         Type 1 and Type 2 errors are the paper's. IUP runs with the default particle noise (tuned to the ideal ×1 \
+         IMU), and as \"IUP, noise ×f\" with noise for the error level (`particles_for_error_factor`: 0.4°·f \
+         heading and 5 % length a step, 3,000 particles; the seed board takes f = 10).\n\n\
+         | IMU, error factor | Type 1 cum. error IMU (m) | IMU/US | IUP | IUP, noise ×f | IMU/US / IMU | IUP / IMU | IUP, noise ×f / IMU | Type 2 misclosure IMU (m) | IMU/US | IUP | IUP, noise ×f | Type 2 max landmark error IMU (m) | IMU/US | IUP | IUP, noise ×f | IUP estimates through a wall |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for level in levels {

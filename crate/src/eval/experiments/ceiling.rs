@@ -68,9 +68,9 @@ pub fn markdown_step_ceiling(
          turned into the navigation frame by the INS heading at its first stance: what an error-free inter-foot \
          sensor would give. What is left is heading error. \"Where used\": exact only on the steps where IMU/US \
          used its ultrasound (line of sight), the IMU's step elsewhere. Type 2: the distance from the first \
-         footstep to the last (the footsteps' misclosure). Mean over the seeds; the error factor as in the table \
+         footstep to the last (the footsteps' misclosure). Mean over the seeds; the IMU and error factor as in the table \
          above.\n\n\
-         | error factor | Type 1 cum. error IMU (m) | IMU/US | exact steps | exact where used | IMU/US / IMU | exact / IMU | exact where used / IMU | Type 2 footstep misclosure IMU (m) | IMU/US | exact steps | exact where used |\n\
+         | IMU, error factor | Type 1 cum. error IMU (m) | IMU/US | exact steps | exact where used | IMU/US / IMU | exact / IMU | exact where used / IMU | Type 2 footstep misclosure IMU (m) | IMU/US | exact steps | exact where used |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let n = seeds.len().max(1) as f64;
