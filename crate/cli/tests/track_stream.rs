@@ -420,3 +420,27 @@ fn a_streamed_convert_writes_the_whole_file_importers_recording() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A file read with a wrong unit gives a path no one walks: the run says so instead of printing it as a result.
+#[test]
+fn an_implausible_path_is_warned_about() {
+    let text = std::fs::read_to_string(demo()).unwrap();
+    let mut lines = text.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    for line in lines {
+        let mut f: Vec<String> = line.split(',').map(String::from).collect();
+        // Accelerometer X read 30 times too large: a wrong unit on one axis.
+        f[4] = (f[4].parse::<f64>().unwrap() * 30.0).to_string();
+        out.push_str(&f.join(","));
+        out.push('\n');
+    }
+    let p = temp_dir("implausible").join("walk.csv");
+    std::fs::write(&p, out).unwrap();
+    let run = footpath(&["track", p.to_str().unwrap()]);
+    assert!(run.status.success());
+    let e = String::from_utf8_lossy(&run.stderr);
+    assert!(e.contains("the tracked path is implausible"), "{e}");
+    // The demo itself passes.
+    let plain = footpath(&["track", demo().to_str().unwrap()]);
+    assert!(!String::from_utf8_lossy(&plain.stderr).contains("implausible"));
+}

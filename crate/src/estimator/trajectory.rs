@@ -445,6 +445,37 @@ pub fn misclosure(start: [f64; 3], end: [f64; 3], path_length_m: f64) -> Misclos
     }
 }
 
+/// Fastest average ground speed of a foot over a whole recording that a person reaches, m/s (a sprint: about 10).
+pub const MAX_PLAUSIBLE_SPEED_MPS: f64 = 12.0;
+/// Longest plausible stride of one foot, footstep to footstep, m (a sprinter's: about 5).
+pub const MAX_PLAUSIBLE_STRIDE_M: f64 = 6.0;
+
+/// Warnings for a result no person walks: a mean speed or a mean stride beyond what a sprinter reaches. Such a
+/// path comes from input read wrongly (units, rate, a column), not from a walk, so it must not pass as one.
+/// `path_m` is the distance along the footsteps, `steps` their number, `duration_s` the recording's.
+pub fn implausible_result(path_m: f64, steps: usize, duration_s: f64) -> Vec<String> {
+    let mut w = Vec::new();
+    let hint = "check the units and the sample rate the file was read with";
+    if !path_m.is_finite() {
+        w.push(format!("the tracked distance is not finite: {hint}"));
+        return w;
+    }
+    if duration_s > 0.0 && path_m / duration_s > MAX_PLAUSIBLE_SPEED_MPS {
+        w.push(format!(
+            "the tracked path is implausible: {:.3e} m in {duration_s:.1} s is {:.1} m/s on average, faster than a sprint ({MAX_PLAUSIBLE_SPEED_MPS} m/s); {hint}",
+            path_m,
+            path_m / duration_s
+        ));
+    }
+    if steps > 0 && path_m / steps as f64 > MAX_PLAUSIBLE_STRIDE_M {
+        w.push(format!(
+            "the tracked strides are implausible: {:.1} m each on average over {steps} footsteps (a sprinter's are about 5 m); {hint}",
+            path_m / steps as f64
+        ));
+    }
+    w
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -505,5 +536,22 @@ mod tests {
         }
         assert_eq!(fixed.steps, t.steps);
         assert_eq!(fixed.nav_from_body_wxyz, t.nav_from_body_wxyz);
+    }
+
+    #[test]
+    fn a_path_no_person_walks_is_named_and_a_walk_is_not() {
+        // The demo walk: 43 m in 42 s over 36 footsteps.
+        assert!(implausible_result(43.0, 36, 42.0).is_empty());
+        // A sprint at the limit passes; a wrong unit does not.
+        assert!(implausible_result(100.0, 22, 10.0).is_empty());
+        let w = implausible_result(8.0e4, 1, 41.6);
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(
+            w[0].contains("1923.1 m/s") && w[0].contains("units"),
+            "{}",
+            w[0]
+        );
+        assert!(w[1].contains("80000.0 m each"), "{}", w[1]);
+        assert_eq!(implausible_result(f64::INFINITY, 3, 1.0).len(), 1);
     }
 }

@@ -98,6 +98,13 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
         &args.input.file,
         &mut std::io::stdout(),
     );
+    for w in footpath::estimator::trajectory::implausible_result(
+        summary.path_m,
+        summary.step_count,
+        summary.duration_s,
+    ) {
+        eprintln!("warning: {w}");
+    }
     if let (Some(fp), Some(fs)) = (&args.footprints, &args.footprint_samples) {
         print_footprint_errors(&t, fp, fs)?;
     }

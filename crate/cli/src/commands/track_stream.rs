@@ -161,10 +161,18 @@ pub fn track_file(
     summary_warnings(&file.display().to_string(), &mut report, dt);
     report.warnings.extend(clock.note);
     writer.finish()?;
+    let duration_s = walk.last_time_s - walk.first_time_s;
+    report
+        .warnings
+        .extend(footpath::estimator::trajectory::implausible_result(
+            walk.path_m,
+            walk.steps.saturating_sub(1),
+            duration_s,
+        ));
     Ok(Tracked {
         summary: Summary {
             samples: k,
-            duration_s: walk.last_time_s - walk.first_time_s,
+            duration_s,
             median_dt_s: dt,
             step_count: walk.steps.saturating_sub(1),
             path_m: walk.path_m,
