@@ -156,7 +156,8 @@ function show(r) {
   setStatus(`${r.name}: ${r.report.samples.toLocaleString()} samples processed${r.calibrated ? ', with the stored calibration' : ''}.${state.nextNote}`);
   state.nextNote = '';
   const warnings = $('warnings');
-  warnings.replaceChildren(...r.report.warnings.map((w) => Object.assign(document.createElement('li'), { textContent: w })));
+  warnings.replaceChildren(...[...r.report.warnings, ...(s.warnings ?? [])]
+    .map((w) => Object.assign(document.createElement('li'), { textContent: w })));
   const d = s.diagnostics;
   const rows = [
     ['Distance', `${fmt(s.distance_m)} m`],

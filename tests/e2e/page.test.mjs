@@ -145,6 +145,26 @@ test('a broken file gives an error naming the line and column, and the page keep
   await context.close();
 });
 
+test('a file read with a wrong unit is processed with a warning that the path is implausible', async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  await processed(page);
+  // The demo with its accelerometer X 30 times too large.
+  const { readFileSync } = await import('node:fs');
+  const [head, ...rows] = readFileSync(new URL('../../www/demo/short_walk.csv', import.meta.url), 'utf8').trim().split('\n');
+  const text = [head, ...rows.map((line) => {
+    const f = line.split(',');
+    f[4] = String(Number(f[4]) * 30);
+    return f.join(',');
+  })].join('\n');
+  await page.evaluate(() => { document.body.dataset.state = ''; });
+  await page.setInputFiles('#file-input', { name: 'wrong-unit.csv', mimeType: 'text/csv', buffer: Buffer.from(text) });
+  await processed(page);
+  assert.match(await page.textContent('#warnings'), /the tracked path is implausible: .* m\/s on average/);
+  await page.screenshot({ path: `${OUTPUT}implausible.png` });
+  assert.deepEqual(problems, []);
+  await context.close();
+});
+
 test('simulating a scene draws truth, estimate and the per-step errors; a bad seed is refused', async () => {
   const { page, problems, context } = await openPage(env.browser, env.url);
   await processed(page);

@@ -22,7 +22,21 @@ test('the demo walk tracks into flat typed arrays with documented layouts', () =
   assert.ok(summary.distance_m > 20 && summary.distance_m < 27, `distance ${summary.distance_m}`);
   assert.ok(summary.misclosure.horizontal_m < 0.3, `misclosure ${summary.misclosure.horizontal_m}`);
   assert.match(rec.report().warnings[0], /205 rows repeated the previous timestamp/);
+  assert.deepEqual(summary.warnings, []);
   assert.match(t.toCsv().split('\n')[0], /^time \(s\),x \(m\),y \(m\),z \(m\)/);
+});
+
+test('a path no person walks is named in the summary, as the CLI names it', () => {
+  // The demo with its accelerometer X read 30 times too large (a wrong unit on one axis).
+  const [head, ...rows] = new TextDecoder().decode(demoBytes()).trim().split('\n');
+  const scaled = rows.map((line) => {
+    const f = line.split(',');
+    f[4] = String(Number(f[4]) * 30);
+    return f.join(',');
+  });
+  const rec = footpath.importCsv('wrong-unit.csv', new TextEncoder().encode([head, ...scaled].join('\n')), null);
+  const summary = rec.track(null, undefined).summary();
+  assert.match(summary.warnings[0], /the tracked path is implausible: .* m\/s on average, faster than a sprint/);
 });
 
 test('the indoor preset is the defaults with HDE on, and HDE counts its updates', () => {

@@ -428,7 +428,8 @@ impl RawTrajectory {
     pub fn step_list(&self) -> Result<JsValue, JsError> {
         to_js(&self.t.steps)
     }
-    /// Diagnostics and a summary: distance, steps, loop misclosure.
+    /// Diagnostics and a summary: distance, steps, loop misclosure, and warnings when the path is one no person
+    /// walks (the CLI's text).
     pub fn summary(&self) -> Result<JsValue, JsError> {
         #[derive(Serialize)]
         struct Summary<'a> {
@@ -437,13 +438,22 @@ impl RawTrajectory {
             duration_s: f64,
             misclosure: footpath::eval::metrics::Misclosure,
             diagnostics: &'a footpath::estimator::Diagnostics,
+            warnings: Vec<String>,
         }
+        let (distance_m, steps, duration_s) = (
+            self.t.path_length_m(),
+            self.t.step_count(),
+            self.t.duration_s(),
+        );
         to_js(&Summary {
-            distance_m: self.t.path_length_m(),
-            steps: self.t.step_count(),
-            duration_s: self.t.duration_s(),
+            distance_m,
+            steps,
+            duration_s,
             misclosure: self.t.loop_misclosure(),
             diagnostics: &self.t.diagnostics,
+            warnings: footpath::estimator::trajectory::implausible_result(
+                distance_m, steps, duration_s,
+            ),
         })
     }
     /// Trajectory CSV with units in the header.
