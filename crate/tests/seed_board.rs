@@ -58,6 +58,14 @@ fn a_wrong_model_or_field_is_named() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("sensors.imu.mount_yaw_rad"), "{e}");
+    // A magnitude no board shows is refused before it can overflow a sum into a NaN.
+    let e = scene_with("type1-gait-lab", r#"{"heel_strike_shock_mps2": 1e300}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("sensors.imu.heel_strike_shock_mps2") && e.contains("2000"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -237,6 +237,6 @@ pub struct SimulateArgs {
     pub out: PathBuf,
     /// Replace the scene's IMU with this model: `seed-board` (the paper's error level) or `ideal`
     /// (docs/SCENES.md, "The IMU model"). Without it, the scene's `sensors.imu` is used as written.
-    #[arg(long, value_parser = ["seed-board", "ideal"])]
-    pub imu_model: Option<String>,
+    #[arg(long)]
+    pub imu_model: Option<footpath::eval::simulator::imu::ImuModelKind>,
 }

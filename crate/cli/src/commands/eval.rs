@@ -12,11 +12,13 @@ pub fn run(args: EvalArgs) -> Result<(), Error> {
         imu_model,
         update,
     } = args;
-    use footpath::eval::simulator::imu::ImuModelKind;
+    // `scene`: as the scene files say; otherwise the model named.
     let imu_model = match imu_model.as_str() {
-        "ideal" => Some(ImuModelKind::Ideal),
         "scene" => None,
-        _ => Some(ImuModelKind::SeedBoard),
+        name => Some(
+            name.parse()
+                .map_err(|e: String| flag_error("--imu-model", e))?,
+        ),
     };
     let settings = load_settings(&config)?;
     let load = |name: &str| -> Result<Scene, Error> {

@@ -15,11 +15,8 @@ pub fn run(args: SimulateArgs) -> Result<(), Error> {
     } = args;
     let name = scene.display().to_string();
     let mut scene = Scene::from_json(&name, &String::from_utf8_lossy(&read(&scene)?))?;
-    use footpath::eval::simulator::imu::ImuModelKind;
-    match imu_model.as_deref() {
-        Some("seed-board") => scene = scene.with_imu_model(ImuModelKind::SeedBoard),
-        Some(_) => scene = scene.with_imu_model(ImuModelKind::Ideal),
-        None => {}
+    if let Some(kind) = imu_model {
+        scene = scene.with_imu_model(kind);
     }
     let sim = simulate(&scene, seed)?;
     let sibling = |suffix: &str| {

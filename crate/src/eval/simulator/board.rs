@@ -1,23 +1,14 @@
 //! What the seed board adds to its sensors beyond white noise, bias and calibration residuals (issue 28): bias
 //! drift as the board warms, the ATmega's sample clock and stamp jitter, and the heel strike's shock and mount
 //! flex. Drawn from streams of their own, so the `ideal` model's draws are unchanged.
-use super::imu::ImuModel;
+use super::imu::{normal, normal3, ImuModel};
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::Rng;
-use rand_distr::StandardNormal;
 
 /// Ringing frequency of the shoe mount after a heel strike, Hz.
 pub const RING_HZ: f64 = 35.0;
 /// Decay time of that ringing, s.
 pub const RING_DECAY_S: f64 = 0.012;
-
-fn normal(rng: &mut impl Rng) -> f64 {
-    rng.sample(StandardNormal)
-}
-
-fn normal3(rng: &mut impl Rng, std: f64) -> Vector3<f64> {
-    Vector3::new(normal(rng), normal(rng), normal(rng)) * std
-}
 
 /// The board's own errors for one IMU on one walk, as signals on the sample grid.
 #[derive(Debug, Clone, PartialEq)]

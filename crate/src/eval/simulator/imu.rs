@@ -103,6 +103,20 @@ pub enum ImuModelKind {
     SeedBoard,
 }
 
+impl std::str::FromStr for ImuModelKind {
+    type Err = String;
+    /// The names scenes use: `ideal`, `seed-board`.
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "ideal" => Ok(Self::Ideal),
+            "seed-board" => Ok(Self::SeedBoard),
+            _ => Err(format!(
+                "unknown IMU model `{s}` (expected `ideal` or `seed-board`)"
+            )),
+        }
+    }
+}
+
 /// Which errors the simulated IMU output carries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -182,7 +196,8 @@ impl ImuModel {
         }
     }
 
-    /// Whether the board's own errors (`board.rs`) are all zero.
+    /// Whether any of the board's signal errors (`board.rs`: drift, shock, flex, mount) is set. The clock and
+    /// the stamps act on the time axis and are checked apart.
     pub fn has_board_errors(&self) -> bool {
         [
             self.gyro_bias_drift_std_radps_per_s,
@@ -243,39 +258,54 @@ impl ImuModel {
         nonneg("raw_gyro_scale_std", self.raw_gyro_scale_std)?;
         nonneg("raw_gyro_cross_axis_std", self.raw_gyro_cross_axis_std)?;
         nonneg("raw_gyro_bias_std_radps", self.raw_gyro_bias_std_radps)?;
-        nonneg(
-            "gyro_bias_drift_std_radps_per_s",
-            self.gyro_bias_drift_std_radps_per_s,
-        )?;
-        nonneg(
-            "accel_bias_drift_std_mps2_per_s",
-            self.accel_bias_drift_std_mps2_per_s,
-        )?;
-        nonneg("heel_strike_shock_mps2", self.heel_strike_shock_mps2)?;
-        nonneg("mount_flex_rad", self.mount_flex_rad)?;
-        for (name, v) in [
-            ("mount_yaw_rad", self.mount_yaw_rad.abs()),
-            ("mount_yaw_prior_std_rad", self.mount_yaw_prior_std_rad),
-            ("mount_tilt_std_rad", self.mount_tilt_std_rad),
+        // The board's terms, each within what a shoe-mounted board could show (finite, so no sum overflows).
+        for (name, v, max, unit) in [
+            (
+                "gyro_bias_drift_std_radps_per_s",
+                self.gyro_bias_drift_std_radps_per_s,
+                0.01,
+                "rad/s per s",
+            ),
+            (
+                "accel_bias_drift_std_mps2_per_s",
+                self.accel_bias_drift_std_mps2_per_s,
+                0.1,
+                "m/s² per s",
+            ),
+            (
+                "heel_strike_shock_mps2",
+                self.heel_strike_shock_mps2,
+                2000.0,
+                "m/s²",
+            ),
+            ("mount_flex_rad", self.mount_flex_rad, 0.5, "rad"),
+            ("mount_yaw_rad", self.mount_yaw_rad.abs(), 0.8, "rad"),
+            (
+                "mount_yaw_prior_std_rad",
+                self.mount_yaw_prior_std_rad,
+                0.8,
+                "rad",
+            ),
+            ("mount_tilt_std_rad", self.mount_tilt_std_rad, 0.8, "rad"),
+            (
+                "sample_clock_error_std",
+                self.sample_clock_error_std,
+                0.1,
+                "(a fraction, 1-sigma)",
+            ),
+            ("stamp_jitter_std_s", self.stamp_jitter_std_s, 0.01, "s"),
         ] {
-            if !(0.0..=0.8).contains(&v) {
+            if !(0.0..=max).contains(&v) {
+                let sign = if name == "mount_yaw_rad" {
+                    "±"
+                } else {
+                    "0 to "
+                };
                 return Err(setting(
                     &format!("sensors.imu.{name}"),
-                    "must be 0 to 0.8 rad",
+                    format!("must be {sign}{max} {unit}"),
                 ));
             }
-        }
-        if !(0.0..=0.1).contains(&self.sample_clock_error_std) {
-            return Err(setting(
-                "sensors.imu.sample_clock_error_std",
-                "must be 0 to 0.1 (a fraction, 1-sigma)",
-            ));
-        }
-        if !(0.0..=0.01).contains(&self.stamp_jitter_std_s) {
-            return Err(setting(
-                "sensors.imu.stamp_jitter_std_s",
-                "must be 0 to 0.01 s",
-            ));
         }
         if self
             .lever_arm_m
@@ -306,11 +336,13 @@ pub struct ImuErrors {
     pub gyro_g_sensitivity: Matrix3<f64>,
 }
 
-fn normal(rng: &mut impl Rng) -> f64 {
+/// One standard normal draw.
+pub(crate) fn normal(rng: &mut impl Rng) -> f64 {
     rng.sample(StandardNormal)
 }
 
-fn normal3(rng: &mut impl Rng, std: f64) -> Vector3<f64> {
+/// Three independent normal draws of 1-sigma `std`, x then y then z.
+pub(crate) fn normal3(rng: &mut impl Rng, std: f64) -> Vector3<f64> {
     Vector3::new(normal(rng), normal(rng), normal(rng)) * std
 }
 

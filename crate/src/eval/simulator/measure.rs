@@ -1,18 +1,9 @@
 //! One IMU's measured samples: the ideal motion at its lever arm, the board's own signals, the device's errors,
 //! noise, quantisation to counts and saturation.
 use super::board::BoardSignals;
-use super::imu::{ImuErrors, ImuModel};
+use super::imu::{normal3, ImuErrors, ImuModel};
 use nalgebra::Vector3;
 use rand::Rng;
-use rand_distr::StandardNormal;
-
-fn normal3(rng: &mut impl Rng, std: f64) -> Vector3<f64> {
-    Vector3::new(
-        rng.sample::<f64, _>(StandardNormal),
-        rng.sample::<f64, _>(StandardNormal),
-        rng.sample::<f64, _>(StandardNormal),
-    ) * std
-}
 
 fn quantise(v: f64, lsb: f64, range: f64) -> f64 {
     (v.clamp(-range, range) / lsb).round() * lsb
@@ -49,19 +40,19 @@ pub fn measure(
             (gyro[k + 1] - gyro[k - 1]) / (2.0 * dt)
         };
         let mut f = accel_at_origin[k] + alpha.cross(&arm) + w.cross(&w.cross(&arm));
+        if ideal {
+            accel_out.push(f.into());
+            gyro_out.push(w.into());
+            continue;
+        }
         let mut w = w;
         let mut drift = (Vector3::zeros(), Vector3::zeros());
-        if let Some(b) = board.filter(|_| !ideal) {
+        if let Some(b) = board {
             // The board tilted by θ on its mount sees f_b = f − θ × f + shock and ω_b = ω + dθ/dt.
             f += b.shock_mps2[k] - b.flex_rad[k].cross(&f);
             w += b.flex_rate_radps[k];
             let t = k as f64 * dt;
             drift = (b.accel_drift_mps2_per_s * t, b.gyro_drift_radps_per_s * t);
-        }
-        if ideal {
-            accel_out.push(f.into());
-            gyro_out.push(w.into());
-            continue;
         }
         let f_meas = f
             + errors.accel_scale * f
