@@ -156,8 +156,10 @@ function show(r) {
   setStatus(`${r.name}: ${r.report.samples.toLocaleString()} samples processed${r.calibrated ? ', with the stored calibration' : ''}.${state.nextNote}`);
   state.nextNote = '';
   const warnings = $('warnings');
-  warnings.replaceChildren(...[...r.report.warnings, ...(s.warnings ?? [])]
-    .map((w) => Object.assign(document.createElement('li'), { textContent: w })));
+  // What the import inferred (units the header lacks, the foot tracked) first, then what it changed or doubts.
+  const item = (text, className) => Object.assign(document.createElement('li'), { textContent: text, className });
+  warnings.replaceChildren(...(r.report.notes ?? []).map((n) => item(`Read: ${n}`, 'note')),
+    ...[...r.report.warnings, ...(s.warnings ?? [])].map((w) => item(w, 'warning')));
   const d = s.diagnostics;
   const rows = [
     ['Distance', `${fmt(s.distance_m)} m`],
@@ -485,6 +487,7 @@ function openColumns(header, reason, map) {
     fillSelect($(`g${a}`), header, imu?.gyro?.[i] ?? guess(header, 'gyr', a));
   });
   if (imu) { $('accel-unit').value = imu.accel_unit; $('gyro-unit').value = imu.gyro_unit; }
+  if (map?.time?.unit) $('time-unit').value = map.time.unit;
   const rate = map?.time?.sample_rate_hz;
   $('time-source').value = rate ? 'rate' : 'column';
   if (rate) $('rate').value = rate;

@@ -55,7 +55,7 @@ function importSession(api, id, name, data, columnMap) {
       return null;
     }
   }
-  return api.importCsv(name, data, map);
+  return api.importCsv(name, data, columnMap ?? null);
 }
 
 async function calibrate({ id, name, bytes, columnMap, simulatedSeed }) {
@@ -222,7 +222,8 @@ self.onmessage = async (event) => {
       }
       // The first module tracks IMU-only recordings; a calibration or ultrasound needs the whole API.
       if (calibration || map.ultrasound) api = await lab();
-      rec = api.importCsv(name, data, map);
+      // Without a map the import recognises the columns again, so its report says what it inferred.
+      rec = api.importCsv(name, data, columnMap ?? null);
     }
     const report = rec.report();
     const t = rec.trackWithProgress(settings ?? null, calibration ?? undefined, progressReporter(id, 'tracking'));

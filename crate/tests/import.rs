@@ -114,9 +114,17 @@ fn gaps_are_reported() {
 fn missing_units_and_columns_say_what_to_do() {
     let e = err("sample,gx,gy,gz,ax,ay,az\n0,0,0,0,0,0,1\n");
     assert!(e.contains("no time column"), "{e}");
-    let e = err("Time (s),acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n0,0,0,0,0,0,1\n");
+    // Units the header lacks are read off the data, and said; where the data fits no unit, that is an error.
+    let text =
+        "Time (s),acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n0,0,0,9.8,0.5,0,0\n0.01,0,0,9.8,0.6,0,0\n";
+    let (rec, report) = import_csv("walk.csv", text.as_bytes(), None).unwrap();
+    assert_eq!(rec.imus[0].accel_in_body_mps2[0], [0.0, 0.0, 9.8]);
+    assert!(report.notes[0].contains("accelerometer `acc_x`… read as m/s^2"));
+    assert!(report.notes[1].contains("gyroscope `gyr_x`… read as deg/s, a weak guess"));
+    let e =
+        err("Time (s),acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n0,0,0,256,0,0,0\n0.01,0,0,256,0,0,0\n");
     assert!(
-        e.contains("column `acc_x` has no unit") && e.contains("--columns"),
+        e.contains("cannot tell the accelerometer's unit") && e.contains("--columns"),
         "{e}"
     );
     assert!(err("").contains("empty"));

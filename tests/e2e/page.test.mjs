@@ -99,6 +99,29 @@ function syntheticCsv(header) {
   return rows.join('\n') + '\n';
 }
 
+test('a SensorConnect file without units opens with the units read off its data, said on the page', async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  await processed(page);
+  await page.evaluate(() => { document.body.dataset.state = ''; });
+  await page.setInputFiles('#file-input', new URL('../fixtures/formats/sensorconnect.csv', import.meta.url).pathname);
+  await processed(page);
+  assert.equal(await page.$('#columns-dialog[open]'), null);
+  const notes = await page.$$eval('#warnings li.note', (li) => li.map((e) => e.textContent));
+  assert.ok(notes.some((n) => /gyroscope .*read as rad\/s: \|ω\| reaches 7\.8/.test(n)), `notes: ${notes}`);
+  assert.ok(notes.some((n) => /accelerometer .*read as g/.test(n)), `notes: ${notes}`);
+  await page.screenshot({ path: `${OUTPUT}inferred-units-notes.png` });
+  // The guess is one click from changing: the column dialog opens with it.
+  await page.click('#columns-button');
+  await page.waitForSelector('#columns-dialog[open]');
+  assert.equal(await page.inputValue('#gyro-unit'), 'rad/s');
+  assert.equal(await page.inputValue('#accel-unit'), 'g');
+  await page.screenshot({ path: `${OUTPUT}inferred-units.png` });
+  assert.equal(await page.inputValue('#time-unit'), 's');
+  await page.click('#columns-dialog button[value=cancel]');
+  assert.deepEqual(problems, []);
+  await context.close();
+});
+
 test('a file without units asks for the column map, then processes', async () => {
   const { page, problems, context } = await openPage(env.browser, env.url);
   await processed(page);

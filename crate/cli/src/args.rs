@@ -18,9 +18,14 @@ pub struct InputArgs {
     /// Recording: Footpath format or any CSV with `Name (unit)` headers (or give --columns). For `track`,
     /// `-` reads standard input in one pass (its sample interval from the first 4096 samples).
     pub file: PathBuf,
-    /// Column map: a JSON file, or inline JSON starting with `{` (see docs/FORMAT.md and docs/column-maps/).
+    /// Column map: a JSON file, or inline JSON starting with `{` (see docs/FORMAT.md and docs/column-maps/). It
+    /// may give only part, e.g. `{"time": {"column": "t", "unit": "ms"}}`: the rest is recognised.
     #[arg(long)]
     pub columns: Option<String>,
+    /// Sample rate, Hz, for a file without a time column (row k is at k / rate); the columns are still
+    /// recognised from the header.
+    #[arg(long, value_name = "HZ")]
+    pub sample_rate_hz: Option<f64>,
     /// Calibration file (JSON) applied to each IMU before averaging.
     #[arg(long)]
     pub calibration: Option<PathBuf>,
@@ -59,9 +64,18 @@ pub enum Command {
 pub struct TrackArgs {
     #[command(flatten)]
     pub input: InputArgs,
-    /// Settings (JSON); absent fields keep the paper's defaults. `footpath settings` prints them all; `docs/configs/indoors.json` turns on HDE for walks in buildings.
+    /// Settings (a JSON file, or inline JSON starting with `{`); absent fields keep the paper's defaults.
+    /// `footpath settings` prints them all; `docs/configs/indoors.json` turns on HDE for walks in buildings.
     #[arg(long)]
     pub config: Option<PathBuf>,
+    /// Change one setting by its dotted path, after --config: `--set ekf.hde_enabled=true`,
+    /// `--set stance.detector=shoe`. Repeatable; checked as a settings file is.
+    #[arg(long, value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Print the summary as one JSON object on standard output (what the page's summary shows: distance,
+    /// steps, misclosure, diagnostics, notes, warnings).
+    #[arg(long)]
+    pub json: bool,
     /// `imu` (the IMU system), `imu-us` (steps corrected by ultrasound between the feet, §2.5) or `iup`
     /// (the steps through the map-constrained particle filter, §2.6; needs --map).
     #[arg(long, default_value = "imu", value_parser = ["imu", "imu-us", "iup"])]
@@ -143,9 +157,12 @@ pub struct TrackArgs {
 pub struct CalibrateArgs {
     /// Session recording: raw (uncalibrated) samples, any supported CSV.
     pub file: PathBuf,
-    /// Column map: a JSON file, or inline JSON starting with `{`.
+    /// Column map: a JSON file, or inline JSON starting with `{`; it may give only part.
     #[arg(long)]
     pub columns: Option<String>,
+    /// Sample rate, Hz, for a file without a time column.
+    #[arg(long, value_name = "HZ")]
+    pub sample_rate_hz: Option<f64>,
     /// Calibration settings (JSON); absent fields keep the defaults.
     #[arg(long)]
     pub config: Option<PathBuf>,

@@ -2,7 +2,7 @@
 use crate::args::InputArgs;
 use footpath::calibration::CalibrationFile;
 use footpath::estimator::TrackerSettings;
-use footpath::recording::{import_csv, ColumnMap};
+use footpath::recording::{import_csv, ColumnMap, ImportReport};
 use footpath::Error;
 use std::path::{Path, PathBuf};
 
@@ -27,7 +27,35 @@ pub fn read(path: &Path) -> Result<Vec<u8>, Error> {
     std::fs::read(path).map_err(|e| file_error(path, e))
 }
 
-pub fn load_columns(arg: &Option<String>) -> Result<Option<ColumnMap>, Error> {
+/// The column map of `--columns` (a file or inline JSON) with `--sample-rate-hz` as its time source, or `None`
+/// when neither is given (the columns are recognised from the header).
+pub fn load_columns(
+    arg: &Option<String>,
+    sample_rate_hz: Option<f64>,
+) -> Result<Option<ColumnMap>, Error> {
+    let mut map = read_columns(arg)?;
+    if let Some(rate) = sample_rate_hz {
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(flag_error(
+                "--sample-rate-hz",
+                format!("must be a positive number of Hz, got {rate}"),
+            ));
+        }
+        let m = map.get_or_insert_with(ColumnMap::default);
+        if m.time.is_some() {
+            return Err(flag_error(
+                "--sample-rate-hz",
+                "the column map (--columns) already gives the time; give one of the two",
+            ));
+        }
+        m.time = Some(footpath::recording::TimeSource::Rate {
+            sample_rate_hz: rate,
+        });
+    }
+    Ok(map)
+}
+
+fn read_columns(arg: &Option<String>) -> Result<Option<ColumnMap>, Error> {
     let Some(arg) = arg else { return Ok(None) };
     let (label, text) = if arg.trim_start().starts_with('{') {
         ("--columns".to_string(), arg.clone())
@@ -42,15 +70,22 @@ pub fn load_columns(arg: &Option<String>) -> Result<Option<ColumnMap>, Error> {
         .map_err(|e| footpath::error::json_error(&label, "column map", &e))
 }
 
+/// The recording (its import notes and warnings printed on standard error, and returned for `--json`) and the
+/// calibration file.
 pub fn load_input(
     input: &InputArgs,
-) -> Result<(footpath::recording::Recording, Option<CalibrationFile>), Error> {
-    let columns = load_columns(&input.columns)?;
+) -> Result<
+    (
+        footpath::recording::Recording,
+        Option<CalibrationFile>,
+        ImportReport,
+    ),
+    Error,
+> {
+    let columns = load_columns(&input.columns, input.sample_rate_hz)?;
     let name = input.file.display().to_string();
     let (rec, report) = import_csv(&name, &read(&input.file)?, columns.as_ref())?;
-    for w in &report.warnings {
-        eprintln!("warning: {w}");
-    }
+    print_import_notes(&report.notes, &report.warnings);
     let calibration = match &input.calibration {
         Some(p) => Some(CalibrationFile::from_json(
             &p.display().to_string(),
@@ -58,23 +93,48 @@ pub fn load_input(
         )?),
         None => None,
     };
-    Ok((rec, calibration))
+    Ok((rec, calibration, report))
 }
 
-/// A settings file (`what` names it in errors, with file:line:column), or the defaults without one.
+/// What the import inferred (`note:`) and what it changed or doubts (`warning:`), on standard error.
+pub fn print_import_notes(notes: &[String], warnings: &[String]) {
+    for n in notes {
+        eprintln!("note: {n}");
+    }
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+}
+
+/// A settings file (`what` names it in errors, with file:line:column), inline JSON (a `path` starting with `{`,
+/// named `--config`), or the defaults without one.
 pub fn load_json<T: serde::de::DeserializeOwned + Default>(
     path: &Option<PathBuf>,
     what: &str,
 ) -> Result<T, Error> {
     match path {
+        Some(p) if p.to_string_lossy().trim_start().starts_with('{') => {
+            serde_json::from_str(&p.to_string_lossy())
+                .map_err(|e| footpath::error::json_error("--config", what, &e))
+        }
         Some(p) => serde_json::from_slice(&read(p)?)
             .map_err(|e| footpath::error::json_error(&p.display().to_string(), what, &e)),
         None => Ok(T::default()),
     }
 }
 
-pub fn load_settings(config: &Option<PathBuf>) -> Result<TrackerSettings, Error> {
-    load_json(config, "settings")
+/// The tracker settings: `--config` (a file or inline JSON), then each `--set key=value`, then their checks.
+pub fn load_settings(config: &Option<PathBuf>, set: &[String]) -> Result<TrackerSettings, Error> {
+    let settings: TrackerSettings = load_json(config, "settings")?;
+    if set.is_empty() {
+        return Ok(settings);
+    }
+    let mut value = serde_json::to_value(&settings).expect("settings serialise");
+    crate::overrides::apply_all(&mut value, set)?;
+    let settings: TrackerSettings = serde_json::from_value(value)
+        .map_err(|e| flag_error("--set", format!("{e} (after {})", set.join(", "))))?;
+    settings.validate()?;
+    Ok(settings)
 }
 
 /// What `--mode iup` runs on: the floor plan, the start pose and the particle filter's settings.

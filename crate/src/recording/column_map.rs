@@ -1,9 +1,8 @@
 //! Column maps: which column of a CSV holds what, in which unit. Given as JSON (`--columns`, the page's dialog),
 //! or detected from `Name (unit)` headers; resolved against a file's header to column indices and unit factors.
-use super::units::{accepted_units, parse_unit, Quantity};
+use super::units::{accepted_units, parse_unit, split_unit, Quantity};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 
 /// A column by header name (exact, then case-insensitive) or by 1-based position.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -96,14 +95,18 @@ pub struct UltrasoundColumns {
     pub tof_us: Vec<ColumnRef>,
 }
 
-/// Which column holds what. JSON-serialisable; the CLI takes it with `--columns`, the page edits it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Which column holds what. JSON-serialisable; the CLI takes it with `--columns`, the page edits it. A map may
+/// give only part (only `time`, say, for a file without a time column): the rest is recognised from the header
+/// and its data ([`super::unit_inference`]).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 // A misspelt field (`acel`) is an error naming the fields there are, not a map that silently lacks it.
 #[serde(deny_unknown_fields)]
 pub struct ColumnMap {
-    /// Time column or sample rate.
-    pub time: TimeSource,
-    /// One or two IMUs.
+    /// Time column or sample rate; recognised from the header when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<TimeSource>,
+    /// One or two IMUs; recognised from the header when absent.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub imus: Vec<ImuColumns>,
     /// Toe proximity range.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -128,203 +131,19 @@ pub(super) struct Resolved {
     pub us: Option<(usize, Vec<usize>)>,
 }
 
+impl ColumnMap {
+    /// True when the map names the time and the IMUs, so the header is not consulted.
+    pub fn is_complete(&self) -> bool {
+        self.time.is_some() && !self.imus.is_empty()
+    }
+}
+
 impl Resolved {
     pub fn imu_columns(&self) -> impl Iterator<Item = usize> + '_ {
         self.imus
             .iter()
             .flat_map(|(a, _, g, _)| a.iter().chain(g.iter()).copied())
     }
-}
-
-fn split_unit(header: &str) -> (&str, Option<&str>) {
-    let h = header.trim();
-    if let (Some(open), true) = (h.rfind('('), h.ends_with(')')) {
-        (h[..open].trim(), Some(h[open + 1..h.len() - 1].trim()))
-    } else if let (Some(open), true) = (h.rfind('['), h.ends_with(']')) {
-        (h[..open].trim(), Some(h[open + 1..h.len() - 1].trim()))
-    } else {
-        (h, None)
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Kind {
-    Accel,
-    Gyro,
-}
-
-/// Recognise `group`, kind and axis from a header name such as `imu0 accel x`, `Accelerometer X`, `gyr_z`.
-fn classify(name: &str) -> Option<(String, Kind, usize)> {
-    let lower = name.to_ascii_lowercase();
-    let tokens: Vec<&str> = lower
-        .split(|c: char| !c.is_alphanumeric())
-        .filter(|t| !t.is_empty())
-        .collect();
-    let kind_at = tokens
-        .iter()
-        .position(|t| t.starts_with("acc") || t.starts_with("gyr"))?;
-    let kind = if tokens[kind_at].starts_with("acc") {
-        Kind::Accel
-    } else {
-        Kind::Gyro
-    };
-    let token = tokens[kind_at];
-    let axis_char = match tokens.get(kind_at + 1) {
-        Some(&t) if t.len() == 1 => t.chars().next(),
-        // `accelx`, `gyroz`: axis glued on
-        _ => token
-            .chars()
-            .last()
-            .filter(|c| matches!(c, 'x' | 'y' | 'z') && token.len() > 4),
-    }?;
-    let axis = match axis_char {
-        'x' => 0,
-        'y' => 1,
-        'z' => 2,
-        _ => return None,
-    };
-    let group = tokens[..kind_at].join(" ");
-    Some((group, kind, axis))
-}
-
-/// Build a column map from `Name (unit)` headers. Fails, naming the column, when a unit is missing.
-pub fn detect_column_map(file: &str, names: &[String]) -> Result<ColumnMap> {
-    let missing_unit = |name: &str, q: Quantity| Error::File {
-        file: file.to_string(),
-        message: format!(
-            "column `{name}` has no unit in its header (expected `Name (unit)` with one of {}): \
-             pass a column map (--columns) that gives the units",
-            accepted_units(q)
-        ),
-    };
-    let mut time = None;
-    let mut groups: BTreeMap<String, AxisSlots> = BTreeMap::new();
-    let mut toe = None;
-    let mut heel = None;
-    let mut us_tx = None;
-    let mut us_tof: Vec<(usize, usize)> = Vec::new();
-    for (i, header) in names.iter().enumerate() {
-        let (name, unit) = split_unit(header);
-        let lower = name.to_ascii_lowercase();
-        if time.is_none() && (lower == "time" || lower == "timestamp" || lower == "t") {
-            let unit = unit.ok_or_else(|| missing_unit(header, Quantity::Time))?;
-            time = Some(TimeSource::Column {
-                column: ColumnRef::Name(header.clone()),
-                unit: unit.to_string(),
-            });
-        } else if let Some((group, kind, axis)) = classify(name) {
-            let q = if kind == Kind::Accel {
-                Quantity::Acceleration
-            } else {
-                Quantity::AngularRate
-            };
-            let unit = unit.ok_or_else(|| missing_unit(header, q))?;
-            let slot = &mut groups.entry(group).or_default()[kind as usize][axis];
-            if slot.is_none() {
-                *slot = Some((i, unit.to_string()));
-            }
-        } else if lower == "toe" || lower == "heel" {
-            let unit = unit.ok_or_else(|| missing_unit(header, Quantity::Length))?;
-            let v = Some(ValueColumn {
-                column: ColumnRef::Name(header.clone()),
-                unit: unit.to_string(),
-            });
-            if lower == "toe" {
-                toe = v
-            } else {
-                heel = v
-            }
-        } else if lower == "us tx" {
-            us_tx = Some(i);
-        } else if let Some(r) = lower
-            .strip_prefix("us tof ")
-            .and_then(|r| r.trim().parse::<usize>().ok())
-        {
-            us_tof.push((r, i));
-        }
-    }
-    let time = time.ok_or_else(|| Error::File {
-        file: file.to_string(),
-        message:
-            "no time column (a header `Time (s)`, `Time (ms)` or `Time (us)`): pass a column map \
-                  with a time column or a sample rate"
-                .into(),
-    })?;
-    let mut imus = Vec::new();
-    for (group, kinds) in groups {
-        imus.push(imu_columns(file, names, &group, &kinds)?);
-    }
-    if imus.is_empty() {
-        return Err(Error::File {
-            file: file.to_string(),
-            message: "no accelerometer and gyroscope columns recognised (headers like `Accelerometer X (g)`, \
-                      `Gyroscope X (deg/s)`): pass a column map"
-                .into(),
-        });
-    }
-    us_tof.sort();
-    let ultrasound = us_tx.map(|tx| UltrasoundColumns {
-        transmitter: ColumnRef::Index(tx + 1),
-        tof_us: us_tof
-            .iter()
-            .map(|&(_, i)| ColumnRef::Index(i + 1))
-            .collect(),
-    });
-    Ok(ColumnMap {
-        time,
-        imus,
-        toe,
-        heel,
-        ultrasound,
-        header_rows: None,
-    })
-}
-
-/// Per sensor group (an IMU's header prefix): [accelerometer, gyroscope] -> axis -> (column, unit).
-type AxisSlots = [[Option<(usize, String)>; 3]; 2];
-
-/// One IMU's six columns from the header's axis columns of its group: every axis present, one unit a sensor.
-fn imu_columns(file: &str, names: &[String], group: &str, kinds: &AxisSlots) -> Result<ImuColumns> {
-    let label = if group.is_empty() {
-        String::new()
-    } else {
-        format!("{group} ")
-    };
-    let mut cols: Vec<([ColumnRef; 3], String)> = Vec::new();
-    for (k, axes) in kinds.iter().enumerate() {
-        let kind_name = if k == 0 { "accelerometer" } else { "gyroscope" };
-        let mut refs = Vec::new();
-        let mut unit = String::new();
-        for (a, slot) in axes.iter().enumerate() {
-            let (i, u) = slot.as_ref().ok_or_else(|| Error::File {
-                file: file.to_string(),
-                message: format!(
-                    "{label}{kind_name} axis {} not found in the header",
-                    ["x", "y", "z"][a]
-                ),
-            })?;
-            if !unit.is_empty() && &unit != u {
-                return Err(Error::File {
-                    file: file.to_string(),
-                    message: format!(
-                        "{label}{kind_name} axes have different units ({unit} and {u})"
-                    ),
-                });
-            }
-            unit = u.clone();
-            refs.push(ColumnRef::Name(names[*i].clone()));
-        }
-        let refs: [ColumnRef; 3] = refs.try_into().expect("three axes");
-        cols.push((refs, unit));
-    }
-    let (gyro, gyro_unit) = cols.pop().expect("gyro");
-    let (accel, accel_unit) = cols.pop().expect("accel");
-    Ok(ImuColumns {
-        accel,
-        accel_unit,
-        gyro,
-        gyro_unit,
-    })
 }
 
 fn resolve_column(file: &str, names: &[String], c: &ColumnRef, role: &str) -> Result<usize> {
@@ -390,7 +209,13 @@ fn resolve_unit(q: Quantity, text: &str, role: &str) -> Result<f64> {
 }
 
 pub(super) fn resolve(file: &str, names: &[String], map: &ColumnMap) -> Result<Resolved> {
-    let (time, rate_hz) = match &map.time {
+    let Some(time) = &map.time else {
+        return Err(crate::error::setting(
+            "columns.time",
+            "missing: give `{\"column\": …, \"unit\": …}` or `{\"sample_rate_hz\": …}`",
+        ));
+    };
+    let (time, rate_hz) = match time {
         TimeSource::Column { column, unit } => (
             Some((
                 resolve_column(file, names, column, "time")?,

@@ -19,6 +19,16 @@ pub fn read_header(file: &str, bytes: &[u8], header_rows: Option<usize>) -> Resu
     header_names(file, &mut records, header_rows).map(|(names, _)| names)
 }
 
+/// The column map a file is read with when none is given: recognised from its header, with the units the
+/// header lacks inferred from its first rows (the page's column dialog starts from it).
+pub fn detect_column_map(file: &str, bytes: &[u8]) -> Result<ColumnMap> {
+    let rows = CsvRows::open(file, bytes, None)?;
+    Ok(rows
+        .into_report()
+        .column_map
+        .expect("an opened file has its column map"))
+}
+
 /// Parse `# key: value` lines at the top of the file (the head of a file is enough: it stops at the first line
 /// that is neither a comment nor blank).
 pub fn read_metadata(bytes: &[u8]) -> BTreeMap<String, String> {

@@ -2,8 +2,10 @@
 //! recording of any length can be read in bounded memory ([`CsvRows`]). What reading did goes in the
 //! [`ImportReport`]. Errors name the file, the line and the column. [`super::csv_import`] builds the whole-file
 //! import on it.
-use super::column_map::{detect_column_map, resolve, ColumnMap, Resolved};
+use super::column_map::{resolve, ColumnMap, Resolved};
+use super::header_detect::detect_columns;
 use super::plausibility::Plausibility;
+use super::unit_inference::{complete, needs_data, LOOKAHEAD_ROWS};
 use super::UltrasoundFrame;
 use crate::error::{Error, Location, Result};
 use serde::Serialize;
@@ -47,6 +49,8 @@ pub struct ImportReport {
     pub time_column: Option<String>,
     /// Human-readable notes on all of the above.
     pub warnings: Vec<String>,
+    /// What was inferred or chosen where the header did not say: units read off the data, the foot tracked.
+    pub notes: Vec<String>,
 }
 
 pub(super) fn reader<R: std::io::Read>(source: R) -> csv::Reader<R> {
@@ -190,6 +194,10 @@ pub struct CsvRows<R: std::io::Read> {
     next: csv::ByteRecord,
     /// Whether `next` holds the next record; a read error is raised when that line's turn comes.
     next_read: std::result::Result<bool, csv::Error>,
+    /// Rows read ahead to infer units, handed out before the rest of the file, and the read error that ended
+    /// them, if one did.
+    lookahead: std::collections::VecDeque<csv::ByteRecord>,
+    lookahead_end: Option<csv::Error>,
     report: ImportReport,
     /// Data rows with a time so far (a row's time is `row_index / rate` without a time column).
     row_index: usize,
@@ -214,15 +222,33 @@ impl<R: std::io::Read> CsvRows<R> {
             let mut records = rdr.byte_records();
             header_names(file, &mut records, map.and_then(|m| m.header_rows))?
         };
-        let detected;
-        let map = match map {
-            Some(m) => m,
-            None => {
-                detected = detect_column_map(file, &names)?;
-                &detected
+        let mut lookahead = std::collections::VecDeque::new();
+        let mut lookahead_end = None;
+        let (map, notes) = match map {
+            Some(m) if m.is_complete() => (m.clone(), Vec::new()),
+            partial => {
+                let detected = detect_columns(file, &names)?;
+                let mut rows = Vec::new();
+                if needs_data(&detected, partial) {
+                    // Units from the data: read rows ahead, and hand them out again before the rest.
+                    lookahead.extend(pending.clone());
+                    let mut record = csv::ByteRecord::new();
+                    while lookahead.len() < LOOKAHEAD_ROWS {
+                        match rdr.read_byte_record(&mut record) {
+                            Ok(true) => lookahead.push_back(record.clone()),
+                            Ok(false) => break,
+                            Err(e) => {
+                                lookahead_end = Some(e);
+                                break;
+                            }
+                        }
+                    }
+                    rows = lookahead.iter().map(|r| numbers(r, names.len())).collect();
+                }
+                complete(file, &names, detected, partial, &rows)?
             }
         };
-        let cols = resolve(file, &names, map)?;
+        let cols = resolve(file, &names, &map)?;
         let imu_cols: Vec<usize> = cols.imu_columns().collect();
         let needed = imu_cols
             .iter()
@@ -233,22 +259,15 @@ impl<R: std::io::Read> CsvRows<R> {
             .max()
             .unwrap_or(0)
             + 1;
-        let mut next = csv::ByteRecord::new();
-        let next_read = match pending {
-            Some(r) => {
-                next = r;
-                Ok(true)
-            }
-            None => rdr.read_byte_record(&mut next),
-        };
         let report = ImportReport {
             file: file.to_string(),
             header: names.clone(),
-            column_map: Some(map.clone()),
+            column_map: Some(map),
             time_column: cols.time.map(|(i, _)| names[i].clone()),
+            notes,
             ..Default::default()
         };
-        Ok(Self {
+        let mut rows = Self {
             file: file.to_string(),
             rdr,
             values: vec![0.0f64; names.len()],
@@ -257,8 +276,10 @@ impl<R: std::io::Read> CsvRows<R> {
             imu_cols,
             needed,
             record: csv::ByteRecord::new(),
-            next,
-            next_read,
+            next: csv::ByteRecord::new(),
+            next_read: Ok(false),
+            lookahead,
+            lookahead_end,
             report,
             row_index: 0,
             previous: None,
@@ -267,7 +288,25 @@ impl<R: std::io::Read> CsvRows<R> {
             times_only: false,
             ultrasound_rows: 0,
             plausibility: Plausibility::default(),
-        })
+        };
+        rows.next_read = match pending {
+            Some(r) if rows.lookahead.is_empty() => {
+                rows.next = r;
+                Ok(true)
+            }
+            _ => rows.read_next(),
+        };
+        Ok(rows)
+    }
+
+    /// The next record into `self.next`: the rows read ahead first, then the file.
+    fn read_next(&mut self) -> std::result::Result<bool, csv::Error> {
+        next_record(
+            &mut self.lookahead,
+            &mut self.lookahead_end,
+            &mut self.rdr,
+            &mut self.next,
+        )
     }
 
     /// Read only the samples' times from here on ([`CsvSample::imus`] stays empty, ultrasound is not kept): a
@@ -299,7 +338,12 @@ impl<R: std::io::Read> CsvRows<R> {
                 break;
             }
             std::mem::swap(&mut self.record, &mut self.next);
-            self.next_read = self.rdr.read_byte_record(&mut self.next);
+            self.next_read = next_record(
+                &mut self.lookahead,
+                &mut self.lookahead_end,
+                &mut self.rdr,
+                &mut self.next,
+            );
             let record = &self.record;
             let line = record.position().map(|p| p.line()).unwrap_or(0);
             if is_blank(record) {
@@ -411,6 +455,30 @@ enum RowKind {
     UltrasoundOnly,
     /// The previous sample's time again: dropped.
     RepeatedTime,
+}
+
+/// The next record into `next`: the rows read ahead first (then the error that ended them), then the file.
+fn next_record<R: std::io::Read>(
+    lookahead: &mut std::collections::VecDeque<csv::ByteRecord>,
+    lookahead_end: &mut Option<csv::Error>,
+    rdr: &mut csv::Reader<R>,
+    next: &mut csv::ByteRecord,
+) -> std::result::Result<bool, csv::Error> {
+    if let Some(r) = lookahead.pop_front() {
+        *next = r;
+        return Ok(true);
+    }
+    match lookahead_end.take() {
+        Some(e) => Err(e),
+        None => rdr.read_byte_record(next),
+    }
+}
+
+/// A record's first `n` fields as numbers, NaN where a field is not one (for inferring units).
+fn numbers(record: &csv::ByteRecord, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| parse_f64(field(record, i)).unwrap_or(f64::NAN))
+        .collect()
 }
 
 /// One data row, for reading its fields: errors name the file, the line and the column.

@@ -8,13 +8,15 @@ pub mod column_map;
 pub mod csv_import;
 pub mod csv_rows;
 pub mod footpath_format;
+mod header_detect;
 mod plausibility;
 pub mod protocol;
 pub mod timing;
+mod unit_inference;
 pub mod units;
 
-pub use column_map::{detect_column_map, ColumnMap, ColumnRef, ImuColumns, TimeSource};
-pub use csv_import::{import_csv, read_header, ImportReport};
+pub use column_map::{ColumnMap, ColumnRef, ImuColumns, TimeSource};
+pub use csv_import::{detect_column_map, import_csv, read_header, ImportReport};
 pub use footpath_format::write_footpath_csv;
 
 use std::collections::BTreeMap;

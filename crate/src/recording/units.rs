@@ -24,6 +24,18 @@ pub struct Unit {
     pub to_si: f64,
 }
 
+/// A header split into its name and the unit in brackets, if any: `Time (s)` -> (`Time`, `s`).
+pub fn split_unit(header: &str) -> (&str, Option<&str>) {
+    let h = header.trim();
+    if let (Some(open), true) = (h.rfind('('), h.ends_with(')')) {
+        (h[..open].trim(), Some(h[open + 1..h.len() - 1].trim()))
+    } else if let (Some(open), true) = (h.rfind('['), h.ends_with(']')) {
+        (h[..open].trim(), Some(h[open + 1..h.len() - 1].trim()))
+    } else {
+        (h, None)
+    }
+}
+
 /// Parse a unit string for a quantity. Accepts the common spellings (`g`, `m/s^2`, `m/s²`, `deg/s`, `°/s`,
 /// `dps`, `rad/s`, `s`, `ms`, `us`, `µs`, `m`, `cm`, `mm`).
 pub fn parse_unit(quantity: Quantity, text: &str) -> Option<Unit> {

@@ -87,11 +87,11 @@ pub fn read_header(file: &str, bytes: &[u8]) -> Result<Vec<String>, JsError> {
     csv_import::read_header(file, bytes, None).map_err(js_err)
 }
 
-/// The column map detected from `Name (unit)` headers; throws, naming the column, when it cannot.
+/// The column map a file opens with: recognised from its header, units the header lacks inferred from its first
+/// rows. Throws, naming what is missing, when it cannot.
 #[wasm_bindgen(js_name = detectColumnMap)]
 pub fn detect_column_map(file: &str, bytes: &[u8]) -> Result<JsValue, JsError> {
-    let names = csv_import::read_header(file, bytes, None).map_err(js_err)?;
-    to_js(&footpath::recording::detect_column_map(file, &names).map_err(js_err)?)
+    to_js(&footpath::recording::detect_column_map(file, bytes).map_err(js_err)?)
 }
 
 /// An imported recording.

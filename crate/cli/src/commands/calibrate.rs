@@ -8,18 +8,17 @@ pub fn run(args: CalibrateArgs) -> Result<(), Error> {
     let CalibrateArgs {
         file,
         columns,
+        sample_rate_hz,
         config,
         device,
         out,
     } = args;
     let settings: footpath::calibration::CalibrationSettings =
         load_json(&config, "calibration settings")?;
-    let columns = load_columns(&columns)?;
+    let columns = load_columns(&columns, sample_rate_hz)?;
     let name = file.display().to_string();
     let (rec, report) = import_csv(&name, &read(&file)?, columns.as_ref())?;
-    for w in &report.warnings {
-        eprintln!("warning: {w}");
-    }
+    print_import_notes(&report.notes, &report.warnings);
     let mut cal = footpath::calibration::calibrate_session(&rec, &settings)
         .map_err(|e| file_error(&name, e))?;
     cal.file.date = today();

@@ -21,7 +21,7 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
             "convert reads a file by name (it reads its time column first)",
         ));
     }
-    let columns = load_columns(&input.columns)?;
+    let columns = load_columns(&input.columns, input.sample_rate_hz)?;
     let clock = scan_clock(file, columns.as_ref())?;
     let metadata = read_head_metadata(file)?;
     footpath::recording::footpath_format::check_version(&file.display().to_string(), &metadata)?;

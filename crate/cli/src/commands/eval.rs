@@ -20,7 +20,7 @@ pub fn run(args: EvalArgs) -> Result<(), Error> {
                 .map_err(|e: String| flag_error("--imu-model", e))?,
         ),
     };
-    let settings = load_settings(&config)?;
+    let settings = load_settings(&config, &[])?;
     let load = |name: &str| -> Result<Scene, Error> {
         let p = scenes.join(name);
         Scene::from_json(

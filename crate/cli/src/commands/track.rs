@@ -11,7 +11,13 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 pub fn run(args: TrackArgs) -> Result<(), Error> {
-    let settings = load_settings(&args.config)?;
+    let settings = load_settings(&args.config, &args.set)?;
+    if args.json && args.out.as_deref().is_some_and(is_stream) {
+        return Err(flag_error(
+            "--json",
+            "the trajectory goes to standard output (--out): write it to a file, or leave out --json",
+        ));
+    }
     if super::track_batch::is_batch(&args) {
         return super::track_batch::run(&args, &settings);
     }
@@ -37,7 +43,7 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
         ));
     }
     let us_settings: UltrasoundSettings = load_json(&args.us_config, "ultrasound settings")?;
-    let (rec, calibration) = load_input(&args.input)?;
+    let (rec, calibration, report) = load_input(&args.input)?;
     let samples = calibrate_and_average(&rec, calibration.as_ref())?;
     let wants_us = mode == "imu-us" || (mode == "iup" && args.iup_input == "imu-us");
     if wants_us && rec.ultrasound.is_empty() {
@@ -49,8 +55,21 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
         ));
     }
     let log_updates = args.diagnostics.is_some();
+    // The systems' own lines: on standard output beside the summary, on standard error under --json.
+    let mut info: Box<dyn Write> = if args.json {
+        Box::new(std::io::stderr())
+    } else {
+        Box::new(std::io::stdout())
+    };
     let mut t = if wants_us && args.us_method == "ekf" {
-        track_with_ranges(&samples, &rec, &settings, &us_settings, log_updates)?
+        track_with_ranges(
+            &samples,
+            &rec,
+            &settings,
+            &us_settings,
+            log_updates,
+            &mut *info,
+        )?
     } else {
         let options = BatchOptions {
             log_updates,
@@ -77,10 +96,10 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
         None
     };
     if wants_us && args.us_method == "fusion" {
-        t = fuse_ultrasound(&t, &rec, &us_settings)?;
+        t = fuse_ultrasound(&t, &rec, &us_settings, &mut *info)?;
     }
     if let Some(inputs) = iup {
-        t = constrain_to_plan(&t, inputs, &args)?;
+        t = constrain_to_plan(&t, inputs, &args, &mut *info)?;
     }
     let summary = Summary {
         samples: rec.len(),
@@ -92,18 +111,25 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
         last_m: t.pos_in_nav_m.last().copied().unwrap_or_default(),
         diagnostics: t.diagnostics.clone(),
     };
-    print_summary(
-        &summary,
-        &settings,
-        &args.input.file,
-        &mut std::io::stdout(),
-    );
-    for w in footpath::estimator::trajectory::implausible_result(
+    let implausible = footpath::estimator::trajectory::implausible_result(
         summary.path_m,
         summary.step_count,
         summary.duration_s,
-    ) {
+    );
+    for w in &implausible {
         eprintln!("warning: {w}");
+    }
+    if args.json {
+        let mut warnings = report.warnings.clone();
+        warnings.extend(implausible);
+        print_summary_json(&summary, &args.input.file, &report.notes, &warnings);
+    } else {
+        print_summary(
+            &summary,
+            &settings,
+            &args.input.file,
+            &mut std::io::stdout(),
+        );
     }
     if let (Some(fp), Some(fs)) = (&args.footprints, &args.footprint_samples) {
         print_footprint_errors(&t, fp, fs)?;
@@ -119,6 +145,7 @@ fn track_with_ranges(
     settings: &TrackerSettings,
     us_settings: &UltrasoundSettings,
     log_updates: bool,
+    to: &mut dyn Write,
 ) -> Result<Trajectory, Error> {
     let t = footpath::systems::imu_us::track_with_range_updates(
         samples,
@@ -129,7 +156,8 @@ fn track_with_ranges(
         log_updates,
     )?;
     let d = t.diagnostics.range_aiding.clone().unwrap_or_default();
-    println!(
+    let _ = writeln!(
+        to,
         "ultrasound    {} range updates in the EKF ({} rejected by the NIS gate), mean NIS {:.2}, \
          RMS innovation {:.4} m; {} right-foot fixes",
         d.updates, d.rejected, d.mean_nis, d.mean_rms_innovation_m, d.anchors
@@ -142,16 +170,19 @@ fn fuse_ultrasound(
     t: &Trajectory,
     rec: &Recording,
     us_settings: &UltrasoundSettings,
+    to: &mut dyn Write,
 ) -> Result<Trajectory, Error> {
     let (corrected, us) =
         footpath::systems::imu_us::apply_ultrasound(t, &rec.ultrasound, us_settings)?;
     let used = us.iter().filter(|s| s.used).count();
-    println!(
+    let _ = writeln!(
+        to,
         "ultrasound    {used} of {} steps corrected; the others use the IMU alone",
         us.len()
     );
     for s in us.iter().filter(|s| !s.used) {
-        println!(
+        let _ = writeln!(
+            to,
             "              step {}: {}",
             s.step,
             s.reason.as_deref().unwrap_or("-")
@@ -165,6 +196,7 @@ fn constrain_to_plan(
     t: &Trajectory,
     (plan, start, ps): IupInputs,
     args: &TrackArgs,
+    to: &mut dyn Write,
 ) -> Result<Trajectory, Error> {
     let run = footpath::systems::iup::run::run_iup(
         t,
@@ -179,7 +211,8 @@ fn constrain_to_plan(
         footpath::export::particles_csv(&run)
     })?;
     let u = run.summary();
-    println!(
+    let _ = writeln!(
+        to,
         "particles     {} on {} walls; mean cloud spread {:.3} m; {} steps fully blocked, \
          {} estimates kept out of a wall",
         ps.particles,
@@ -204,6 +237,25 @@ pub struct Summary {
     pub first_m: Option<[f64; 3]>,
     pub last_m: [f64; 3],
     pub diagnostics: Diagnostics,
+}
+
+/// The summary as one JSON object on standard output (`--json`): the wasm `summary()`'s fields, with the file,
+/// its samples and rate, and the import's notes and warnings.
+pub fn print_summary_json(s: &Summary, file: &Path, notes: &[String], warnings: &[String]) {
+    let m = metrics::misclosure(s.first_m.unwrap_or_default(), s.last_m, s.path_m);
+    let json = serde_json::json!({
+        "file": file.display().to_string(),
+        "samples": s.samples,
+        "sample_rate_hz": 1.0 / s.median_dt_s,
+        "duration_s": s.duration_s,
+        "distance_m": s.path_m,
+        "steps": s.step_count,
+        "misclosure": m,
+        "diagnostics": s.diagnostics,
+        "notes": notes,
+        "warnings": warnings,
+    });
+    println!("{json}");
 }
 
 /// The summary lines: samples, steps, distance, misclosure, updates, and what the settings switched on.

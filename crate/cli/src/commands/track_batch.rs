@@ -35,7 +35,7 @@ pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
         return Err(flag_error("--mode", "a batch runs --mode imu"));
     }
     let inputs = inputs(std::iter::once(&args.input.file).chain(&args.more))?;
-    let columns = load_columns(&args.input.columns)?;
+    let columns = load_columns(&args.input.columns, args.input.sample_rate_hz)?;
     let calibration = load_calibration(&args.input.calibration)?;
     if let Some(d) = &args.out_dir {
         std::fs::create_dir_all(d).map_err(|e| file_error(d, e))?;

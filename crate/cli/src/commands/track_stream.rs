@@ -24,7 +24,7 @@ const DRAIN_EVERY: usize = 4096;
 
 /// Track `args.input` with `--mode imu`, streaming, and print the summary.
 pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
-    let columns = load_columns(&args.input.columns)?;
+    let columns = load_columns(&args.input.columns, args.input.sample_rate_hz)?;
     let calibration = load_calibration(&args.input.calibration)?;
     let outputs = Outputs {
         out: args.out.clone(),
@@ -41,8 +41,10 @@ pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
         &outputs,
         true,
     )?;
-    for w in &tracked.warnings {
-        eprintln!("warning: {w}");
+    print_import_notes(&tracked.notes, &tracked.warnings);
+    if args.json {
+        super::track::print_summary_json(&tracked.summary, file, &tracked.notes, &tracked.warnings);
+        return Ok(());
     }
     // With the trajectory written to standard output (`--out /dev/stdout`), the summary goes to standard error.
     if args.out.as_deref().is_some_and(is_stream) {
@@ -88,6 +90,8 @@ pub struct Outputs {
 pub struct Tracked {
     pub summary: Summary,
     pub warnings: Vec<String>,
+    /// What the import inferred where the header did not say (units, the foot tracked).
+    pub notes: Vec<String>,
 }
 
 /// Track one file, streaming. With `threads`, the reading and the writing run on threads of their own beside
@@ -181,6 +185,7 @@ pub fn track_file(
             diagnostics: tracker.diagnostics(),
         },
         warnings: report.warnings,
+        notes: report.notes,
     })
 }
 

@@ -1,0 +1,62 @@
+//! `footpath track` on files without units or a time column: the units it inferred are notes on standard
+//! error, a file without a time column asks for `--sample-rate-hz`, and the flag opens it.
+use std::path::PathBuf;
+use std::process::Command;
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/fixtures/formats")
+        .join(name)
+}
+
+fn track(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_footpath"))
+        .arg("track")
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn inferred_units_are_notes_and_a_missing_time_asks_for_the_rate() {
+    let file = fixture("sensorconnect.csv");
+    let (ok, stdout, stderr) = track(&[file.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("samples       1000"), "{stdout}");
+    assert!(
+        stderr.contains("note: gyroscope `inertial-6253.76535:scaledGyroX`… read as rad/s"),
+        "{stderr}"
+    );
+
+    let file = fixture("gaitmap.csv");
+    let (ok, _, stderr) = track(&[file.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("no time column (`sensor/axis` counts samples)")
+            && stderr.contains("--sample-rate-hz"),
+        "{stderr}"
+    );
+    let (ok, stdout, stderr) = track(&[file.to_str().unwrap(), "--sample-rate-hz", "204.8"]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("(204.8 Hz)"), "{stdout}");
+    assert!(stderr.contains("note: the file holds one IMU per foot"));
+
+    let (ok, _, stderr) = track(&[file.to_str().unwrap(), "--sample-rate-hz=-3"]);
+    assert!(
+        !ok && stderr.contains("--sample-rate-hz: must be a positive number of Hz"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = track(&[
+        file.to_str().unwrap(),
+        "--sample-rate-hz",
+        "100",
+        "--columns",
+        r#"{"time": {"sample_rate_hz": 204.8}}"#,
+    ]);
+    assert!(!ok && stderr.contains("already gives the time"), "{stderr}");
+}

@@ -1,0 +1,153 @@
+//! Files in the layouts people have open without a column map, with the right units: the fixtures in
+//! `tests/fixtures/formats` (excerpts of the MIT-licensed recordings in `../shared/data`, see its README), and
+//! every gdins and gaitmap recording of `../shared/data`, which must track exactly as with their column maps.
+#![cfg(not(target_arch = "wasm32"))]
+#[path = "common/recordings.rs"]
+mod recordings;
+
+use footpath::recording::{import_csv, ColumnMap, ImportReport, Recording, TimeSource};
+use std::path::PathBuf;
+
+fn fixture(name: &str) -> (String, Vec<u8>) {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/fixtures/formats")
+        .join(name);
+    (name.to_string(), std::fs::read(&p).unwrap())
+}
+
+fn open(name: &str, map: Option<&ColumnMap>) -> (Recording, ImportReport) {
+    let (file, bytes) = fixture(name);
+    import_csv(&file, &bytes, map).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// The accelerometer and gyroscope units of IMU 0 in the map the file was read with.
+fn units(report: &ImportReport) -> (String, String) {
+    let imu = &report.column_map.as_ref().unwrap().imus[0];
+    (imu.accel_unit.clone(), imu.gyro_unit.clone())
+}
+
+/// Mean |a| over the first 100 samples, m/s² (the fixtures start at rest or walking: about 1 g either way).
+fn mean_accel_mps2(rec: &Recording) -> f64 {
+    let a = &rec.imus[0].accel_in_body_mps2[..100];
+    a.iter()
+        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+        .sum::<f64>()
+        / 100.0
+}
+
+fn rate_only(hz: f64) -> ColumnMap {
+    serde_json::from_str(&format!(r#"{{"time": {{"sample_rate_hz": {hz}}}}}"#)).unwrap()
+}
+
+#[test]
+fn sensorconnect_without_units_reads_g_and_rad_per_s() {
+    let (rec, report) = open("sensorconnect.csv", None);
+    assert_eq!(units(&report), ("g".into(), "rad/s".into()));
+    assert!((mean_accel_mps2(&rec) - 9.81).abs() < 1.0);
+    assert!(
+        report
+            .notes
+            .iter()
+            .any(|n| n.contains("gyroscope") && n.contains("read as rad/s")),
+        "{:?}",
+        report.notes
+    );
+    // `Time` without a unit: its steps of 5 ms are seconds.
+    assert!(report
+        .notes
+        .iter()
+        .any(|n| n.contains("time `Time` read as s")));
+    assert!((1.0 / rec.median_dt_s() - 200.0).abs() < 5.0);
+}
+
+#[test]
+fn gaitmap_reads_one_foot_in_m_per_s2_and_deg_per_s_once_given_its_rate() {
+    let (file, bytes) = fixture("gaitmap.csv");
+    let e = import_csv(&file, &bytes, None).unwrap_err().to_string();
+    assert!(
+        e.contains("no time column") && e.contains("`sensor/axis` counts samples"),
+        "{e}"
+    );
+    assert!(e.contains("--sample-rate-hz"), "{e}");
+    let (rec, report) = open("gaitmap.csv", Some(&rate_only(204.8)));
+    assert_eq!(units(&report), ("m/s^2".into(), "deg/s".into()));
+    assert_eq!(rec.imus.len(), 1, "two feet are not two IMUs of one shoe");
+    let map = report.column_map.as_ref().unwrap();
+    assert!(format!("{:?}", map.imus[0].accel[0]).contains("left_sensor/acc_x"));
+    assert!(report.notes.iter().any(|n| n.contains("one IMU per foot")));
+    assert!((mean_accel_mps2(&rec) - 9.81).abs() < 1.0);
+}
+
+#[test]
+fn imucal_and_ximu_ask_for_the_rate_and_then_open() {
+    let (rec, report) = open("imucal.csv", Some(&rate_only(102.4)));
+    assert_eq!(units(&report), ("m/s^2".into(), "deg/s".into()));
+    assert!((mean_accel_mps2(&rec) - 9.81).abs() < 1.0);
+    let (file, bytes) = fixture("ximu.csv");
+    let e = import_csv(&file, &bytes, None).unwrap_err().to_string();
+    assert!(e.contains("`Packet number` counts samples"), "{e}");
+    let (rec, report) = open("ximu.csv", Some(&rate_only(400.0)));
+    assert_eq!(units(&report), ("g".into(), "deg/s".into()));
+    assert!(report.notes.is_empty(), "the header gives every unit");
+    assert!((mean_accel_mps2(&rec) - 9.81).abs() < 1.0);
+}
+
+#[test]
+fn files_whose_headers_give_units_open_as_before() {
+    for (name, accel, gyro) in [("pyshoe.csv", "m/s^2", "rad/s"), ("xio.csv", "g", "deg/s")] {
+        let (rec, report) = open(name, None);
+        assert_eq!(units(&report), (accel.into(), gyro.into()), "{name}");
+        assert!(report.notes.is_empty(), "{name}: {:?}", report.notes);
+        assert!((mean_accel_mps2(&rec) - 9.81).abs() < 1.5, "{name}");
+    }
+}
+
+#[test]
+fn a_partial_map_overrides_only_what_it_names() {
+    // The time unit given, the IMU columns still recognised and their units inferred.
+    let map: ColumnMap =
+        serde_json::from_str(r#"{"time": {"column": "Time", "unit": "s"}}"#).unwrap();
+    let (_, report) = open("sensorconnect.csv", Some(&map));
+    assert_eq!(units(&report), ("g".into(), "rad/s".into()));
+    assert!(!report.notes.iter().any(|n| n.contains("time `Time`")));
+    assert!(matches!(
+        report.column_map.unwrap().time,
+        Some(TimeSource::Column { .. })
+    ));
+}
+
+#[test]
+fn shared_recordings_track_the_same_without_their_column_maps() {
+    let Some(d) = recordings::data_dir() else {
+        return;
+    };
+    let settings = footpath::estimator::TrackerSettings::default();
+    let gdins = d.join("gdins-footprints");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&gdins).unwrap() {
+        let p = entry.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        let is_walk = name.starts_with("SensorConnectData_")
+            && name.trim_end_matches(".csv").split('_').count() == 2;
+        if !is_walk {
+            continue;
+        }
+        let with_map = recordings::run(
+            &p,
+            Some(&recordings::column_map("gdins-sensorconnect.json")),
+            &settings,
+        );
+        let without = recordings::run(&p, None, &settings);
+        assert_eq!(with_map.pos_in_nav_m, without.pos_in_nav_m, "{name}");
+        n += 1;
+    }
+    assert!(n >= 6, "gdins walks found: {n}");
+    let imu = d.join("gaitmap-example/imu_sample.csv");
+    let with_map = recordings::run(
+        &imu,
+        Some(&recordings::column_map("gaitmap-left.json")),
+        &settings,
+    );
+    let without = recordings::run(&imu, Some(&rate_only(204.8)), &settings);
+    assert_eq!(with_map.pos_in_nav_m, without.pos_in_nav_m, "gaitmap left");
+}
