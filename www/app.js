@@ -174,7 +174,7 @@ function show(r) {
     rows.push(['Gyro clipping', `${d.gyro_clipped_runs_repaired} runs at the gyro's range repaired${d.gyro_clipped_runs_unrepaired ? `, ${d.gyro_clipped_runs_unrepaired} left as measured` : ''}`]);
   }
   if (d.bridged_gaps + d.capped_steps > 0) {
-    rows.push(['Lost samples', `${d.bridged_gaps} gaps interpolated${d.capped_steps ? `, ${d.capped_steps} capped` : ''}`]);
+    rows.push(['Lost samples', `${d.bridged_gaps} intervals of 1.5 sample periods or more interpolated${d.capped_steps ? `, ${d.capped_steps} capped` : ''}`]);
   }
   if (r.usSummary) {
     const u = r.usSummary;

@@ -1,5 +1,5 @@
 // Each recording format in ../shared/data opened on the page the way a person would: self-describing files
-// directly, the others through the column dialog (the choices from docs/column-maps/). Skips, saying so, when
+// directly (gdins with its units read off the data), the others through the column dialog (the choices from docs/column-maps/). Skips, saying so, when
 // ../shared/data is absent.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -13,7 +13,8 @@ const map = (name) => JSON.parse(readFileSync(new URL(`../../docs/column-maps/${
 // file, the column map to pick in the dialog (null: opens directly), what the status must say.
 const CASES = [
   ['xio-gait-tracking/long_walk.csv', null, /long_walk\.csv: [\d,]+ samples/],
-  ['gdins-footprints/SensorConnectData_32.csv', map('gdins-sensorconnect.json'), /SensorConnectData_32\.csv: [\d,]+ samples/],
+  // Its header has no units: they are read off the data, and the page lists what it read.
+  ['gdins-footprints/SensorConnectData_32.csv', null, /SensorConnectData_32\.csv: [\d,]+ samples/],
   ['gaitmap-example/imu_sample.csv', map('gaitmap-left.json'), /imu_sample\.csv: [\d,]+ samples/],
   ['imucal-ferraris/example_ferraris_session.csv', map('imucal-ferraris.json'), /example_ferraris_session\.csv: [\d,]+ samples/],
 ];
@@ -55,6 +56,10 @@ for (const [file, m, status] of CASES) {
     }
     await page.waitForSelector('body[data-state="processed"]', { timeout: 60000 });
     assert.match(await page.textContent('#status'), status);
+    if (name.startsWith('SensorConnect')) {
+      const notes = await page.$$eval('#warnings li.note', (li) => li.map((e) => e.textContent));
+      assert.ok(notes.some((n) => /read as rad\/s/.test(n)) && notes.some((n) => /read as g\b/.test(n)), `notes: ${notes}`);
+    }
     const steps = Number(/Steps\s*(\d+)/.exec(await page.textContent('#summary'))[1]);
     assert.ok(Number.isFinite(steps));
     console.log(`${file}: ${steps} steps; ${(await page.textContent('#status')).trim()}`);
@@ -70,8 +75,6 @@ test('gdins walk 32 with its measured footprints: the errors per step and the fo
   await page.evaluate(() => { delete document.body.dataset.state; });
   const dir = `${DATA}gdins-footprints/`;
   await page.setInputFiles('#file-input', { name: 'SensorConnectData_32.csv', mimeType: 'text/csv', buffer: readFileSync(`${dir}SensorConnectData_32.csv`) });
-  await pickColumns(page, map('gdins-sensorconnect.json'));
-  await page.click('#columns-ok');
   await page.waitForSelector('body[data-state="processed"]', { timeout: 60000 });
   // A file without stride indices is refused by name, and the page keeps working.
   await page.setInputFiles('#truth-file', { name: 'SensorConnectData_32_gcp.csv', mimeType: 'text/csv', buffer: readFileSync(`${dir}SensorConnectData_32_gcp.csv`) });

@@ -57,6 +57,16 @@ pub enum Command {
     SimulateSession(SimulateSessionArgs),
     /// Simulate a scene: writes the recording (Footpath format) and its truth beside it.
     Simulate(SimulateArgs),
+    /// Print a shell completion script, e.g. `footpath completions bash >
+    /// ~/.local/share/bash-completion/completions/footpath` (bash, zsh, fish, elvish, powershell).
+    Completions(CompletionsArgs),
+}
+
+/// Arguments of `footpath completions`.
+#[derive(clap::Args)]
+pub struct CompletionsArgs {
+    /// The shell to complete for.
+    pub shell: clap_complete::Shell,
 }
 
 /// Arguments of `footpath track`.

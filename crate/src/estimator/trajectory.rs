@@ -67,7 +67,8 @@ pub struct Diagnostics {
     pub hde_updates: usize,
     /// Integration steps capped at `ekf.max_dt_s`.
     pub capped_steps: usize,
-    /// Gaps of two or more sample intervals bridged by interpolated steps.
+    /// Intervals of 1.5 sample periods or more (two or more steps once rounded) bridged by interpolated steps.
+    /// The import's gap warning counts only those over three periods.
     pub bridged_gaps: usize,
     /// Whether the initial window was at rest (the initial attitude and gyro bias assume it).
     pub init_at_rest: bool,

@@ -25,5 +25,11 @@ pub fn run(cli: Cli) -> Result<(), Error> {
         Command::Eval(a) => eval::run(a),
         Command::SimulateSession(a) => simulate_session::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Completions(a) => {
+            use clap::CommandFactory;
+            let mut command = crate::args::Cli::command();
+            clap_complete::generate(a.shell, &mut command, "footpath", &mut std::io::stdout());
+            Ok(())
+        }
     }
 }

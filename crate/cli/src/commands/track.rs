@@ -322,7 +322,8 @@ pub fn print_summary(s: &Summary, settings: &TrackerSettings, file: &Path, to: &
     if d.bridged_gaps + d.capped_steps > 0 {
         let _ = writeln!(
             to,
-            "gaps          {} bridged (the lost samples interpolated), {} longer than {} s capped",
+            "gaps          {} intervals of 1.5 sample periods or more bridged (the lost samples interpolated), \
+             {} longer than {} s capped",
             d.bridged_gaps, d.capped_steps, settings.ekf.max_dt_s
         );
     }
