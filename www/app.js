@@ -241,10 +241,28 @@ function drawTrajectory() {
   for (let x = Math.floor((cx - c.width / 2 / scale) / g) * g; px(x) < c.width; x += g) { ctx.moveTo(px(x), 0); ctx.lineTo(px(x), c.height); }
   for (let y = Math.floor((cy - c.height / 2 / scale) / g) * g; py(y) > 0; y += g) { ctx.moveTo(0, py(y)); ctx.lineTo(c.width, py(y)); }
   ctx.stroke();
-  // scale bar
+  // grid labels, in metres: x along the bottom edge, y along the left edge, with the axes' titles
+  const label = (v) => String(Number(v.toFixed(6)));
+  const labels = { x: [], y: [] };
+  ctx.font = '12px system-ui'; ctx.fillStyle = cssVar('--muted');
+  ctx.textAlign = 'center';
+  for (let x = Math.ceil((cx - c.width / 2 / scale) / g) * g; px(x) < c.width - 24; x += g) {
+    if (px(x) < 40) continue;
+    ctx.fillText(label(x), px(x), c.height - 6); labels.x.push(label(x));
+  }
+  ctx.textAlign = 'left';
+  for (let y = Math.ceil((cy - c.height / 2 / scale) / g) * g; py(y) > 30; y += g) {
+    if (py(y) > c.height - 24) continue;
+    ctx.fillText(label(y), 4, py(y) - 3); labels.y.push(label(y));
+  }
+  ctx.fillText('y (m)', 4, 16);
+  ctx.textAlign = 'right'; ctx.fillText('x (m)', c.width - 6, c.height - 6); ctx.textAlign = 'left';
+  c.dataset.gridLabels = JSON.stringify(labels);
+  // scale bar, bottom right
   ctx.strokeStyle = cssVar('--fg'); ctx.fillStyle = cssVar('--fg'); ctx.lineWidth = 2; ctx.beginPath();
-  ctx.moveTo(16, c.height - 16); ctx.lineTo(16 + g * scale, c.height - 16); ctx.stroke();
-  ctx.font = '13px system-ui'; ctx.fillText(`${g} m`, 16, c.height - 22);
+  const barEnd = c.width - 50;
+  ctx.moveTo(barEnd - g * scale, c.height - 24); ctx.lineTo(barEnd, c.height - 24); ctx.stroke();
+  ctx.font = '13px system-ui'; ctx.textAlign = 'right'; ctx.fillText(`${label(g)} m`, barEnd, c.height - 30); ctx.textAlign = 'left';
   // the other recordings, thinner, under this one
   for (const r of others) {
     const p = r.positions, m = p.length / 3, st = Math.max(1, Math.floor(m / 20000));
@@ -288,11 +306,15 @@ function drawTrajectory() {
   for (let k = 0; k < steps.length / L.stride; k++) {
     ctx.beginPath(); ctx.arc(px(steps[k * L.stride + L.x_m]), py(steps[k * L.stride + L.y_m]), 3, 0, 2 * Math.PI); ctx.fill();
   }
-  // start and end
-  ctx.fillStyle = cssVar('--start'); ctx.beginPath(); ctx.arc(px(positions[0]), py(positions[1]), 7, 0, 2 * Math.PI); ctx.fill();
+  // start and end, and the starting heading (+x) as an arrow from the start
+  const [sx, sy] = [px(positions[0]), py(positions[1])];
+  ctx.strokeStyle = cssVar('--start'); ctx.fillStyle = cssVar('--start'); ctx.lineWidth = 2.5; ctx.beginPath();
+  ctx.moveTo(sx, sy); ctx.lineTo(sx + 34, sy); ctx.stroke();
+  ctx.beginPath(); ctx.moveTo(sx + 42, sy); ctx.lineTo(sx + 32, sy - 5); ctx.lineTo(sx + 32, sy + 5); ctx.closePath(); ctx.fill();
+  ctx.fillStyle = cssVar('--start'); ctx.beginPath(); ctx.arc(sx, sy, 7, 0, 2 * Math.PI); ctx.fill();
   ctx.fillStyle = cssVar('--end');
   ctx.fillRect(px(positions[3 * (n - 1)]) - 5, py(positions[3 * (n - 1) + 1]) - 5, 10, 10);
-  ctx.fillStyle = cssVar('--muted'); ctx.textAlign = 'right'; ctx.fillText('start ●   end ■   axes in m; x points along the starting heading', c.width - 10, 18); ctx.textAlign = 'left';
+  ctx.fillStyle = cssVar('--muted'); ctx.textAlign = 'right'; ctx.fillText('start ● (arrow: the starting heading, +x)   end ■', c.width - 10, 18); ctx.textAlign = 'left';
 }
 
 const SIGNALS = {

@@ -22,6 +22,10 @@ test('the page opens with the demo walk processed and drawn', async () => {
   // The trajectory canvas is not blank: count non-background pixels.
   const inked = await inkedPixels(page, 'trajectory');
   assert.ok(inked > 2000, `trajectory canvas has ${inked} drawn pixels`);
+  // The grid lines are labelled in metres on both axes.
+  const grid = JSON.parse(await page.getAttribute('#trajectory', 'data-grid-labels'));
+  assert.ok(grid.x.length >= 3 && grid.y.length >= 3, `grid labels ${JSON.stringify(grid)}`);
+  assert.ok(grid.x.every((v) => Number.isFinite(Number(v))), `x labels ${grid.x}`);
   // Height against distance: over the whole walk, from 0 m.
   const h = await page.evaluate(() => [Number(document.getElementById('height').dataset.xmin), Number(document.getElementById('height').dataset.xmax)]);
   assert.ok(h[0] === 0 && h[1] > 20, `height plot over ${h[0]}..${h[1]} m`);

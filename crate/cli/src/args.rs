@@ -11,6 +11,10 @@ use std::path::PathBuf;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// Treat warnings as failures: after the command's work, exit with status 3 when it printed any warning
+    /// (a unit in doubt, a gap, a path no person walks). Errors still exit with 1.
+    #[arg(long, global = true)]
+    pub strict: bool,
 }
 
 #[derive(clap::Args)]

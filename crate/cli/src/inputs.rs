@@ -96,13 +96,32 @@ pub fn load_input(
     Ok((rec, calibration, report))
 }
 
+/// Warnings printed so far in this run, for `--strict` (exit status 3 when any was).
+static WARNINGS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// Print a warning on standard error (`warning: …`) and count it.
+pub fn warn(message: impl std::fmt::Display) {
+    WARNINGS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    eprintln!("warning: {message}");
+}
+
+/// Count warnings that were reported elsewhere (a batch's summary table), for `--strict`.
+pub fn count_warnings(n: usize) {
+    WARNINGS.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// Warnings printed or reported in this run.
+pub fn warnings_reported() -> usize {
+    WARNINGS.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 /// What the import inferred (`note:`) and what it changed or doubts (`warning:`), on standard error.
 pub fn print_import_notes(notes: &[String], warnings: &[String]) {
     for n in notes {
         eprintln!("note: {n}");
     }
     for w in warnings {
-        eprintln!("warning: {w}");
+        warn(w);
     }
 }
 
@@ -169,11 +188,11 @@ pub fn load_iup_inputs(
         let (plan, skipped) =
             footpath::systems::iup::svg::floor_plan_from_svg(&name, &text, scale)?;
         if !skipped.is_empty() {
-            eprintln!(
-                "warning: {name}: skipped {} curved or text elements ({})",
+            warn(format!(
+                "{name}: skipped {} curved or text elements ({})",
                 skipped.len(),
                 skipped.join(", ")
-            );
+            ));
         }
         plan
     } else {

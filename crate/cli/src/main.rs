@@ -13,7 +13,16 @@ mod overrides;
 fn main() -> std::process::ExitCode {
     use clap::Parser;
     restore_default_sigpipe();
-    match commands::run(args::Cli::parse()) {
+    let cli = args::Cli::parse();
+    let strict = cli.strict;
+    match commands::run(cli) {
+        Ok(()) if strict && inputs::warnings_reported() > 0 => {
+            eprintln!(
+                "error: --strict: {} warnings (above)",
+                inputs::warnings_reported()
+            );
+            std::process::ExitCode::from(3)
+        }
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");

@@ -100,3 +100,46 @@ fn completions_cover_the_flags() {
         );
     }
 }
+
+#[test]
+fn strict_turns_warnings_into_exit_status_3() {
+    let (clean, xio) = (fixture("pyshoe.csv"), fixture("xio.csv"));
+    let status = |file: &str| {
+        Command::new(env!("CARGO_BIN_EXE_footpath"))
+            .args(["track", file, "--strict"])
+            .output()
+            .unwrap()
+    };
+    assert_eq!(status(&clean).status.code(), Some(0));
+    let out = status(&xio);
+    assert_eq!(out.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("error: --strict:"));
+    // Without --strict the same run succeeds, warnings and all.
+    let (ok, _, stderr) = footpath(&["track", &xio]);
+    assert!(ok && stderr.contains("warning:"), "{stderr}");
+}
+
+#[test]
+fn archives_and_binary_files_are_named_not_printed() {
+    let dir = std::env::temp_dir().join(format!("footpath-binary-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, bytes, says) in [
+        ("walk.csv.gz", vec![0x1f, 0x8b, 8, 0, 0, 0], "gzip archive"),
+        ("walk.xlsx", b"PK\x03\x04\x14\x00".to_vec(), "zip archive"),
+        (
+            "capture.csv",
+            vec![0x7e, 0, 1, 0x9c, 2, 3, 0xff],
+            "binary data",
+        ),
+    ] {
+        let p = dir.join(name);
+        std::fs::write(&p, &bytes).unwrap();
+        let (ok, _, stderr) = footpath(&["track", p.to_str().unwrap()]);
+        assert!(!ok && stderr.contains(says), "{name}: {stderr}");
+        assert!(
+            !stderr.contains('\u{fffd}'),
+            "{name}: raw bytes in {stderr}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -121,6 +121,15 @@ fn finish_report(
     Ok(())
 }
 
+/// A duration for a message: `12.5 ms` under a second, `3.20 s` above.
+fn seconds(s: f64) -> String {
+    if s < 1.0 {
+        format!("{:.1} ms", s * 1e3)
+    } else {
+        format!("{s:.2} s")
+    }
+}
+
 /// An interval longer than three median intervals is a gap.
 pub fn is_gap(interval_s: f64, median_dt_s: f64) -> bool {
     interval_s > 3.0 * median_dt_s
@@ -163,14 +172,24 @@ pub fn summary_warnings(file: &str, report: &mut ImportReport, median_dt_s: f64)
             report.blank_lines
         ));
     }
-    if let Some(g) = report.gaps.first() {
+    if let Some(longest) = report
+        .gaps
+        .iter()
+        .max_by(|a, b| (a.to_s - a.from_s).total_cmp(&(b.to_s - b.from_s)))
+    {
+        let total_s: f64 = report.gaps.iter().map(|g| g.to_s - g.from_s).sum();
+        let n = report.gaps.len();
         report.warnings.push(format!(
-            "{file}:{}: {} gaps of more than three sample intervals (median interval {:.2} ms), the first from {} s to {} s; the tracker interpolates the lost samples",
-            g.line,
-            report.gaps.len(),
+            "{file}:{}: {n} {} of more than three sample intervals (median interval {:.2} ms), {} in all; the \
+             longest {} from {} s to {} s. The tracker bridges a gap of up to ekf.max_dt_s by interpolating \
+             the lost samples; across a longer one it takes a single capped step, and the motion during it is lost",
+            longest.line,
+            if n == 1 { "gap" } else { "gaps" },
             median_dt_s * 1e3,
-            g.from_s,
-            g.to_s
+            seconds(total_s),
+            seconds(longest.to_s - longest.from_s),
+            longest.from_s,
+            longest.to_s
         ));
     }
 }

@@ -5,10 +5,12 @@
 use super::column_map::{resolve, ColumnMap, Resolved};
 use super::header_detect::detect_columns;
 use super::plausibility::Plausibility;
+use super::sniff::{not_text, HEAD_BYTES};
 use super::unit_inference::{complete, needs_data, LOOKAHEAD_ROWS};
 use super::UltrasoundFrame;
 use crate::error::{Error, Location, Result};
 use serde::Serialize;
+use std::io::Read as _;
 
 /// A gap in the sample times.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -184,7 +186,8 @@ pub struct CsvSample {
 /// records and the ultrasound frames. [`import_csv`] is this over a whole file.
 pub struct CsvRows<R: std::io::Read> {
     file: String,
-    rdr: csv::Reader<R>,
+    /// The file's head (read first, to tell binary data from text) and then the rest of it.
+    rdr: csv::Reader<std::io::Chain<std::io::Cursor<Vec<u8>>, R>>,
     names: Vec<String>,
     cols: Resolved,
     imu_cols: Vec<usize>,
@@ -216,8 +219,22 @@ pub struct CsvRows<R: std::io::Read> {
 
 impl<R: std::io::Read> CsvRows<R> {
     /// Read the header of `source` (named `file` in errors) and resolve its columns.
-    pub fn open(file: &str, source: R, map: Option<&ColumnMap>) -> Result<Self> {
-        let mut rdr = reader(source);
+    pub fn open(file: &str, mut source: R, map: Option<&ColumnMap>) -> Result<Self> {
+        let mut head = Vec::with_capacity(HEAD_BYTES);
+        (&mut source)
+            .take(HEAD_BYTES as u64)
+            .read_to_end(&mut head)
+            .map_err(|e| Error::File {
+                file: file.to_string(),
+                message: e.to_string(),
+            })?;
+        if let Some(kind) = not_text(&head) {
+            return Err(Error::File {
+                file: file.to_string(),
+                message: format!("this is {kind}"),
+            });
+        }
+        let mut rdr = reader(std::io::Cursor::new(head).chain(source));
         let (names, pending) = {
             let mut records = rdr.byte_records();
             header_names(file, &mut records, map.and_then(|m| m.header_rows))?

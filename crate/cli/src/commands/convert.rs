@@ -81,7 +81,7 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
     let (samples, warnings) = written?;
     sink.commit()?;
     for w in &warnings {
-        eprintln!("warning: {w}");
+        warn(w);
     }
     println!("wrote {samples} samples to {}", out.display());
     Ok(())

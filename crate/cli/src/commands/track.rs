@@ -101,6 +101,22 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
     if let Some(inputs) = iup {
         t = constrain_to_plan(&t, inputs, &args, &mut *info)?;
     }
+    print_whole_walk_summary(&args, &settings, &rec, &t, &report);
+    if let (Some(fp), Some(fs)) = (&args.footprints, &args.footprint_samples) {
+        print_footprint_errors(&t, fp, fs)?;
+    }
+    write(&args.out, || footpath::export::trajectory_csv(&t))?;
+    write(&args.steps, || footpath::export::steps_csv(&t))
+}
+
+/// The summary of a walk tracked whole (text, or JSON under `--json`), and the warning when no person walks it.
+fn print_whole_walk_summary(
+    args: &TrackArgs,
+    settings: &TrackerSettings,
+    rec: &Recording,
+    t: &Trajectory,
+    report: &footpath::recording::ImportReport,
+) {
     let summary = Summary {
         samples: rec.len(),
         duration_s: rec.duration_s(),
@@ -117,25 +133,15 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
         summary.duration_s,
     );
     for w in &implausible {
-        eprintln!("warning: {w}");
+        warn(w);
     }
     if args.json {
         let mut warnings = report.warnings.clone();
         warnings.extend(implausible);
         print_summary_json(&summary, &args.input.file, &report.notes, &warnings);
     } else {
-        print_summary(
-            &summary,
-            &settings,
-            &args.input.file,
-            &mut std::io::stdout(),
-        );
+        print_summary(&summary, settings, &args.input.file, &mut std::io::stdout());
     }
-    if let (Some(fp), Some(fs)) = (&args.footprints, &args.footprint_samples) {
-        print_footprint_errors(&t, fp, fs)?;
-    }
-    write(&args.out, || footpath::export::trajectory_csv(&t))?;
-    write(&args.steps, || footpath::export::steps_csv(&t))
 }
 
 /// The IMU/US system's "ekf" method: the inter-foot ranges as EKF updates inside the tracker.
@@ -328,10 +334,10 @@ pub fn print_summary(s: &Summary, settings: &TrackerSettings, file: &Path, to: &
         );
     }
     if !d.init_at_rest {
-        eprintln!(
-            "warning: the first {} s are not at rest; the initial attitude may be off",
+        warn(format!(
+            "the first {} s are not at rest; the initial attitude may be off",
             settings.ekf.init_duration_s
-        );
+        ));
     }
 }
 

@@ -188,6 +188,7 @@ fn summary_table(inputs: &[PathBuf], results: &[Result<Tracked, Error>]) -> Resu
         let row = match r {
             Ok(t) => {
                 let s = &t.summary;
+                count_warnings(t.warnings.len());
                 let m = metrics::misclosure(s.first_m.unwrap_or_default(), s.last_m, s.path_m);
                 vec![
                     name,
@@ -203,6 +204,7 @@ fn summary_table(inputs: &[PathBuf], results: &[Result<Tracked, Error>]) -> Resu
                 ]
             }
             Err(e) => {
+                count_warnings(1);
                 let mut row = vec![name];
                 row.extend(std::iter::repeat_n(String::new(), 8));
                 row.push(e.to_string());
