@@ -67,6 +67,17 @@ export function useSettings(values) {
 /** The paper's defaults as the worker gave them (null before the panel is ready). */
 export function defaultSettingsValues() { return defaults; }
 
+// The lab switches (docs/LAB.md): each mirrors one on/off setting, and applies at once.
+const LAB_SWITCHES = { 'lab-zupt': 'set-ekf-zupt_enabled', 'lab-hdr': 'set-ekf-hdr_enabled', 'lab-level': 'set-ekf-level_enabled' };
+const AIDING = ['zupt_enabled', 'hdr_enabled', 'hde_enabled', 'zaru_enabled', 'level_enabled'];
+
+function syncLabSwitches() {
+  for (const [lab, field] of Object.entries(LAB_SWITCHES)) {
+    const f = $(field);
+    if (f && $(lab)) $(lab).checked = f.checked;
+  }
+}
+
 function render(values) {
   const box = $('settings-fields');
   box.replaceChildren(...Object.keys(defaults).map((group) => {
@@ -77,6 +88,7 @@ function render(values) {
     return fs;
   }));
   markChanged();
+  syncLabSwitches();
 }
 
 /** The form's values, and the settings whose text is not a number (the core checks the ranges). */
@@ -123,7 +135,7 @@ export async function initSettings(request, download, reprocess) {
   schema = reply.schema;
   const indoors = reply.indoors;
   render(storedSettings());
-  $('settings-fields').addEventListener('input', markChanged);
+  $('settings-fields').addEventListener('input', () => { markChanged(); syncLabSwitches(); });
   const apply = async (values) => {
     setStatus('Checking and re-processing…');
     const error = await reprocess(values);
@@ -132,6 +144,20 @@ export async function initSettings(request, download, reprocess) {
     setStatus('Applied: the recording was processed again with these settings, and they are kept for the next visit.');
     return true;
   };
+  const applyForm = () => {
+    const { values, bad } = read();
+    if (bad.length) { setStatus(`${bad.join(', ')}: not a number`, true); return; }
+    markChanged();
+    apply(values);
+  };
+  for (const [lab, field] of Object.entries(LAB_SWITCHES)) {
+    $(lab).addEventListener('change', () => { $(field).checked = $(lab).checked; applyForm(); });
+  }
+  $('lab-strapdown').addEventListener('click', () => {
+    for (const key of AIDING) { const f = $(`set-ekf-${key}`); if (f) f.checked = false; }
+    syncLabSwitches();
+    applyForm();
+  });
   $('settings-apply').addEventListener('click', () => {
     const { values, bad } = read();
     if (bad.length) { setStatus(`${bad.join(', ')}: not a number`, true); return; }

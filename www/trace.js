@@ -55,8 +55,12 @@ export class Trace {
     this.runs = stance ? stanceRuns(x, stance) : [];
     this.marks = marks.map(([t, text]) => [t - t0, text]);
     this.el.querySelector('.trace-empty')?.remove();
+    const previous = this.full;
     this.full = [x[0] ?? 0, x[x.length - 1] ?? 1];
-    const keep = this.plot && this.plot.scales.x.min !== undefined && this.unit === unit
+    // The person's zoom is kept when the same x range is drawn again (another signal, a colour scheme), not
+    // for new data: a walk processed again with other settings spans other distances.
+    const sameRange = previous && previous[0] === this.full[0] && previous[1] === this.full[1];
+    const keep = sameRange && this.plot && this.plot.scales.x.min !== undefined && this.unit === unit
       ? [this.plot.scales.x.min, this.plot.scales.x.max] : null;
     this.unit = unit;
     this.plot?.destroy();

@@ -101,3 +101,21 @@ for (const [label, viewport] of [['portrait', { width: 768, height: 1024 }], ['l
     await context.close();
   });
 }
+
+test('axe finds no serious or critical violation on the page, in light and dark colours', async () => {
+  const { default: AxeBuilder } = await import('@axe-core/playwright');
+  for (const colorScheme of ['light', 'dark']) {
+    const { page, problems, context } = await openPage(env.browser, env.url, { colorScheme });
+    await processed(page);
+    // The panels that open on demand, open: every section is checked.
+    await page.click('#settings details summary');
+    const results = await new AxeBuilder({ page }).analyze();
+    const bad = results.violations.filter((v) => v.impact === 'serious' || v.impact === 'critical');
+    const report = bad.map((v) => `${v.id} (${v.impact}): ${v.help}; ${v.nodes.slice(0, 3).map((n) => n.target.join(' ')).join(', ')}`);
+    const all = results.violations.map((v) => `${v.id} (${v.impact}) at ${v.nodes.map((n) => n.target.join(' ')).join(', ')}`);
+    console.log(`axe, ${colorScheme}: ${bad.length} serious or critical; all violations: ${all.join('; ') || 'none'}; ${results.passes.length} rules passed`);
+    assert.deepEqual(report, [], `${colorScheme}: ${report.join('\n')}`);
+    assert.deepEqual(problems, []);
+    await context.close();
+  }
+});

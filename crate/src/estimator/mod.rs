@@ -10,6 +10,7 @@ pub mod settings;
 pub mod stance;
 pub mod tracker;
 pub mod trajectory;
+pub mod white_noise;
 
 pub use batch::{track, track_aided, track_with_progress, BatchOptions};
 pub use settings::TrackerSettings;

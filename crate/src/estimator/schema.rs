@@ -301,6 +301,17 @@ pub const TRACKER_SETTINGS: &[SettingInfo] = &[
         help: "§2.4: R of the zero-velocity update, per axis (R = 0.01 I).",
     },
     SettingInfo {
+        path: "ekf.zupt_enabled",
+        label: "ZUPT on",
+        unit: "",
+        min: None,
+        min_exclusive: false,
+        max: None,
+        max_exclusive: false,
+        choices: &[],
+        help: "§2.4: in stance the foot's velocity is measured as zero. Off, the strapdown integration alone drifts by metres within seconds (for teaching).",
+    },
+    SettingInfo {
         path: "ekf.hdr_enabled",
         label: "HDR on",
         unit: "",

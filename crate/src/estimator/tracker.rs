@@ -15,6 +15,7 @@ use crate::estimator::settings::TrackerSettings;
 use crate::estimator::stance::times::StanceTimes;
 use crate::estimator::stance::{DetectorInput, StanceDecision, StanceDetector};
 use crate::estimator::trajectory::{Diagnostics, Step, TrackSample, Trajectory, UpdateRecord};
+use crate::estimator::white_noise::white_noise_var;
 use crate::math::wrap_angle;
 use crate::recording::UltrasoundFrame;
 use nalgebra::Vector3;
@@ -403,7 +404,12 @@ impl Tracker {
         // of the three axes' white-noise variances), capped at NOISE_FROM_REST_CAP times the setting.
         let mut q = self.settings.ekf.clone();
         if at_rest && q.noise_from_rest {
-            let (gyro_white, accel_white) = white_noise_var(self.pending.iter().take(n));
+            let (gyro_white, accel_white) = white_noise_var(
+                self.pending
+                    .iter()
+                    .take(n)
+                    .map(|s| (s.detector.gyro_in_body_radps, s.detector.accel_in_body_mps2)),
+            );
             let measured = |var: Vector3<f64>, set: f64| {
                 (var.sum() / 3.0)
                     .sqrt()
@@ -473,8 +479,10 @@ impl Tracker {
             if self.stance.count >= self.zupt_every {
                 let reports = stance_update(f, &self.stance, self.floor);
                 self.stance = StanceSamples::default();
-                self.nis_sum += reports.zupt.nis;
-                self.diagnostics.zupt_updates += 1;
+                if let Some(z) = reports.zupt {
+                    self.nis_sum += z.nis;
+                    self.diagnostics.zupt_updates += 1;
+                }
                 stance_reports = Some(reports);
             }
             self.diagnostics.stance_samples += 1;
@@ -521,8 +529,8 @@ impl Tracker {
         let closed = self.close_stance(&mut f, first, last);
         self.filter = Some(f);
         self.stance = StanceSamples::default();
-        if let Some(r) = closed.stance {
-            self.nis_sum += r.zupt.nis;
+        if let Some(z) = closed.stance.and_then(|r| r.zupt) {
+            self.nis_sum += z.nis;
             self.diagnostics.zupt_updates += 1;
         }
         self.diagnostics.hdr_updates += usize::from(closed.step.hdr_applied);
@@ -620,11 +628,15 @@ impl Tracker {
     }
 }
 
-/// The stance measurements of the still samples `still`, in order: the ZUPT, ZARU (when enabled), then the
-/// level-floor hold against the height of the floor the walk is on.
+/// The stance measurements of the still samples `still`, in order: the ZUPT (unless `ekf.zupt_enabled` is off,
+/// for teaching), ZARU (when enabled), then the level-floor hold against the height of the floor the walk is on.
 fn stance_update(f: &mut Filter, still: &StanceSamples, floor: level::Floor) -> StanceReports {
     let n = still.count;
-    let zupt = zupt::zupt(&mut f.ekf, &mut f.nav, n);
+    let zupt = f
+        .ekf
+        .settings()
+        .zupt_enabled
+        .then(|| zupt::zupt(&mut f.ekf, &mut f.nav, n));
     let zaru = f
         .ekf
         .settings()
@@ -634,40 +646,10 @@ fn stance_update(f: &mut Filter, still: &StanceSamples, floor: level::Floor) -> 
     StanceReports { zupt, zaru, level }
 }
 
-/// Samples averaged per block for the Allan variance of the white noise at the start.
-const ALLAN_BLOCK: usize = 8;
-
-/// The white-noise variance per sample of ω and f, per axis, (rad/s)² and (m/s²)², from the Allan variance at
-/// blocks of m = `ALLAN_BLOCK` samples: AVAR = ½ ⟨(ȳ_{k+1} − ȳ_k)²⟩ over successive block means, σ² = m AVAR.
-/// It sees the noise that integrates into the attitude and velocity (an oversampled, filtered sensor's
-/// sample-to-sample scatter does not), and differencing the blocks leaves out a slow sway of the foot.
-fn white_noise_var<'a>(window: impl Iterator<Item = &'a Input>) -> (Vector3<f64>, Vector3<f64>) {
-    let mut means: Vec<(Vector3<f64>, Vector3<f64>)> = Vec::new();
-    let (mut g, mut a, mut k) = (Vector3::zeros(), Vector3::zeros(), 0);
-    for s in window {
-        g += Vector3::from(s.detector.gyro_in_body_radps);
-        a += Vector3::from(s.detector.accel_in_body_mps2);
-        k += 1;
-        if k == ALLAN_BLOCK {
-            means.push((g / k as f64, a / k as f64));
-            (g, a, k) = (Vector3::zeros(), Vector3::zeros(), 0);
-        }
-    }
-    let (mut gv, mut av) = (Vector3::zeros(), Vector3::zeros());
-    for w in means.windows(2) {
-        let (dg, da) = (w[1].0 - w[0].0, w[1].1 - w[0].1);
-        gv += dg.component_mul(&dg);
-        av += da.component_mul(&da);
-    }
-    // σ² = m · ½ Σ d² / (blocks − 1)
-    let scale = ALLAN_BLOCK as f64 / (2.0 * (means.len().max(2) - 1) as f64);
-    (gv * scale, av * scale)
-}
-
 /// What a stance update did: each measurement's report, `None` where it did not apply.
 #[derive(Debug, Clone, Copy)]
 struct StanceReports {
-    zupt: UpdateReport,
+    zupt: Option<UpdateReport>,
     zaru: Option<UpdateReport>,
     level: Option<UpdateReport>,
 }
@@ -675,7 +657,7 @@ struct StanceReports {
 impl StanceReports {
     fn records(&self) -> [(&'static str, Option<UpdateReport>); 3] {
         [
-            ("zupt", Some(self.zupt)),
+            ("zupt", self.zupt),
             ("zaru", self.zaru),
             ("level", self.level),
         ]

@@ -18,6 +18,9 @@ pub struct EkfSettings {
     pub gyro_bias_walk_std: f64,
     /// Accelerometer bias random walk, 1-sigma per sqrt(s), m/s^2/sqrt(s). Not in the paper.
     pub accel_bias_walk_std: f64,
+    /// Apply the zero-velocity update at all (§2.4). Off only to see what it does: the strapdown integration
+    /// alone drifts by metres within seconds.
+    pub zupt_enabled: bool,
     /// §2.4: ZUPT measurement noise, variance per axis, (m/s)^2 (R = 0.01 I).
     pub zupt_velocity_var_m2ps2: f64,
     /// Eq. 7: HDR applies when |Δψ| between successive footsteps is at most this, deg.
@@ -124,6 +127,7 @@ impl Default for EkfSettings {
             hdr_threshold_deg: 5.0,
             hdr_yaw_var_rad2: 0.01,
             hdr_enabled: true,
+            zupt_enabled: true,
             hde_enabled: false,
             hde_spacing_deg: 90.0,
             hde_base_deg: None,
