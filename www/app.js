@@ -1,6 +1,7 @@
 // The page: file loading, the column-map dialog, and drawing. All computation happens in worker.js; the
 // view's state is one object (state.js), its processing phase changed only through enter() and settle().
-import { initSimulate } from './simulate.js';
+import { initSimulate, lastSimulated } from './simulate.js';
+import { initShare } from './share.js';
 import { initLive } from './live.js';
 import { initMapEditor, walkChanged, currentPlan, iupSummary, loadPlan, constrainWalk } from './mapedit.js';
 import { initCalibrate, storedCalibration, useCalibration } from './calibrate.js';
@@ -193,8 +194,11 @@ function show(r) {
   walkChanged();
   if (truth) requestTruth(truth.files); else { $('truth').hidden = true; $('truth-legend').hidden = true; }
   // Milliseconds from navigation start to the first trajectory on screen (read by the e2e tests).
+  const first = document.body.dataset.firstShownMs === undefined;
   document.body.dataset.firstShownMs ??= String(Math.round(performance.now()));
   enter('processed');
+  // A shared link's panel and simulated walk, once the first recording is on screen.
+  if (first) restoreView();
 }
 
 function cssVar(name) { return getComputedStyle(document.documentElement).getPropertyValue(name).trim(); }
@@ -670,6 +674,7 @@ function request(message) {
   return new Promise((resolve) => { state.pending.set(id, resolve); state.worker.postMessage({ ...message, id }); });
 }
 initSimulate(request, download);
+const restoreView = initShare({ settingsInUse: () => state.settingsInUse, defaults: defaultSettingsValues, simulated: lastSimulated });
 request(ask.defaults()).then((r) => { state.footpathVersion = r.version; });
 const calibrateFromSession = initCalibrate(request, download, (header, reason, run) => {
   state.lastInput = { name: 'session', bytes: null, run };

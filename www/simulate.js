@@ -176,6 +176,10 @@ function redraw() {
   drawSeries($('sim-pct'), current.report.errors.percent, '%', 1, us?.percent, iup?.percent);
 }
 
+/** The walk on show: `{ scene, seed, imu }`, or null before the first run (for "Share this view"). */
+let lastRun = null;
+export const lastSimulated = () => lastRun;
+
 /** Wire the panel to `request(message) -> Promise<reply>` (the worker) and `download(name, text)`. */
 export function initSimulate(request, download) {
   const run = async () => {
@@ -194,7 +198,7 @@ export function initSimulate(request, download) {
       const sceneJson = await res.json();
       sceneJson.sensors = { ...sceneJson.sensors, imu: { ...sceneJson.sensors?.imu, model: $('sim-imu').value } };
       const reply = await request(ask.simulate(`${scene}.json`, JSON.stringify(sceneJson), seed));
-      if (reply.type === 'sim-result') showSimulation(reply);
+      if (reply.type === 'sim-result') { showSimulation(reply); lastRun = { scene, seed, imu: $('sim-imu').value }; }
       else throw new Error(reply.message);
     } catch (err) {
       $('sim-status').textContent = `Could not simulate: ${err.message}`;

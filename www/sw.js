@@ -21,6 +21,7 @@ const FILES = [
   'worker.js',
   'protocol.js',
   'state.js',
+  'share.js',
   'pkg/footpath_core.js',
   'pkg/footpath_core_bg.wasm',
   'pkg/footpath.js',

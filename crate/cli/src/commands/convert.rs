@@ -38,7 +38,7 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
     };
     let dt = clock.median_dt_s;
     let mut sink = PartialFile::create(&out)?;
-    let written = (|| -> Result<(usize, Vec<String>), Error> {
+    let written = (|| -> Result<(usize, Vec<String>, Vec<String>), Error> {
         let mut writer = FootpathWriter::new(&shape);
         let mut text = String::new();
         writer.header(&mut text, &metadata);
@@ -76,13 +76,11 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
         report.gaps = times.gaps;
         report.regular_clock = clock.regular;
         summary_warnings(&file.display().to_string(), &mut report, dt);
-        Ok((k, report.warnings))
+        Ok((k, report.notes, report.warnings))
     })();
-    let (samples, warnings) = written?;
+    let (samples, notes, warnings) = written?;
     sink.commit()?;
-    for w in &warnings {
-        warn(w);
-    }
+    print_import_notes(&notes, &warnings);
     println!("wrote {samples} samples to {}", out.display());
     Ok(())
 }
