@@ -36,7 +36,10 @@ function begin(id, name, source, columnMap) {
 function process(name, source, columnMap) {
   const id = state.nextId++;
   const done = begin(id, name, source, columnMap);
-  const input = source instanceof Blob ? { file: source } : { bytes: source.slice(0) };
+  // A phone app's two files (openFiles): the accelerometer's bytes, and the gyroscope's to merge onto its clock.
+  const input = source instanceof Blob ? { file: source }
+    : source.gyro ? { bytes: source.accel.slice(0), gyroName: source.gyro.name, gyroBytes: source.gyro.bytes.slice(0) }
+      : { bytes: source.slice(0) };
   state.worker.postMessage(ask.process(id, name, input, columnMap, state.settingsInUse, storedCalibration()));
   return done;
 }
@@ -551,7 +554,21 @@ $('columns-button').addEventListener('click', () => state.current && openColumns
 
 // Files
 /** Open files one after another; each joins the comparison, the last stays on show. */
+/** A phone app's accelerometer and gyroscope saved apart (Sensor Logger, phyphox): the pair among `files`. */
+function sensorPair(files) {
+  const base = (f) => f.name.toLowerCase().replace(/\s*\(\d+\)(?=\.csv$)/, '');
+  const accel = files.find((f) => ['totalacceleration.csv', 'accelerometer.csv'].includes(base(f)));
+  const gyro = files.find((f) => base(f) === 'gyroscope.csv');
+  return accel && gyro ? { accel, gyro } : null;
+}
+
 async function openFiles(files) {
+  const pair = sensorPair(files);
+  if (pair) {
+    files = files.filter((f) => f !== pair.accel && f !== pair.gyro);
+    const [accel, gyro] = await Promise.all([pair.accel, pair.gyro].map(async (f) => new Uint8Array(await f.arrayBuffer())));
+    await process(pair.accel.name, { accel, gyro: { name: pair.gyro.name, bytes: gyro } }, null);
+  }
   for (const f of files) {
     if (/\.experiment\.json$/i.test(f.name)) { await openExperiment(f); continue; }
     if (state.pendingExperiment) {
@@ -598,6 +615,7 @@ $('download-png').addEventListener('click', () => state.current && $('trajectory
 async function saveExperiment() {
   if (!state.current) return;
   const source = state.sources.get(state.current.name);
+  if (source?.gyro) { setStatus('An experiment file holds one recording file; this walk was merged from two. Convert them with the command line first (footpath convert).', true); return; }
   const bytes = source instanceof Blob ? new Uint8Array(await source.arrayBuffer()) : source;
   const calibration = storedCalibration();
   const doc = {

@@ -4,7 +4,8 @@
 
 /** What the page asks the worker. */
 export const ask = Object.freeze({
-  /** Import and track a recording: `input` is `{ bytes }` (an ArrayBuffer) or `{ file }` (a File, streamed). */
+  /** Import and track a recording: `input` is `{ bytes }` (an ArrayBuffer), `{ file }` (a File, streamed), or
+   * `{ bytes, gyroName, gyroBytes }` (an accelerometer and a gyroscope saved apart, merged in the worker). */
   process: (id, name, input, columnMap, settings, calibration) =>
     ({ id, kind: 'process', name, ...input, columnMap: columnMap ?? null, settings: settings ?? null, calibration: calibration ?? null }),
   /** The default and indoor settings, the settings' schema, the step layout and the core's version. */

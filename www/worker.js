@@ -109,8 +109,8 @@ let shown = null;
 async function shownInLab() {
   const api = await lab();
   if (shown.api !== api) {
-    const { name, data, map, settings, calibration } = shown.job;
-    const rec = api.importCsv(name, data, map);
+    const { name, data, map, settings, calibration, gyroName, gyroBytes } = shown.job;
+    const rec = gyroBytes ? api.importSeparate(name, data, gyroName, new Uint8Array(gyroBytes)) : api.importCsv(name, data, map);
     try {
       const t = rec.track(settings ?? null, calibration ?? undefined);
       shown.t.free();
@@ -201,7 +201,7 @@ self.onmessage = async (event) => {
   if (event.data.kind === 'simulate') { simulate(event.data); return; }
   if (event.data.kind === 'calibrate') { calibrate(event.data); return; }
   // kind 'process' (ask.process): import and track a recording.
-  const { id, name, bytes, file, columnMap, settings, calibration } = event.data;
+  const { id, name, bytes, file, columnMap, settings, calibration, gyroName, gyroBytes } = event.data;
   try {
     await ready;
     const data = file ? await readFile(id, file) : new Uint8Array(bytes);
@@ -209,7 +209,12 @@ self.onmessage = async (event) => {
     let header = [];
     let map = columnMap ?? null;
     let rec, api = core;
-    if (isCapture(name, data)) {
+    if (gyroBytes) {
+      // The accelerometer and the gyroscope of one walk in two files: merged onto the accelerometer's clock.
+      if (calibration) api = await lab();
+      rec = api.importSeparate(name, data, gyroName, new Uint8Array(gyroBytes));
+      map = rec.report().column_map ?? null;
+    } else if (isCapture(name, data)) {
       api = await lab();
       rec = api.importCapture(name, data);
     } else {
@@ -254,7 +259,7 @@ self.onmessage = async (event) => {
     });
     rec.free();
     shown?.t.free();
-    shown = { t, api, job: { name, data, map, settings, calibration } };
+    shown = { t, api, job: { name, data, map, settings, calibration, gyroName, gyroBytes } };
     const transfer = [result.time, result.positions, result.positionStd, result.stance, result.statistic, result.threshold, result.steps,
       result.gyroDps, result.accelMps2, result.zuptTime, result.zuptNis]
       .map((a) => a.buffer);

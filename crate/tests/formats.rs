@@ -151,3 +151,128 @@ fn shared_recordings_track_the_same_without_their_column_maps() {
     let without = recordings::run(&imu, Some(&rate_only(204.8)), &settings);
     assert_eq!(with_map.pos_in_nav_m, without.pos_in_nav_m, "gaitmap left");
 }
+
+/// The accelerometer and gyroscope of one walk saved to two files (phone apps), merged onto the accelerometer's
+/// clock: the same walk as the file they were made from (`pyshoe.csv`, its gyroscope at half the rate).
+fn separate(dir: &str, accel: &str, gyro: &str) -> (Recording, ImportReport) {
+    let (a, ab) = fixture(&format!("{dir}/{accel}"));
+    let (g, gb) = fixture(&format!("{dir}/{gyro}"));
+    footpath::recording::separate_sensors::import_separate(&a, &ab, &g, &gb)
+        .unwrap_or_else(|e| panic!("{dir}: {e}"))
+}
+
+#[test]
+fn phone_apps_separate_files_merge_onto_one_clock() {
+    let (whole, _) = open("pyshoe.csv", None);
+    for (dir, accel, gyro, from_row) in [
+        ("sensor-logger", "TotalAcceleration.csv", "Gyroscope.csv", 0),
+        ("phyphox", "Accelerometer.csv", "Gyroscope.csv", 1),
+    ] {
+        let (rec, report) = separate(dir, accel, gyro);
+        // The accelerometer's samples within the gyroscope's span, in m/s²; the gyroscope in rad/s.
+        let first = whole
+            .time_s
+            .iter()
+            .position(|t| *t >= rec.time_s[0])
+            .unwrap();
+        assert_eq!(first, from_row, "{dir}");
+        assert_eq!(rec.time_s, whole.time_s[first..first + rec.len()], "{dir}");
+        assert_eq!(
+            rec.imus[0].accel_in_body_mps2,
+            whole.imus[0].accel_in_body_mps2[first..first + rec.len()],
+            "{dir}"
+        );
+        // Where the gyroscope has a sample, the merged value is that sample.
+        for k in (0..rec.len()).step_by(2) {
+            let g = rec.imus[0].gyro_in_body_radps[k];
+            let w = whole.imus[0].gyro_in_body_radps[first + k];
+            assert!(
+                (0..3).all(|i| (g[i] - w[i]).abs() < 1e-12),
+                "{dir} sample {k}: {g:?} vs {w:?}"
+            );
+        }
+        assert!(
+            report
+                .notes
+                .iter()
+                .any(|n| n.contains("interpolated onto the accelerometer's clock")),
+            "{dir}: {:?}",
+            report.notes
+        );
+        // Sensor Logger's header has no units: read off the data.
+        if dir == "sensor-logger" {
+            assert!(
+                report.notes.iter().any(|n| n.contains("read as m/s^2")),
+                "{:?}",
+                report.notes
+            );
+            assert!(
+                report.notes.iter().any(|n| n.contains("read as rad/s")),
+                "{:?}",
+                report.notes
+            );
+        }
+        let settings = footpath::estimator::TrackerSettings::default();
+        let track = |r: &Recording| {
+            let samples = footpath::calibration::calibrate_and_average(r, None).unwrap();
+            footpath::estimator::track(&samples, None, &settings).unwrap()
+        };
+        let (a, b) = (track(&rec), track(&whole));
+        let end = |t: &footpath::estimator::Trajectory| *t.pos_in_nav_m.last().unwrap();
+        let (ea, eb) = (end(&a), end(&b));
+        let d = ((ea[0] - eb[0]).powi(2) + (ea[1] - eb[1]).powi(2)).sqrt();
+        assert!(d < 0.05, "{dir}: ends {d:.3} m from the whole file's end");
+    }
+}
+
+#[test]
+fn separate_files_that_do_not_fit_are_refused_by_name() {
+    let (a, ab) = fixture("phyphox/Accelerometer.csv");
+    let linear = String::from_utf8(ab.clone())
+        .unwrap()
+        .replace("Acceleration x", "Linear Acceleration x");
+    let (g, gb) = fixture("phyphox/Gyroscope.csv");
+    let import = footpath::recording::separate_sensors::import_separate;
+    let e = import(&a, linear.as_bytes(), &g, &gb)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("gravity taken out"), "{e}");
+    // Sensor Logger's Accelerometer.csv: gravity taken out, told by its name.
+    let (sl, slb) = fixture("sensor-logger/TotalAcceleration.csv");
+    let (sg, sgb) = fixture("sensor-logger/Gyroscope.csv");
+    let e = import("sensor-logger/Accelerometer.csv", &slb, &sg, &sgb)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("TotalAcceleration.csv"), "{e}");
+    assert!(import(&sl, &slb, &sg, &sgb).is_ok());
+    // A gyroscope from another time: no overlap.
+    let later = String::from_utf8(gb)
+        .unwrap()
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == 0 {
+                return l.to_string();
+            }
+            let (t, rest) = l.split_once(',').unwrap();
+            format!("{},{rest}", t.parse::<f64>().unwrap() + 1000.0)
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let e = import(&a, &ab, &g, later.as_bytes())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("do not overlap"), "{e}");
+    let e = import(
+        "TotalAcceleration.csv",
+        b"time,seconds_elapsed,z,y,x\n1,0,0,0,x\n",
+        &g,
+        b"",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains(":2:") && e.contains("`x`: expected a number"),
+        "{e}"
+    );
+}

@@ -126,6 +126,20 @@ test('a SensorConnect file without units opens with the units read off its data,
   await context.close();
 });
 
+test("a phone app's accelerometer and gyroscope files, dropped together, open as one walk", async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  await processed(page);
+  await page.evaluate(() => { document.body.dataset.state = ''; });
+  const dir = new URL('../fixtures/formats/sensor-logger/', import.meta.url).pathname;
+  await page.setInputFiles('#file-input', [`${dir}TotalAcceleration.csv`, `${dir}Gyroscope.csv`]);
+  await processed(page);
+  assert.match(await page.textContent('#status'), /TotalAcceleration\.csv: 999 samples/);
+  const notes = await page.$$eval('#warnings li.note', (li) => li.map((e) => e.textContent));
+  assert.ok(notes.some((n) => /interpolated onto the accelerometer's clock/.test(n)), `notes: ${notes}`);
+  assert.deepEqual(problems, []);
+  await context.close();
+});
+
 test('a file without units asks for the column map, then processes', async () => {
   const { page, problems, context } = await openPage(env.browser, env.url);
   await processed(page);

@@ -30,6 +30,11 @@ pub struct InputArgs {
     /// recognised from the header.
     #[arg(long, value_name = "HZ")]
     pub sample_rate_hz: Option<f64>,
+    /// The gyroscope's own file, when the accelerometer (FILE) and the gyroscope were saved apart, as phone
+    /// apps save them (Sensor Logger: TotalAcceleration.csv and Gyroscope.csv; phyphox: Accelerometer.csv and
+    /// Gyroscope.csv). The gyroscope is interpolated onto the accelerometer's clock.
+    #[arg(long, value_name = "FILE")]
+    pub gyro: Option<PathBuf>,
     /// Calibration file (JSON) applied to each IMU before averaging.
     #[arg(long)]
     pub calibration: Option<PathBuf>,

@@ -84,7 +84,23 @@ pub fn load_input(
 > {
     let columns = load_columns(&input.columns, input.sample_rate_hz)?;
     let name = input.file.display().to_string();
-    let (rec, report) = import_csv(&name, &read(&input.file)?, columns.as_ref())?;
+    let (rec, report) = match &input.gyro {
+        Some(gyro) => {
+            if columns.is_some() {
+                return Err(flag_error(
+                    "--gyro",
+                    "the two files' columns are recognised by name: leave out --columns and --sample-rate-hz",
+                ));
+            }
+            footpath::recording::separate_sensors::import_separate(
+                &name,
+                &read(&input.file)?,
+                &gyro.display().to_string(),
+                &read(gyro)?,
+            )?
+        }
+        None => import_csv(&name, &read(&input.file)?, columns.as_ref())?,
+    };
     print_import_notes(&report.notes, &report.warnings);
     let calibration = match &input.calibration {
         Some(p) => Some(CalibrationFile::from_json(

@@ -60,3 +60,24 @@ fn inferred_units_are_notes_and_a_missing_time_asks_for_the_rate() {
     ]);
     assert!(!ok && stderr.contains("already gives the time"), "{stderr}");
 }
+
+#[test]
+fn a_phone_apps_two_files_track_as_one_recording() {
+    let accel = fixture("sensor-logger/TotalAcceleration.csv");
+    let gyro = fixture("sensor-logger/Gyroscope.csv");
+    let (ok, stdout, stderr) = track(&[accel.to_str().unwrap(), "--gyro", gyro.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("samples       999"), "{stdout}");
+    assert!(
+        stderr.contains("interpolated onto the accelerometer's clock"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = track(&[
+        accel.to_str().unwrap(),
+        "--gyro",
+        gyro.to_str().unwrap(),
+        "--sample-rate-hz",
+        "100",
+    ]);
+    assert!(!ok && stderr.contains("--gyro"), "{stderr}");
+}

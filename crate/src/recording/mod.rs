@@ -11,6 +11,7 @@ pub mod footpath_format;
 mod header_detect;
 mod plausibility;
 pub mod protocol;
+pub mod separate_sensors;
 pub mod sniff;
 pub mod timing;
 mod unit_inference;

@@ -113,6 +113,25 @@ pub fn import(file: &str, bytes: &[u8], column_map: JsValue) -> Result<RawRecord
     Ok(RawRecording { rec, report })
 }
 
+/// A recording whose accelerometer and gyroscope were saved to two files (Sensor Logger, phyphox): the
+/// gyroscope interpolated onto the accelerometer's clock; the report's notes say what was read and merged.
+#[wasm_bindgen(js_name = importSeparate)]
+pub fn import_separate(
+    accel_file: &str,
+    accel_bytes: &[u8],
+    gyro_file: &str,
+    gyro_bytes: &[u8],
+) -> Result<RawRecording, JsError> {
+    let (rec, report) = footpath::recording::separate_sensors::import_separate(
+        accel_file,
+        accel_bytes,
+        gyro_file,
+        gyro_bytes,
+    )
+    .map_err(js_err)?;
+    Ok(RawRecording { rec, report })
+}
+
 /// Recording from flat arrays: `time_s` (n), `accel_mps2` and `gyro_radps` (3n, x y z per sample).
 #[wasm_bindgen(js_name = recordingFromArrays)]
 pub fn recording_from_arrays(

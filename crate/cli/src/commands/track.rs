@@ -18,6 +18,12 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
             "the trajectory goes to standard output (--out): write it to a file, or leave out --json",
         ));
     }
+    if super::track_batch::is_batch(&args) && args.input.gyro.is_some() {
+        return Err(flag_error(
+            "--gyro",
+            "is for one recording whose accelerometer and gyroscope are in two files, not a batch",
+        ));
+    }
     if super::track_batch::is_batch(&args) {
         return super::track_batch::run(&args, &settings);
     }
@@ -33,7 +39,7 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
         ));
     }
     // The IMU system alone streams; ultrasound, the floor plan and footprints work on the whole walk.
-    if mode == "imu" && args.footprints.is_none() {
+    if mode == "imu" && args.footprints.is_none() && args.input.gyro.is_none() {
         return super::track_stream::run(&args, &settings);
     }
     if args.columns_out.is_some() {
