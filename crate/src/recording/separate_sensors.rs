@@ -39,23 +39,9 @@ fn axis_column(names: &[String], axis: &str) -> Option<usize> {
     })
 }
 
-/// Read one sensor's file: a time column (`seconds_elapsed` or `Time (s)` preferred to Sensor Logger's
-/// nanosecond `time`) and its three axes. `quantity` says which sensor it is.
-pub fn read_series(file: &str, bytes: &[u8], quantity: Quantity) -> Result<(SensorSeries, String)> {
-    if let Some(kind) = super::sniff::not_text(&bytes[..bytes.len().min(super::sniff::HEAD_BYTES)])
-    {
-        return Err(file_error(file, format!("this is {kind}")));
-    }
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        .from_reader(bytes);
-    let names: Vec<String> = reader
-        .headers()
-        .map_err(|e| file_error(file, e.to_string()))?
-        .iter()
-        .map(|h| h.trim().to_string())
-        .collect();
+/// The time column (its factor to s) and the x, y, z columns of one sensor's header; what the header says that
+/// the tracker cannot use is an error naming it.
+fn columns(file: &str, names: &[String], quantity: Quantity) -> Result<(usize, f64, Vec<usize>)> {
     let lower: Vec<String> = names
         .iter()
         .map(|n| split_unit(n).0.to_ascii_lowercase())
@@ -114,7 +100,7 @@ pub fn read_series(file: &str, bytes: &[u8], quantity: Quantity) -> Result<(Sens
     let axes: Vec<usize> = ["x", "y", "z"]
         .iter()
         .map(|a| {
-            axis_column(&names, a).ok_or_else(|| {
+            axis_column(names, a).ok_or_else(|| {
                 file_error(
                     file,
                     format!("no `{a}` column; the columns are: {}", names.join(", ")),
@@ -122,6 +108,27 @@ pub fn read_series(file: &str, bytes: &[u8], quantity: Quantity) -> Result<(Sens
             })
         })
         .collect::<Result<_>>()?;
+    Ok((time, time_to_s, axes))
+}
+
+/// Read one sensor's file: a time column (`seconds_elapsed` or `Time (s)` preferred to Sensor Logger's
+/// nanosecond `time`) and its three axes. `quantity` says which sensor it is.
+pub fn read_series(file: &str, bytes: &[u8], quantity: Quantity) -> Result<(SensorSeries, String)> {
+    if let Some(kind) = super::sniff::not_text(&bytes[..bytes.len().min(super::sniff::HEAD_BYTES)])
+    {
+        return Err(file_error(file, format!("this is {kind}")));
+    }
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .from_reader(bytes);
+    let names: Vec<String> = reader
+        .headers()
+        .map_err(|e| file_error(file, e.to_string()))?
+        .iter()
+        .map(|h| h.trim().to_string())
+        .collect();
+    let (time, time_to_s, axes) = columns(file, &names, quantity)?;
     let mut series = SensorSeries::default();
     let mut record = csv::StringRecord::new();
     let (mut repeated, mut backwards) = (0usize, 0usize);
@@ -164,33 +171,7 @@ pub fn read_series(file: &str, bytes: &[u8], quantity: Quantity) -> Result<(Sens
             format!("needs at least 2 samples, found {}", series.time_s.len()),
         ));
     }
-    // Units: the header's, else read off the data.
-    let header_unit = split_unit(&names[axes[0]]).1.map(str::to_string);
-    let norms: Vec<f64> = series
-        .xyz
-        .iter()
-        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
-        .collect();
-    let (unit, mut note) = match (header_unit, quantity) {
-        (Some(u), _) => (
-            u.clone(),
-            format!("{} in {u} (header)", sensor_name(quantity)),
-        ),
-        (None, Quantity::Acceleration) => {
-            let (u, n) = accel_unit(file, &names[axes[0]], &norms)?;
-            (u, format!("accelerometer {n}"))
-        }
-        (None, _) => {
-            let (u, n) = gyro_unit(&norms);
-            (u, format!("gyroscope {n}"))
-        }
-    };
-    let to_si = parse_unit(quantity, &unit)
-        .ok_or_else(|| file_error(file, format!("`{}`: unknown unit `{unit}`", names[axes[0]])))?
-        .to_si;
-    for v in &mut series.xyz {
-        *v = v.map(|c| c * to_si);
-    }
+    let mut note = to_si(file, &names[axes[0]], quantity, &mut series)?;
     if repeated + backwards > 0 {
         note.push_str(&format!(
             "; {repeated} rows repeating the previous time and {backwards} going back in time dropped"
@@ -205,6 +186,43 @@ fn sensor_name(q: Quantity) -> &'static str {
     } else {
         "gyroscope"
     }
+}
+
+/// Convert `series` to SI in the header's unit for `column`, or the unit read off the data; the note says which.
+fn to_si(
+    file: &str,
+    column: &str,
+    quantity: Quantity,
+    series: &mut SensorSeries,
+) -> Result<String> {
+    // Units: the header's, else read off the data.
+    let header_unit = split_unit(column).1.map(str::to_string);
+    let norms: Vec<f64> = series
+        .xyz
+        .iter()
+        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+        .collect();
+    let (unit, note) = match (header_unit, quantity) {
+        (Some(u), _) => (
+            u.clone(),
+            format!("{} in {u} (header)", sensor_name(quantity)),
+        ),
+        (None, Quantity::Acceleration) => {
+            let (u, n) = accel_unit(file, column, &norms)?;
+            (u, format!("accelerometer {n}"))
+        }
+        (None, _) => {
+            let (u, n) = gyro_unit(&norms);
+            (u, format!("gyroscope {n}"))
+        }
+    };
+    let to_si = parse_unit(quantity, &unit)
+        .ok_or_else(|| file_error(file, format!("`{}`: unknown unit `{unit}`", column)))?
+        .to_si;
+    for v in &mut series.xyz {
+        *v = v.map(|c| c * to_si);
+    }
+    Ok(note)
 }
 
 /// The gyroscope at time `t`, s, linearly between its samples; `k` is a cursor that only moves forward.
