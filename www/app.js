@@ -534,6 +534,9 @@ function syncTimeSource() {
 $('time-source').addEventListener('change', syncTimeSource);
 $('columns-dialog').addEventListener('close', () => {
   if ($('columns-dialog').returnValue !== 'ok' || !state.lastInput) {
+    if (state.lastInput && /^Processing /.test($('status').textContent)) {
+      setStatus(`${state.lastInput.name} was not opened: its columns were not chosen. Open it again to choose them.`);
+    }
     settle();
     return;
   }

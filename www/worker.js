@@ -6,7 +6,9 @@ import initCore, * as core from './pkg/footpath_core.js';
 import { reply, messageOf, stepLayout } from './protocol.js';
 
 // A byte capture of the board's serial stream (docs/PROTOCOL.md): COBS frames hold zero bytes, text never does.
-const isCapture = (name, data) => /\.bin$/i.test(name) || data.subarray(0, 4096).includes(0);
+/** A raw capture of the board: a `.bin` file, or binary data of no other kind (`notText`: an archive, an image
+ * or UTF-16 text is named by the CSV import instead). */
+const isCapture = (name, data) => /\.bin$/i.test(name) || /^binary data/.test(core.notText(data.subarray(0, 512)) ?? '');
 
 const ready = initCore({ module_or_path: new URL('./pkg/footpath_core_bg.wasm', import.meta.url) });
 let labModule = null;
@@ -47,10 +49,12 @@ async function simulate({ id, name, sceneText, seed, settings }) {
 /** Import a session file; posts `needs-columns` and returns null when its columns are not self-describing. */
 function importSession(api, id, name, data, columnMap) {
   let map = columnMap ?? null;
+  const kind = api.notText(data.subarray(0, 512));
+  if (kind) throw new Error(`${name}: this is ${kind}`);
   if (!map) {
     try { map = api.detectColumnMap(name, data); } catch (e) {
-      let header = [];
-      try { header = api.readHeader(name, data); } catch { /* the import reports it */ }
+      // No header to choose from (an empty file, numbers on the first line): an error, not the dialog.
+      const header = api.readHeader(name, data);
       self.postMessage(reply.needsColumns(id, name, header, e.message));
       return null;
     }
@@ -216,9 +220,18 @@ self.onmessage = async (event) => {
       map = rec.report().column_map ?? null;
     } else if (isCapture(name, data)) {
       api = await lab();
-      rec = api.importCapture(name, data);
+      try { rec = api.importCapture(name, data); } catch (e) {
+        // Binary data that is no capture either: say what it is rather than what the decoder missed.
+        const kind = core.notText(data.subarray(0, 512));
+        if (!/\.bin$/i.test(name) && kind) throw new Error(`${name}: this is ${kind}`);
+        throw e;
+      }
     } else {
-      try { header = core.readHeader(name, data); } catch { /* reported by importCsv below */ }
+      // No header to choose columns from (an empty file, numbers on the first line): the error says so.
+      header = core.readHeader(name, data);
+      // Not text at all (an archive, an image, UTF-16): an error naming it, not a column dialog.
+      const kind = core.notText(data.subarray(0, 512));
+      if (kind) throw new Error(`${name}: this is ${kind}`);
       if (!map) {
         try { map = core.detectColumnMap(name, data); } catch (e) {
           self.postMessage(reply.needsColumns(id, name, header, e.message));

@@ -453,13 +453,27 @@ pub const MAX_PLAUSIBLE_STRIDE_M: f64 = 6.0;
 
 /// Warnings for a result no person walks: a mean speed or a mean stride beyond what a sprinter reaches. Such a
 /// path comes from input read wrongly (units, rate, a column), not from a walk, so it must not pass as one.
-/// `path_m` is the distance along the footsteps, `steps` their number, `duration_s` the recording's.
-pub fn implausible_result(path_m: f64, steps: usize, duration_s: f64) -> Vec<String> {
+/// `path_m` is the distance along the footsteps, `steps` their number, `duration_s` the recording's, and
+/// `end_from_start_m` how far the last position is from the first (3-D): a walk whose end ran away faster than
+/// a sprint is garbage even when it found no footsteps.
+pub fn implausible_result(
+    path_m: f64,
+    steps: usize,
+    duration_s: f64,
+    end_from_start_m: f64,
+) -> Vec<String> {
     let mut w = Vec::new();
     let hint = "check the units and the sample rate the file was read with";
-    if !path_m.is_finite() {
+    if !path_m.is_finite() || !end_from_start_m.is_finite() {
         w.push(format!("the tracked distance is not finite: {hint}"));
         return w;
+    }
+    if duration_s > 0.0 && end_from_start_m / duration_s > MAX_PLAUSIBLE_SPEED_MPS {
+        w.push(format!(
+            "the tracked path is implausible: it ends {end_from_start_m:.3e} m from its start after \
+             {duration_s:.1} s, {:.3e} m/s on average, faster than a sprint ({MAX_PLAUSIBLE_SPEED_MPS} m/s); {hint}",
+            end_from_start_m / duration_s
+        ));
     }
     if duration_s > 0.0 && path_m / duration_s > MAX_PLAUSIBLE_SPEED_MPS {
         w.push(format!(
@@ -542,10 +556,10 @@ mod tests {
     #[test]
     fn a_path_no_person_walks_is_named_and_a_walk_is_not() {
         // The demo walk: 43 m in 42 s over 36 footsteps.
-        assert!(implausible_result(43.0, 36, 42.0).is_empty());
+        assert!(implausible_result(43.0, 36, 42.0, 0.3).is_empty());
         // A sprint at the limit passes; a wrong unit does not.
-        assert!(implausible_result(100.0, 22, 10.0).is_empty());
-        let w = implausible_result(8.0e4, 1, 41.6);
+        assert!(implausible_result(100.0, 22, 10.0, 90.0).is_empty());
+        let w = implausible_result(8.0e4, 1, 41.6, 10.0);
         assert_eq!(w.len(), 2, "{w:?}");
         assert!(
             w[0].contains("1923.1 m/s") && w[0].contains("units"),
@@ -553,6 +567,12 @@ mod tests {
             w[0]
         );
         assert!(w[1].contains("80000.0 m each"), "{}", w[1]);
-        assert_eq!(implausible_result(f64::INFINITY, 3, 1.0).len(), 1);
+        assert_eq!(implausible_result(f64::INFINITY, 3, 1.0, 0.0).len(), 1);
+        // No footsteps, but the end ran away: 1e28 m in 4 s.
+        let w = implausible_result(0.0, 0, 4.0, 2.0e28);
+        assert!(
+            w.len() == 1 && w[0].contains("ends 2.000e28 m from its start"),
+            "{w:?}"
+        );
     }
 }

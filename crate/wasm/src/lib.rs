@@ -113,6 +113,16 @@ pub fn import(file: &str, bytes: &[u8], column_map: JsValue) -> Result<RawRecord
     Ok(RawRecording { rec, report })
 }
 
+/// What a file's first bytes say it is when it is not CSV text (`a gzip archive: …`, `binary data, …`), or
+/// `undefined` for text: the page sends binary data to the capture decoder, and names the rest.
+#[wasm_bindgen(js_name = notText)]
+pub fn not_text(head: &[u8]) -> Option<String> {
+    footpath::recording::sniff::not_text(
+        &head[..head.len().min(footpath::recording::sniff::HEAD_BYTES)],
+    )
+    .map(str::to_string)
+}
+
 /// A recording whose accelerometer and gyroscope were saved to two files (Sensor Logger, phyphox): the
 /// gyroscope interpolated onto the accelerometer's clock; the report's notes say what was read and merged.
 #[wasm_bindgen(js_name = importSeparate)]
@@ -464,14 +474,18 @@ impl RawTrajectory {
             self.t.step_count(),
             self.t.duration_s(),
         );
+        let misclosure = self.t.loop_misclosure();
         to_js(&Summary {
             distance_m,
             steps,
             duration_s,
-            misclosure: self.t.loop_misclosure(),
+            misclosure,
             diagnostics: &self.t.diagnostics,
             warnings: footpath::estimator::trajectory::implausible_result(
-                distance_m, steps, duration_s,
+                distance_m,
+                steps,
+                duration_s,
+                misclosure.full_m,
             ),
         })
     }

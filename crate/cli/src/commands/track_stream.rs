@@ -166,12 +166,16 @@ pub fn track_file(
     report.warnings.extend(clock.note);
     writer.finish()?;
     let duration_s = walk.last_time_s - walk.first_time_s;
+    let (a, b) = (walk.first_m.unwrap_or_default(), walk.last_m);
+    let end_from_start_m =
+        ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
     report
         .warnings
         .extend(footpath::estimator::trajectory::implausible_result(
             walk.path_m,
             walk.steps.saturating_sub(1),
             duration_s,
+            end_from_start_m,
         ));
     Ok(Tracked {
         summary: Summary {

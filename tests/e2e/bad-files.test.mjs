@@ -1,0 +1,69 @@
+// Files that are not recordings, dropped on the page one after another: each gets a message that says what it
+// is, nothing in a file runs as script, the console stays clean, and a good file still processes afterwards.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { start, openPage, OUTPUT } from './helpers.mjs';
+
+let env;
+before(async () => { env = await start(); });
+after(async () => { await env.browser.close(); env.server.close(); });
+
+const HEADER = 'Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g)';
+const rows = (n, row) => Array.from({ length: n }, (_, i) => row(i)).join('\n');
+const XSS = '<img src=x onerror="window.__pwned=1">';
+
+// name, bytes, the status message expected (an error), or the warning expected (processed).
+const CASES = [
+  ['walk.csv.gz', Buffer.from([0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 0, 3]), { error: /walk\.csv\.gz: this is a gzip archive/ }],
+  ['walk.xlsx', Buffer.from('PK\x03\x04\x14\x00\x06\x00'), { error: /this is a zip archive \(an \.xlsx workbook is one\)/ }],
+  ['photo.csv', Buffer.from([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]), { error: /this is an image/ }],
+  ['noise.csv', Buffer.from(Array.from({ length: 600 }, (_, i) => (i * 7919) % 256)), { error: /this is binary data/ }],
+  ['utf16.csv', Buffer.from(`\ufeff${HEADER}\n0,0,0,0,0,0,1\n`, 'utf16le'), { error: /UTF-16 text: save it as UTF-8/ }],
+  ['empty.csv', Buffer.from(''), { error: /empty\.csv: no header line: the file is empty/ }],
+  ['header-only.csv', Buffer.from(`${HEADER}\n`), { error: /needs at least 2 IMU samples/ }],
+  ['nan.csv', Buffer.from(`${HEADER}\n${rows(20, (i) => `${i * 0.01},0,0,0,0,0,${i === 9 ? 'NaN' : 1}`)}\n`), { error: /nan\.csv:11:7: .*not a finite number/ }],
+  ['numbers.csv', Buffer.from(`1,2,3\n4,5,6\n`), { error: /holds numbers, not column names/ }],
+  ['zeros.csv', Buffer.from(`${HEADER}\n${rows(400, (i) => `${i * 0.01},0,0,0,0,0,0`)}\n`), { warning: /accelerometer reads 0/ }],
+  ['huge.csv', Buffer.from(`${HEADER}\n${rows(400, (i) => `${i * 0.01},0,0,0,0,0,${i % 50 ? 1 : 1e30}`)}\n`), { warning: /beyond any IMU's range[\s\S]*the tracked path is implausible: it ends .* m from its start/ }],
+];
+
+test('bad files get a message naming what they are; nothing runs; the page keeps working', async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  const settled = () => page.waitForFunction(() => ['processed', 'error', 'columns'].includes(document.body.dataset.state) || document.getElementById('status').classList.contains('error'), null, { timeout: 60000 });
+  await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
+  for (const [name, buffer, expect] of CASES) {
+    await page.evaluate(() => { document.body.dataset.state = ''; document.getElementById('status').classList.remove('error'); });
+    await page.setInputFiles('#file-input', { name, mimeType: 'text/csv', buffer });
+    await settled();
+    if (expect.error) {
+      await page.waitForSelector('#status.error', { timeout: 30000 });
+      const status = await page.textContent('#status');
+      assert.match(status, expect.error, `${name}: ${status}`);
+      assert.ok(!status.includes('\ufffd'), `${name}: raw bytes in the message: ${status}`);
+    } else {
+      await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
+      assert.match(await page.textContent('#warnings'), expect.warning, name);
+    }
+  }
+  // A column name that is HTML: shown as text in the column dialog, never run.
+  await page.evaluate(() => { document.body.dataset.state = ''; });
+  await page.setInputFiles('#file-input', { name: 'xss.csv', mimeType: 'text/csv', buffer: Buffer.from(`${XSS},b,c\n1,2,3\n2,3,4\n`) });
+  await page.waitForSelector('#columns-dialog[open]', { timeout: 30000 });
+  const options = await page.$$eval('#ax option', (o) => o.map((e) => e.textContent));
+  assert.ok(options.includes(XSS), `the name is shown as text: ${options}`);
+  await page.click('#columns-dialog button[value=cancel]');
+  assert.match(await page.textContent('#status'), /xss\.csv was not opened: its columns were not chosen/);
+  // An SVG plan with a script: parsed as data for its walls, never put into the page.
+  const svg = '<svg xmlns="http://www.w3.org/2000/svg"><script>window.__pwned=2</script><line x1="0" y1="0" x2="100" y2="0" onload="window.__pwned=3"/></svg>';
+  await page.setInputFiles('#map-load', { name: 'plan.svg', mimeType: 'image/svg+xml', buffer: Buffer.from(svg) });
+  await page.waitForFunction(() => /plan\.svg/.test(document.getElementById('map-status').textContent), null, { timeout: 30000 });
+  assert.equal(await page.evaluate(() => window.__pwned), undefined, 'no script from a file ran');
+  await page.screenshot({ path: `${OUTPUT}bad-files.png` });
+  // Still usable: a good file processes.
+  await page.evaluate(() => { document.body.dataset.state = ''; });
+  await page.setInputFiles('#file-input', { name: 'good.csv', mimeType: 'text/csv', buffer: Buffer.from(`${HEADER}\n${rows(400, (i) => `${i * 0.01},0.01,0.02,0.03,0,0,1`)}\n`) });
+  await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
+  assert.match(await page.textContent('#status'), /good\.csv: 400 samples/);
+  assert.deepEqual(problems, []);
+  await context.close();
+});
