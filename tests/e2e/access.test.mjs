@@ -108,7 +108,7 @@ test('axe finds no serious or critical violation on the page, in light and dark 
     const { page, problems, context } = await openPage(env.browser, env.url, { colorScheme });
     await processed(page);
     // The panels that open on demand, open: every section is checked.
-    await page.click('#settings details summary');
+    await page.click('#settings-all summary');
     const results = await new AxeBuilder({ page }).analyze();
     const bad = results.violations.filter((v) => v.impact === 'serious' || v.impact === 'critical');
     const report = bad.map((v) => `${v.id} (${v.impact}): ${v.help}; ${v.nodes.slice(0, 3).map((n) => n.target.join(' ')).join(', ')}`);

@@ -19,7 +19,7 @@ test('save an experiment with a plan and an IUP run, and reopen it in a fresh br
   const first = await openPage(env.browser, env.url, { acceptDownloads: true });
   await processed(first.page);
   // The paper's detector, so the file carries settings that are not the defaults.
-  await first.page.click('#settings summary');
+  await first.page.click('#settings-all summary');
   await first.page.selectOption('#set-stance-detector', 'paper');
   await first.page.evaluate(() => { delete document.body.dataset.state; });
   await first.page.click('#settings-apply');
@@ -51,7 +51,7 @@ test('save an experiment with a plan and an IUP run, and reopen it in a fresh br
   await page.waitForSelector('body[data-experiment]', { timeout: 30000 });
   assert.match(await status(page), /Reopened short_walk\.experiment\.json: .* with its settings, floor plan and IUP run\. The results match the saved ones\./);
   assert.equal(await page.getAttribute('body', 'data-experiment'), 'matches');
-  await page.click('#settings summary');
+  await page.click('#settings-all summary');
   assert.equal(await page.inputValue('#set-stance-detector'), 'paper');
   assert.equal(await page.getAttribute('#map-canvas', 'data-iup'), String(doc.results.iup.steps));
   await page.evaluate(() => window.scrollTo(0, 0));

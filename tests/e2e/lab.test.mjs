@@ -43,7 +43,9 @@ test('the lab worksheet: each step on the page shows the figures it quotes', asy
     shown[step] = lines;
     assert.ok((figures.get(step) ?? []).length > 0, `step ${step} of the worksheet quotes no figure`);
     for (const f of figures.get(step) ?? []) {
-      assert.ok(lines.some((l) => l.includes(f)), `step ${step}: the worksheet quotes \`${f}\`; the page shows ${JSON.stringify(lines)}`);
+      // The figure as a whole: `Steps 4` does not match `Steps 40`.
+      const whole = (l) => { const i = l.indexOf(f); return i >= 0 && !/^\.?\d/.test(l.slice(i + f.length)); };
+      assert.ok(lines.some(whole), `step ${step}: the worksheet quotes \`${f}\`; the page shows ${JSON.stringify(lines)}`);
     }
     console.log(`step ${step}: ${lines.join(' | ')}`);
   };
@@ -67,7 +69,7 @@ test('the lab worksheet: each step on the page shows the figures it quotes', asy
   await again(() => page.check('#lab-hdr'));
   await check(4, [...withLevel.map((l) => `level: ${l}`), ...(await definitions(page, 'summary'))]);
   // 5. A fixed stance threshold, too high and too low.
-  await page.click('#settings details summary');
+  await page.click('#settings-all summary');
   await page.selectOption('#set-stance-detector', 'shoe');
   const threshold = async (value) => {
     await page.fill('#set-stance-shoe_threshold', value);

@@ -20,7 +20,7 @@ test('settings change the processing, bad values are named, and reset restores t
   await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
   const defaultSteps = await steps(page);
   const defaultSummary = await page.textContent('#summary');
-  await page.click('#settings summary');
+  await page.click('#settings-all summary');
   await page.waitForSelector('#set-stance-detector');
   assert.match(await page.textContent('#settings-state'), /defaults/);
   // Labelled controls with their help line.
@@ -56,7 +56,7 @@ test('settings change the processing, bad values are named, and reset restores t
   await page.reload();
   await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
   assert.equal(await steps(page), paperSteps);
-  await page.click('#settings summary');
+  await page.click('#settings-all summary');
   assert.equal(await page.inputValue('#set-stance-detector'), 'paper');
 
   await reprocessed(page, () => page.click('#settings-reset'));
@@ -74,7 +74,7 @@ test('HDE is off by default; turned on it is counted, its learnt grid direction 
   const { page, problems, context } = await openPage(env.browser, env.url, { acceptDownloads: true });
   await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
   assert.doesNotMatch(await page.textContent('#summary'), /HDE/);
-  await page.click('#settings summary');
+  await page.click('#settings-all summary');
   await page.waitForSelector('#set-ekf-hde_enabled');
   assert.equal(await page.isChecked('#set-ekf-hde_enabled'), false);
   // Learnt from the walk: an empty field, not the text "null".

@@ -4,6 +4,7 @@
 //! import on it.
 use super::column_map::{resolve, ColumnMap, Resolved};
 use super::header_detect::detect_columns;
+use super::line_limit::LineLimit;
 use super::plausibility::Plausibility;
 use super::sniff::{not_text, HEAD_BYTES};
 use super::unit_inference::{complete, needs_data, LOOKAHEAD_ROWS};
@@ -68,6 +69,15 @@ pub(super) fn reader<R: std::io::Read>(source: R) -> csv::Reader<R> {
 type Records<'r, R> = csv::ByteRecordsIter<'r, R>;
 
 fn csv_error(file: &str, e: csv::Error) -> Error {
+    // A line over the limit (LineLimit): its own message, which names the line.
+    if let csv::ErrorKind::Io(io) = e.kind() {
+        if io.kind() == std::io::ErrorKind::InvalidData {
+            return Error::File {
+                file: file.to_string(),
+                message: io.to_string(),
+            };
+        }
+    }
     let line = e.position().map(|p| p.line()).unwrap_or(0);
     Error::Parse {
         at: Location {
@@ -186,8 +196,8 @@ pub struct CsvSample {
 /// records and the ultrasound frames. [`import_csv`] is this over a whole file.
 pub struct CsvRows<R: std::io::Read> {
     file: String,
-    /// The file's head (read first, to tell binary data from text) and then the rest of it.
-    rdr: csv::Reader<std::io::Chain<std::io::Cursor<Vec<u8>>, R>>,
+    /// The file's head (read first, to tell binary data from text) and then the rest of it, no line over 1 MiB.
+    rdr: csv::Reader<LineLimit<std::io::Chain<std::io::Cursor<Vec<u8>>, R>>>,
     names: Vec<String>,
     cols: Resolved,
     imu_cols: Vec<usize>,
@@ -234,7 +244,7 @@ impl<R: std::io::Read> CsvRows<R> {
                 message: format!("this is {kind}"),
             });
         }
-        let mut rdr = reader(std::io::Cursor::new(head).chain(source));
+        let mut rdr = reader(LineLimit::new(std::io::Cursor::new(head).chain(source)));
         let (names, pending) = {
             let mut records = rdr.byte_records();
             header_names(file, &mut records, map.and_then(|m| m.header_rows))?
