@@ -9,6 +9,7 @@ pub mod csv_import;
 pub mod csv_rows;
 pub mod footpath_format;
 mod header_detect;
+pub mod import_report;
 pub mod line_limit;
 mod plausibility;
 pub mod protocol;
