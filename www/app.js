@@ -618,7 +618,7 @@ $('download-png').addEventListener('click', () => state.current && $('trajectory
 async function saveExperiment() {
   if (!state.current) return;
   const source = state.sources.get(state.current.name);
-  if (source?.gyro) { setStatus('An experiment file holds one recording file; this walk was merged from two. Convert them with the command line first (footpath convert).', true); return; }
+  if (source?.gyro) { setStatus('An experiment file holds one recording file; this walk was merged from two. Merge them into one file first: footpath convert TotalAcceleration.csv --gyro Gyroscope.csv --out walk.csv, then open walk.csv.', true); return; }
   const bytes = source instanceof Blob ? new Uint8Array(await source.arrayBuffer()) : source;
   const calibration = storedCalibration();
   const doc = {

@@ -81,3 +81,33 @@ fn a_phone_apps_two_files_track_as_one_recording() {
     ]);
     assert!(!ok && stderr.contains("--gyro"), "{stderr}");
 }
+
+#[test]
+fn a_phone_apps_two_files_convert_to_one_recording() {
+    let accel = fixture("sensor-logger/TotalAcceleration.csv");
+    let gyro = fixture("sensor-logger/Gyroscope.csv");
+    let out = std::env::temp_dir().join(format!("footpath-merged-{}.csv", std::process::id()));
+    let status = Command::new(env!("CARGO_BIN_EXE_footpath"))
+        .args([
+            "convert",
+            accel.to_str().unwrap(),
+            "--gyro",
+            gyro.to_str().unwrap(),
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    // The merged recording tracks as the two files do.
+    let (ok, stdout, stderr) = track(&[out.to_str().unwrap()]);
+    assert!(
+        ok && stdout.contains("samples       999"),
+        "{stdout}{stderr}"
+    );
+    std::fs::remove_file(&out).unwrap();
+}

@@ -21,6 +21,9 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
             "convert reads a file by name (it reads its time column first)",
         ));
     }
+    if input.gyro.is_some() {
+        return convert_separate(&input, &out);
+    }
     let columns = load_columns(&input.columns, input.sample_rate_hz)?;
     let clock = scan_clock(file, columns.as_ref())?;
     let metadata = read_head_metadata(file)?;
@@ -82,6 +85,17 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
     sink.commit()?;
     print_import_notes(&notes, &warnings);
     println!("wrote {samples} samples to {}", out.display());
+    Ok(())
+}
+
+/// An accelerometer and a gyroscope saved apart (`--gyro`, phone apps): merged in memory (such files are small),
+/// then written whole.
+fn convert_separate(input: &crate::args::InputArgs, out: &std::path::Path) -> Result<(), Error> {
+    let (rec, _, _) = load_input(input)?;
+    let mut sink = PartialFile::create(out)?;
+    sink.write_all(footpath::recording::write_footpath_csv(&rec).as_bytes())?;
+    sink.commit()?;
+    println!("wrote {} samples to {}", rec.len(), out.display());
     Ok(())
 }
 
