@@ -108,15 +108,7 @@ fn finish_report(
         report.regular_clock = Some(clock);
     }
     let dt = median_dt_s(&rec.time_s);
-    for (k, w) in rec.time_s.windows(2).enumerate() {
-        if is_gap(w[1] - w[0], dt) {
-            report.gaps.push(Gap {
-                line: lines[k + 1],
-                from_s: w[0],
-                to_s: w[1],
-            });
-        }
-    }
+    report.gaps = gaps(&rec.time_s, lines, dt);
     summary_warnings(file, report, dt);
     Ok(())
 }
@@ -128,6 +120,20 @@ fn seconds(s: f64) -> String {
     } else {
         format!("{s:.2} s")
     }
+}
+
+/// The gaps of `time_s` (sample `k` read from line `lines[k]`) at the median interval `median_dt_s`.
+pub fn gaps(time_s: &[f64], lines: &[u64], median_dt_s: f64) -> Vec<Gap> {
+    time_s
+        .windows(2)
+        .enumerate()
+        .filter(|(_, w)| is_gap(w[1] - w[0], median_dt_s))
+        .map(|(k, w)| Gap {
+            line: lines[k + 1],
+            from_s: w[0],
+            to_s: w[1],
+        })
+        .collect()
 }
 
 /// An interval longer than three median intervals is a gap.

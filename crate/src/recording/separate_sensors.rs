@@ -4,9 +4,8 @@
 //! merged onto the accelerometer's clock, the gyroscope interpolated linearly at each accelerometer time within
 //! the span both cover. Units come from the header where it gives them, from the data otherwise
 //! ([`super::unit_inference`]); notes say what was read and merged.
-use super::csv_import::{is_gap, summary_warnings, ImportReport};
-use super::csv_rows::Gap;
-use super::unit_inference::{accel_unit, gyro_unit};
+use super::csv_import::{gaps, summary_warnings, ImportReport};
+use super::unit_inference::{accel_unit, gyro_unit, norm3};
 use super::units::{parse_unit, split_unit, Quantity};
 use super::{median_dt_s, ImuStream, Recording};
 use crate::error::{Error, Location, Result};
@@ -197,11 +196,7 @@ fn to_si(
 ) -> Result<String> {
     // Units: the header's, else read off the data.
     let header_unit = split_unit(column).1.map(str::to_string);
-    let norms: Vec<f64> = series
-        .xyz
-        .iter()
-        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
-        .collect();
+    let norms: Vec<f64> = series.xyz.iter().map(norm3).collect();
     let (unit, note) = match (header_unit, quantity) {
         (Some(u), _) => (
             u.clone(),
@@ -292,15 +287,7 @@ pub fn import_separate(
         ],
         ..Default::default()
     };
-    for (i, w) in rec.time_s.windows(2).enumerate() {
-        if is_gap(w[1] - w[0], dt) {
-            report.gaps.push(Gap {
-                line: lines[i + 1],
-                from_s: w[0],
-                to_s: w[1],
-            });
-        }
-    }
+    report.gaps = gaps(&rec.time_s, &lines, dt);
     summary_warnings(&file, &mut report, dt);
     Ok((rec, report))
 }

@@ -96,25 +96,15 @@ pub(super) fn complete(
             imus
         }
     };
-    let pick = |m: Option<&ColumnMap>, f: fn(&ColumnMap) -> bool| m.filter(|m| f(m)).is_some();
+    // The partial map's toe, heel and ultrasound where it gives them, the header's otherwise.
     let map = ColumnMap {
         time: Some(time),
         imus,
-        toe: if pick(partial, |m| m.toe.is_some()) {
-            partial.and_then(|m| m.toe.clone())
-        } else {
-            detected.toe
-        },
-        heel: if pick(partial, |m| m.heel.is_some()) {
-            partial.and_then(|m| m.heel.clone())
-        } else {
-            detected.heel
-        },
-        ultrasound: if pick(partial, |m| m.ultrasound.is_some()) {
-            partial.and_then(|m| m.ultrasound.clone())
-        } else {
-            detected.ultrasound
-        },
+        toe: partial.and_then(|m| m.toe.clone()).or(detected.toe),
+        heel: partial.and_then(|m| m.heel.clone()).or(detected.heel),
+        ultrasound: partial
+            .and_then(|m| m.ultrasound.clone())
+            .or(detected.ultrasound),
         header_rows: partial.and_then(|m| m.header_rows),
     };
     Ok((map, notes))
@@ -161,14 +151,17 @@ fn column(rows: &[Vec<f64>], i: usize) -> Vec<f64> {
         .collect()
 }
 
+/// |v|.
+pub(super) fn norm3(v: &[f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
 /// |v| of three columns, on the rows where all three are numbers.
 fn norms(rows: &[Vec<f64>], c: [usize; 3]) -> Vec<f64> {
     rows.iter()
         .filter_map(|r| {
             let v = c.map(|i| r.get(i).copied().unwrap_or(f64::NAN));
-            v.iter()
-                .all(|x| x.is_finite())
-                .then(|| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+            v.iter().all(|x| x.is_finite()).then(|| norm3(&v))
         })
         .collect()
 }

@@ -166,28 +166,26 @@ pub fn track_file(
     report.warnings.extend(clock.note);
     writer.finish()?;
     let duration_s = walk.last_time_s - walk.first_time_s;
-    let (a, b) = (walk.first_m.unwrap_or_default(), walk.last_m);
-    let end_from_start_m =
-        ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+    let summary = Summary {
+        samples: k,
+        duration_s,
+        median_dt_s: dt,
+        step_count: walk.steps.saturating_sub(1),
+        path_m: walk.path_m,
+        first_m: walk.first_m,
+        last_m: walk.last_m,
+        diagnostics: tracker.diagnostics(),
+    };
     report
         .warnings
         .extend(footpath::estimator::trajectory::implausible_result(
-            walk.path_m,
-            walk.steps.saturating_sub(1),
-            duration_s,
-            end_from_start_m,
+            summary.path_m,
+            summary.step_count,
+            summary.duration_s,
+            super::track::end_from_start_m(&summary),
         ));
     Ok(Tracked {
-        summary: Summary {
-            samples: k,
-            duration_s,
-            median_dt_s: dt,
-            step_count: walk.steps.saturating_sub(1),
-            path_m: walk.path_m,
-            first_m: walk.first_m,
-            last_m: walk.last_m,
-            diagnostics: tracker.diagnostics(),
-        },
+        summary,
         warnings: report.warnings,
         notes: report.notes,
     })
