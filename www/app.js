@@ -1,7 +1,7 @@
 // The page: file loading, the column-map dialog, and drawing. All computation happens in worker.js; the
 // view's state is one object (state.js), its processing phase changed only through enter() and settle().
 import { initSimulate, lastSimulated } from './simulate.js';
-import { initShare } from './share.js';
+import { initShare, adoptViewSettings } from './share.js';
 import { initLive } from './live.js';
 import { initMapEditor, walkChanged, currentPlan, iupSummary, loadPlan, constrainWalk } from './mapedit.js';
 import { initCalibrate, storedCalibration, useCalibration } from './calibrate.js';
@@ -11,7 +11,11 @@ import { Trace } from './trace.js';
 import { fillDefinitions } from './ui.js';
 import { ask, stepLayout } from './protocol.js';
 import { state, enter, settle } from './state.js';
+import { initTabs, showTab, currentTab } from './tabs.js';
 
+initTabs();
+
+adoptViewSettings(); // before the settings are read: app.js may run before boot.js on a first visit
 state.settingsInUse = storedSettings();
 
 const $ = (id) => document.getElementById(id);
@@ -145,6 +149,7 @@ function showRecordings() {
   });
   $('recordings-body').replaceChildren(...rows);
   $('recordings').hidden = state.recordings.length < 2;
+  $('compare-empty').hidden = state.recordings.length >= 2;
 }
 // How to re-open each recording (its source and column map), so the table can switch between them.
 
@@ -195,7 +200,7 @@ function show(r) {
   drawNis();
   drawHeight();
   walkChanged();
-  if (truth) requestTruth(truth.files); else { $('truth').hidden = true; $('truth-legend').hidden = true; }
+  if (truth) requestTruth(truth.files); else { $('truth').hidden = true; $('truth-empty').hidden = false; $('truth-legend').hidden = true; }
   // Milliseconds from navigation start to the first trajectory on screen (read by the e2e tests).
   const first = document.body.dataset.firstShownMs === undefined;
   document.body.dataset.firstShownMs ??= String(Math.round(performance.now()));
@@ -465,6 +470,7 @@ function showTruth() {
   const { name, errors } = state.current.truth;
   const e = errors.first_step, b = errors.best_fit;
   $('truth').hidden = false;
+  $('truth-empty').hidden = true;
   $('truth-legend').hidden = false;
   $('truth-status').textContent = `${name}: ${e.absolute_m.length} footprints (the start and ${e.absolute_m.length - 1} steps) against ${state.current.name}.`;
   const walked = e.travelled_m.at(-1) ?? 0;
@@ -494,7 +500,8 @@ $('truth-file').addEventListener('change', async (e) => {
   const fs = [...(e.target.files ?? [])].slice(0, 2);
   e.target.value = '';
   if (!fs.length || !state.current) return;
-  requestTruth(await Promise.all(fs.map(async (f) => ({ name: f.name, bytes: new Uint8Array(await f.arrayBuffer()) }))));
+  await requestTruth(await Promise.all(fs.map(async (f) => ({ name: f.name, bytes: new Uint8Array(await f.arrayBuffer()) }))));
+  if (state.current?.truth) showTab('truth');
 });
 
 // Column-map dialog
@@ -565,8 +572,12 @@ function sensorPair(files) {
   return accel && gyro ? { accel, gyro } : null;
 }
 
+// The tabs that show the walk on show; opening a recording from any other goes to Track.
+const WALK_TABS = ['track', 'compare', 'truth', 'plan'];
 async function openFiles(files) {
+  if (!WALK_TABS.includes(currentTab())) showTab('track');
   const pair = sensorPair(files);
+  const recordings = files.length - (pair ? 1 : 0);
   if (pair) {
     files = files.filter((f) => f !== pair.accel && f !== pair.gyro);
     const [accel, gyro] = await Promise.all([pair.accel, pair.gyro].map(async (f) => new Uint8Array(await f.arrayBuffer())));
@@ -583,6 +594,7 @@ async function openFiles(files) {
     }
     await process(f.name, f, null);
   }
+  if (recordings >= 2 && state.recordings.length >= 2) showTab('compare');
 }
 $('file-input').addEventListener('change', (e) => { const fs = [...(e.target.files ?? [])]; e.target.value = ''; if (fs.length) openFiles(fs); });
 const zone = document.body;
@@ -668,7 +680,7 @@ async function finishExperiment(doc, fileName, bytes) {
 }
 
 $('download-experiment').addEventListener('click', saveExperiment);
-$('experiment-open').addEventListener('change', (e) => { const f = e.target.files?.[0]; e.target.value = ''; if (f) openExperiment(f); });
+$('experiment-open').addEventListener('change', (e) => { const f = e.target.files?.[0]; e.target.value = ''; if (f) { if (!WALK_TABS.includes(currentTab())) showTab('track'); openExperiment(f); } });
 
 /** Take over boot.js's demo request, then hear the worker's replies, the early ones first. */
 async function adoptBootDemo() {
@@ -695,7 +707,7 @@ function request(message) {
   return new Promise((resolve) => { state.pending.set(id, resolve); state.worker.postMessage({ ...message, id }); });
 }
 initSimulate(request, download);
-const restoreView = initShare({ settingsInUse: () => state.settingsInUse, defaults: defaultSettingsValues, simulated: lastSimulated });
+const restoreView = initShare({ settingsInUse: () => state.settingsInUse, defaults: defaultSettingsValues, simulated: lastSimulated, tab: currentTab, showTab });
 request(ask.defaults()).then((r) => { state.footpathVersion = r.version; });
 const calibrateFromSession = initCalibrate(request, download, (header, reason, run) => {
   state.lastInput = { name: 'session', bytes: null, run };

@@ -2,16 +2,13 @@
 // and the demo is read while app.js and its modules are still arriving. app.js adopts both
 // (window.footpathBoot); the worker's replies that come before it does wait in `early`.
 import { ask } from './protocol.js';
+import { adoptViewSettings } from './share.js';
 const worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
 const early = [];
 worker.onmessage = (event) => early.push(event);
 const stored = (key) => { try { return localStorage.getItem(key); } catch { return null; } };
 // A shared view (share.js, `#view=…`) brings its settings: they become the settings in use, before the demo.
-try {
-  const m = /^#view=(.*)$/.exec(location.hash);
-  const view = m ? JSON.parse(decodeURIComponent(m[1])) : null;
-  if (view?.settings) localStorage.setItem('footpath.settings', JSON.stringify(view.settings));
-} catch { /* a malformed link opens the page as it is */ }
+adoptViewSettings();
 const demo = { id: 1_000_000_000, name: 'short_walk.csv (demo: x-io, MIT)' }; // an id app.js never gives
 // Resolves to the demo's bytes once they are on their way to the worker, or null when the fetch failed.
 demo.ready = fetch('demo/short_walk.csv')

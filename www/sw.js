@@ -22,6 +22,7 @@ const FILES = [
   'protocol.js',
   'state.js',
   'share.js',
+  'tabs.js',
   'pkg/footpath_core.js',
   'pkg/footpath_core_bg.wasm',
   'pkg/footpath.js',

@@ -2,7 +2,7 @@
 // alone, and the layout fits a tablet in both orientations with touch panning and pinch zoom on the top view.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { start, openPage, OUTPUT } from './helpers.mjs';
+import { start, openPage, OUTPUT, showTab } from './helpers.mjs';
 
 let env;
 before(async () => { env = await start(); });
@@ -50,6 +50,15 @@ test('every control is named, and the demo, the trace and the top view work from
   await page.keyboard.press('+');
   const [lo, hi] = await page.evaluate(() => [Number(document.getElementById('trace').dataset.xmin), Number(document.getElementById('trace').dataset.xmax)]);
   assert.ok(hi - lo < 40, `zoomed to ${lo}..${hi} s`);
+  // The tabs are links: Enter on one opens its section, and its address; Back returns to the one before.
+  await page.focus('nav.tabs a[href="#simulate"]');
+  await page.keyboard.press('Enter');
+  await page.waitForSelector('body[data-tab="simulate"]');
+  assert.equal(await page.isVisible('#sim-run'), true);
+  assert.equal(await page.isVisible('#trajectory'), false);
+  assert.equal(await page.getAttribute('nav.tabs a[href="#simulate"]', 'aria-current'), 'page');
+  await page.goBack();
+  await page.waitForSelector('body[data-tab="track"]');
   // The column dialog is a modal dialog: Escape closes it and focus returns to the page.
   await page.click('#columns-button');
   assert.equal(await page.isVisible('#columns-dialog'), true);
@@ -107,14 +116,17 @@ test('axe finds no serious or critical violation on the page, in light and dark 
   for (const colorScheme of ['light', 'dark']) {
     const { page, problems, context } = await openPage(env.browser, env.url, { colorScheme });
     await processed(page);
-    // The panels that open on demand, open: every section is checked.
+    // The panels that open on demand, open: every section (tab) is checked.
     await page.click('#settings-all summary');
-    const results = await new AxeBuilder({ page }).analyze();
-    const bad = results.violations.filter((v) => v.impact === 'serious' || v.impact === 'critical');
-    const report = bad.map((v) => `${v.id} (${v.impact}): ${v.help}; ${v.nodes.slice(0, 3).map((n) => n.target.join(' ')).join(', ')}`);
-    const all = results.violations.map((v) => `${v.id} (${v.impact}) at ${v.nodes.map((n) => n.target.join(' ')).join(', ')}`);
-    console.log(`axe, ${colorScheme}: ${bad.length} serious or critical; all violations: ${all.join('; ') || 'none'}; ${results.passes.length} rules passed`);
-    assert.deepEqual(report, [], `${colorScheme}: ${report.join('\n')}`);
+    for (const tab of ['track', 'compare', 'truth', 'calibrate', 'simulate', 'live', 'plan']) {
+      await showTab(page, tab);
+      const results = await new AxeBuilder({ page }).analyze();
+      const bad = results.violations.filter((v) => v.impact === 'serious' || v.impact === 'critical');
+      const report = bad.map((v) => `${v.id} (${v.impact}): ${v.help}; ${v.nodes.slice(0, 3).map((n) => n.target.join(' ')).join(', ')}`);
+      const all = results.violations.map((v) => `${v.id} (${v.impact}) at ${v.nodes.map((n) => n.target.join(' ')).join(', ')}`);
+      console.log(`axe, ${colorScheme}, #${tab}: ${bad.length} serious or critical; all violations: ${all.join('; ') || 'none'}; ${results.passes.length} rules passed`);
+      assert.deepEqual(report, [], `${colorScheme}, #${tab}: ${report.join('\n')}`);
+    }
     assert.deepEqual(problems, []);
     await context.close();
   }

@@ -2,7 +2,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { start, openPage, OUTPUT } from './helpers.mjs';
+import { start, openPage, OUTPUT, showTab } from './helpers.mjs';
 
 let env;
 before(async () => { env = await start(); });
@@ -12,6 +12,7 @@ test('two recordings opened together are compared on one view and one table', as
   const { page, problems, context } = await openPage(env.browser, env.url, { acceptDownloads: true });
   await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
   // A simulated walk's recording as the second file.
+  await showTab(page, 'simulate');
   await page.click('#sim-run');
   await page.waitForFunction(() => document.getElementById('sim-download-recording').disabled === false, null, { timeout: 60000 });
   const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#sim-download-recording')]);
@@ -23,6 +24,9 @@ test('two recordings opened together are compared on one view and one table', as
     { name: 'walk-b.csv', mimeType: 'text/csv', buffer: sim },
   ]);
   await page.waitForFunction(() => /walk-b\.csv: [\d,]+ samples/.test(document.getElementById('status').textContent), null, { timeout: 60000 });
+  // Two files opened together: the Compare tab opens, its table first.
+  await page.waitForSelector('body[data-tab="compare"]');
+  assert.match(page.url(), /#compare$/);
   // The demo loaded at start, then both files: three rows, the last opened on show, two drawn beside it.
   const rows = await page.$$eval('#recordings-body tr', (trs) => trs.map((t) => t.textContent));
   assert.equal(rows.length, 3, rows.join(' | '));

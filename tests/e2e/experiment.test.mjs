@@ -3,7 +3,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { start, openPage, OUTPUT } from './helpers.mjs';
+import { start, openPage, OUTPUT, showTab } from './helpers.mjs';
 
 let env;
 before(async () => { env = await start(); });
@@ -24,6 +24,7 @@ test('save an experiment with a plan and an IUP run, and reopen it in a fresh br
   await first.page.evaluate(() => { delete document.body.dataset.state; });
   await first.page.click('#settings-apply');
   await processed(first.page);
+  await showTab(first.page, 'plan');
   await first.page.click('#map-demo');
   await first.page.waitForFunction(() => document.getElementById('map-canvas').dataset.walls === '9');
   await first.page.click('#map-iup');

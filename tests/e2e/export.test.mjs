@@ -3,7 +3,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { start, openPage, OUTPUT } from './helpers.mjs';
+import { start, openPage, OUTPUT, showTab } from './helpers.mjs';
 
 let env;
 before(async () => { env = await start(); });
@@ -43,12 +43,15 @@ test('each export downloads in its format, and an exported recording opens again
   assert.ok(png.bytes.length > 5000, `${png.bytes.length} bytes`);
 
   // A simulated walk's recording, downloaded and opened again as a file.
+  await showTab(page, 'simulate');
   await page.click('#sim-run');
   await page.waitForFunction(() => document.getElementById('sim-download-recording').disabled === false, null, { timeout: 60000 });
   const rec = await downloaded(page, '#sim-download-recording');
   await page.evaluate(() => { delete document.body.dataset.state; });
   await page.setInputFiles('#file-input', { name: rec.name, mimeType: 'text/csv', buffer: rec.bytes });
   await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
+  // A recording opened from the Simulate tab is shown on Track.
+  assert.equal(await page.getAttribute('body', 'data-tab'), 'track');
   assert.match(await page.textContent('#status'), new RegExp(rec.name.replace('.', '\\.')));
   const again = Number(/Steps\s*(\d+)/.exec(await page.textContent('#summary'))[1]);
   assert.ok(again >= 20, `${again} steps in the re-opened simulated walk`);

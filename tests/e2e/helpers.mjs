@@ -27,7 +27,8 @@ export async function openPage(browser, url, options = {}) {
   page.on('console', (m) => { if (m.type() === 'warning' || m.type() === 'error') problems.push(`${m.type()}: ${m.text()}`); });
   page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
   // On the context, so requests from workers and the service worker count too.
-  context.on('request', (r) => { if (!r.url().startsWith(url) && !r.url().startsWith('blob:') && !r.url().startsWith('data:')) problems.push(`external request: ${r.url()}`); });
+  const origin = `${new URL(url).origin}/`;
+  context.on('request', (r) => { if (!r.url().startsWith(origin) && !r.url().startsWith('blob:') && !r.url().startsWith('data:')) problems.push(`external request: ${r.url()}`); });
   await page.goto(url);
   return { page, problems, context };
 }
@@ -42,3 +43,9 @@ export const inkedPixels = (page, id) => page.evaluate((id) => {
   for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - d[0]) + Math.abs(d[i + 1] - d[1]) + Math.abs(d[i + 2] - d[2]) > 60) n++;
   return n;
 }, id);
+
+/** Open one of the page's tabs (#track, #compare, #truth, #calibrate, #simulate, #live, #plan) as a person does. */
+export async function showTab(page, name) {
+  await page.click(`nav.tabs a[href="#${name}"]`);
+  await page.waitForSelector(`body[data-tab="${name}"]`);
+}

@@ -3,7 +3,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { start, openPage, OUTPUT } from './helpers.mjs';
+import { start, openPage, OUTPUT, showTab } from './helpers.mjs';
 
 let env;
 before(async () => { env = await start(); });
@@ -79,10 +79,12 @@ test('the lab worksheet: each step on the page shows the figures it quotes', asy
   await check(5, [...(await threshold('3e7')), ...(await threshold('3e3')), ...(await threshold('300000'))]);
   await again(() => page.click('#settings-reset'));
   // 6. Calibration from a simulated session.
+  await showTab(page, 'calibrate');
   await page.click('#cal-simulated');
   await page.waitForFunction(() => /static poses/.test(document.getElementById('cal-status').textContent), null, { timeout: 60000 });
   await check(6, [await page.textContent('#cal-status')]);
   // 7. A simulated walk against its truth.
+  await showTab(page, 'simulate');
   await page.selectOption('#sim-scene', { index: 0 });
   await page.fill('#sim-seed', '1');
   await page.click('#sim-run');

@@ -4,7 +4,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { start, openPage, OUTPUT, inkedPixels } from './helpers.mjs';
+import { start, openPage, OUTPUT, inkedPixels, showTab } from './helpers.mjs';
 import footpath from '../node/wasm-package.mjs';
 
 let env;
@@ -18,6 +18,7 @@ const inked = inkedPixels;
 test('a capture replays as if live: counters, sensor plot and path', async () => {
   const { page, problems, context } = await openPage(env.browser, env.url);
   await processed(page);
+  await showTab(page, 'live');
   await page.setInputFiles('#live-replay', CAPTURE);
   await page.waitForSelector('body[data-live="replayed"]', { timeout: 20000 });
   await page.waitForFunction(() => /samples/.test(document.getElementById('live-stats').textContent));
@@ -83,6 +84,7 @@ test('Web Serial: 250,000 baud, a large buffer, an unplug and replug mid-stream,
   };
   const { page, problems, context } = await openPage(env.browser, env.url, { init: { script, arg: bytes } });
   await processed(page);
+  await showTab(page, 'live');
   await page.click('#live-connect');
   await page.waitForFunction(() => /\b799 samples/.test(document.getElementById('live-stats').textContent), null, { timeout: 20000 })
     .catch(async (e) => { throw new Error(`${e.message}; stats: ${await page.textContent('#live-stats')}; status: ${await page.textContent('#live-status')}; ${problems}`); });
@@ -109,6 +111,7 @@ test('Web Serial: 250,000 baud, a large buffer, an unplug and replug mid-stream,
   assert.ok(fileSteps.length >= liveSteps.length);
   liveSteps.forEach((p, k) => assert.ok(Math.abs(p[0] - fileSteps[k][0]) <= 1 && Math.abs(p[1] - fileSteps[k][1]) <= 1, `step ${k}: ${p} vs ${fileSteps[k]}`));
   assert.match(await page.textContent('#warnings'), /capture: \d+ frames, 0 CRC errors, 0 bad frames, 0 IMU frames lost/);
+  await showTab(page, 'live');
   await page.locator('#live').screenshot({ path: `${OUTPUT}live-serial.png` });
   assert.deepEqual(problems, []);
   await context.close();
@@ -132,6 +135,7 @@ test('the calibration wizard walks through the poses of a live session, solves, 
   session.free();
   const { page, problems, context } = await openPage(env.browser, env.url);
   await processed(page);
+  await showTab(page, 'live');
   await page.click('#live-wizard-start');
   assert.equal(await page.isVisible('#live-wizard'), true);
   assert.match(await page.textContent('#live-wizard-now'), /Pose 1 of 12: flat, top up/);

@@ -2,7 +2,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { start, openPage, OUTPUT } from './helpers.mjs';
+import { start, openPage, OUTPUT, showTab } from './helpers.mjs';
 
 let env;
 before(async () => { env = await start(); });
@@ -13,6 +13,7 @@ const processed = (page) => page.waitForSelector('body[data-state="processed"]',
 test('draw, move, delete, set the start, save and reopen a floor plan; open an SVG', async () => {
   const { page, problems, context } = await openPage(env.browser, env.url);
   await processed(page);
+  await showTab(page, 'plan');
   const canvas = page.locator('#map-canvas');
   await canvas.scrollIntoViewIfNeeded();
   const box = await canvas.boundingBox();
@@ -61,6 +62,7 @@ test('draw, move, delete, set the start, save and reopen a floor plan; open an S
 test('the demo walk through the particle filter on the demo plan: IUP path, cloud and scrubber', async () => {
   const { page, problems, context } = await openPage(env.browser, env.url);
   await processed(page);
+  await showTab(page, 'plan');
   assert.equal(await page.isDisabled('#map-iup'), true, 'no plan yet: nothing to constrain');
   await page.click('#map-demo');
   await page.waitForFunction(() => document.getElementById('map-canvas').dataset.walls === '9');

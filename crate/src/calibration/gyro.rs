@@ -270,7 +270,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for GyroProblem<'_> {
     }
 }
 
-fn local_gyro_bias(
+pub(super) fn local_gyro_bias(
     gyro: &[[f64; 3]],
     a: &super::segment::StaticPose,
     b: &super::segment::StaticPose,

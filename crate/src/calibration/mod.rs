@@ -1,6 +1,7 @@
 //! IMU calibration (§2.1): the calibration file and its application (Eqs. 2 and 4), averaging two IMUs, and the
 //! equipment-free solver: [`segment`] splits a session into static poses and rotations, [`solve`] finds E and b.
 mod accel;
+mod counts;
 mod gyro;
 mod lsq;
 pub mod report;
@@ -64,6 +65,25 @@ pub struct Units {
     pub gyro: String,
 }
 
+impl Units {
+    /// The units of a calibration solved on a session whose sensors are in `counts` where it says so.
+    pub fn of(counts: crate::recording::RawCounts) -> Self {
+        let d = Self::default();
+        Self {
+            accel: if counts.accel { "counts".into() } else { d.accel },
+            gyro: if counts.gyro { "counts".into() } else { d.gyro },
+        }
+    }
+
+    /// Which sensors the calibration takes in counts.
+    pub fn counts(&self) -> crate::recording::RawCounts {
+        crate::recording::RawCounts {
+            accel: self.accel == "counts",
+            gyro: self.gyro == "counts",
+        }
+    }
+}
+
 impl Default for Units {
     fn default() -> Self {
         Self {
@@ -121,14 +141,16 @@ impl CalibrationFile {
                 format!("version {} is not supported", cal.version),
             ));
         }
-        if cal.units != Units::default() {
-            return Err(setting(
-                "calibration.units",
-                format!(
-                    "biases must be in m/s^2 and rad/s, not {} and {}",
-                    cal.units.accel, cal.units.gyro
-                ),
-            ));
+        for (field, value, si) in [
+            ("accel", &cal.units.accel, "m/s^2"),
+            ("gyro", &cal.units.gyro, "rad/s"),
+        ] {
+            if value != si && value != "counts" {
+                return Err(setting(
+                    &format!("calibration.units.{field}"),
+                    format!("`{value}`: the {field} bias is in {si}, or in counts for a sensor read in counts"),
+                ));
+            }
         }
         for c in &cal.imus {
             let all = c
@@ -147,7 +169,11 @@ impl CalibrationFile {
                 ("accel_correction", &c.accel_correction),
                 ("gyro_correction", &c.gyro_correction),
             ] {
-                if matrix(e).determinant().abs() < 1e-6 {
+                // Singular relative to its size (a matrix in counts has entries of 10⁻³ and a tiny determinant):
+                // |det E| over the product of its rows' lengths (Hadamard's ratio, 1 for orthogonal rows).
+                let m = matrix(e);
+                let rows: f64 = (0..3).map(|r| m.row(r).norm()).product();
+                if !(rows > 0.0 && m.determinant().abs() / rows >= 1e-6) {
                     return Err(setting(
                         &format!("calibration.imus[{}].{name}", c.imu),
                         "matrix is singular",
@@ -175,7 +201,7 @@ pub fn calibrate_and_average(rec: &Recording, cal: Option<&CalibrationFile>) -> 
     if rec.imus.is_empty() {
         return Err(setting("recording.imus", "the recording has no IMU"));
     }
-    let calibrator = Calibrator::new(cal, rec.imus.len())?;
+    let calibrator = Calibrator::new(cal, rec.imus.len(), rec.raw_counts())?;
     let n = rec.len();
     let mut out = ImuSamples {
         time_s: rec.time_s.clone(),
@@ -211,7 +237,13 @@ impl Calibrator {
     /// The calibration of `imu_count` IMUs from `cal` (identity where it has none). A calibration none of
     /// whose IMUs the recording has is an error: it was made for another board. (A board's calibration of two
     /// IMUs applies to a one-IMU recording's IMU 0.)
-    pub fn new(cal: Option<&CalibrationFile>, imu_count: usize) -> Result<Self> {
+    /// `counts`: which of the recording's sensors are in raw counts; they need a calibration made for counts.
+    pub fn new(
+        cal: Option<&CalibrationFile>,
+        imu_count: usize,
+        counts: crate::recording::RawCounts,
+    ) -> Result<Self> {
+        check_counts(cal, imu_count, counts)?;
         if let Some(c) = cal {
             if !c.imus.is_empty() && c.imus.iter().all(|i| i.imu >= imu_count) {
                 let listed: Vec<String> = c.imus.iter().map(|i| i.imu.to_string()).collect();
@@ -263,4 +295,55 @@ impl Calibrator {
         }
         (accel, gyro)
     }
+}
+
+/// A recording in counts needs a calibration made for counts, for every IMU; a calibration for counts does not
+/// apply to a recording in SI units.
+fn check_counts(
+    cal: Option<&CalibrationFile>,
+    imu_count: usize,
+    counts: crate::recording::RawCounts,
+) -> Result<()> {
+    let how = "solve one from a session of still poses and turns in counts (`footpath calibrate session.csv --out \
+               cal.json`, then `footpath track … --calibration cal.json`; on the page: Calibrate, then Use for \
+               processing; docs/CALIBRATION.md)";
+    let Some(c) = cal else {
+        if counts.any() {
+            return Err(setting(
+                "calibration",
+                format!(
+                    "the recording's {} is in counts (raw ADC values) and no calibration is given to turn them \
+                     into m/s² and rad/s: {how}",
+                    counts.describe()
+                ),
+            ));
+        }
+        return Ok(());
+    };
+    let made_for = c.units.counts();
+    for (sensor, in_counts, cal_counts) in [
+        ("accelerometer", counts.accel, made_for.accel),
+        ("gyroscope", counts.gyro, made_for.gyro),
+    ] {
+        if in_counts != cal_counts {
+            let (rec_unit, cal_unit) = if in_counts { ("counts", "SI units") } else { ("SI units", "counts") };
+            return Err(setting(
+                "calibration.units",
+                format!(
+                    "the calibration takes the {sensor} in {cal_unit}, and the recording gives it in {rec_unit}: \
+                     a calibration for another logger or setting?{}",
+                    if in_counts { format!(" For counts, {how}") } else { String::new() }
+                ),
+            ));
+        }
+    }
+    if counts.any() {
+        if let Some(missing) = (0..imu_count).find(|k| !c.imus.iter().any(|i| i.imu == *k)) {
+            return Err(setting(
+                "calibration.imus",
+                format!("the recording's IMU {missing} is in counts and the calibration has no entry for it: {how}"),
+            ));
+        }
+    }
+    Ok(())
 }

@@ -165,15 +165,25 @@ pub fn calibrate_session(
     )?;
     let mut imus = Vec::new();
     let mut reports = Vec::new();
+    let counts = rec.raw_counts();
     for (k, imu) in rec.imus.iter().enumerate() {
-        let (c, r) = calibrate_imu(
-            k,
-            &imu.accel_in_body_mps2,
-            &imu.gyro_in_body_radps,
-            rate,
-            &seg,
-            settings,
-        )?;
+        let (accel, gyro) = (&imu.accel_in_body_mps2, &imu.gyro_in_body_radps);
+        // Counts: one scale per sensor first (super::counts), so the solver starts near the answer.
+        let k_a = match counts.accel {
+            true => super::counts::accel_scale(accel, &seg, settings.gravity_mps2)?,
+            false => 1.0,
+        };
+        let k_g = match counts.gyro {
+            true => super::counts::gyro_scale(gyro, accel, &seg, rate)?,
+            false => 1.0,
+        };
+        let scaled = |x: &[[f64; 3]], k: f64| -> Vec<[f64; 3]> { x.iter().map(|v| v.map(|c| c * k)).collect() };
+        let (mut c, mut r) = if counts.any() {
+            calibrate_imu(k, &scaled(accel, k_a), &scaled(gyro, k_g), rate, &seg, settings)?
+        } else {
+            calibrate_imu(k, accel, gyro, rate, &seg, settings)?
+        };
+        fold_count_scales(&mut c, &mut r, counts, k_a, k_g);
         imus.push(c);
         reports.push(r);
     }
@@ -182,10 +192,55 @@ pub fn calibrate_session(
             version: CALIBRATION_VERSION,
             device: rec.metadata.get("device").cloned().unwrap_or_default(),
             date: String::new(),
-            units: super::Units::default(),
+            units: super::Units::of(counts),
             imus,
         },
         reports,
         segmentation: seg,
     })
+}
+
+/// A session in counts was solved on its scaled copy: fold the scales back in, so the file maps counts to SI
+/// (E' = k E, b' = b / k), and say what was found.
+fn fold_count_scales(
+    c: &mut ImuCalibration,
+    r: &mut ImuReport,
+    counts: crate::recording::RawCounts,
+    k_a: f64,
+    k_g: f64,
+) {
+    let fold = |e: &mut [[f64; 3]; 3], b: &mut [f64; 3], k: f64| {
+        e.iter_mut().flatten().for_each(|v| *v *= k);
+        b.iter_mut().for_each(|v| *v /= k);
+    };
+    let parameters = |ps: &mut Vec<Parameter>, k: f64, unit: &str| {
+        for p in ps {
+            let f = if p.name.starts_with("b_") { 1.0 / k } else { k };
+            p.value *= f;
+            p.std = p.std.map(|s| s * f);
+            p.name = p.name.replace(unit, "(counts)");
+        }
+    };
+    // Counts per unit along the axes, from the folded E's diagonal: what the sensor's datasheet calls its scale.
+    let per_unit = |e: &[[f64; 3]; 3]| 3.0 / (e[0][0] + e[1][1] + e[2][2]);
+    if counts.accel {
+        fold(&mut c.accel_correction, &mut c.accel_bias_mps2, k_a);
+        parameters(&mut r.accel_parameters, k_a, "(m/s^2)");
+        r.warnings.push(format!(
+            "accelerometer in counts: 1 g reads about {:.1} counts; the calibration turns counts into m/s²",
+            9.80665 * per_unit(&c.accel_correction)
+        ));
+    }
+    if counts.gyro {
+        fold(&mut c.gyro_correction, &mut c.gyro_bias_radps, k_g);
+        parameters(&mut r.gyro_parameters, k_g, "(rad/s)");
+        if !r.gyro_scale_estimated {
+            // E_ω = I on the scaled session is k_g I in counts: estimated from the turns all the same.
+            r.gyro_parameters.insert(0, Parameter { name: "E_w scale (rad/s per count)".into(), value: k_g, std: None });
+        }
+        r.warnings.push(format!(
+            "gyroscope in counts: 1 deg/s reads about {:.2} counts; the calibration turns counts into rad/s",
+            std::f64::consts::PI / 180.0 * per_unit(&c.gyro_correction)
+        ));
+    }
 }

@@ -129,6 +129,8 @@ pub(super) struct Resolved {
     pub toe: Option<(usize, f64)>,
     pub heel: Option<(usize, f64)>,
     pub us: Option<(usize, Vec<usize>)>,
+    /// Whether the accelerometer and the gyroscope are in raw counts (any IMU), see [`super::RawCounts`].
+    pub counts: super::RawCounts,
 }
 
 impl ColumnMap {
@@ -240,6 +242,7 @@ pub(super) fn resolve(file: &str, names: &[String], map: &ColumnMap) -> Result<R
         ));
     }
     let mut imus = Vec::new();
+    let mut counts = super::RawCounts::default();
     for (k, imu) in map.imus.iter().enumerate() {
         let mut a = [0; 3];
         let mut g = [0; 3];
@@ -263,6 +266,8 @@ pub(super) fn resolve(file: &str, names: &[String], map: &ColumnMap) -> Result<R
             &imu.gyro_unit,
             &format!("imus[{k}].gyro_unit"),
         )?;
+        counts.accel |= super::units::is_counts(&imu.accel_unit);
+        counts.gyro |= super::units::is_counts(&imu.gyro_unit);
         imus.push((a, au, g, gu));
     }
     let value = |v: &Option<ValueColumn>, role: &str| -> Result<Option<(usize, f64)>> {
@@ -301,5 +306,6 @@ pub(super) fn resolve(file: &str, names: &[String], map: &ColumnMap) -> Result<R
         toe,
         heel,
         us,
+        counts,
     })
 }

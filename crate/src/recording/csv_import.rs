@@ -63,6 +63,7 @@ pub fn import_csv(
         ..Default::default()
     };
     rec.imus = vec![ImuStream::default(); rows.imu_count()];
+    rows.raw_counts().write_metadata(&mut rec.metadata);
     let mut proximity = rows.has_proximity().then(Proximity::default);
     let mut lines = Vec::new();
     let mut sample = CsvSample::default();

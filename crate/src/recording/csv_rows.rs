@@ -306,6 +306,11 @@ impl<R: std::io::Read> CsvRows<R> {
         self.cols.imus.len()
     }
 
+    /// Which sensors the file gives in raw counts.
+    pub fn raw_counts(&self) -> super::RawCounts {
+        self.cols.counts
+    }
+
     /// True when the file has toe and heel proximity columns.
     pub fn has_proximity(&self) -> bool {
         self.cols.toe.is_some()

@@ -97,12 +97,18 @@ impl FootpathWriter {
             }
         }
         let mut header = vec!["time (s)".to_string()];
+        // A recording in counts stays in counts (its calibration gives the scale, super::raw_counts).
+        let counts = super::RawCounts::from_metadata(metadata);
+        let (accel_unit, gyro_unit) = (
+            if counts.accel { "counts" } else { "m/s^2" },
+            if counts.gyro { "counts" } else { "rad/s" },
+        );
         for i in 0..self.shape.imus {
             for axis in ["x", "y", "z"] {
-                header.push(format!("imu{i} accel {axis} (m/s^2)"));
+                header.push(format!("imu{i} accel {axis} ({accel_unit})"));
             }
             for axis in ["x", "y", "z"] {
-                header.push(format!("imu{i} gyro {axis} (rad/s)"));
+                header.push(format!("imu{i} gyro {axis} ({gyro_unit})"));
             }
         }
         if self.shape.proximity {

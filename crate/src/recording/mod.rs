@@ -13,6 +13,7 @@ pub mod import_report;
 pub mod line_limit;
 mod plausibility;
 pub mod protocol;
+pub mod raw_counts;
 pub mod separate_sensors;
 pub mod sniff;
 pub mod timing;
@@ -22,6 +23,7 @@ pub mod units;
 pub use column_map::{ColumnMap, ColumnRef, ImuColumns, TimeSource};
 pub use csv_import::{detect_column_map, import_csv, read_header, ImportReport};
 pub use footpath_format::write_footpath_csv;
+pub use raw_counts::RawCounts;
 
 use std::collections::BTreeMap;
 
@@ -70,6 +72,11 @@ pub struct Recording {
 }
 
 impl Recording {
+    /// Which sensors are in raw counts (from the metadata's `raw_counts`).
+    pub fn raw_counts(&self) -> RawCounts {
+        RawCounts::from_metadata(&self.metadata)
+    }
+
     /// Number of IMU samples.
     pub fn len(&self) -> usize {
         self.time_s.len()

@@ -51,6 +51,10 @@ impl Plausibility {
     /// Warnings naming the unit that fits, from the start at rest: |a| near 1 g, |ω| near 0.
     pub(super) fn warnings(&self, file: &str, cols: &Resolved, names: &[String]) -> Vec<String> {
         let mut out = Vec::new();
+        // Counts have no physical scale until calibrated: nothing here to compare with 1 g or a sensor's range.
+        if cols.counts.any() {
+            return out;
+        }
         let Some((a_cols, to_mps2, g_cols, to_radps)) = cols.imus.first() else {
             return out;
         };

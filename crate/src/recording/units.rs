@@ -53,6 +53,8 @@ pub fn parse_unit(quantity: Quantity, text: &str) -> Option<Unit> {
             "ns" => 1e-9,
             _ => return None,
         },
+        // Counts are kept as read (factor 1); the calibration carries their scale.
+        Quantity::Acceleration | Quantity::AngularRate if is_counts(&t) => 1.0,
         Quantity::Acceleration => match t.as_str() {
             "g" => STANDARD_GRAVITY_MPS2,
             "m/s^2" | "m/s²" | "m/s2" | "mps2" | "ms^-2" | "ms-2" | "m*s^-2" => 1.0,
@@ -74,12 +76,21 @@ pub fn parse_unit(quantity: Quantity, text: &str) -> Option<Unit> {
     Some(Unit { to_si })
 }
 
+/// True for a unit that names raw ADC counts (`counts`, `lsb`, `raw`): values with no fixed SI factor, turned into
+/// m/s² and rad/s by a calibration solved from a session in counts (`footpath calibrate`, docs/CALIBRATION.md).
+pub fn is_counts(text: &str) -> bool {
+    matches!(
+        text.trim().to_ascii_lowercase().as_str(),
+        "counts" | "count" | "lsb" | "raw" | "adc"
+    )
+}
+
 /// Units accepted for a quantity, for error messages.
 pub fn accepted_units(quantity: Quantity) -> &'static str {
     match quantity {
         Quantity::Time => "s, ms, us (µs)",
-        Quantity::Acceleration => "g, mg, m/s^2",
-        Quantity::AngularRate => "deg/s, rad/s",
+        Quantity::Acceleration => "g, mg, m/s^2, counts",
+        Quantity::AngularRate => "deg/s, rad/s, counts",
         Quantity::Length => "m, cm, mm",
     }
 }

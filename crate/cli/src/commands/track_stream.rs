@@ -122,7 +122,7 @@ pub fn track_file(
     if outputs.diagnostics.is_some() {
         tracker = tracker.with_update_log();
     }
-    let calibrator = Calibrator::new(calibration, rows.imu_count())?;
+    let calibrator = Calibrator::new(calibration, rows.imu_count(), rows.raw_counts())?;
     let mut writer = Writer::start(outputs, threads)?;
     let mut walk = Walk::default();
     let mut k = 0;
