@@ -522,7 +522,9 @@ function openColumns(header, reason, map) {
     fillSelect($(`a${a}`), header, imu?.accel?.[i] ?? guess(header, 'acc', a));
     fillSelect($(`g${a}`), header, imu?.gyro?.[i] ?? guess(header, 'gyr', a));
   });
-  if (imu) { $('accel-unit').value = imu.accel_unit; $('gyro-unit').value = imu.gyro_unit; }
+  // Every spelling of raw counts (counts, lsb, raw, adc) is the dialog's one `counts`.
+  const unit = (u) => (/^(counts?|lsb|raw|adc)$/i.test(u) ? 'counts' : u);
+  if (imu) { $('accel-unit').value = unit(imu.accel_unit); $('gyro-unit').value = unit(imu.gyro_unit); }
   if (map?.time?.unit) $('time-unit').value = map.time.unit;
   const rate = map?.time?.sample_rate_hz;
   $('time-source').value = rate ? 'rate' : 'column';

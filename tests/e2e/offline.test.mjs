@@ -1,7 +1,7 @@
 // Offline: after one visit the page reloads without a network, processes its demo and simulates a walk.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { start, openPage, OUTPUT, inkedPixels } from './helpers.mjs';
+import { start, openPage, OUTPUT, inkedPixels, showTab } from './helpers.mjs';
 
 let env;
 before(async () => { env = await start(); });
@@ -23,6 +23,7 @@ test('the page works offline after the first load', async () => {
   await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
   assert.ok((await inkedPixels(page, 'trajectory')) > 2000, 'the demo trajectory is drawn offline');
   // The simulator's scenes come from the cache too.
+  await showTab(page, 'simulate');
   await page.click('#sim-run');
   await page.waitForFunction(() => /Type 1|steps/.test(document.getElementById('sim-status').textContent)
     && document.getElementById('sim-download-recording').disabled === false, null, { timeout: 60000 });

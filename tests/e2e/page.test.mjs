@@ -1,7 +1,7 @@
 // What a person does on the page: see the demo, open files, fix the column map, meet bad input.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { start, openPage, OUTPUT, inkedPixels } from './helpers.mjs';
+import { start, openPage, OUTPUT, inkedPixels, showTab } from './helpers.mjs';
 
 let env;
 before(async () => { env = await start(); });
@@ -209,6 +209,7 @@ test('a file read with a wrong unit is processed with a warning that the path is
 test('simulating a scene draws truth, estimate and the per-step errors; a bad seed is refused', async () => {
   const { page, problems, context } = await openPage(env.browser, env.url);
   await processed(page);
+  await showTab(page, 'simulate');
   await page.selectOption('#sim-scene', 'type2-rooms');
   await page.fill('#sim-seed', '2');
   await page.click('#sim-run');
@@ -262,6 +263,7 @@ test('simulating a scene draws truth, estimate and the per-step errors; a bad se
 test('calibrating from a session shows the poses and turns, and the calibration is kept for processing', async () => {
   const { page, problems, context } = await openPage(env.browser, env.url);
   await processed(page);
+  await showTab(page, 'calibrate');
   await page.click('#cal-simulated');
   await page.waitForSelector('body[data-calibration="done"]', { timeout: 30000 });
   assert.match(await page.textContent('#cal-status'), /24 static poses \(\d+ distinct orientations\) and 23 turns found; 2 IMUs calibrated/);
@@ -290,6 +292,7 @@ test('calibrating from a session shows the poses and turns, and the calibration 
 test('a session that is not one gives a clear reason', async () => {
   const { page, problems, context } = await openPage(env.browser, env.url);
   await processed(page);
+  await showTab(page, 'calibrate');
   const rows = ['Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g)'];
   for (let i = 0; i < 2000; i++) rows.push(`${i * 0.01},0.1,0.2,0.1,0.01,0.02,1`);
   await page.setInputFiles('#cal-file', { name: 'flat.csv', mimeType: 'text/csv', buffer: Buffer.from(rows.join('\n')) });

@@ -257,6 +257,10 @@ pub struct SimulateSessionArgs {
     /// Recording to write (Footpath format).
     #[arg(long)]
     pub out: PathBuf,
+    /// Write the sensors as the board's raw ADC counts (ADXL345 256 counts per g, ITG-3200 14.375 counts per
+    /// deg/s, with zero offsets), to try `calibrate` and `track --calibration` on counts.
+    #[arg(long)]
+    pub counts: bool,
 }
 
 /// Arguments of `footpath simulate`.

@@ -111,3 +111,49 @@ fn a_phone_apps_two_files_convert_to_one_recording() {
     );
     std::fs::remove_file(&out).unwrap();
 }
+
+fn footpath(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_footpath"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_session_in_counts_calibrates_and_a_walk_in_counts_needs_it() {
+    let dir = std::env::temp_dir().join(format!("footpath-counts-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (session, cal) = (dir.join("session.csv"), dir.join("cal.json"));
+    let (session, cal) = (session.to_str().unwrap(), cal.to_str().unwrap());
+    let (ok, stdout, stderr) = footpath(&["simulate-session", "--counts", "--out", session]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("in counts (256 per g"), "{stdout}");
+    assert!(std::fs::read_to_string(session)
+        .unwrap()
+        .contains("imu0 gyro x (counts)"));
+    // Tracked without a calibration: refused, naming the command that makes one.
+    let (ok, _, stderr) = footpath(&["track", session]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("are in counts") && stderr.contains("footpath calibrate"),
+        "{stderr}"
+    );
+    let (ok, stdout, stderr) = footpath(&["calibrate", session, "--out", cal]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("1 g reads about 25") && stdout.contains("1 deg/s reads about 14."),
+        "{stdout}"
+    );
+    assert!(std::fs::read_to_string(cal)
+        .unwrap()
+        .contains("\"accel\": \"counts\""));
+    let (ok, stdout, stderr) = footpath(&["track", session, "--calibration", cal]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("steps"), "{stdout}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -20,8 +20,16 @@ const GYRO_SCALE_DECADES: (f64, f64) = (-7.0, 0.0);
 const GRID_PER_DECADE: usize = 100;
 
 /// m/s² per count of the accelerometer: g over the median |ā| of the static poses.
-pub(super) fn accel_scale(accel: &[[f64; 3]], seg: &Segmentation, gravity_mps2: f64) -> Result<f64> {
-    let mut norms: Vec<f64> = seg.poses.iter().map(|p| pose_mean(accel, p).norm()).collect();
+pub(super) fn accel_scale(
+    accel: &[[f64; 3]],
+    seg: &Segmentation,
+    gravity_mps2: f64,
+) -> Result<f64> {
+    let mut norms: Vec<f64> = seg
+        .poses
+        .iter()
+        .map(|p| pose_mean(accel, p).norm())
+        .collect();
     norms.sort_by(f64::total_cmp);
     let median = norms.get(norms.len() / 2).copied().unwrap_or(0.0);
     if !(median.is_finite() && median > 0.0) {
@@ -34,14 +42,22 @@ pub(super) fn accel_scale(accel: &[[f64; 3]], seg: &Segmentation, gravity_mps2: 
 }
 
 /// The rotations between poses with the gyro in counts, bias removed; gravity directions from the poses.
-fn rotations(gyro: &[[f64; 3]], accel: &[[f64; 3]], seg: &Segmentation, dt_s: f64) -> Vec<RotationData> {
+fn rotations(
+    gyro: &[[f64; 3]],
+    accel: &[[f64; 3]],
+    seg: &Segmentation,
+    dt_s: f64,
+) -> Vec<RotationData> {
     seg.motions
         .iter()
         .map(|m| {
             let (a, b) = (&seg.poses[m.from_pose], &seg.poses[m.to_pose]);
             let bias = local_gyro_bias(gyro, a, b);
             RotationData {
-                gyro: gyro[a.last..=b.first].iter().map(|w| Vector3::from(*w) - bias).collect(),
+                gyro: gyro[a.last..=b.first]
+                    .iter()
+                    .map(|w| Vector3::from(*w) - bias)
+                    .collect(),
                 dt_s,
                 g_before: pose_mean(accel, a),
                 g_after: pose_mean(accel, b),
@@ -53,7 +69,11 @@ fn rotations(gyro: &[[f64; 3]], accel: &[[f64; 3]], seg: &Segmentation, dt_s: f6
 /// Mean squared gravity error over the rotations, deg², with E_ω = k I.
 fn cost(rotations: &[RotationData], k: f64) -> f64 {
     let e = Matrix3::identity() * k;
-    rotations.iter().map(|r| gravity_error_deg(r, &e).powi(2)).sum::<f64>() / rotations.len() as f64
+    rotations
+        .iter()
+        .map(|r| gravity_error_deg(r, &e).powi(2))
+        .sum::<f64>()
+        / rotations.len() as f64
 }
 
 /// rad/s per count of the gyroscope, from the rotations between the session's poses.
@@ -72,14 +92,27 @@ pub(super) fn gyro_scale(
     }
     let (lo, hi) = GYRO_SCALE_DECADES;
     let n = ((hi - lo) * GRID_PER_DECADE as f64) as usize;
-    let grid: Vec<f64> = (0..=n).map(|i| 10f64.powf(lo + i as f64 / GRID_PER_DECADE as f64)).collect();
+    let grid: Vec<f64> = (0..=n)
+        .map(|i| 10f64.powf(lo + i as f64 / GRID_PER_DECADE as f64))
+        .collect();
     let costs: Vec<f64> = grid.iter().map(|&k| cost(&rotations, k)).collect();
     let best = costs.iter().copied().fold(f64::INFINITY, f64::min);
     let first = (1..n)
-        .find(|&i| costs[i] <= costs[i - 1] && costs[i] <= costs[i + 1] && costs[i] <= 2.0 * best + 1.0)
-        .unwrap_or_else(|| costs.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).map_or(0, |m| m.0));
+        .find(|&i| {
+            costs[i] <= costs[i - 1] && costs[i] <= costs[i + 1] && costs[i] <= 2.0 * best + 1.0
+        })
+        .unwrap_or_else(|| {
+            costs
+                .iter()
+                .enumerate()
+                .min_by(|a, b| a.1.total_cmp(b.1))
+                .map_or(0, |m| m.0)
+        });
     // Golden-section search between the grid points either side, in log k.
-    let (mut a, mut b) = (grid[first.saturating_sub(1)].ln(), grid[(first + 1).min(n)].ln());
+    let (mut a, mut b) = (
+        grid[first.saturating_sub(1)].ln(),
+        grid[(first + 1).min(n)].ln(),
+    );
     let phi = (5f64.sqrt() - 1.0) / 2.0;
     for _ in 0..40 {
         let (c, d) = (b - phi * (b - a), a + phi * (b - a));

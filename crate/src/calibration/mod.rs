@@ -70,7 +70,11 @@ impl Units {
     pub fn of(counts: crate::recording::RawCounts) -> Self {
         let d = Self::default();
         Self {
-            accel: if counts.accel { "counts".into() } else { d.accel },
+            accel: if counts.accel {
+                "counts".into()
+            } else {
+                d.accel
+            },
             gyro: if counts.gyro { "counts".into() } else { d.gyro },
         }
     }
@@ -312,9 +316,10 @@ fn check_counts(
             return Err(setting(
                 "calibration",
                 format!(
-                    "the recording's {} is in counts (raw ADC values) and no calibration is given to turn them \
+                    "the recording's {} {} in counts (raw ADC values) and no calibration is given to turn them \
                      into m/s² and rad/s: {how}",
-                    counts.describe()
+                    counts.describe(),
+                    if counts.accel && counts.gyro { "are" } else { "is" }
                 ),
             ));
         }
@@ -326,7 +331,11 @@ fn check_counts(
         ("gyroscope", counts.gyro, made_for.gyro),
     ] {
         if in_counts != cal_counts {
-            let (rec_unit, cal_unit) = if in_counts { ("counts", "SI units") } else { ("SI units", "counts") };
+            let (rec_unit, cal_unit) = if in_counts {
+                ("counts", "SI units")
+            } else {
+                ("SI units", "counts")
+            };
             return Err(setting(
                 "calibration.units",
                 format!(

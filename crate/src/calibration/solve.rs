@@ -177,9 +177,18 @@ pub fn calibrate_session(
             true => super::counts::gyro_scale(gyro, accel, &seg, rate)?,
             false => 1.0,
         };
-        let scaled = |x: &[[f64; 3]], k: f64| -> Vec<[f64; 3]> { x.iter().map(|v| v.map(|c| c * k)).collect() };
+        let scaled = |x: &[[f64; 3]], k: f64| -> Vec<[f64; 3]> {
+            x.iter().map(|v| v.map(|c| c * k)).collect()
+        };
         let (mut c, mut r) = if counts.any() {
-            calibrate_imu(k, &scaled(accel, k_a), &scaled(gyro, k_g), rate, &seg, settings)?
+            calibrate_imu(
+                k,
+                &scaled(accel, k_a),
+                &scaled(gyro, k_g),
+                rate,
+                &seg,
+                settings,
+            )?
         } else {
             calibrate_imu(k, accel, gyro, rate, &seg, settings)?
         };
@@ -236,7 +245,14 @@ fn fold_count_scales(
         parameters(&mut r.gyro_parameters, k_g, "(rad/s)");
         if !r.gyro_scale_estimated {
             // E_ω = I on the scaled session is k_g I in counts: estimated from the turns all the same.
-            r.gyro_parameters.insert(0, Parameter { name: "E_w scale (rad/s per count)".into(), value: k_g, std: None });
+            r.gyro_parameters.insert(
+                0,
+                Parameter {
+                    name: "E_w scale (rad/s per count)".into(),
+                    value: k_g,
+                    std: None,
+                },
+            );
         }
         r.warnings.push(format!(
             "gyroscope in counts: 1 deg/s reads about {:.2} counts; the calibration turns counts into rad/s",

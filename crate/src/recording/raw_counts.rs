@@ -35,7 +35,10 @@ impl RawCounts {
 
     /// The marker in a recording's metadata (absent: SI units).
     pub fn from_metadata(metadata: &BTreeMap<String, String>) -> Self {
-        let value = metadata.get(RAW_COUNTS_KEY).map(String::as_str).unwrap_or("");
+        let value = metadata
+            .get(RAW_COUNTS_KEY)
+            .map(String::as_str)
+            .unwrap_or("");
         let has = |name: &str| value.split(',').any(|v| v.trim() == name);
         Self {
             accel: has("accel"),
@@ -65,9 +68,18 @@ mod tests {
     fn the_marker_round_trips_through_metadata() {
         for counts in [
             RawCounts::default(),
-            RawCounts { accel: true, gyro: false },
-            RawCounts { accel: false, gyro: true },
-            RawCounts { accel: true, gyro: true },
+            RawCounts {
+                accel: true,
+                gyro: false,
+            },
+            RawCounts {
+                accel: false,
+                gyro: true,
+            },
+            RawCounts {
+                accel: true,
+                gyro: true,
+            },
         ] {
             let mut m = BTreeMap::new();
             counts.write_metadata(&mut m);

@@ -204,7 +204,9 @@ pub(super) fn accel_unit(file: &str, column: &str, norms: &[f64]) -> Result<(Str
             message: format!(
                 "cannot tell the accelerometer's unit: `{column}` has no unit in its header, and |a| has a \
                  median of {median:.4} over the first {} rows, where 1 g reads 1 in g, 9.81 in m/s² and 1000 in mg \
-                 (raw counts?): give the unit in a column map (--columns) or the header, e.g. `{column} (g)`",
+                 (raw counts?): give the unit in a column map (--columns) or the header, e.g. `{column} (g)`, or \
+                 `{column} (counts)` for raw counts with a calibration solved from a session in counts \
+                 (docs/CALIBRATION.md)",
                 norms.len()
             ),
         });

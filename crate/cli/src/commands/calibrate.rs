@@ -98,12 +98,25 @@ fn print_calibration(cal: &footpath::calibration::SessionCalibration) {
             );
         }
         println!("  parameters (value ± 1 sigma):");
+        // Fixed point for SI entries near 1; a calibration of counts has entries of 10⁻³, shown in exponent form.
+        let num = |v: f64, sign: bool| match (v != 0.0 && v.abs() < 0.01, sign) {
+            (true, true) => format!("{v:+.4e}"),
+            (true, false) => format!("{v:.2e}"),
+            (false, true) => format!("{v:+.6}"),
+            (false, false) => format!("{v:.6}"),
+        };
         for p in r.accel_parameters.iter().chain(&r.gyro_parameters) {
             match p.std {
-                Some(s) => println!("    {:<20} {:>+12.6} ± {:.6}", p.name, p.value, s),
+                Some(s) => println!(
+                    "    {:<20} {:>12} ± {}",
+                    p.name,
+                    num(p.value, true),
+                    num(s, false)
+                ),
                 None => println!(
-                    "    {:<20} {:>+12.6}   (no degrees of freedom left)",
-                    p.name, p.value
+                    "    {:<20} {:>12}   (no degrees of freedom left)",
+                    p.name,
+                    num(p.value, true)
                 ),
             }
         }

@@ -3,6 +3,7 @@
 //! given seed: each sensor draws from its own ChaCha8 stream.
 pub mod board;
 pub mod calibration_session;
+pub mod counts;
 pub mod imu;
 pub mod measure;
 pub mod path;
