@@ -28,7 +28,8 @@ pub struct InputArgs {
     pub columns: Option<String>,
     /// Sample rate, Hz, for a file without a time column (row k is at k / rate); the columns are still
     /// recognised from the header.
-    #[arg(long, value_name = "HZ")]
+    // A negative number is the flag's value (and refused by its check), not an unknown flag.
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
     pub sample_rate_hz: Option<f64>,
     /// The gyroscope's own file, when the accelerometer (FILE) and the gyroscope were saved apart, as phone
     /// apps save them (Sensor Logger: TotalAcceleration.csv and Gyroscope.csv; phyphox: Accelerometer.csv and
@@ -103,10 +104,10 @@ pub struct TrackArgs {
     #[arg(long)]
     pub map: Option<PathBuf>,
     /// Metres per SVG user unit, for an SVG --map.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub svg_scale: Option<f64>,
-    /// Start pose `x_m,y_m,heading_deg` on the map (overrides the plan's `start`).
-    #[arg(long)]
+    /// Start pose `x_m,y_m,heading_deg` on the map (overrides the plan's `start`), e.g. `-1.5,2,90`.
+    #[arg(long, allow_hyphen_values = true)]
     pub start: Option<String>,
     /// Steps the particle filter runs on: `imu` or `imu-us` (the paper's chain; needs ultrasound).
     #[arg(long, default_value = "imu", value_parser = ["imu", "imu-us"])]
@@ -180,7 +181,8 @@ pub struct CalibrateArgs {
     #[arg(long)]
     pub columns: Option<String>,
     /// Sample rate, Hz, for a file without a time column.
-    #[arg(long, value_name = "HZ")]
+    // A negative number is the flag's value (and refused by its check), not an unknown flag.
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
     pub sample_rate_hz: Option<f64>,
     /// Calibration settings (JSON); absent fields keep the defaults.
     #[arg(long)]

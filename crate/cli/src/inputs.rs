@@ -165,9 +165,18 @@ pub fn load_settings(config: &Option<PathBuf>, set: &[String]) -> Result<Tracker
         return Ok(settings);
     }
     let mut value = serde_json::to_value(&settings).expect("settings serialise");
-    crate::overrides::apply_all(&mut value, set)?;
-    let settings: TrackerSettings = serde_json::from_value(value)
-        .map_err(|e| flag_error("--set", format!("{e} (after {})", set.join(", "))))?;
+    // One at a time, so a value of the wrong type is blamed on its own setting.
+    for assignment in set {
+        crate::overrides::apply_all(&mut value, std::slice::from_ref(assignment))?;
+        if let Err(e) = serde_json::from_value::<TrackerSettings>(value.clone()) {
+            let path = assignment.split_once('=').map_or("", |(p, _)| p.trim());
+            return Err(Error::Setting {
+                name: path.to_string(),
+                message: format!("--set {assignment}: {e}"),
+            });
+        }
+    }
+    let settings: TrackerSettings = serde_json::from_value(value).expect("checked above");
     settings.validate()?;
     Ok(settings)
 }
@@ -230,6 +239,13 @@ pub fn load_iup_inputs(
             return Err(flag_error(
                 "--start",
                 format!("`{s}`: x_m, y_m and heading_deg must be finite numbers"),
+            ));
+        }
+        // The floor plans' own bound on coordinates (100 km), and a heading of at most a turn either way.
+        if x_m.abs() > 1e5 || y_m.abs() > 1e5 || heading_deg.abs() > 360.0 {
+            return Err(flag_error(
+                "--start",
+                format!("`{s}`: x_m and y_m must be within 100 km of the plan's origin and heading_deg within ±360"),
             ));
         }
         plan.start = Some(footpath::systems::iup::StartPose {

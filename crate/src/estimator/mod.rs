@@ -6,6 +6,7 @@ pub mod batch;
 pub mod ins;
 pub mod saturation;
 pub mod schema;
+mod setting_ranges;
 pub mod settings;
 pub mod stance;
 pub mod tracker;

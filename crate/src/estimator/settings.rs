@@ -28,7 +28,8 @@ impl TrackerSettings {
     /// Check every setting.
     pub fn validate(&self) -> Result<()> {
         self.stance.validate()?;
-        self.ekf.validate()
+        self.ekf.validate()?;
+        super::setting_ranges::check_ranges(self)
     }
 }
 

@@ -17,7 +17,20 @@ pub struct RecordingBuilder {
     pub skipped: u64,
     /// Time of the last IMU sample taken, s (kept when the samples are drained).
     last_time_s: Option<f64>,
+    /// Messages before the first hello (its scales are needed to read them), held up to [`HELD_BEFORE_HELLO`].
+    held: Vec<Message>,
+    /// A hello came since the last IMU sample: a clock that goes back now is the board starting again.
+    after_hello: bool,
+    /// Added to the board's clock after a restart, so the segments follow one another, s.
+    offset_s: f64,
+    /// Segments after the first: times the board started again within the capture.
+    pub restarts: u64,
+    /// The sample rate the last hello announced, Hz.
+    announced_rate_hz: f64,
 }
+
+/// Frames held while waiting for the first hello: 20 s at 200 Hz.
+pub const HELD_BEFORE_HELLO: usize = 4000;
 
 impl RecordingBuilder {
     /// An empty recording.
@@ -37,17 +50,39 @@ impl RecordingBuilder {
                     format!("{}.{}.{}", h.firmware[0], h.firmware[1], h.firmware[2]),
                 );
                 meta.insert("protocol".into(), h.protocol.to_string());
+                self.announced_rate_hz = f64::from(h.imu_rate_hz);
                 if self.recording.imus.is_empty() {
                     self.recording.imus = vec![ImuStream::default(); h.imu_count as usize];
                 }
                 self.conversion = Conversion::new(h);
+                self.after_hello = true;
+                // What came before the first hello, read now with its scales.
+                for m in std::mem::take(&mut self.held) {
+                    self.push(&m);
+                }
+            }
+            Message::Imu(_) | Message::Ultrasound(_) if self.conversion.is_none() => {
+                if self.held.len() < HELD_BEFORE_HELLO {
+                    self.held.push(m.clone());
+                } else if matches!(m, Message::Imu(_)) {
+                    self.skipped += 1;
+                }
             }
             Message::Imu(f) => {
-                let Some(conv) = &self.conversion else {
-                    self.skipped += 1;
+                let Some(conv) = self.conversion.clone() else {
                     return;
                 };
-                let t = self.clock.seconds(f.time_us);
+                let mut t = self.clock.seconds(f.time_us) + self.offset_s;
+                if let (true, Some(last)) = (self.after_hello, self.last_time_s) {
+                    if t <= last {
+                        // The board started again: a new clock, placed one sample period after the last sample.
+                        self.clock = ClockUnwrap::default();
+                        self.offset_s = last + 1.0 / self.rate_hz();
+                        t = self.clock.seconds(f.time_us) + self.offset_s;
+                        self.restarts += 1;
+                    }
+                }
+                self.after_hello = false;
                 if f.imus.len() != self.recording.imus.len()
                     || self.last_time_s.is_some_and(|last| t <= last)
                 {
@@ -72,10 +107,7 @@ impl RecordingBuilder {
                 p.heel_m.push(conv.proximity_m(f.proximity_counts[1]));
             }
             Message::Ultrasound(u) => {
-                if self.conversion.is_none() {
-                    return;
-                }
-                let t = self.clock.seconds(u.time_us);
+                let t = self.clock.seconds(u.time_us) + self.offset_s;
                 self.recording.ultrasound.push(UltrasoundFrame {
                     time_s: t,
                     transmitter: u.transmitter,
@@ -92,6 +124,15 @@ impl RecordingBuilder {
 }
 
 impl RecordingBuilder {
+    /// The board's sample rate, from its hello (200 Hz when it gives none).
+    fn rate_hz(&self) -> f64 {
+        if self.announced_rate_hz > 0.0 {
+            self.announced_rate_hz
+        } else {
+            200.0
+        }
+    }
+
     /// Take out the samples and ultrasound frames built so far, with the metadata as it stands; the builder
     /// keeps what the next messages need (the IMU count, the clock, the conversion, the last time). For a
     /// capture of any length in bounded memory.

@@ -125,7 +125,7 @@ pub struct ColumnMap {
 pub(super) struct Resolved {
     pub time: Option<(usize, f64)>,
     pub rate_hz: Option<f64>,
-    pub imus: Vec<([usize; 3], f64, [usize; 3], f64)>,
+    pub imus: Vec<ImuResolved>,
     pub toe: Option<(usize, f64)>,
     pub heel: Option<(usize, f64)>,
     pub us: Option<(usize, Vec<usize>)>,
@@ -201,49 +201,51 @@ fn resolve_column(file: &str, names: &[String], c: &ColumnRef, role: &str) -> Re
     }
 }
 
-fn resolve_unit(q: Quantity, text: &str, role: &str) -> Result<f64> {
+/// Where a unit came from: the user's column map (a setting), or the file's header (line 1, that column).
+#[derive(Clone, Copy)]
+enum UnitsFrom<'a> {
+    /// A column map the user gave.
+    Map,
+    /// The header of `file`, whose column names are `names`.
+    Header(&'a str, &'a [String]),
+}
+
+fn resolve_unit(
+    q: Quantity,
+    text: &str,
+    role: &str,
+    from: UnitsFrom,
+    column: usize,
+) -> Result<f64> {
     parse_unit(q, text).map(|u| u.to_si).ok_or_else(|| {
-        crate::error::setting(
-            &format!("columns.{role}"),
-            format!("unknown unit `{text}`; use one of {}", accepted_units(q)),
-        )
+        let what = format!("unknown unit `{text}`; use one of {}", accepted_units(q));
+        match from {
+            UnitsFrom::Map => crate::error::setting(&format!("columns.{role}"), what),
+            UnitsFrom::Header(file, names) => Error::Parse {
+                at: crate::error::Location {
+                    file: file.to_string(),
+                    line: 1,
+                    column: Some(column + 1),
+                },
+                message: format!("`{}`: {what}", names.get(column).map_or("", String::as_str)),
+            },
+        }
     })
 }
 
-pub(super) fn resolve(file: &str, names: &[String], map: &ColumnMap) -> Result<Resolved> {
-    let Some(time) = &map.time else {
-        return Err(crate::error::setting(
-            "columns.time",
-            "missing: give `{\"column\": …, \"unit\": …}` or `{\"sample_rate_hz\": …}`",
-        ));
-    };
-    let (time, rate_hz) = match time {
-        TimeSource::Column { column, unit } => (
-            Some((
-                resolve_column(file, names, column, "time")?,
-                resolve_unit(Quantity::Time, unit, "time.unit")?,
-            )),
-            None,
-        ),
-        TimeSource::Rate { sample_rate_hz } => {
-            if !(sample_rate_hz.is_finite() && *sample_rate_hz > 0.0) {
-                return Err(crate::error::setting(
-                    "columns.time.sample_rate_hz",
-                    format!("must be a positive number of Hz, got {sample_rate_hz}"),
-                ));
-            }
-            (None, Some(*sample_rate_hz))
-        }
-    };
-    if map.imus.is_empty() || map.imus.len() > 2 {
-        return Err(crate::error::setting(
-            "columns.imus",
-            format!("need one or two IMUs, got {}", map.imus.len()),
-        ));
-    }
+/// One IMU's columns and the factors to SI of its units, per IMU of the map.
+type ImuResolved = ([usize; 3], f64, [usize; 3], f64);
+
+/// The IMUs' columns and units, and which sensors are in counts.
+fn resolve_imus(
+    file: &str,
+    names: &[String],
+    imus_map: &[ImuColumns],
+    imus_from: UnitsFrom,
+) -> Result<(Vec<ImuResolved>, super::RawCounts)> {
     let mut imus = Vec::new();
     let mut counts = super::RawCounts::default();
-    for (k, imu) in map.imus.iter().enumerate() {
+    for (k, imu) in imus_map.iter().enumerate() {
         let mut a = [0; 3];
         let mut g = [0; 3];
         for axis in 0..3 {
@@ -260,23 +262,83 @@ pub(super) fn resolve(file: &str, names: &[String], map: &ColumnMap) -> Result<R
             Quantity::Acceleration,
             &imu.accel_unit,
             &format!("imus[{k}].accel_unit"),
+            imus_from,
+            a[0],
         )?;
         let gu = resolve_unit(
             Quantity::AngularRate,
             &imu.gyro_unit,
             &format!("imus[{k}].gyro_unit"),
+            imus_from,
+            g[0],
         )?;
         counts.accel |= super::units::is_counts(&imu.accel_unit);
         counts.gyro |= super::units::is_counts(&imu.gyro_unit);
         imus.push((a, au, g, gu));
     }
+    Ok((imus, counts))
+}
+
+/// The columns of `map` in a file whose header is `names`. `user` is the map the user gave, if any: a unit it
+/// gives is blamed on the setting, a unit from the header on the header's cell.
+pub(super) fn resolve(
+    file: &str,
+    names: &[String],
+    map: &ColumnMap,
+    user: Option<&ColumnMap>,
+) -> Result<Resolved> {
+    let header = UnitsFrom::Header(file, names);
+    let from = |given: bool| if given { UnitsFrom::Map } else { header };
+    let (time_from, imus_from) = (
+        from(user.is_some_and(|m| m.time.is_some())),
+        from(user.is_some_and(|m| !m.imus.is_empty())),
+    );
+    let Some(time) = &map.time else {
+        return Err(crate::error::setting(
+            "columns.time",
+            "missing: give `{\"column\": …, \"unit\": …}` or `{\"sample_rate_hz\": …}`",
+        ));
+    };
+    let (time, rate_hz) = match time {
+        TimeSource::Column { column, unit } => {
+            let c = resolve_column(file, names, column, "time")?;
+            (
+                Some((
+                    c,
+                    resolve_unit(Quantity::Time, unit, "time.unit", time_from, c)?,
+                )),
+                None,
+            )
+        }
+        TimeSource::Rate { sample_rate_hz } => {
+            if !(sample_rate_hz.is_finite() && *sample_rate_hz > 0.0) {
+                return Err(crate::error::setting(
+                    "columns.time.sample_rate_hz",
+                    format!("must be a positive number of Hz, got {sample_rate_hz}"),
+                ));
+            }
+            (None, Some(*sample_rate_hz))
+        }
+    };
+    if map.imus.is_empty() || map.imus.len() > 2 {
+        return Err(crate::error::setting(
+            "columns.imus",
+            format!("need one or two IMUs, got {}", map.imus.len()),
+        ));
+    }
+    let (imus, counts) = resolve_imus(file, names, &map.imus, imus_from)?;
     let value = |v: &Option<ValueColumn>, role: &str| -> Result<Option<(usize, f64)>> {
         v.as_ref()
             .map(|v| {
-                Ok((
-                    resolve_column(file, names, &v.column, role)?,
-                    resolve_unit(Quantity::Length, &v.unit, &format!("{role}.unit"))?,
-                ))
+                let c = resolve_column(file, names, &v.column, role)?;
+                let unit = resolve_unit(
+                    Quantity::Length,
+                    &v.unit,
+                    &format!("{role}.unit"),
+                    UnitsFrom::Map,
+                    c,
+                )?;
+                Ok((c, unit))
             })
             .transpose()
     };

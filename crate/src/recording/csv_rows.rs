@@ -29,6 +29,19 @@ type Records<'r, R> = csv::ByteRecordsIter<'r, R>;
 fn csv_error(file: &str, e: csv::Error) -> Error {
     // A line over the limit (LineLimit): its own message, which names the line.
     if let csv::ErrorKind::Io(io) = e.kind() {
+        if let Some(t) = io
+            .get_ref()
+            .and_then(|e| e.downcast_ref::<super::line_limit::LineTooLong>())
+        {
+            return Error::Parse {
+                at: Location {
+                    file: file.to_string(),
+                    line: t.line,
+                    column: None,
+                },
+                message: t.message(),
+            };
+        }
         if io.kind() == std::io::ErrorKind::InvalidData {
             return Error::File {
                 file: file.to_string(),
@@ -188,6 +201,7 @@ pub struct CsvRows<R: std::io::Read> {
 impl<R: std::io::Read> CsvRows<R> {
     /// Read the header of `source` (named `file` in errors) and resolve its columns.
     pub fn open(file: &str, mut source: R, map: Option<&ColumnMap>) -> Result<Self> {
+        let user_map = map;
         let mut head = Vec::with_capacity(HEAD_BYTES);
         (&mut source)
             .take(HEAD_BYTES as u64)
@@ -233,7 +247,7 @@ impl<R: std::io::Read> CsvRows<R> {
                 complete(file, &names, detected, partial, &rows)?
             }
         };
-        let cols = resolve(file, &names, &map)?;
+        let cols = resolve(file, &names, &map, user_map)?;
         let imu_cols: Vec<usize> = cols.imu_columns().collect();
         let needed = imu_cols
             .iter()

@@ -145,8 +145,25 @@ pub(super) fn detect_columns(file: &str, names: &[String]) -> Result<DetectedCol
             time = Some(DetectedTime::Column { index: i, unit });
         } else if let Some((group, kind, axis)) = classify(name) {
             let slot = &mut groups.entry(group).or_default()[kind as usize][axis];
-            if slot.is_none() {
-                *slot = Some((i, unit));
+            match slot {
+                None => *slot = Some((i, unit)),
+                // The same name twice: which one is the axis cannot be told (a copy-paste slip, usually).
+                Some((first, _)) if names[*first] == *header => {
+                    return Err(Error::Parse {
+                        at: crate::error::Location {
+                            file: file.to_string(),
+                            line: 1,
+                            column: Some(i + 1),
+                        },
+                        message: format!(
+                            "the header names `{header}` twice (columns {} and {}); rename one, or give the \
+                             columns by number in a column map",
+                            *first + 1,
+                            i + 1
+                        ),
+                    });
+                }
+                Some(_) => {}
             }
         } else if lower == "toe" || lower == "heel" {
             let unit = unit.ok_or_else(|| missing_unit(header, Quantity::Length))?;

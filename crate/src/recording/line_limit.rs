@@ -3,6 +3,32 @@
 //! memory (one 50 MB "line" took 395 MB). The error names the line.
 use std::io::{Error, ErrorKind, Read, Result};
 
+/// The error a line over the limit gives, inside the `io::Error` (the CSV reader turns it into a place in the
+/// file: `file:line`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LineTooLong {
+    /// The 1-based line.
+    pub line: u64,
+}
+
+impl LineTooLong {
+    /// What is wrong, without the place.
+    pub fn message(&self) -> String {
+        format!(
+            "the line is longer than {} MiB: not a CSV recording (binary data, or a file without line breaks?)",
+            MAX_LINE_BYTES >> 20
+        )
+    }
+}
+
+impl std::fmt::Display for LineTooLong {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "line {}: {}", self.line, self.message())
+    }
+}
+
+impl std::error::Error for LineTooLong {}
+
 /// The longest line read, bytes (1 MiB).
 pub const MAX_LINE_BYTES: usize = 1 << 20;
 
@@ -56,14 +82,7 @@ impl<R> LineLimit<R> {
         if run <= MAX_LINE_BYTES {
             return Ok(());
         }
-        Err(Error::new(
-            ErrorKind::InvalidData,
-            format!(
-                "line {line} is longer than {} MiB: not a CSV recording (binary data, or a file without line \
-                 breaks?)",
-                MAX_LINE_BYTES >> 20
-            ),
-        ))
+        Err(Error::new(ErrorKind::InvalidData, LineTooLong { line }))
     }
 }
 
@@ -77,14 +96,18 @@ mod tests {
         text.extend(std::iter::repeat_n(b'x', MAX_LINE_BYTES + 1));
         let mut out = Vec::new();
         let e = LineLimit::new(&text[..]).read_to_end(&mut out).unwrap_err();
-        assert!(e.to_string().contains("line 3 is longer than 1 MiB"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("line 3: the line is longer than 1 MiB"),
+            "{e}"
+        );
         // The same in one read of a buffer larger than the limit.
         let mut mid = b"a,b\n".to_vec();
         mid.extend(std::iter::repeat_n(b'y', MAX_LINE_BYTES + 5));
         mid.extend(b"\n1,2\n");
         let mut big = vec![0u8; mid.len() + 10];
         let e = LineLimit::new(&mid[..]).read(&mut big).unwrap_err();
-        assert!(e.to_string().contains("line 2 is longer"), "{e}");
+        assert!(e.to_string().contains("line 2: the line is longer"), "{e}");
         let ok = b"a,b\n1,2\n3,4";
         let mut out = Vec::new();
         LineLimit::new(&ok[..]).read_to_end(&mut out).unwrap();

@@ -7,6 +7,7 @@ pub mod capture;
 pub mod column_map;
 pub mod csv_import;
 pub mod csv_rows;
+mod decoder;
 pub mod footpath_format;
 mod header_detect;
 pub mod import_report;

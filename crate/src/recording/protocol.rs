@@ -283,7 +283,7 @@ impl Reader<'_> {
 }
 
 /// Parse a frame body (type + payload, CRC removed). `imu_count` comes from the hello (2 before one arrived).
-fn parse(body: &[u8], imu_count: usize) -> Result<Message, &'static str> {
+pub(super) fn parse(body: &[u8], imu_count: usize) -> Result<Message, &'static str> {
     let (&t, payload) = body.split_first().ok_or("empty frame")?;
     let mut r = Reader(payload);
     let short = "payload shorter than its type needs";
@@ -365,140 +365,7 @@ fn parse(body: &[u8], imu_count: usize) -> Result<Message, &'static str> {
     Ok(m)
 }
 
-/// What the decoder has seen.
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
-pub struct DecoderStats {
-    /// Bytes fed.
-    pub bytes: u64,
-    /// Frames that passed COBS and CRC and parsed.
-    pub frames: u64,
-    /// Frames whose CRC did not match.
-    pub crc_errors: u64,
-    /// Delimited runs that were not a frame: bad COBS, too long, too short, unknown type, wrong length.
-    pub bad_frames: u64,
-    /// IMU samples missing, from gaps in the sequence numbers.
-    pub lost_imu_frames: u64,
-    /// Ultrasound cycles missing, from their sequence numbers.
-    pub lost_ultrasound_frames: u64,
-    /// IMU frames decoded.
-    pub imu_frames: u64,
-    /// Ultrasound frames decoded.
-    pub ultrasound_frames: u64,
-}
-
-/// Unwraps a 32-bit µs clock into seconds since its first reading.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct ClockUnwrap {
-    last: Option<u32>,
-    wraps: u64,
-    first: Option<u64>,
-}
-
-impl ClockUnwrap {
-    /// Seconds since the first reading. A reading behind the last one by more than half the range counts as a
-    /// wrap (the clock wraps every 2³² µs = 71.6 min); one slightly behind (reordered) is not.
-    pub fn seconds(&mut self, t_us: u32) -> f64 {
-        if let Some(last) = self.last {
-            if t_us < last && last - t_us > u32::MAX / 2 {
-                self.wraps += 1;
-            }
-        }
-        self.last = Some(t_us);
-        let full = (self.wraps << 32) + t_us as u64;
-        let first = *self.first.get_or_insert(full);
-        full.saturating_sub(first) as f64 * 1e-6
-    }
-}
-
-/// Streaming decoder: feed it chunks as they arrive, take the messages.
-#[derive(Debug, Clone, Default)]
-pub struct Decoder {
-    frame: Vec<u8>,
-    overflow: bool,
-    /// The last hello (sets the IMU count and the conversions).
-    pub hello: Option<Hello>,
-    /// Counters.
-    pub stats: DecoderStats,
-    last_imu_seq: Option<u16>,
-    last_us_seq: Option<u16>,
-}
-
-impl Decoder {
-    /// A decoder with nothing seen.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Feed bytes; returns the messages completed by them. Corrupt frames are counted and skipped: decoding
-    /// resumes at the next delimiter, so one bad byte costs at most the frame it is in and the next.
-    pub fn feed(&mut self, bytes: &[u8]) -> Vec<Message> {
-        let mut out = Vec::new();
-        self.stats.bytes += bytes.len() as u64;
-        for &b in bytes {
-            if b != 0 {
-                if self.frame.len() < MAX_FRAME + 2 {
-                    self.frame.push(b);
-                } else {
-                    self.overflow = true;
-                }
-                continue;
-            }
-            // A delimiter: decode what came before it.
-            let overflow = std::mem::replace(&mut self.overflow, false);
-            if self.frame.is_empty() {
-                continue;
-            }
-            let frame = std::mem::take(&mut self.frame);
-            if overflow {
-                self.stats.bad_frames += 1;
-            } else if let Some(m) = self.frame_done(&frame) {
-                out.push(m);
-            }
-            self.frame = frame;
-            self.frame.clear();
-        }
-        out
-    }
-
-    fn frame_done(&mut self, frame: &[u8]) -> Option<Message> {
-        let Some(body) = cobs_decode(frame).filter(|b| b.len() >= 3) else {
-            self.stats.bad_frames += 1;
-            return None;
-        };
-        let (data, crc) = body.split_at(body.len() - 2);
-        if crc16(data) != u16::from_le_bytes([crc[0], crc[1]]) {
-            self.stats.crc_errors += 1;
-            return None;
-        }
-        let imu_count = self.hello.as_ref().map_or(2, |h| h.imu_count as usize);
-        let Ok(m) = parse(data, imu_count) else {
-            self.stats.bad_frames += 1;
-            return None;
-        };
-        self.stats.frames += 1;
-        match &m {
-            Message::Hello(h) => self.hello = Some(h.clone()),
-            Message::Imu(f) => {
-                self.stats.imu_frames += 1;
-                if let Some(last) = self.last_imu_seq {
-                    self.stats.lost_imu_frames +=
-                        u64::from(f.seq.wrapping_sub(last).wrapping_sub(1));
-                }
-                self.last_imu_seq = Some(f.seq);
-            }
-            Message::Ultrasound(u) => {
-                self.stats.ultrasound_frames += 1;
-                if let Some(last) = self.last_us_seq {
-                    self.stats.lost_ultrasound_frames +=
-                        u64::from(u.seq.wrapping_sub(last).wrapping_sub(1));
-                }
-                self.last_us_seq = Some(u.seq);
-            }
-            _ => {}
-        }
-        Some(m)
-    }
-}
+pub use super::decoder::{ClockUnwrap, Decoder, DecoderStats};
 
 /// Raw counts to SI units with the hello's ranges.
 #[derive(Debug, Clone, PartialEq)]
@@ -779,16 +646,17 @@ mod tests {
     #[test]
     fn a_capture_becomes_a_recording_in_si_units() {
         let mut wire = Vec::new();
-        wire.extend(encode(&sample(0, 100))); // before the hello: skipped
+        wire.extend(encode(&sample(0, 100))); // before the hello: held, and read once it comes
         wire.extend(encode(&Message::Hello(Hello::default())));
         for k in 0..10u32 {
             wire.extend(encode(&sample(k as u16 + 1, 1000 + k * 5000)));
         }
         let (rec, stats, skipped) = decode_capture(&wire);
-        assert_eq!(skipped, 1);
+        assert_eq!(skipped, 0);
         assert_eq!(stats.frames, 12);
-        assert_eq!(rec.len(), 10);
-        assert!((rec.time_s[1] - 0.005).abs() < 1e-12);
+        assert_eq!(rec.len(), 11);
+        assert!((rec.time_s[1] - 0.0009).abs() < 1e-12);
+        assert!((rec.time_s[2] - rec.time_s[1] - 0.005).abs() < 1e-12);
         let a = rec.imus[1].accel_in_body_mps2[0];
         assert!((a[2] - 256.0 * 3.906e-3 * 9.80665).abs() < 1e-9, "{a:?}");
         let g = rec.imus[0].gyro_in_body_radps[0];

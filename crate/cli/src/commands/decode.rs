@@ -64,10 +64,20 @@ pub fn run(args: DecodeArgs) -> Result<(), Error> {
             (samples - 1) as f64 / duration_s
         ));
     }
+    if builder.restarts > 0 {
+        say(format!(
+            "segments      {}: the board started again {} time{} (a reset, or captures appended); each segment \
+             follows the last one sample period later",
+            builder.restarts + 1,
+            builder.restarts,
+            if builder.restarts == 1 { "" } else { "s" }
+        ));
+    }
     if builder.skipped > 0 {
         say(format!(
-            "skipped       {} IMU frames before the first hello or out of order",
-            builder.skipped
+            "skipped       {} IMU frames: more than {} before the first hello, or out of order",
+            builder.skipped,
+            footpath::recording::capture::HELD_BEFORE_HELLO
         ));
     }
     if let Some(out) = out {

@@ -12,6 +12,9 @@ use std::path::{Path, PathBuf};
 
 pub fn run(args: TrackArgs) -> Result<(), Error> {
     let settings = load_settings(&args.config, &args.set)?;
+    if args.jobs == Some(0) {
+        return Err(flag_error("--jobs", "must be at least 1"));
+    }
     if args.json && args.out.as_deref().is_some_and(is_stream) {
         return Err(flag_error(
             "--json",
