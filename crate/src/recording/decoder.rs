@@ -135,8 +135,18 @@ impl Decoder {
             Err(why) => {
                 // The run is garbage, or garbage followed by a frame whose leading delimiter it swallowed:
                 // the longest tail that is a whole frame is that frame.
-                let start = frame.len().saturating_sub(MAX_FRAME + 2).max(1);
-                let found = (start..frame.len().saturating_sub(2))
+                // A tail is a candidate only where COBS's chain of codes from its first byte lands exactly on
+                // the end (one pass from the back), so a run of garbage costs O(n), not a decode per byte.
+                let n = frame.len();
+                let mut lands = vec![false; n + 1];
+                lands[n] = true;
+                for i in (0..n).rev() {
+                    let code = usize::from(frame[i]);
+                    lands[i] = code != 0 && i + code <= n && lands[i + code];
+                }
+                let start = n.saturating_sub(MAX_FRAME + 2).max(1);
+                let found = (start..n.saturating_sub(2))
+                    .filter(|&s| lands[s])
                     .find_map(|s| self.decode(&frame[s..]).ok());
                 match why {
                     Refused::Crc if found.is_none() => self.stats.crc_errors += 1,

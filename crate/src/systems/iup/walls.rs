@@ -34,6 +34,9 @@ pub struct WallIndex {
 }
 
 const CLEARANCE_SUBDIVISION: usize = 4;
+/// Index cells at most (2¹⁸), and along one side.
+const MAX_INDEX_CELLS: usize = 1 << 18;
+const MAX_INDEX_SIDE: usize = 4096;
 
 // The states of a fine cell in [`WallIndex::crosses_each`].
 const UNKNOWN: u8 = 0;
@@ -100,8 +103,15 @@ impl WallIndex {
             lo = [0.0; 2];
             hi = [1.0; 2];
         }
-        let cols = (((hi[0] - lo[0]) / cell_m).ceil() as usize).clamp(1, 4096);
-        let rows = (((hi[1] - lo[1]) / cell_m).ceil() as usize).clamp(1, 4096);
+        // The index's memory is bounded whatever the plan's extent: a plan too large for cells of `cell_m`
+        // gets larger cells (each test then looks at more walls), never a grid that clamps walls into the
+        // wrong cells. MAX_INDEX_CELLS index cells are 16x as many fine cells: about 60 MB at most.
+        let (width_m, height_m) = (hi[0] - lo[0], hi[1] - lo[1]);
+        let cell_m = cell_m
+            .max((width_m * height_m / MAX_INDEX_CELLS as f64).sqrt())
+            .max(width_m.max(height_m) / MAX_INDEX_SIDE as f64);
+        let cols = ((width_m / cell_m).ceil() as usize).clamp(1, MAX_INDEX_SIDE);
+        let rows = ((height_m / cell_m).ceil() as usize).clamp(1, MAX_INDEX_SIDE);
         let wall_boxes = walls
             .iter()
             .map(|w| {
@@ -500,5 +510,32 @@ impl WallIndex {
         self.walls
             .iter()
             .any(|w| segments_intersect(a, b, [w[0], w[1]], [w[2], w[3]]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_plan_kilometres_wide_is_indexed_in_bounded_memory_and_still_right() {
+        // Two walls 50 km long: at 0.5 m cells the grid would need 10¹⁰ cells (it took 4.5 GB and 53 s).
+        let plan = FloorPlan {
+            walls: vec![
+                [0.0, 0.0, 50_000.0, 0.0],
+                [0.0, 0.0, 0.0, 50_000.0],
+                [49_000.0, 49_000.0, 49_001.0, 49_000.0],
+            ],
+            ..Default::default()
+        };
+        let index = WallIndex::new(&plan, 0.5);
+        assert!(index.cols * index.rows <= MAX_INDEX_CELLS);
+        assert!(
+            index.fine_cols * index.fine_rows <= MAX_INDEX_CELLS * CLEARANCE_SUBDIVISION.pow(2)
+        );
+        // A step across the far small wall crosses it; one beside it does not.
+        assert!(index.crosses([49_000.5, 48_999.5], [49_000.5, 49_000.5]));
+        assert!(!index.crosses([49_002.5, 48_999.5], [49_002.5, 49_000.5]));
+        assert!(index.crosses([10.0, -0.2], [10.0, 0.2]));
     }
 }
