@@ -465,7 +465,17 @@ fn json_cases() -> Vec<Case> {
     let plan = |name: &str, json: &str, expect: Expect| Case {
         name: format!("floor plan: {name}"),
         files: [demo(), vec![("plan.json", json.as_bytes().to_vec())]].concat(),
-        args: track("walk.csv", &["--mode", "iup", "--map", "{dir}/plan.json"]),
+        args: track(
+            "walk.csv",
+            &[
+                "--mode",
+                "iup",
+                "--map",
+                "{dir}/plan.json",
+                "--start",
+                "0,0,0",
+            ],
+        ),
         expect,
     };
     cases.extend([
@@ -478,17 +488,17 @@ fn json_cases() -> Vec<Case> {
         plan(
             "a wall at 1e308",
             r#"{"walls": [[0, 0, 1e308, 0]]}"#,
-            err("plan.json"),
+            err_with("plan.json.walls[0]", "100 km"),
         ),
         plan(
             "a wall of zero length",
             r#"{"walls": [[1, 1, 1, 1]]}"#,
-            err("plan.json"),
+            err_with("walls[0]", "zero length"),
         ),
         plan(
             "a wall 1000 km away",
             r#"{"walls": [[1e6, 0, 1e6, 1]]}"#,
-            err("plan.json"),
+            err_with("walls[0]", "100 km"),
         ),
     ]);
     cases

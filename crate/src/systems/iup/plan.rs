@@ -76,14 +76,24 @@ pub struct Landmark {
     pub y_m: f64,
 }
 
+/// The largest coordinate of a plan, m (100 km).
+pub const MAX_COORDINATE_M: f64 = 1e5;
+
 impl FloorPlan {
-    /// Check every coordinate is finite and no wall has zero length.
+    /// Check every coordinate is finite and within 100 km, and no wall has zero length.
     pub fn validate(&self, name: &str) -> Result<()> {
         for (i, w) in self.walls.iter().enumerate() {
             if w.iter().any(|v| !v.is_finite()) {
                 return Err(setting(
                     &format!("{name}.walls[{i}]"),
                     "coordinates must be finite",
+                ));
+            }
+            // A building fits in 100 km; a number past that is a unit slip (mm for m) or garbage.
+            if let Some(v) = w.iter().find(|v| v.abs() > MAX_COORDINATE_M) {
+                return Err(setting(
+                    &format!("{name}.walls[{i}]"),
+                    format!("coordinate {v:e} m is more than 100 km from the plan's origin: a unit slip (mm for m)?"),
                 ));
             }
             if (w[0] - w[2]).hypot(w[1] - w[3]) < 1e-9 {
