@@ -301,3 +301,47 @@ test('a session that is not one gives a clear reason', async () => {
   assert.deepEqual(problems, []);
   await context.close();
 });
+
+test('a session in raw counts calibrates on the Calibrate tab, and a walk in counts tracks with it only', async () => {
+  const { default: footpath } = await import('../node/wasm-package.mjs');
+  // The simulated session, written as the board's ADC counts (256 per g, 14.375 per deg/s, with offsets).
+  const session = footpath.simulateCalibrationSession(2);
+  const si = session.toFootpathCsv();
+  session.free();
+  const lines = si.split('\n');
+  const header = lines.findIndex((l) => l.startsWith('time (s)'));
+  const g = 9.80665, dps = Math.PI / 180;
+  const counts = [
+    '# raw_counts: accel, gyro',
+    lines[header].replace(/\((m\/s\^2|rad\/s)\)/g, '(counts)'),
+    ...lines.slice(header + 1).filter((l) => l).map((l) => l.split(',').map((v, k) => {
+      if (k === 0) return v;
+      const axis = (k - 1) % 6;
+      return String(Math.round(axis < 3 ? (Number(v) * 256) / g + 10 : Number(v) / dps * 14.375 - 20));
+    }).join(',')),
+  ].join('\n');
+  const { page, problems, context } = await openPage(env.browser, env.url);
+  await processed(page);
+  // A walk in counts without a calibration: refused, saying how to make one.
+  await page.evaluate(() => { delete document.body.dataset.state; });
+  await page.setInputFiles('#file-input', { name: 'counts-walk.csv', mimeType: 'text/csv', buffer: Buffer.from(counts) });
+  await page.waitForFunction(() => document.getElementById('status').classList.contains('error'), null, { timeout: 30000 });
+  assert.match(await page.textContent('#status'), /in counts .*Calibrate, then Use for processing/);
+  // The session on the Calibrate tab: the scale found, in the notes.
+  await showTab(page, 'calibrate');
+  await page.setInputFiles('#cal-file', { name: 'counts-session.csv', mimeType: 'text/csv', buffer: Buffer.from(counts) });
+  await page.waitForSelector('body[data-calibration="done"]', { timeout: 60000 });
+  const notes = await page.textContent('#cal-notes');
+  assert.match(notes, /1 g reads about 2\d\d\.\d counts/);
+  assert.match(notes, /1 deg\/s reads about 1[34]\.\d\d counts/);
+  await page.click('#cal-use');
+  // Now the walk in counts tracks, with the calibration.
+  await page.evaluate(() => { delete document.body.dataset.state; });
+  await page.setInputFiles('#file-input', { name: 'counts-walk.csv', mimeType: 'text/csv', buffer: Buffer.from(counts) });
+  await processed(page);
+  assert.match(await page.textContent('#status'), /counts-walk\.csv: [\d,]+ samples processed, with the stored calibration/);
+  assert.equal(await page.getAttribute('body', 'data-tab'), 'track');
+  await page.click('#forget-calibration');
+  assert.deepEqual(problems, []);
+  await context.close();
+});

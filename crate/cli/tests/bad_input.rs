@@ -501,6 +501,41 @@ fn json_cases() -> Vec<Case> {
             err_with("walls[0]", "100 km"),
         ),
     ]);
+    // SVG plans, parsed as data.
+    let svg = |name: &str, text: &str, expect: Expect| Case {
+        name: format!("SVG plan: {name}"),
+        files: [demo(), vec![("plan.svg", text.as_bytes().to_vec())]].concat(),
+        args: track(
+            "walk.csv",
+            &[
+                "--mode",
+                "iup",
+                "--map",
+                "{dir}/plan.svg",
+                "--svg-scale",
+                "0.01",
+                "--start",
+                "0,0,0",
+            ],
+        ),
+        expect,
+    };
+    let ns = r#"xmlns="http://www.w3.org/2000/svg""#;
+    cases.extend([
+        svg("not XML", "<svg><line", err("plan.svg")),
+        svg(
+            "a transform whose `)` comes before its `(` (it panicked, found by fuzzing)",
+            &format!(
+                r#"<svg {ns}><g transform="a)b("><line x1="0" y1="0" x2="100" y2="0"/></g></svg>"#
+            ),
+            err("plan.svg:1:"),
+        ),
+        svg(
+            "a line at 1e300",
+            &format!(r#"<svg {ns}><line x1="0" y1="0" x2="1e300" y2="0"/></svg>"#),
+            err("plan.svg"),
+        ),
+    ]);
     cases
 }
 

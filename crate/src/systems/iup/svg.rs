@@ -39,7 +39,8 @@ fn parse_transform(text: &str) -> Option<Affine> {
     let mut rest = text.trim();
     while !rest.is_empty() {
         let open = rest.find('(')?;
-        let close = rest.find(')')?;
+        // The `)` after the `(`: `a)b(` is no transform (the fuzzer found it panicking here).
+        let close = open + rest[open..].find(')')?;
         let name = rest[..open].trim().trim_start_matches(',').trim();
         let v = numbers(&rest[open + 1..close])?;
         let t: Affine = match (name, v.as_slice()) {
@@ -170,6 +171,22 @@ pub fn floor_plan_from_svg(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_malformed_transform_is_none_not_a_panic() {
+        // Found by the svg_plan fuzz target: a `)` before the `(` sliced backwards.
+        for t in [
+            "a)b(",
+            ")(",
+            "translate(1",
+            "scale)",
+            "rotate(",
+            "matrix(1 2 3 4 5 6)x)(",
+        ] {
+            assert!(parse_transform(t).is_none(), "{t}");
+        }
+        assert!(parse_transform("translate(1, 2) scale(2)").is_some());
+    }
 
     #[test]
     fn lines_polylines_rects_and_transforms_become_walls_in_metres_with_y_up() {
