@@ -31,11 +31,17 @@ console.log(JSON.stringify({ steps: t.summary().steps, samples: t.positionsM().l
     assert.ok(out.steps >= 1, `steps ${out.steps}`);
 
     writeFileSync(join(project, 'example.ts'), `import { readFileSync } from 'node:fs';
-import { importCsv, type RawRecording, type RawTrajectory } from 'footpath';
+import { importCsv, type RawRecording, type RawTrajectory, type Summary, type ImportReport, type Step } from 'footpath';
 const rec: RawRecording = importCsv('walk.csv', readFileSync('walk.csv'), null);
 const t: RawTrajectory = rec.track(null, undefined);
 const xyz: Float64Array = t.positionsM();
-console.log(xyz.length);
+const summary: Summary = t.summary();
+const metres: number = summary.distance_m + summary.misclosure.horizontal_m;
+const nis: number | null = summary.diagnostics.zupt_mean_nis;
+const report: ImportReport = rec.report();
+const notes: string[] = report.notes;
+const firstStep: Step | undefined = t.stepList()[0];
+console.log(xyz.length, metres, nis, notes.length, firstStep?.length_m);
 `);
     // Node's own types are not installed (offline): the example declares the one it uses.
     writeFileSync(join(project, 'node-fs.d.ts'), "declare module 'node:fs' { export function readFileSync(path: string): Uint8Array; }\n");
@@ -46,6 +52,9 @@ console.log(xyz.length);
     run(process.execPath, [join(root, 'node_modules/typescript/bin/tsc'), '-p', project], project);
     // A type error is found: the types are the API's, not `any` everywhere.
     writeFileSync(join(project, 'example.ts'), "import { importCsv } from 'footpath';\nconst n: number = importCsv('a', new Uint8Array(), null);\n");
+    assert.throws(() => run(process.execPath, [join(root, 'node_modules/typescript/bin/tsc'), '-p', project], project));
+    // And the JSON results are typed too: a summary's distance is a number, not a string.
+    writeFileSync(join(project, 'example.ts'), "import { importCsv } from 'footpath';\nconst s: string = importCsv('a', new Uint8Array(), null).track(null, undefined).summary().distance_m;\n");
     assert.throws(() => run(process.execPath, [join(root, 'node_modules/typescript/bin/tsc'), '-p', project], project));
   } finally {
     rmSync(project, { recursive: true, force: true });

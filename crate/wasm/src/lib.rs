@@ -17,6 +17,7 @@ use wasm_bindgen::prelude::*;
 mod bench;
 #[cfg(feature = "lab")]
 mod lab;
+mod types;
 #[cfg(feature = "lab")]
 pub use bench::*;
 #[cfg(feature = "lab")]
@@ -89,7 +90,7 @@ pub fn read_header(file: &str, bytes: &[u8]) -> Result<Vec<String>, JsError> {
 
 /// The column map a file opens with: recognised from its header, units the header lacks inferred from its first
 /// rows. Throws, naming what is missing, when it cannot.
-#[wasm_bindgen(js_name = detectColumnMap)]
+#[wasm_bindgen(js_name = detectColumnMap, unchecked_return_type = "ColumnMap")]
 pub fn detect_column_map(file: &str, bytes: &[u8]) -> Result<JsValue, JsError> {
     to_js(&footpath::recording::detect_column_map(file, bytes).map_err(js_err)?)
 }
@@ -230,10 +231,12 @@ impl RawRecording {
         Ok(flat3(&s.gyro_in_body_radps))
     }
     /// The import report: warnings, dropped rows, gaps, the column map used.
+    #[wasm_bindgen(unchecked_return_type = "ImportReport")]
     pub fn report(&self) -> Result<JsValue, JsError> {
         to_js(&self.report)
     }
     /// Metadata lines.
+    #[wasm_bindgen(unchecked_return_type = "Record<string, string>")]
     pub fn metadata(&self) -> Result<JsValue, JsError> {
         to_js(&self.rec.metadata)
     }
@@ -453,12 +456,13 @@ impl RawTrajectory {
         steps_flat(&self.t.steps)
     }
     /// Steps as objects (for display; use `steps()` for bulk work).
-    #[wasm_bindgen(js_name = stepList)]
+    #[wasm_bindgen(js_name = stepList, unchecked_return_type = "Step[]")]
     pub fn step_list(&self) -> Result<JsValue, JsError> {
         to_js(&self.t.steps)
     }
     /// Diagnostics and a summary: distance, steps, loop misclosure, and warnings when the path is one no person
     /// walks (the CLI's text).
+    #[wasm_bindgen(unchecked_return_type = "Summary")]
     pub fn summary(&self) -> Result<JsValue, JsError> {
         #[derive(Serialize)]
         struct Summary<'a> {
