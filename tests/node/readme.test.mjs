@@ -1,7 +1,8 @@
-// The README's Node quick start, run as written (its `walk.csv` is a fixture here), so it stays true.
+// The README's Node quick start, run as written from the repository's root (it reads the demo walk), so it stays
+// true.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync, writeFileSync, rmSync, copyFileSync } from 'node:fs';
+import { readFileSync, writeFileSync, rmSync } from 'node:fs';
 import { execFileSync } from 'node:child_process';
 
 const root = new URL('../../', import.meta.url).pathname;
@@ -13,13 +14,11 @@ test("the README's Node example tracks a file", () => {
   const code = block[1].split('\n').map((l) => l.replace(/^ {3}/, '')).join('\n');
   const script = `${root}.readme-example.mjs`;
   writeFileSync(script, code);
-  copyFileSync(`${root}tests/fixtures/formats/pyshoe.csv`, `${root}walk.csv`);
   try {
     const out = execFileSync(process.execPath, [script], { cwd: root, encoding: 'utf8' });
     assert.match(out, /distance_m/);
     assert.match(out, /steps/);
   } finally {
     rmSync(script, { force: true });
-    rmSync(`${root}walk.csv`, { force: true });
   }
 });
