@@ -155,5 +155,35 @@ fn a_session_in_counts_calibrates_and_a_walk_in_counts_needs_it() {
     let (ok, stdout, stderr) = footpath(&["track", session, "--calibration", cal]);
     assert!(ok, "{stderr}");
     assert!(stdout.contains("steps"), "{stdout}");
+    // convert keeps counts as counts, marked; with the calibration it writes SI units, which track the same.
+    let (counts_out, si_out) = (dir.join("c.csv"), dir.join("si.csv"));
+    let (counts_out, si_out) = (counts_out.to_str().unwrap(), si_out.to_str().unwrap());
+    let (ok, _, stderr) = footpath(&["convert", session, "--out", counts_out]);
+    assert!(ok, "{stderr}");
+    let text = std::fs::read_to_string(counts_out).unwrap();
+    assert!(text.contains("# raw_counts: accel, gyro") && text.contains("(counts)"));
+    let (ok, _, stderr) = footpath(&["convert", session, "--calibration", cal, "--out", si_out]);
+    assert!(ok, "{stderr}");
+    let text = std::fs::read_to_string(si_out).unwrap();
+    assert!(
+        !text.contains("raw_counts")
+            && text.contains("imu0 accel x (m/s^2)")
+            && text.contains("# calibrated: with")
+    );
+    let line = |out: &str| {
+        out.lines()
+            .find(|l| l.starts_with("misclosure"))
+            .unwrap_or("")
+            .to_string()
+    };
+    let (ok, converted, stderr) = footpath(&["track", si_out]);
+    assert!(ok, "{stderr}");
+    assert_eq!(line(&converted), line(&stdout));
+    // A calibration for counts on a file in SI units is refused, by convert as by track.
+    let (ok, _, stderr) = footpath(&["convert", si_out, "--calibration", cal, "--out", counts_out]);
+    assert!(
+        !ok && stderr.contains("takes the accelerometer in counts"),
+        "{stderr}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -283,6 +283,16 @@ impl Calibrator {
         })
     }
 
+    /// One sample of every IMU calibrated in place, each on its own (not averaged): what `footpath convert
+    /// --calibration` writes.
+    pub fn apply_each(&self, readings: &mut [([f64; 3], [f64; 3])]) {
+        for ((ea, ba, eg, bg), (a, w)) in self.imus.iter().zip(readings) {
+            // Eqs. (2) and (4), as in `apply`.
+            *a = (ea * (Vector3::from(*a) - ba)).into();
+            *w = (eg * (Vector3::from(*w) - bg)).into();
+        }
+    }
+
     /// One sample of every IMU (specific force, m/s², angular rate, rad/s, each in its body frame), calibrated
     /// and averaged.
     pub fn apply(&self, readings: &[([f64; 3], [f64; 3])]) -> ([f64; 3], [f64; 3]) {

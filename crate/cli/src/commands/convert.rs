@@ -4,9 +4,10 @@
 use super::time_column::{is_stdin, open_rows, read_head_metadata, scan_clock, SampleTimes};
 use crate::args::ConvertArgs;
 use crate::inputs::*;
+use footpath::calibration::Calibrator;
 use footpath::recording::csv_import::{summary_warnings, CsvSample};
 use footpath::recording::footpath_format::{FootpathWriter, RecordingShape};
-use footpath::recording::{ImuStream, Proximity, Recording};
+use footpath::recording::{ImuStream, Proximity, RawCounts, Recording};
 use footpath::Error;
 
 /// Samples written per part.
@@ -26,9 +27,36 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
     }
     let columns = load_columns(&input.columns, input.sample_rate_hz)?;
     let clock = scan_clock(file, columns.as_ref())?;
-    let metadata = read_head_metadata(file)?;
+    let mut metadata = read_head_metadata(file)?;
     footpath::recording::footpath_format::check_version(&file.display().to_string(), &metadata)?;
     let mut rows = open_rows(file, columns.as_ref())?;
+    // Counts stay counts (marked, so the output says so), unless a calibration turns them into SI units.
+    let calibration = super::track_stream::load_calibration(&input.calibration)?;
+    let calibrator = match &calibration {
+        Some(c) => Some(Calibrator::new(
+            Some(c),
+            rows.imu_count(),
+            rows.raw_counts(),
+        )?),
+        None => None,
+    };
+    let counts = if calibrator.is_some() {
+        RawCounts::default()
+    } else {
+        rows.raw_counts()
+    };
+    counts.write_metadata(&mut metadata);
+    if let Some(c) = &calibration {
+        let made = [c.device.as_str(), c.date.as_str()].join(" ");
+        metadata.insert(
+            "calibrated".into(),
+            format!(
+                "with {} ({})",
+                input.calibration.as_ref().expect("given").display(),
+                made.trim()
+            ),
+        );
+    }
     let shape = RecordingShape {
         imus: rows.imu_count(),
         proximity: rows.has_proximity(),
@@ -56,6 +84,9 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
             r
         };
         while rows.next_sample(&mut sample)? {
+            if let Some(c) = &calibrator {
+                c.apply_each(&mut sample.imus);
+            }
             part.time_s.push(times.next(&sample));
             for (stream, (a, g)) in part.imus.iter_mut().zip(&sample.imus) {
                 stream.accel_in_body_mps2.push(*a);
@@ -91,7 +122,22 @@ pub fn run(args: ConvertArgs) -> Result<(), Error> {
 /// An accelerometer and a gyroscope saved apart (`--gyro`, phone apps): merged in memory (such files are small),
 /// then written whole.
 fn convert_separate(input: &crate::args::InputArgs, out: &std::path::Path) -> Result<(), Error> {
-    let (rec, _, _) = load_input(input)?;
+    let (mut rec, _, _) = load_input(input)?;
+    if let Some(c) = super::track_stream::load_calibration(&input.calibration)? {
+        let calibrator = Calibrator::new(Some(&c), rec.imus.len(), rec.raw_counts())?;
+        for i in 0..rec.len() {
+            let mut r: Vec<_> = rec
+                .imus
+                .iter()
+                .map(|s| (s.accel_in_body_mps2[i], s.gyro_in_body_radps[i]))
+                .collect();
+            calibrator.apply_each(&mut r);
+            for (s, (a, w)) in rec.imus.iter_mut().zip(r) {
+                (s.accel_in_body_mps2[i], s.gyro_in_body_radps[i]) = (a, w);
+            }
+        }
+        RawCounts::default().write_metadata(&mut rec.metadata);
+    }
     let mut sink = PartialFile::create(out)?;
     sink.write_all(footpath::recording::write_footpath_csv(&rec).as_bytes())?;
     sink.commit()?;
