@@ -10,16 +10,7 @@ fn fixture(name: &str) -> PathBuf {
 }
 
 fn track(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_footpath"))
-        .arg("track")
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    footpath(&[&["track"], args].concat())
 }
 
 #[test]

@@ -216,13 +216,10 @@ impl SerializeStruct for &mut Numbers {
         key: &'static str,
         value: &T,
     ) -> Result<(), Never> {
-        if self.group.is_empty() && self.key.is_empty() {
-            self.key = key;
-            self.group = "";
-            let outer = std::mem::replace(&mut self.group, key);
+        if self.group.is_empty() {
+            self.group = key;
             value.serialize(&mut **self)?;
-            self.group = outer;
-            self.key = "";
+            self.group = "";
         } else {
             self.key = key;
             value.serialize(&mut **self)?;

@@ -125,15 +125,17 @@ fn convert_separate(input: &crate::args::InputArgs, out: &std::path::Path) -> Re
     let (mut rec, _, _) = load_input(input)?;
     if let Some(c) = super::track_stream::load_calibration(&input.calibration)? {
         let calibrator = Calibrator::new(Some(&c), rec.imus.len(), rec.raw_counts())?;
+        let mut r = Vec::with_capacity(rec.imus.len());
         for i in 0..rec.len() {
-            let mut r: Vec<_> = rec
-                .imus
-                .iter()
-                .map(|s| (s.accel_in_body_mps2[i], s.gyro_in_body_radps[i]))
-                .collect();
+            r.clear();
+            r.extend(
+                rec.imus
+                    .iter()
+                    .map(|s| (s.accel_in_body_mps2[i], s.gyro_in_body_radps[i])),
+            );
             calibrator.apply_each(&mut r);
-            for (s, (a, w)) in rec.imus.iter_mut().zip(r) {
-                (s.accel_in_body_mps2[i], s.gyro_in_body_radps[i]) = (a, w);
+            for (s, (a, w)) in rec.imus.iter_mut().zip(&r) {
+                (s.accel_in_body_mps2[i], s.gyro_in_body_radps[i]) = (*a, *w);
             }
         }
         RawCounts::default().write_metadata(&mut rec.metadata);
