@@ -40,12 +40,15 @@ function begin(id, name, source, columnMap) {
 function process(name, source, columnMap) {
   const id = state.nextId++;
   const done = begin(id, name, source, columnMap);
-  // A phone app's two files (openFiles): the accelerometer's bytes, and the gyroscope's to merge onto its clock.
-  const input = source instanceof Blob ? { file: source }
+  state.worker.postMessage(ask.process(id, name, inputOf(source), columnMap, state.settingsInUse, storedCalibration()));
+  return done;
+}
+/** A recording's source as the worker takes it: a File, streamed; bytes, copied (the page keeps its own); or a
+ * phone app's two files (openFiles), the accelerometer's and the gyroscope's to merge onto its clock. */
+function inputOf(source) {
+  return source instanceof Blob ? { file: source }
     : source.gyro ? { bytes: source.accel.slice(0), gyroName: source.gyro.name, gyroBytes: source.gyro.bytes.slice(0) }
       : { bytes: source.slice(0) };
-  state.worker.postMessage(ask.process(id, name, input, columnMap, state.settingsInUse, storedCalibration()));
-  return done;
 }
 
 // Progress of the recording being processed, with Cancel.
@@ -57,16 +60,45 @@ function showProgress(id, phase, done, total) {
   $('progress-label').textContent = `${PHASES[phase] ?? phase}… ${Math.round(100 * $('progress').value)} %`;
 }
 function hideProgress() { state.inFlight = null; $('progress-box').hidden = true; }
-$('cancel').addEventListener('click', () => {
-  // The worker is stopped mid-computation and a fresh one takes over; every open request ends as cancelled.
+/** Stop the worker and start a fresh one; every open request ends with `message`. The recording on show stays
+ * drawn, and the fresh worker opens it again (quietly) so its exports and panels go on working. */
+function replaceWorker(message) {
   state.worker.terminate();
-  for (const [id, resolve] of state.pending) { state.requested.delete(id); resolve({ id, type: 'error', message: 'cancelled' }); }
+  for (const [id, resolve] of state.pending) { state.requested.delete(id); resolve({ id, type: 'error', message }); }
   state.pending.clear();
   hideProgress();
   settle();
+  boot = null;
   startWorker();
+  const r = state.current;
+  const source = r && state.sources.get(r.name);
+  if (source) request(ask.process(0, r.name, inputOf(source), r.columnMap, state.settingsInUse, storedCalibration()));
+}
+$('cancel').addEventListener('click', () => {
+  // The worker is stopped mid-computation and a fresh one takes over; every open request ends as cancelled.
+  replaceWorker('cancelled');
   setStatus(state.current ? `Cancelled. Still showing ${state.current.name}.` : 'Cancelled.');
 });
+// A worker that failed (an uncaught error, a wasm trap, memory exhausted) is replaced, up to three times a
+// minute: past that something is wrong with the page itself, and a reload is the way out.
+const failures = [];
+function onWorkerError(e) {
+  e.preventDefault?.();
+  const now = Date.now();
+  failures.push(now);
+  while (failures[0] < now - 60_000) failures.shift();
+  // A wasm trap has already answered its request with an error: keep that message in front.
+  const said = $('status').classList.contains('error') ? `${$('status').textContent} ` : '';
+  const what = state.inFlight !== null && state.lastInput ? ` while processing ${state.lastInput.name}` : '';
+  const reason = (e.message || 'no reason given').replace(/^Uncaught /, '');
+  if (failures.length > 3) {
+    hideProgress();
+    setStatus(`${said}The processing worker failed again${what} (${reason}): reload the page.`, true);
+    return;
+  }
+  replaceWorker(`the processing worker failed: ${reason}`);
+  setStatus(`${said}The processing worker failed${what} (${reason}); a fresh one has taken over.${state.current ? ` Still showing ${state.current.name}.` : ''}`, true);
+}
 
 function onWorkerMessage(event) {
   const msg = event.data;
@@ -92,7 +124,7 @@ let boot = window.footpathBoot ?? null;
 function startWorker() {
   state.worker = boot?.worker ?? new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
   if (!boot) state.worker.onmessage = onWorkerMessage;
-  state.worker.onerror = (e) => { hideProgress(); setStatus(`The processing worker failed: ${e.message}`, true); };
+  state.worker.onerror = onWorkerError;
 }
 startWorker();
 
@@ -182,8 +214,11 @@ function show(r) {
   if (d.gyro_clipped_runs_repaired + d.gyro_clipped_runs_unrepaired > 0) {
     rows.push(['Gyro clipping', `${d.gyro_clipped_runs_repaired} runs at the gyro's range repaired${d.gyro_clipped_runs_unrepaired ? `, ${d.gyro_clipped_runs_unrepaired} left as measured` : ''}`]);
   }
-  if (d.bridged_gaps + d.capped_steps > 0) {
-    rows.push(['Lost samples', `${d.bridged_gaps} intervals of 1.5 sample periods or more interpolated${d.capped_steps ? `, ${d.capped_steps} capped` : ''}`]);
+  if (d.gaps.count > 0) {
+    const g = d.gaps;
+    const how = [`${d.bridged_gaps} interpolated`, d.capped_steps && `${d.capped_steps} capped to one step`,
+      g.restarts && `${g.restarts} restarted (velocity at rest)`].filter(Boolean).join(', ');
+    rows.push(['Gaps', `${g.count}, ${fmt(g.lost_s, 2)} s lost, the longest ${fmt(g.longest_s, 2)} s at ${fmt(g.longest_from_s, 1)} s: ${how}`]);
   }
   if (r.usSummary) {
     const u = r.usSummary;

@@ -10,6 +10,13 @@ import { reply, messageOf, stepLayout } from './protocol.js';
  * or UTF-16 text is named by the CSV import instead). */
 const isCapture = (name, data) => /\.bin$/i.test(name) || /^binary data/.test(core.notText(data.subarray(0, 512)) ?? '');
 
+/** The message of an error, for its reply. A wasm trap (a Rust panic) or exhausted memory leaves the module in
+ * no state to go on: the error is also thrown again, uncaught, and the page replaces this worker (app.js). */
+function failed(e) {
+  if (e instanceof WebAssembly.RuntimeError || e instanceof RangeError) setTimeout(() => { throw e; });
+  return messageOf(e);
+}
+
 const ready = initCore({ module_or_path: new URL('./pkg/footpath_core_bg.wasm', import.meta.url) });
 let labModule = null;
 /** The whole API, compiled once on first use. */
@@ -42,7 +49,7 @@ async function simulate({ id, name, sceneText, seed, settings }) {
     self.postMessage(result, [result.truth.buffer, result.estimate.buffer, result.walls.buffer, result.usEstimate.buffer,
       result.iupEstimate.buffer, result.particles.buffer, result.particleCounts.buffer]);
   } catch (e) {
-    self.postMessage(reply.simError(id, name, messageOf(e)));
+    self.postMessage(reply.simError(id, name, failed(e)));
   }
 }
 
@@ -83,7 +90,7 @@ async function calibrate({ id, name, bytes, columnMap, simulatedSeed }) {
     rec.free();
     self.postMessage(result, [result.time.buffer, result.gyroDps.buffer, result.isStatic.buffer]);
   } catch (e) {
-    self.postMessage(reply.calError(id, name, messageOf(e)));
+    self.postMessage(reply.calError(id, name, failed(e)));
   }
 }
 
@@ -101,7 +108,7 @@ async function settingsRequest({ id, kind, settings }) {
     new core.StreamTracker(settings, 200).free();
     self.postMessage(reply.settingsOk(id));
   } catch (e) {
-    self.postMessage(reply.settingsError(id, messageOf(e)));
+    self.postMessage(reply.settingsError(id, failed(e)));
   }
 }
 
@@ -181,7 +188,7 @@ async function iupRequest({ id, plan, particleSettings, seed }) {
     run.free();
     self.postMessage(result, [result.positions.buffer, result.particles.buffer, result.particleCounts.buffer]);
   } catch (e) {
-    self.postMessage(reply.error(id, messageOf(e)));
+    self.postMessage(reply.error(id, failed(e)));
   }
 }
 
@@ -193,7 +200,7 @@ async function truthRequest({ id, files }) {
     const errors = (await shownInLab()).footprintErrors(a.name, new Uint8Array(a.bytes), b?.name, b ? new Uint8Array(b.bytes) : undefined);
     self.postMessage(reply.truthResult(id, errors));
   } catch (e) {
-    self.postMessage(reply.error(id, messageOf(e)));
+    self.postMessage(reply.error(id, failed(e)));
   }
 }
 
@@ -278,6 +285,6 @@ self.onmessage = async (event) => {
       .map((a) => a.buffer);
     self.postMessage(result, transfer);
   } catch (e) {
-    self.postMessage(reply.error(id, messageOf(e), name));
+    self.postMessage(reply.error(id, failed(e), name));
   }
 };

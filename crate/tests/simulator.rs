@@ -756,6 +756,70 @@ fn lost_samples_are_bridged_by_interpolation() {
 }
 
 #[test]
+fn a_gap_past_the_restart_bound_restarts_the_velocity_and_the_covariance_covers_the_lost_walk() {
+    // 2.5 s of a noise-free walk lost mid-walk. The track of every sample stands for the truth in the filter's
+    // frame: after the gap the foot is where that track is, metres from where the gappy track resumes. With
+    // the restart (the default, ekf.gap_restart_s = 1 s) the position's own 95 % region holds the truth; with
+    // the gap only capped (restart off) the filter claims centimetres and its next ZUPTs are far outside theirs.
+    let sim = simulate(&ideal("type1-gait-lab"), 1).unwrap();
+    let full = calibrate_and_average(&sim.recording, None).unwrap();
+    let (from_s, to_s) = (6.0, 8.5);
+    let mut gappy = footpath::calibration::ImuSamples::default();
+    for i in 0..full.time_s.len() {
+        if !(from_s..to_s).contains(&full.time_s[i]) {
+            gappy.time_s.push(full.time_s[i]);
+            gappy.accel_in_body_mps2.push(full.accel_in_body_mps2[i]);
+            gappy.gyro_in_body_radps.push(full.gyro_in_body_radps[i]);
+        }
+    }
+    let mut settings = TrackerSettings::default();
+    settings.ekf.hdr_enabled = false;
+    let reference = track(&full, None, &settings).unwrap();
+    let run = |restart_s: f64| {
+        let mut s = settings.clone();
+        s.ekf.gap_restart_s = restart_s;
+        let t = track(&gappy, None, &s).unwrap();
+        // The first sample after the gap, and the reference's sample at that time.
+        let i = t.time_s.iter().position(|&x| x >= to_s).unwrap();
+        let j = full.time_s.iter().position(|&x| x >= t.time_s[i]).unwrap();
+        let (p, q) = (t.pos_in_nav_m[i], reference.pos_in_nav_m[j]);
+        let [xx, xy, yy, _] = t.pos_cov_xx_xy_yy_zz_m2[i];
+        let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+        // Horizontal Mahalanobis distance squared: inside the 95 % region below 5.99 (χ², 2 degrees of freedom).
+        let det = xx * yy - xy * xy;
+        let d2 = (yy * dx * dx - 2.0 * xy * dx * dy + xx * dy * dy) / det;
+        (t.diagnostics.clone(), dx.hypot(dy), d2)
+    };
+    let ((on, on_m, on_d2), (off, off_m, off_d2)) = (run(1.0), run(1.0e4));
+    println!(
+        "after a 2.5 s gap: restart {on_m:.2} m off, Mahalanobis² {on_d2:.2}, mean ZUPT NIS {:.2}; capped only \
+         {off_m:.2} m off, Mahalanobis² {off_d2:.0}, mean ZUPT NIS {:.1}",
+        on.zupt_mean_nis, off.zupt_mean_nis
+    );
+    assert_eq!((on.gaps.count, on.gaps.restarts), (1, 1));
+    assert!((on.gaps.longest_s - 2.5).abs() < 0.02, "{:?}", on.gaps);
+    assert!(
+        (on.gaps.longest_from_s - from_s).abs() < 0.02,
+        "{:?}",
+        on.gaps
+    );
+    assert!(on
+        .gaps
+        .warning()
+        .unwrap()
+        .contains("velocity restarted at rest"));
+    assert_eq!((off.gaps.restarts, off.capped_steps), (0, 1));
+    assert!(off.gaps.warning().is_none());
+    assert!(on_m > 1.0, "the lost walk: {on_m} m");
+    assert!(on_d2 < 5.99, "the truth inside the 95 % region: {on_d2}");
+    assert!(
+        off_d2 > 100.0,
+        "capped only, the filter claims far too much: {off_d2}"
+    );
+    assert!(on.zupt_mean_nis < off.zupt_mean_nis);
+}
+
+#[test]
 fn type1_turns_take_the_line_of_sight_that_straight_steps_have() {
     // Type 1 walks a 4 m x 2 m rectangle in 1.2 m strides, so most of its steps turn. The receivers' and
     // transmitters' cones (Fig. 1) overlap on the straight steps between the standing start and stop, and on

@@ -2,7 +2,7 @@
 // is, nothing in a file runs as script, the console stays clean, and a good file still processes afterwards.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { start, openPage, OUTPUT } from './helpers.mjs';
+import { start, openPage, OUTPUT, downloaded } from './helpers.mjs';
 
 let env;
 before(async () => { env = await start(); });
@@ -65,5 +65,27 @@ test('bad files get a message naming what they are; nothing runs; the page keeps
   await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
   assert.match(await page.textContent('#status'), /good\.csv: 400 samples/);
   assert.deepEqual(problems, []);
+  await context.close();
+});
+
+test('a processing worker that fails is replaced: the walk on show stays, exports and new files work', async () => {
+  const { page, problems, context } = await openPage(env.browser, env.url, { acceptDownloads: true });
+  await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
+  const worker = page.workers().find((w) => w.url().endsWith('/worker.js'));
+  assert.ok(worker, `the processing worker: ${page.workers().map((w) => w.url())}`);
+  // An uncaught error in the worker, as a wasm trap or exhausted memory gives (worker.js throws those again).
+  await worker.evaluate(() => { setTimeout(() => { throw new Error('simulated failure'); }); });
+  await page.waitForFunction(() => /fresh one has taken over/.test(document.getElementById('status').textContent), null, { timeout: 30000 });
+  assert.match(await page.textContent('#status'), /The processing worker failed \(Error: simulated failure\); a fresh one has taken over\. Still showing short_walk\.csv/);
+  assert.equal(await page.getAttribute('body', 'data-state'), 'processed');
+  // The fresh worker has the walk on show again: its export works.
+  const traj = await downloaded(page, '#download-trajectory');
+  assert.match(traj.bytes.toString('utf8').split('\n')[0], /^time \(s\),x \(m\)/);
+  await page.evaluate(() => { document.body.dataset.state = ''; });
+  await page.setInputFiles('#file-input', { name: 'good.csv', mimeType: 'text/csv', buffer: Buffer.from(`${HEADER}\n${rows(400, (i) => `${i * 0.01},0.01,0.02,0.03,0,0,1`)}\n`) });
+  await page.waitForSelector('body[data-state="processed"]', { timeout: 30000 });
+  assert.match(await page.textContent('#status'), /good\.csv: 400 samples/);
+  // The failure itself is the one console error.
+  assert.deepEqual(problems.filter((p) => !/simulated failure/.test(p)), []);
   await context.close();
 });

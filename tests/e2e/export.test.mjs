@@ -2,17 +2,11 @@
 // opens again on the page.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync } from 'node:fs';
-import { start, openPage, OUTPUT, showTab } from './helpers.mjs';
+import { start, openPage, OUTPUT, showTab, downloaded } from './helpers.mjs';
 
 let env;
 before(async () => { env = await start(); });
 after(async () => { await env.browser.close(); env.server.close(); });
-
-async function downloaded(page, selector) {
-  const [dl] = await Promise.all([page.waitForEvent('download'), page.click(selector)]);
-  return { name: dl.suggestedFilename(), bytes: readFileSync(await dl.path()) };
-}
 
 test('each export downloads in its format, and an exported recording opens again', async () => {
   const { page, problems, context } = await openPage(env.browser, env.url, { acceptDownloads: true });

@@ -1,6 +1,6 @@
 // Shared set-up for the Playwright tests: the static server and Debian's Chromium (never a downloaded one).
 import { chromium } from 'playwright-core';
-import { mkdirSync } from 'node:fs';
+import { mkdirSync, readFileSync } from 'node:fs';
 import { serve } from '../../scripts/serve.mjs';
 
 export const OUTPUT = new URL('../output/', import.meta.url).pathname;
@@ -48,4 +48,10 @@ export const inkedPixels = (page, id) => page.evaluate((id) => {
 export async function showTab(page, name) {
   await page.click(`nav.tabs a[href="#${name}"]`);
   await page.waitForSelector(`body[data-tab="${name}"]`);
+}
+
+/** Click `selector` and take the download it starts: its suggested name and bytes. */
+export async function downloaded(page, selector) {
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click(selector)]);
+  return { name: dl.suggestedFilename(), bytes: readFileSync(await dl.path()) };
 }

@@ -28,6 +28,7 @@ test('the declared result types are the keys the API returns', () => {
   holds('Summary', s);
   holds('Misclosure', s.misclosure);
   holds('Diagnostics', s.diagnostics);
+  holds('Gaps', s.diagnostics.gaps);
   holds('Step', t.stepList()[0]);
   const report = rec.report();
   holds('ImportReport', report);

@@ -324,9 +324,19 @@ fn csv_cases() -> Vec<Case> {
             Expect::Warning("Hz"),
         ),
         one(
-            "a gap of 1000 s",
+            "a time that jumps 1000 s ahead and back",
             field(5000, 1, "1030"),
             err("walk.csv:5001"),
+        ),
+        one(
+            "a gap of 5 s mid-walk",
+            {
+                // About 5 s of samples (at 133 Hz) gone: the tracker restarts instead of bridging.
+                let lines = demo_lines();
+                let kept = [&lines[..4000], &lines[4665..]].concat();
+                (kept.join("\n") + "\n").into_bytes()
+            },
+            Expect::Warning("velocity restarted at rest"),
         ),
     ]);
     cases

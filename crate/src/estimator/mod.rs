@@ -17,5 +17,6 @@ pub use batch::{track, track_aided, track_with_progress, BatchOptions};
 pub use settings::TrackerSettings;
 pub use tracker::Tracker;
 pub use trajectory::{
-    misclosure, Diagnostics, Misclosure, Step, TrackSample, Trajectory, UpdateRecord,
+    misclosure, Diagnostics, GapDiagnostics, Misclosure, Step, TrackSample, Trajectory,
+    UpdateRecord,
 };

@@ -675,6 +675,17 @@ pub const TRACKER_SETTINGS: &[SettingInfo] = &[
         help: "Gaps in the data up to this are bridged, the lost samples interpolated; longer ones are capped to it.",
     },
     SettingInfo {
+        path: "ekf.gap_restart_s",
+        label: "Restart after a gap",
+        unit: "s",
+        min: Some(0.0),
+        min_exclusive: true,
+        max: Some(86400.0),
+        max_exclusive: false,
+        choices: &[],
+        help: "A gap in the data longer than this is not integrated: velocity restarts at rest and the position's uncertainty grows by what a walker covers in it.",
+    },
+    SettingInfo {
         path: "ekf.gravity_mps2",
         label: "Gravity",
         unit: "m/s²",

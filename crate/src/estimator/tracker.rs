@@ -434,8 +434,25 @@ impl Tracker {
         let Some(f) = self.filter.as_mut() else {
             return;
         };
-        if let Some(prev) = self.prev {
+        if let Some(prev) = self
+            .prev
+            .filter(|p| input.time_s - p.time_s > ekf_settings.gap_restart_s)
+        {
+            // Too long a gap to bridge: not integrated; velocity restarts at rest, position uncertainty grows.
+            let gap_s = input.time_s - prev.time_s;
+            self.diagnostics
+                .gaps
+                .add(prev.time_s, gap_s, self.sample_period_s);
+            self.diagnostics.gaps.restarts += 1;
+            f.nav.vel_in_nav_mps = Vector3::zeros();
+            f.ekf.restart_after_gap(gap_s);
+        } else if let Some(prev) = self.prev {
             let mut dt = input.time_s - prev.time_s;
+            if dt >= 1.5 * self.sample_period_s {
+                self.diagnostics
+                    .gaps
+                    .add(prev.time_s, dt, self.sample_period_s);
+            }
             // A gap of n sample intervals (samples lost on the link) is bridged in n steps, the missing
             // samples interpolated linearly between the ones either side; one sample for the whole gap would
             // turn the foot at one rate through it. Longer than `max_dt_s`, the step is capped instead.

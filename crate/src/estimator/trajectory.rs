@@ -70,6 +70,8 @@ pub struct Diagnostics {
     /// Intervals of 1.5 sample periods or more (two or more steps once rounded) bridged by interpolated steps.
     /// The import's gap warning counts only those over three periods.
     pub bridged_gaps: usize,
+    /// Intervals of 1.5 sample periods or more, bridged, capped or restarted after.
+    pub gaps: GapDiagnostics,
     /// Whether the initial window was at rest (the initial attitude and gyro bias assume it).
     pub init_at_rest: bool,
     /// Largest per-axis scatter (1-sigma) of the angular rate in the initial window, rad/s.
@@ -96,6 +98,50 @@ pub struct Diagnostics {
     pub final_accel_bias_mps2: [f64; 3],
     /// Inter-foot range updates, when the tracker ran with them ([`crate::estimator::aiding::range::PulseAiding`]).
     pub range_aiding: Option<RangeAidingDiagnostics>,
+}
+
+/// The gaps in the samples the tracker saw: intervals of 1.5 sample periods or more.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct GapDiagnostics {
+    /// How many.
+    pub count: usize,
+    /// The time lost in them, each interval less one sample period, s.
+    pub lost_s: f64,
+    /// The longest interval, s.
+    pub longest_s: f64,
+    /// The time the longest one began, s.
+    pub longest_from_s: f64,
+    /// Those over `ekf.gap_restart_s`: not integrated, the velocity restarted at rest
+    /// ([`crate::estimator::ins::ErrorStateEkf::restart_after_gap`]).
+    pub restarts: usize,
+}
+
+impl GapDiagnostics {
+    /// Count an interval of `interval_s` from `from_s` at a sample period of `period_s`.
+    pub fn add(&mut self, from_s: f64, interval_s: f64, period_s: f64) {
+        self.count += 1;
+        self.lost_s += (interval_s - period_s).max(0.0);
+        if interval_s > self.longest_s {
+            self.longest_s = interval_s;
+            self.longest_from_s = from_s;
+        }
+    }
+
+    /// The summary's warning when the tracker restarted after a gap: what it did and what is lost.
+    pub fn warning(&self) -> Option<String> {
+        (self.restarts > 0).then(|| {
+            format!(
+                "{} {} longer than ekf.gap_restart_s, the longest {:.3} s from {:.3} s: not integrated; the \
+                 velocity restarted at rest and the position's uncertainty grew by what a walker covers in that \
+                 time. The motion during {} is lost: the path goes on from where it stopped",
+                self.restarts,
+                if self.restarts == 1 { "gap" } else { "gaps" },
+                self.longest_s,
+                self.longest_from_s,
+                if self.restarts == 1 { "it" } else { "them" },
+            )
+        })
+    }
 }
 
 /// One measurement update, as `footpath track --diagnostics` writes it (a filter is consistent when the NIS of

@@ -189,7 +189,8 @@ pub fn summary_warnings(file: &str, report: &mut ImportReport, median_dt_s: f64)
         report.warnings.push(format!(
             "{file}:{}: {n} {} of more than three sample intervals (median interval {:.2} ms), {} in all; the \
              longest {} from {} s to {} s. The tracker bridges a gap of up to ekf.max_dt_s by interpolating \
-             the lost samples; across a longer one it takes a single capped step, and the motion during it is lost",
+             the lost samples; across a longer one it takes a single capped step, and past ekf.gap_restart_s it \
+             restarts the velocity at rest: the motion during such gaps is lost",
             longest.line,
             if n == 1 { "gap" } else { "gaps" },
             median_dt_s * 1e3,

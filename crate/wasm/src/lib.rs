@@ -490,7 +490,10 @@ impl RawTrajectory {
                 steps,
                 duration_s,
                 misclosure.full_m,
-            ),
+            )
+            .into_iter()
+            .chain(self.t.diagnostics.gaps.warning())
+            .collect(),
         })
     }
     /// Trajectory CSV with units in the header.

@@ -23,6 +23,8 @@ export interface Diagnostics {
   hde_updates: number;
   capped_steps: number;
   bridged_gaps: number;
+  /** Intervals of 1.5 sample periods or more; `restarts`: those past `ekf.gap_restart_s`, velocity restarted. */
+  gaps: Gaps;
   init_at_rest: boolean;
   init_gyro_scatter_radps: number;
   init_gyro_bias_from_rest: boolean;
@@ -36,6 +38,15 @@ export interface Diagnostics {
   final_gyro_bias_radps: [number, number, number];
   final_accel_bias_mps2: [number, number, number];
   range_aiding: unknown | null;
+}
+
+/** The gaps the tracker met (docs/API.md). */
+export interface Gaps {
+  count: number;
+  lost_s: number;
+  longest_s: number;
+  longest_from_s: number;
+  restarts: number;
 }
 
 /** `Trajectory.summary()`. */

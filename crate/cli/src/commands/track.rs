@@ -136,12 +136,13 @@ fn print_whole_walk_summary(
         last_m: t.pos_in_nav_m.last().copied().unwrap_or_default(),
         diagnostics: t.diagnostics.clone(),
     };
-    let implausible = footpath::estimator::trajectory::implausible_result(
+    let mut implausible = footpath::estimator::trajectory::implausible_result(
         summary.path_m,
         summary.step_count,
         summary.duration_s,
         end_from_start_m(&summary),
     );
+    implausible.extend(summary.diagnostics.gaps.warning());
     for w in &implausible {
         warn(w);
     }
@@ -342,12 +343,22 @@ pub fn print_summary(s: &Summary, settings: &TrackerSettings, file: &Path, to: &
             d.gyro_clipped_runs_repaired, d.gyro_clipped_runs_unrepaired
         );
     }
-    if d.bridged_gaps + d.capped_steps > 0 {
+    if d.gaps.count > 0 {
+        let g = &d.gaps;
         let _ = writeln!(
             to,
-            "gaps          {} intervals of 1.5 sample periods or more bridged (the lost samples interpolated), \
-             {} longer than {} s capped",
-            d.bridged_gaps, d.capped_steps, settings.ekf.max_dt_s
+            "gaps          {} of 1.5 sample periods or more, {:.3} s lost in all, the longest {:.3} s from {:.3} s: \
+             {} bridged (the lost samples interpolated), {} longer than ekf.max_dt_s = {} s capped to one step, \
+             {} longer than ekf.gap_restart_s = {} s restarted (velocity at rest)",
+            g.count,
+            g.lost_s,
+            g.longest_s,
+            g.longest_from_s,
+            d.bridged_gaps,
+            d.capped_steps,
+            settings.ekf.max_dt_s,
+            g.restarts,
+            settings.ekf.gap_restart_s
         );
     }
     if !d.init_at_rest {

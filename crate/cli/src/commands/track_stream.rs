@@ -184,6 +184,7 @@ pub fn track_file(
             summary.duration_s,
             super::track::end_from_start_m(&summary),
         ));
+    report.warnings.extend(summary.diagnostics.gaps.warning());
     Ok(Tracked {
         summary,
         warnings: report.warnings,

@@ -16,6 +16,11 @@ use super::strapdown::{NavState, StepLinearisation};
 use crate::math::{quat_exp, skew};
 use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 
+/// Horizontal speed of a walker during a gap the filter did not see, 1-sigma per axis, m/s (a brisk walk).
+pub const GAP_WALK_SPEED_STD_MPS: f64 = 1.0;
+/// Vertical speed during such a gap, 1-sigma, m/s (a stair climb: about 0.3).
+pub const GAP_CLIMB_SPEED_STD_MPS: f64 = 0.25;
+
 /// 15x15 covariance as blocks.
 pub type Blocks = [[Matrix3<f64>; 5]; 5];
 
@@ -108,6 +113,24 @@ impl ErrorStateEkf {
         let b = block(slice);
         let m = &self.p[b][b];
         [m[(0, 0)].sqrt(), m[(1, 1)].sqrt(), m[(2, 2)].sqrt()]
+    }
+
+    /// After a gap of `gap_s` that was not integrated: the velocity error restarts as at the start, uncorrelated
+    /// (P_vv = σ_v0² I, P_v· = 0), and the position error grows by what a walker could cover unseen,
+    /// P_rr += diag((s_h t)², (s_h t)², (s_v t)²) with s_h = [`GAP_WALK_SPEED_STD_MPS`], s_v =
+    /// [`GAP_CLIMB_SPEED_STD_MPS`]. Attitude and biases keep their estimates and covariance.
+    pub fn restart_after_gap(&mut self, gap_s: f64) {
+        self.flush();
+        for b in 0..5 {
+            self.p[B_VEL][b] = Matrix3::zeros();
+            self.p[b][B_VEL] = Matrix3::zeros();
+        }
+        self.p[B_VEL][B_VEL] = diag(self.settings.init_velocity_std_mps.powi(2));
+        let (h, v) = (
+            (GAP_WALK_SPEED_STD_MPS * gap_s).powi(2),
+            (GAP_CLIMB_SPEED_STD_MPS * gap_s).powi(2),
+        );
+        self.p[B_POS][B_POS] += Matrix3::from_diagonal(&Vector3::new(h, h, v));
     }
 
     /// The blocks of F − I for one step (F is the error transition, δx_{k+1} = F δx_k), to first order in dt:

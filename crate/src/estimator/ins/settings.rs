@@ -110,6 +110,9 @@ pub struct EkfSettings {
     /// Gaps in the data up to this are bridged, one step per lost sample interval with the samples interpolated
     /// between the ones either side; longer steps are capped to it, s.
     pub max_dt_s: f64,
+    /// A gap in the data longer than this is not integrated: the filter restarts its velocity at rest and grows
+    /// the position's uncertainty by what a walker could cover in it (`ErrorStateEkf::restart_after_gap`), s.
+    pub gap_restart_s: f64,
     /// Local gravity magnitude, m/s^2.
     pub gravity_mps2: f64,
 }
@@ -158,6 +161,7 @@ impl Default for EkfSettings {
             covariance_window_samples: 16,
             zupt_max_rate_hz: 12.5,
             max_dt_s: 0.1,
+            gap_restart_s: 1.0,
             gravity_mps2: 9.80665,
         }
     }
@@ -181,6 +185,7 @@ impl EkfSettings {
             ),
             ("ekf.init_velocity_std_mps", self.init_velocity_std_mps),
             ("ekf.max_dt_s", self.max_dt_s),
+            ("ekf.gap_restart_s", self.gap_restart_s),
             ("ekf.init_still_gyro_std_dps", self.init_still_gyro_std_dps),
             ("ekf.gravity_mps2", self.gravity_mps2),
             ("ekf.init_rest_gyro_max_dps", self.init_rest_gyro_max_dps),
