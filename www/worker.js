@@ -161,7 +161,8 @@ async function readFile(id, file) {
   return out;
 }
 
-function exportRequest({ id, format }) {
+async function exportRequest({ id, format }) {
+  await processed;
   if (!shown) { self.postMessage(reply.error(id, 'nothing processed yet')); return; }
   const t = shown.t;
   const text = format === 'trajectory-csv' ? t.toCsv()
@@ -173,6 +174,7 @@ function exportRequest({ id, format }) {
 
 /** The IUP system (§2.6) on the recording on show, with a floor plan that has a start. */
 async function iupRequest({ id, plan, particleSettings, seed }) {
+  await processed;
   if (!shown) { self.postMessage(reply.error(id, 'open a recording first')); return; }
   try {
     const t = await shownInLab();
@@ -194,6 +196,7 @@ async function iupRequest({ id, plan, particleSettings, seed }) {
 
 /** Per-step errors of the recording on show against a footprints file. */
 async function truthRequest({ id, files }) {
+  await processed;
   if (!shown) { self.postMessage(reply.error(id, 'open a recording first')); return; }
   try {
     const [a, b] = files;
@@ -204,17 +207,33 @@ async function truthRequest({ id, files }) {
   }
 }
 
-self.onmessage = async (event) => {
+// The last recording's processing, settled: a request about the recording on show waits for it, so an export
+// asked for while a recording is on its way is of that recording.
+let processed = Promise.resolve();
+self.onmessage = (event) => {
+  if (event.data.kind === 'process') processed = processRequest(event.data);
+  else request(event);
+};
+
+function request(event) {
   if (event.data.kind === 'truth') { truthRequest(event.data); return; }
   if (event.data.kind === 'iup') { iupRequest(event.data); return; }
   if (event.data.kind === 'defaults' || event.data.kind === 'check-settings') { settingsRequest(event.data); return; }
   if (event.data.kind === 'export') { exportRequest(event.data); return; }
   if (event.data.kind === 'simulate') { simulate(event.data); return; }
   if (event.data.kind === 'calibrate') { calibrate(event.data); return; }
-  // kind 'process' (ask.process): import and track a recording.
-  const { id, name, bytes, file, columnMap, settings, calibration, gyroName, gyroBytes } = event.data;
+}
+
+/** Import and track a recording (ask.process); settles when its reply has been posted. */
+async function processRequest(data) {
+  const { id, name, bytes, file, columnMap, settings, calibration, gyroName, gyroBytes } = data;
   try {
     await ready;
+    // A file that is no text (an archive, an image, UTF-16) is named from its first bytes, before it is read.
+    if (file) {
+      const kind = core.notText(new Uint8Array(await file.slice(0, 512).arrayBuffer()));
+      if (kind && !/^binary data/.test(kind)) throw new Error(`${name}: this is ${kind}`);
+    }
     const data = file ? await readFile(id, file) : new Uint8Array(bytes);
     self.postMessage(reply.progress(id, 'importing', 0, 1));
     let header = [];
@@ -287,4 +306,4 @@ self.onmessage = async (event) => {
   } catch (e) {
     self.postMessage(reply.error(id, failed(e), name));
   }
-};
+}

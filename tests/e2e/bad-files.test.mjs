@@ -2,6 +2,9 @@
 // is, nothing in a file runs as script, the console stays clean, and a good file still processes afterwards.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
+import { mkdtempSync, writeFileSync, appendFileSync, truncateSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 import { start, openPage, OUTPUT, downloaded } from './helpers.mjs';
 
 let env;
@@ -45,6 +48,28 @@ test('bad files get a message naming what they are; nothing runs; the page keeps
       assert.match(await page.textContent('#warnings'), expect.warning, name);
     }
   }
+  // 200 MB files, from disk as a person opens them: an archive is named from its first bytes without reading
+  // the rest; a CSV whose second line never ends is refused at that line.
+  const dir = mkdtempSync(join(tmpdir(), 'footpath-big-'));
+  const big = [
+    ['big.csv.gz', Buffer.from([0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 0, 3]), /big\.csv\.gz: this is a gzip archive/],
+    ['one-line.csv', Buffer.from(`${HEADER}\n0`), /one-line\.csv:2: .*longer than/],
+  ];
+  for (const [name, head, error] of big) {
+    const path = join(dir, name);
+    writeFileSync(path, head);
+    // The archive's rest zeros (a sparse file); the CSV's rest digits, one line.
+    if (name.endsWith('.gz')) truncateSync(path, 200 * 1024 * 1024);
+    else for (let i = 0; i < 200; i++) appendFileSync(path, Buffer.alloc(1024 * 1024, '1'));
+    await page.evaluate(() => { document.body.dataset.state = ''; document.getElementById('status').classList.remove('error'); });
+    const started = Date.now();
+    await page.setInputFiles('#file-input', path);
+    await page.waitForSelector('#status.error', { timeout: 60000 });
+    const status = await page.textContent('#status');
+    assert.match(status, error, `${name}: ${status}`);
+    console.log(`${name} (200 MB): refused in ${Date.now() - started} ms: ${status.slice(0, 120)}`);
+  }
+  rmSync(dir, { recursive: true });
   // A column name that is HTML: shown as text in the column dialog, never run.
   await page.evaluate(() => { document.body.dataset.state = ''; });
   await page.setInputFiles('#file-input', { name: 'xss.csv', mimeType: 'text/csv', buffer: Buffer.from(`${XSS},b,c\n1,2,3\n2,3,4\n`) });

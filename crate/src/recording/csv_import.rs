@@ -14,9 +14,10 @@ use std::collections::BTreeMap;
 
 /// Read the header rows of a CSV and return the column names (for a column-map dialog).
 pub fn read_header(file: &str, bytes: &[u8], header_rows: Option<usize>) -> Result<Vec<String>> {
-    let mut reader = reader(bytes);
+    // Line-limited: a file without line breaks is not read whole for its header.
+    let mut reader = reader(super::line_limit::LineLimit::new(bytes));
     let mut records = reader.byte_records();
-    header_names(file, &mut records, header_rows).map(|(names, _)| names)
+    header_names(file, &mut records, header_rows).map(|(names, ..)| names)
 }
 
 /// The column map a file is read with when none is given: recognised from its header, with the units the

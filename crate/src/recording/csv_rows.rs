@@ -84,7 +84,7 @@ pub(super) fn header_names<R: std::io::Read>(
     file: &str,
     records: &mut Records<'_, R>,
     header_rows: Option<usize>,
-) -> Result<(Vec<String>, Option<csv::ByteRecord>)> {
+) -> Result<(Vec<String>, Option<csv::ByteRecord>, Option<csv::Error>)> {
     let first = loop {
         match records.next() {
             None => {
@@ -105,10 +105,12 @@ pub(super) fn header_names<R: std::io::Read>(
             message: "the first line holds numbers, not column names: add a header line".into(),
         });
     }
-    let second = match records.next() {
-        None => None,
+    // A second line that cannot be read (too long, say) is no header row: its error waits for the rows.
+    let (second, deferred) = match records.next() {
+        None => (None, None),
+        Some(Err(e)) if header_rows != Some(2) => (None, Some(e)),
         Some(Err(e)) => return Err(csv_error(file, e)),
-        Some(Ok(r)) => Some(r),
+        Some(Ok(r)) => (Some(r), None),
     };
     let two_rows = match header_rows {
         Some(2) => true,
@@ -143,9 +145,9 @@ pub(super) fn header_names<R: std::io::Read>(
                 };
             }
         }
-        Ok((names, None))
+        Ok((names, None, None))
     } else {
-        Ok((names, second))
+        Ok((names, second, deferred))
     }
 }
 
@@ -217,7 +219,7 @@ impl<R: std::io::Read> CsvRows<R> {
             });
         }
         let mut rdr = reader(LineLimit::new(std::io::Cursor::new(head).chain(source)));
-        let (names, pending) = {
+        let (names, pending, mut deferred) = {
             let mut records = rdr.byte_records();
             header_names(file, &mut records, map.and_then(|m| m.header_rows))?
         };
@@ -229,6 +231,9 @@ impl<R: std::io::Read> CsvRows<R> {
                 let detected = detect_columns(file, &names)?;
                 let mut rows = Vec::new();
                 if needs_data(&detected, partial) {
+                    if let Some(e) = deferred.take() {
+                        return Err(csv_error(file, e));
+                    }
                     // Units from the data: read rows ahead, and hand them out again before the rest.
                     lookahead.extend(pending.clone());
                     let mut record = csv::ByteRecord::new();
@@ -289,6 +294,7 @@ impl<R: std::io::Read> CsvRows<R> {
             plausibility: Plausibility::default(),
         };
         rows.next_read = match pending {
+            _ if deferred.is_some() => Err(deferred.take().expect("checked")),
             Some(r) if rows.lookahead.is_empty() => {
                 rows.next = r;
                 Ok(true)
