@@ -444,3 +444,90 @@ fn an_implausible_path_is_warned_about() {
     let plain = footpath(&["track", demo().to_str().unwrap()]);
     assert!(!String::from_utf8_lossy(&plain.stderr).contains("implausible"));
 }
+
+#[test]
+fn a_run_killed_mid_write_leaves_the_old_output_whole() {
+    // An input long enough to be killed while writing: the demo walk 30 times over, one after another.
+    let dir = temp_dir("stream-kill");
+    let text = std::fs::read_to_string(demo()).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let rows: Vec<(f64, &str)> = lines
+        .map(|l| {
+            let (t, rest) = l.split_once(',').unwrap();
+            (t.parse().unwrap(), rest)
+        })
+        .collect();
+    let span_s = rows.last().unwrap().0 + 0.0075;
+    let mut long = format!("{header}\n");
+    for k in 0..30 {
+        for (t, rest) in &rows {
+            long.push_str(&format!("{},{rest}\n", t + k as f64 * span_s));
+        }
+    }
+    let input = dir.join("long.csv");
+    std::fs::write(&input, long).unwrap();
+    let o = dir.join("o.csv");
+    std::fs::write(&o, "old\n").unwrap();
+    let partial = dir.join("o.csv.partial");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_footpath"))
+        .args([
+            "track",
+            input.to_str().unwrap(),
+            "--out",
+            o.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Killed once a part of the output is on disk.
+    let start = std::time::Instant::now();
+    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 1 << 20 {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "finished before it could be killed"
+        );
+        assert!(start.elapsed().as_secs() < 60);
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // The old output is as it was; what was being written is only ever the `.partial` file.
+    assert_eq!(std::fs::read_to_string(&o).unwrap(), "old\n");
+    assert!(partial.exists());
+    // Run to the end, the output is whole: every sample a row, and the partial file gone.
+    let run = footpath(&[
+        "track",
+        input.to_str().unwrap(),
+        "--out",
+        o.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let out = std::fs::read_to_string(&o).unwrap();
+    // Whole: every row has the header's fields, and the last is the walk's end.
+    let data: Vec<&str> = out
+        .lines()
+        .filter(|l| l.starts_with(|c: char| c.is_ascii_digit()))
+        .collect();
+    let fields = data[0].split(',').count();
+    assert!(out.ends_with('\n') && data.iter().all(|l| l.split(',').count() == fields));
+    let last_s: f64 = data
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (last_s - (29.0 * span_s + rows.last().unwrap().0)).abs() < 0.01,
+        "{last_s}"
+    );
+    assert!(!partial.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
