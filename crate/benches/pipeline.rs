@@ -36,6 +36,20 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
+    // The same with the gain's covariance reported (no consider covariance, `ekf.consider_gyro_bias_std_dps` 0):
+    // what the honest covariance costs.
+    let mut gain_only = settings.clone();
+    gain_only.ekf.consider_gyro_bias_std_dps = 0.0;
+    g.bench_function("full pipeline, the gain's covariance reported", |b| {
+        b.iter(|| {
+            black_box(
+                track(black_box(&hour), None, &gain_only)
+                    .unwrap()
+                    .steps
+                    .len(),
+            )
+        })
+    });
     let mut exact = settings.clone();
     exact.ekf.zupt_max_rate_hz = 0.0;
     exact.ekf.covariance_window_samples = 1;

@@ -354,3 +354,80 @@ fn gyro_repair_fitted_on_gdins_35_helps_the_held_out_pyshoe_running_trials() {
     assert!(median(&with, true) < median(&without, true));
     assert!(median(&with, false) <= median(&without, false) + 0.01);
 }
+
+#[test]
+fn the_reported_covariance_fitted_on_pyshoe_walking_covers_the_held_out_walks() {
+    // `ekf.consider_gyro_bias_std_dps` (0.3 deg/s) was picked on the pyshoe-vicon walking trials alone, as the
+    // grid value whose median coverage is nearest 95 %; graded here on the other pyshoe trials (running, stairs,
+    // crawling, mixed) and on gdins. The gain, and so every estimate, is the same with it or without it.
+    let Some(d) = recordings::data_dir() else {
+        return;
+    };
+    let trials = recordings::all(&d);
+    let mut gain_only = TrackerSettings::default();
+    gain_only.ekf.consider_gyro_bias_std_dps = 0.0;
+    let (with, without) = (
+        recordings::evaluate_all(&d, &trials, &TrackerSettings::default()),
+        recordings::evaluate_all(&d, &trials, &gain_only),
+    );
+    let coverage = |figures: &[Figures], pick: &dyn Fn(&Figures) -> bool| {
+        let v: Vec<f64> = figures
+            .iter()
+            .filter(|f| pick(f))
+            .filter_map(|f| f.coverage_95)
+            .collect();
+        (quantile(&v, 0.5), v.len())
+    };
+    let fit = |f: &Figures| f.name.starts_with("pyshoe") && f.kind == "walking";
+    let held_out_pyshoe = |f: &Figures| f.name.starts_with("pyshoe") && f.kind != "walking";
+    let gdins = |f: &Figures| f.name.starts_with("gdins");
+    for (what, pick) in [
+        (
+            "fitted on: pyshoe walking",
+            &fit as &dyn Fn(&Figures) -> bool,
+        ),
+        (
+            "held out: pyshoe running, stairs, crawling",
+            &held_out_pyshoe,
+        ),
+        ("held out: gdins", &gdins),
+    ] {
+        let ((a, n), (b, _)) = (coverage(&with, pick), coverage(&without, pick));
+        println!(
+            "{what} ({n}): median share of the truth inside the 95 % region {:.0} % (gain's covariance {:.0} %)",
+            100.0 * a,
+            100.0 * b
+        );
+    }
+    for (a, b) in with.iter().zip(&without) {
+        // Every figure but the coverage is the same: only the reported covariance changed.
+        assert_eq!(
+            (
+                a.mean_step_m,
+                a.armse_m,
+                a.misclosure_percent,
+                a.stride_mae_m,
+                a.steps
+            ),
+            (
+                b.mean_step_m,
+                b.armse_m,
+                b.misclosure_percent,
+                b.stride_mae_m,
+                b.steps
+            ),
+            "{}",
+            a.name
+        );
+        assert_eq!(a.zupt_mean_nis, b.zupt_mean_nis, "{}", a.name);
+        if let (Some(x), Some(y)) = (a.coverage_95, b.coverage_95) {
+            assert!(x >= y, "{}: coverage {x} < {y}", a.name);
+        }
+    }
+    let (held, _) = coverage(&with, &held_out_pyshoe);
+    assert!(
+        (0.8..=0.99).contains(&held),
+        "held-out pyshoe median coverage {held}"
+    );
+    assert!(coverage(&with, &gdins).0 > coverage(&without, &gdins).0);
+}

@@ -304,7 +304,7 @@ impl Tracker {
         }
         if let Some(f) = self.filter.as_mut() {
             let d = &mut self.diagnostics;
-            d.final_position_std_m = f.ekf.std_of(POS);
+            d.final_position_std_m = f.ekf.reported_std_of(POS);
             d.final_gyro_bias_radps = f.nav.gyro_bias_radps.into();
             d.final_accel_bias_mps2 = f.nav.accel_bias_mps2.into();
         }
@@ -525,7 +525,7 @@ impl Tracker {
                 [q.w, q.i, q.j, q.k]
             },
             pos_cov_xx_xy_yy_zz_m2: {
-                let c = f.ekf.position_cov_as_propagated();
+                let c = f.ekf.reported_position_cov_as_propagated();
                 [c[(0, 0)], c[(0, 1)], c[(1, 1)], c[(2, 2)]]
             },
             stance: decision,

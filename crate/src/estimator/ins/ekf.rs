@@ -8,6 +8,7 @@
 //! equals the Joseph form. Tests check P stays positive definite over long runs.
 // Block indices read like the equations (P[i][j]); iterator forms would hide them.
 #![allow(clippy::needless_range_loop)]
+use super::consider::ConsiderCovariance;
 use super::settings::EkfSettings;
 use super::state::{
     block, ACCEL_BIAS, ATT, B_ACCEL_BIAS, B_ATT, B_GYRO_BIAS, B_POS, B_VEL, GYRO_BIAS, N, POS, VEL,
@@ -57,6 +58,8 @@ struct Deferred {
     q_vel: Matrix3<f64>,
     q_gyro_bias: f64,
     q_accel_bias: f64,
+    /// Σ dt, s.
+    dt_s: f64,
 }
 
 /// The filter: error covariance and its settings.
@@ -65,6 +68,8 @@ pub struct ErrorStateEkf {
     settings: EkfSettings,
     p: Blocks,
     deferred: Deferred,
+    /// The covariance reported (`ekf.consider_*`), when it differs from the gain's P.
+    consider: Option<ConsiderCovariance>,
 }
 
 fn diag(v: f64) -> Matrix3<f64> {
@@ -87,10 +92,21 @@ impl ErrorStateEkf {
         p[B_POS][B_POS] = diag(1e-12);
         p[B_VEL][B_VEL] = diag(s.init_velocity_std_mps.powi(2));
         p[B_ACCEL_BIAS][B_ACCEL_BIAS] = diag(s.init_accel_bias_std_mps2.powi(2));
+        let consider = (s.consider_gyro_bias_std_dps > s.init_gyro_bias_std_dps
+            || s.consider_gyro_bias_walk_std > s.gyro_bias_walk_std)
+            .then(|| {
+                ConsiderCovariance::new(
+                    &p,
+                    s.consider_gyro_bias_std_dps.to_radians(),
+                    s.consider_gyro_bias_walk_std,
+                    s.gyro_bias_walk_std,
+                )
+            });
         Self {
             settings: s.clone(),
             p,
             deferred: Deferred::default(),
+            consider,
         }
     }
 
@@ -105,6 +121,29 @@ impl ErrorStateEkf {
     /// for every sample's output.
     pub fn position_cov_as_propagated(&self) -> Matrix3<f64> {
         self.p[B_POS][B_POS]
+    }
+
+    /// The position covariance the filter reports, as of the last propagation: the consider covariance's
+    /// ([`crate::estimator::ins::consider`]) when `ekf.consider_*` ask for one, else the gain's.
+    pub fn reported_position_cov_as_propagated(&self) -> Matrix3<f64> {
+        self.consider
+            .as_ref()
+            .map_or(self.p[B_POS][B_POS], |c| c.p[B_POS][B_POS])
+    }
+
+    /// The reported covariance as a dense 15x15 matrix: the consider covariance's when there is one.
+    pub fn reported_covariance(&mut self) -> SMatrix<f64, N, N> {
+        self.flush();
+        let p = self.consider.as_ref().map_or(&self.p, |c| &c.p);
+        SMatrix::from_fn(|r, c| p[r / 3][c / 3][(r % 3, c % 3)])
+    }
+
+    /// 1-sigma of a named slice of the reported covariance (propagates any deferred steps first).
+    pub fn reported_std_of(&mut self, slice: std::ops::Range<usize>) -> [f64; 3] {
+        self.flush();
+        let b = block(slice);
+        let m = self.consider.as_ref().map_or(&self.p[b][b], |c| &c.p[b][b]);
+        [m[(0, 0)].sqrt(), m[(1, 1)].sqrt(), m[(2, 2)].sqrt()]
     }
 
     /// 1-sigma of a named slice, e.g. `std_of(POS)`.
@@ -131,6 +170,14 @@ impl ErrorStateEkf {
             (GAP_CLIMB_SPEED_STD_MPS * gap_s).powi(2),
         );
         self.p[B_POS][B_POS] += Matrix3::from_diagonal(&Vector3::new(h, h, v));
+        if let Some(c) = self.consider.as_mut() {
+            for b in 0..5 {
+                c.p[B_VEL][b] = Matrix3::zeros();
+                c.p[b][B_VEL] = Matrix3::zeros();
+            }
+            c.p[B_VEL][B_VEL] = self.p[B_VEL][B_VEL];
+            c.p[B_POS][B_POS] += Matrix3::from_diagonal(&Vector3::new(h, h, v));
+        }
     }
 
     /// The blocks of F − I for one step (F is the error transition, δx_{k+1} = F δx_k), to first order in dt:
@@ -192,6 +239,7 @@ impl ErrorStateEkf {
         w.vel_ab += d;
         w.single = (a, lin.accel_in_nav_mps2 * -dt, d, dt);
         w.steps += 1;
+        w.dt_s += dt;
         // Q (§2.4): white noise plus the residual calibration error (a fraction of each measured axis),
         // per sample in the body frame, rotated into nav: Q_φ = C diag(σ_ω² + (k_ω ω_i)² + σ_repair,i²) Cᵀ dt²,
         // likewise Q_v (σ_repair: a repaired clipped gyro sample's uncertainty, else 0).
@@ -221,84 +269,11 @@ impl ErrorStateEkf {
         if w.steps == 0 {
             return;
         }
-        let p = &mut self.p;
-        if w.steps == 1 {
-            // One step: Φ = F, whose ∂δv/∂δφ = −dt [f]× is applied as cross products. The VEL row reads the mean
-            // of the old and new ATT rows (δv' = δv + B ½(δφ + δφ') + D δa), and the VEL column likewise.
-            let (a, neg_f_dt, d, dt) = w.single;
-            for j in 0..5 {
-                let turn = a * p[B_GYRO_BIAS][j];
-                let mid = p[B_ATT][j] + turn * 0.5;
-                p[B_ATT][j] += turn;
-                p[B_POS][j] += p[B_VEL][j] * dt;
-                p[B_VEL][j] += skew_mul(&neg_f_dt, &mid) + d * p[B_ACCEL_BIAS][j];
-            }
-            let (dtr, atr) = (d.transpose(), a.transpose());
-            for i in 0..=B_VEL {
-                let turn = p[i][B_GYRO_BIAS] * atr;
-                let mid = p[i][B_ATT] + turn * 0.5;
-                if i <= B_POS {
-                    let vel = p[i][B_VEL];
-                    p[i][B_POS] += vel * dt;
-                }
-                // G Bᵀ with Bᵀ = dt [f]× = −[−dt f]×
-                p[i][B_VEL] += p[i][B_ACCEL_BIAS] * dtr - mul_skew(&mid, &neg_f_dt);
-                if i == B_ATT {
-                    p[i][B_ATT] += turn;
-                }
-            }
-        } else {
-            // G = Φ P (rows ATT, POS, VEL change), from the old P.
-            let mut g_att = [Matrix3::zeros(); 5];
-            let mut g_pos = [Matrix3::zeros(); 5];
-            let mut g_vel = [Matrix3::zeros(); 5];
-            for j in 0..5 {
-                let (pa, pg, pp, pv, pb) = (
-                    p[B_ATT][j],
-                    p[B_GYRO_BIAS][j],
-                    p[B_POS][j],
-                    p[B_VEL][j],
-                    p[B_ACCEL_BIAS][j],
-                );
-                g_att[j] = pa + w.att_gb * pg;
-                g_pos[j] = pp + w.pos_att * pa + w.pos_gb * pg + pv * w.pos_vel + w.pos_ab * pb;
-                g_vel[j] = pv + w.vel_att * pa + w.vel_gb * pg + w.vel_ab * pb;
-            }
-            p[B_ATT] = g_att;
-            p[B_POS] = g_pos;
-            p[B_VEL] = g_vel;
-            // P⁺ = G Φᵀ on the upper triangle; the ATT column last, as the others read it.
-            let (pos_att, pos_gb, pos_ab) = (
-                w.pos_att.transpose(),
-                w.pos_gb.transpose(),
-                w.pos_ab.transpose(),
-            );
-            let (vel_att, vel_gb, vel_ab) = (
-                w.vel_att.transpose(),
-                w.vel_gb.transpose(),
-                w.vel_ab.transpose(),
-            );
-            for i in 0..=B_VEL {
-                let (ga, gg, gv, gb) = (
-                    p[i][B_ATT],
-                    p[i][B_GYRO_BIAS],
-                    p[i][B_VEL],
-                    p[i][B_ACCEL_BIAS],
-                );
-                if i <= B_POS {
-                    p[i][B_POS] += ga * pos_att + gg * pos_gb + gv * w.pos_vel + gb * pos_ab;
-                }
-                p[i][B_VEL] += ga * vel_att + gg * vel_gb + gb * vel_ab;
-                if i == B_ATT {
-                    p[i][B_ATT] = ga + gg * w.att_gb.transpose();
-                }
-            }
+        propagate(&mut self.p, &w);
+        if let Some(c) = self.consider.as_mut() {
+            propagate(&mut c.p, &w);
+            c.add_walk(w.dt_s);
         }
-        p[B_ATT][B_ATT] += w.q_att;
-        p[B_VEL][B_VEL] += w.q_vel;
-        p[B_GYRO_BIAS][B_GYRO_BIAS] += diag(w.q_gyro_bias);
-        p[B_ACCEL_BIAS][B_ACCEL_BIAS] += diag(w.q_accel_bias);
-        mirror(p);
     }
     /// The settings the filter was made with.
     pub fn settings(&self) -> &EkfSettings {
@@ -330,6 +305,9 @@ impl ErrorStateEkf {
             }
         }
         mirror(&mut self.p);
+        if let Some(c) = self.consider.as_mut() {
+            c.update(b, &k, &Matrix3::identity(), r);
+        }
         let dx: [Vector3<f64>; 5] = std::array::from_fn(|i| k[i] * y);
         inject(nav, &dx);
         UpdateReport {
@@ -359,6 +337,19 @@ impl ErrorStateEkf {
             }
         }
         mirror(&mut self.p);
+        if let Some(c) = self.consider.as_mut() {
+            // K = L / S as the first column of each block, H = hᵀ as the first row, R = var at (0, 0).
+            let k: [Matrix3<f64>; 5] = std::array::from_fn(|i| {
+                Matrix3::from_columns(&[l[i] / sv, Vector3::zeros(), Vector3::zeros()])
+            });
+            let h_rows = Matrix3::from_rows(&[
+                h.transpose(),
+                Vector3::zeros().transpose(),
+                Vector3::zeros().transpose(),
+            ]);
+            let r = Matrix3::from_diagonal(&Vector3::new(var, 0.0, 0.0));
+            c.update(b, &k, &h_rows, &r);
+        }
         let dx: [Vector3<f64>; 5] = std::array::from_fn(|i| l[i] * (y / sv));
         inject(nav, &dx);
         UpdateReport {
@@ -402,6 +393,9 @@ impl ErrorStateEkf {
             });
         }
         let k = &ph * &s_inv;
+        if let Some(c) = self.consider.as_mut() {
+            c.dense_update(h, &k, &(&s - h * &ph));
+        }
         let dp = &k * &s * k.transpose();
         let dx_all = &k * y;
         for bi in 0..5 {
@@ -437,6 +431,87 @@ fn skew_mul(v: &Vector3<f64>, x: &Matrix3<f64>) -> Matrix3<f64> {
         v.cross(&x.column(1)),
         v.cross(&x.column(2)),
     ])
+}
+
+/// P⁺ = Φ P Φᵀ + Σ Q through the deferred transitions `w`, on F's or Φ's non-zero blocks only.
+fn propagate(p: &mut Blocks, w: &Deferred) {
+    if w.steps == 1 {
+        // One step: Φ = F, whose ∂δv/∂δφ = −dt [f]× is applied as cross products. The VEL row reads the mean
+        // of the old and new ATT rows (δv' = δv + B ½(δφ + δφ') + D δa), and the VEL column likewise.
+        let (a, neg_f_dt, d, dt) = w.single;
+        for j in 0..5 {
+            let turn = a * p[B_GYRO_BIAS][j];
+            let mid = p[B_ATT][j] + turn * 0.5;
+            p[B_ATT][j] += turn;
+            p[B_POS][j] += p[B_VEL][j] * dt;
+            p[B_VEL][j] += skew_mul(&neg_f_dt, &mid) + d * p[B_ACCEL_BIAS][j];
+        }
+        let (dtr, atr) = (d.transpose(), a.transpose());
+        for i in 0..=B_VEL {
+            let turn = p[i][B_GYRO_BIAS] * atr;
+            let mid = p[i][B_ATT] + turn * 0.5;
+            if i <= B_POS {
+                let vel = p[i][B_VEL];
+                p[i][B_POS] += vel * dt;
+            }
+            // G Bᵀ with Bᵀ = dt [f]× = −[−dt f]×
+            p[i][B_VEL] += p[i][B_ACCEL_BIAS] * dtr - mul_skew(&mid, &neg_f_dt);
+            if i == B_ATT {
+                p[i][B_ATT] += turn;
+            }
+        }
+    } else {
+        // G = Φ P (rows ATT, POS, VEL change), from the old P.
+        let mut g_att = [Matrix3::zeros(); 5];
+        let mut g_pos = [Matrix3::zeros(); 5];
+        let mut g_vel = [Matrix3::zeros(); 5];
+        for j in 0..5 {
+            let (pa, pg, pp, pv, pb) = (
+                p[B_ATT][j],
+                p[B_GYRO_BIAS][j],
+                p[B_POS][j],
+                p[B_VEL][j],
+                p[B_ACCEL_BIAS][j],
+            );
+            g_att[j] = pa + w.att_gb * pg;
+            g_pos[j] = pp + w.pos_att * pa + w.pos_gb * pg + pv * w.pos_vel + w.pos_ab * pb;
+            g_vel[j] = pv + w.vel_att * pa + w.vel_gb * pg + w.vel_ab * pb;
+        }
+        p[B_ATT] = g_att;
+        p[B_POS] = g_pos;
+        p[B_VEL] = g_vel;
+        // P⁺ = G Φᵀ on the upper triangle; the ATT column last, as the others read it.
+        let (pos_att, pos_gb, pos_ab) = (
+            w.pos_att.transpose(),
+            w.pos_gb.transpose(),
+            w.pos_ab.transpose(),
+        );
+        let (vel_att, vel_gb, vel_ab) = (
+            w.vel_att.transpose(),
+            w.vel_gb.transpose(),
+            w.vel_ab.transpose(),
+        );
+        for i in 0..=B_VEL {
+            let (ga, gg, gv, gb) = (
+                p[i][B_ATT],
+                p[i][B_GYRO_BIAS],
+                p[i][B_VEL],
+                p[i][B_ACCEL_BIAS],
+            );
+            if i <= B_POS {
+                p[i][B_POS] += ga * pos_att + gg * pos_gb + gv * w.pos_vel + gb * pos_ab;
+            }
+            p[i][B_VEL] += ga * vel_att + gg * vel_gb + gb * vel_ab;
+            if i == B_ATT {
+                p[i][B_ATT] = ga + gg * w.att_gb.transpose();
+            }
+        }
+    }
+    p[B_ATT][B_ATT] += w.q_att;
+    p[B_VEL][B_VEL] += w.q_vel;
+    p[B_GYRO_BIAS][B_GYRO_BIAS] += diag(w.q_gyro_bias);
+    p[B_ACCEL_BIAS][B_ACCEL_BIAS] += diag(w.q_accel_bias);
+    mirror(p);
 }
 
 /// Q += C diag(v) Cᵀ, computed on the upper triangle (the result is symmetric) and mirrored.

@@ -5,6 +5,7 @@
 //! `body` is the averaged IMU's frame. `nav_from_body` rotates body vectors into nav.
 //!
 //! Error state (Eq. 6): δx = [δφ, δω, δr, δv, δa], each 3x1, in this order; see [`state`].
+pub mod consider;
 pub mod ekf;
 pub mod settings;
 pub mod state;

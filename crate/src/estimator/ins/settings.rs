@@ -16,6 +16,13 @@ pub struct EkfSettings {
     pub gyro_scale_error_std: f64,
     /// Gyro bias random walk, 1-sigma per sqrt(s), rad/s/sqrt(s). Not in the paper.
     pub gyro_bias_walk_std: f64,
+    /// The gyro bias's initial uncertainty as the reported covariance takes it, 1-sigma, deg/s: the honest
+    /// prior, where `init_gyro_bias_std_dps` is the gain's ([`crate::estimator::ins::consider`]). Below the gain's,
+    /// the gain's is used.
+    pub consider_gyro_bias_std_dps: f64,
+    /// The gyro bias's random walk as the reported covariance takes it, 1-sigma, rad/s per √s (the gain's is
+    /// `gyro_bias_walk_std`; below it, that is used).
+    pub consider_gyro_bias_walk_std: f64,
     /// Accelerometer bias random walk, 1-sigma per sqrt(s), m/s^2/sqrt(s). Not in the paper.
     pub accel_bias_walk_std: f64,
     /// Apply the zero-velocity update at all (§2.4). Off only to see what it does: the strapdown integration
@@ -125,6 +132,8 @@ impl Default for EkfSettings {
             accel_scale_error_std: 0.00265,
             gyro_scale_error_std: 0.01,
             gyro_bias_walk_std: 1.0e-6,
+            consider_gyro_bias_std_dps: 0.3,
+            consider_gyro_bias_walk_std: 0.0,
             accel_bias_walk_std: 1.0e-6,
             zupt_velocity_var_m2ps2: 0.01,
             hdr_threshold_deg: 5.0,
@@ -205,6 +214,14 @@ impl EkfSettings {
             ("ekf.accel_scale_error_std", self.accel_scale_error_std),
             ("ekf.gyro_scale_error_std", self.gyro_scale_error_std),
             ("ekf.gyro_bias_walk_std", self.gyro_bias_walk_std),
+            (
+                "ekf.consider_gyro_bias_std_dps",
+                self.consider_gyro_bias_std_dps,
+            ),
+            (
+                "ekf.consider_gyro_bias_walk_std",
+                self.consider_gyro_bias_walk_std,
+            ),
             ("ekf.accel_bias_walk_std", self.accel_bias_walk_std),
             ("ekf.hdr_threshold_deg", self.hdr_threshold_deg),
             ("ekf.level_threshold_m", self.level_threshold_m),

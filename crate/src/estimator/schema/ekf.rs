@@ -1,228 +1,8 @@
-//! The settings' schema: for every tracker setting its path, label, unit, range and help, in one place. The
-//! page's settings panel is generated from it (wasm `settingsSchema`), and a test holds it to the settings'
-//! JSON and to their checks (`validate`), so a new setting cannot go undescribed.
-use serde::Serialize;
+//! The filter's settings (`ekf.*`, §2.2–2.4) as a person sees them.
+use super::SettingInfo;
 
-/// One setting as a person sees it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct SettingInfo {
-    /// Dotted path in the settings JSON, e.g. `ekf.zupt_velocity_var_m2ps2`.
-    pub path: &'static str,
-    /// Short label.
-    pub label: &'static str,
-    /// Unit as shown ("" for none, `fraction`, `samples`, ...); the help says whether a number is a sigma or
-    /// a variance.
-    pub unit: &'static str,
-    /// Lowest accepted value, if any.
-    pub min: Option<f64>,
-    /// Whether `min` itself is refused.
-    pub min_exclusive: bool,
-    /// Highest accepted value, if any.
-    pub max: Option<f64>,
-    /// Whether `max` itself is refused.
-    pub max_exclusive: bool,
-    /// The accepted words, for a setting that is a choice.
-    pub choices: &'static [&'static str],
-    /// What it does, in a line.
-    pub help: &'static str,
-}
-
-/// The groups of the settings JSON, with their titles.
-pub const TRACKER_SETTING_GROUPS: &[(&str, &str)] = &[
-    ("stance", "Stance detection (§2.3)"),
-    ("ekf", "Filter: noise, updates and start (§2.2–2.4)"),
-];
-
-/// Every setting of [`crate::estimator::TrackerSettings`], in the order the page shows them. Cross-setting rules
-/// (a lower bound below its upper bound) are `validate`'s alone.
-pub const TRACKER_SETTINGS: &[SettingInfo] = &[
-    SettingInfo {
-        path: "stance.detector",
-        label: "Detector",
-        unit: "",
-        min: None,
-        min_exclusive: false,
-        max: None,
-        max_exclusive: false,
-        choices: &["adaptive", "shoe", "paper"],
-        help: "adaptive: SHOE with a threshold that follows the gait (default, works from slow to fast walking); shoe: SHOE with a fixed threshold; paper: the three fixed conditions of §2.3.",
-    },
-    SettingInfo {
-        path: "stance.accel_min_mps2",
-        label: "|a| lower bound",
-        unit: "m/s²",
-        min: Some(0.0),
-        min_exclusive: false,
-        max: Some(100.0),
-        max_exclusive: false,
-        choices: &[],
-        help: "Paper detector (Eq. 9): in stance the specific force is at least this.",
-    },
-    SettingInfo {
-        path: "stance.accel_max_mps2",
-        label: "|a| upper bound",
-        unit: "m/s²",
-        min: Some(0.0),
-        min_exclusive: true,
-        max: Some(100.0),
-        max_exclusive: false,
-        choices: &[],
-        help: "Paper detector (Eq. 9): in stance the specific force is at most this.",
-    },
-    SettingInfo {
-        path: "stance.gyro_max_dps",
-        label: "|ω| bound",
-        unit: "deg/s",
-        min: Some(0.0),
-        min_exclusive: true,
-        max: Some(2000.0),
-        max_exclusive: false,
-        choices: &[],
-        help: "Paper detector (§2.3): in stance the angular rate stays below this.",
-    },
-    SettingInfo {
-        path: "stance.proximity_factor",
-        label: "Proximity factor",
-        unit: "",
-        min: Some(0.0),
-        min_exclusive: true,
-        max: Some(10.0),
-        max_exclusive: false,
-        choices: &[],
-        help: "Paper detector (Eq. 8): the toe/heel range is at most this times the range at rest, when the board has proximity sensors.",
-    },
-    SettingInfo {
-        path: "stance.proximity_init_s",
-        label: "Proximity rest time",
-        unit: "s",
-        min: Some(0.0),
-        min_exclusive: false,
-        max: Some(60.0),
-        max_exclusive: false,
-        choices: &[],
-        help: "The range at rest is averaged over this long at the start.",
-    },
-    SettingInfo {
-        path: "stance.window_s",
-        label: "SHOE window",
-        unit: "s",
-        min: Some(0.0),
-        min_exclusive: true,
-        max: Some(2.0),
-        max_exclusive: false,
-        choices: &[],
-        help: "Length of the SHOE test window.",
-    },
-    SettingInfo {
-        path: "stance.shoe_accel_std_mps2",
-        label: "SHOE accel noise σ",
-        unit: "m/s²",
-        min: Some(0.0),
-        min_exclusive: true,
-        max: Some(10.0),
-        max_exclusive: false,
-        choices: &[],
-        help: "1-sigma accelerometer noise that weights the specific-force term.",
-    },
-    SettingInfo {
-        path: "stance.shoe_gyro_std_dps",
-        label: "SHOE gyro noise σ",
-        unit: "deg/s",
-        min: Some(0.0),
-        min_exclusive: true,
-        max: Some(100.0),
-        max_exclusive: false,
-        choices: &[],
-        help: "1-sigma gyroscope noise that weights the angular-rate term.",
-    },
-    SettingInfo {
-        path: "stance.shoe_threshold",
-        label: "SHOE threshold γ",
-        unit: "",
-        min: Some(0.0),
-        min_exclusive: true,
-        max: Some(1e12),
-        max_exclusive: false,
-        choices: &[],
-        help: "Fixed threshold on the SHOE statistic T (shoe detector).",
-    },
-    SettingInfo {
-        path: "stance.adaptive_fraction",
-        label: "Adaptive fraction",
-        unit: "",
-        min: Some(0.0),
-        min_exclusive: true,
-        max: Some(1.0),
-        max_exclusive: true,
-        choices: &[],
-        help: "Adaptive detector: the threshold sits this far from the stance floor to the swing peak of log10 T (0 to 1).",
-    },
-    SettingInfo {
-        path: "stance.adaptive_memory_s",
-        label: "Adaptive memory",
-        unit: "s",
-        min: Some(0.0),
-        min_exclusive: true,
-        max: Some(60.0),
-        max_exclusive: false,
-        choices: &[],
-        help: "How long the floor and peak trackers remember (about two strides).",
-    },
-    SettingInfo {
-        path: "stance.adaptive_min_threshold",
-        label: "Adaptive lowest γ",
-        unit: "",
-        min: Some(0.0),
-        min_exclusive: true,
-        max: Some(1e12),
-        max_exclusive: false,
-        choices: &[],
-        help: "The adaptive threshold never goes below this, so quiet standing stays stance.",
-    },
-    SettingInfo {
-        path: "stance.adaptive_max_threshold",
-        label: "Adaptive highest γ",
-        unit: "",
-        min: Some(0.0),
-        min_exclusive: true,
-        max: Some(1e12),
-        max_exclusive: false,
-        choices: &[],
-        help: "The adaptive threshold never goes above this, so a swing is never stance.",
-    },
-    SettingInfo {
-        path: "stance.adaptive_rest_s",
-        label: "Rest",
-        unit: "s",
-        min: Some(0.0),
-        min_exclusive: false,
-        max: Some(60.0),
-        max_exclusive: false,
-        choices: &[],
-        help: "Adaptive detector: a stance longer than this is a rest; when it ends the floor is learnt again from the gait (0 = never).",
-    },
-    SettingInfo {
-        path: "stance.min_stance_s",
-        label: "Shortest stance",
-        unit: "s",
-        min: Some(0.0),
-        min_exclusive: false,
-        max: Some(5.0),
-        max_exclusive: false,
-        choices: &[],
-        help: "Stance runs shorter than this are dropped as noise.",
-    },
-    SettingInfo {
-        path: "stance.min_swing_s",
-        label: "Shortest swing",
-        unit: "s",
-        min: Some(0.0),
-        min_exclusive: false,
-        max: Some(5.0),
-        max_exclusive: false,
-        choices: &[],
-        help: "Swings shorter than this between two stances are flicker and become stance.",
-    },
+/// In the order the page shows them.
+pub const EKF: &[SettingInfo] = &[
     SettingInfo {
         path: "ekf.gyro_noise_std_radps",
         label: "Gyro noise σ",
@@ -277,6 +57,28 @@ pub const TRACKER_SETTINGS: &[SettingInfo] = &[
         max_exclusive: false,
         choices: &[],
         help: "Random walk of the gyro bias (not in the paper).",
+    },
+    SettingInfo {
+        path: "ekf.consider_gyro_bias_std_dps",
+        label: "Reported gyro bias σ",
+        unit: "deg/s",
+        min: Some(0.0),
+        min_exclusive: false,
+        max: Some(100.0),
+        max_exclusive: false,
+        choices: &[],
+        help: "The gyro bias's initial uncertainty in the covariance the filter reports (its σ and 95 % regions); the gain keeps its own. Below the gain's, the gain's.",
+    },
+    SettingInfo {
+        path: "ekf.consider_gyro_bias_walk_std",
+        label: "Reported gyro bias walk σ",
+        unit: "rad/s/√s",
+        min: Some(0.0),
+        min_exclusive: false,
+        max: Some(1.0),
+        max_exclusive: false,
+        choices: &[],
+        help: "The gyro bias's random walk in the covariance the filter reports; the gain keeps its own. Below the gain's, the gain's.",
     },
     SettingInfo {
         path: "ekf.accel_bias_walk_std",
@@ -697,85 +499,3 @@ pub const TRACKER_SETTINGS: &[SettingInfo] = &[
         help: "Local gravity magnitude: 9.78 at the equator to 9.83 at the poles, at sea level.",
     },
 ];
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::estimator::TrackerSettings;
-
-    fn paths_of(v: &serde_json::Value, prefix: &str, out: &mut Vec<String>) {
-        if let Some(m) = v.as_object() {
-            for (k, x) in m {
-                let p = if prefix.is_empty() {
-                    k.clone()
-                } else {
-                    format!("{prefix}.{k}")
-                };
-                if x.is_object() {
-                    paths_of(x, &p, out);
-                } else {
-                    out.push(p);
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn every_setting_is_described_once() {
-        let mut json = Vec::new();
-        paths_of(
-            &serde_json::to_value(TrackerSettings::default()).unwrap(),
-            "",
-            &mut json,
-        );
-        let mut schema: Vec<String> = TRACKER_SETTINGS
-            .iter()
-            .map(|s| s.path.to_string())
-            .collect();
-        json.sort();
-        schema.sort();
-        assert_eq!(json, schema);
-        assert!(TRACKER_SETTINGS
-            .iter()
-            .all(|s| !s.label.is_empty() && !s.help.is_empty()));
-    }
-
-    fn with(path: &str, v: f64) -> TrackerSettings {
-        let mut json = serde_json::to_value(TrackerSettings::default()).unwrap();
-        let (group, key) = path.split_once('.').unwrap();
-        json[group][key] = if json[group][key].is_u64() {
-            serde_json::json!(v as u64)
-        } else {
-            serde_json::json!(v)
-        };
-        serde_json::from_value(json).unwrap()
-    }
-
-    #[test]
-    fn the_ranges_are_the_ones_validate_enforces() {
-        assert!(TrackerSettings::default().validate().is_ok());
-        for s in TRACKER_SETTINGS {
-            let default = &serde_json::to_value(TrackerSettings::default()).unwrap()
-                [s.path.split_once('.').unwrap().0][s.path.split_once('.').unwrap().1];
-            if !default.is_number() {
-                continue;
-            }
-            let integer = default.is_u64();
-            for (bound, exclusive, outside) in [
-                (s.min, s.min_exclusive, -1.0),
-                (s.max, s.max_exclusive, 1.0),
-            ] {
-                let Some(b) = bound else { continue };
-                let beyond = if exclusive { b } else { b + outside };
-                if integer && beyond < 0.0 {
-                    continue; // an unsigned setting cannot be given below 0
-                }
-                let e = with(s.path, beyond)
-                    .validate()
-                    .expect_err(s.path)
-                    .to_string();
-                assert!(e.contains(s.path), "{}: {e}", s.path);
-            }
-        }
-    }
-}
