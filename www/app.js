@@ -218,7 +218,8 @@ function show(r) {
     const g = d.gaps;
     const how = [`${d.bridged_gaps} interpolated`, d.capped_steps && `${d.capped_steps} capped to one step`,
       g.restarts && `${g.restarts} restarted (velocity at rest)`].filter(Boolean).join(', ');
-    rows.push(['Gaps', `${g.count}, ${fmt(g.lost_s, 2)} s lost, the longest ${fmt(g.longest_s, 2)} s at ${fmt(g.longest_from_s, 1)} s: ${how}`]);
+    const span = (t) => (t < 1 ? `${fmt(1000 * t, 1)} ms` : `${fmt(t, 2)} s`);
+    rows.push(['Gaps', `${g.count}, ${span(g.lost_s)} lost, the longest ${span(g.longest_s)} at ${fmt(g.longest_from_s, 1)} s: ${how}`]);
   }
   if (r.usSummary) {
     const u = r.usSummary;

@@ -329,9 +329,9 @@ fn csv_cases() -> Vec<Case> {
             err("walk.csv:5001"),
         ),
         one(
-            "a gap of 5 s mid-walk",
+            "a gap of 1.7 s in the walk",
             {
-                // About 5 s of samples (at 133 Hz) gone: the tracker restarts instead of bridging.
+                // 665 samples (1.7 s at 400 Hz) gone: the tracker restarts instead of bridging.
                 let lines = demo_lines();
                 let kept = [&lines[..4000], &lines[4665..]].concat();
                 (kept.join("\n") + "\n").into_bytes()
