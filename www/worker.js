@@ -229,11 +229,11 @@ async function processRequest(data) {
   const { id, name, bytes, file, columnMap, settings, calibration, gyroName, gyroBytes } = data;
   try {
     await ready;
-    // A file that is no text (an archive, an image, UTF-16) is named from its first bytes, before it is read.
-    if (file) {
-      const kind = core.notText(new Uint8Array(await file.slice(0, 512).arrayBuffer()));
-      if (kind && !/^binary data/.test(kind)) throw new Error(`${name}: this is ${kind}`);
-    }
+    // Not text (an archive, an image, UTF-16): named from the first bytes, before a file is read; other
+    // binary data may be a capture of the board.
+    const head = file ? new Uint8Array(await file.slice(0, 512).arrayBuffer()) : new Uint8Array(bytes, 0, Math.min(512, bytes.byteLength));
+    const kind = gyroBytes ? null : core.notText(head);
+    if (kind && !/^binary data/.test(kind)) throw new Error(`${name}: this is ${kind}`);
     const data = file ? await readFile(id, file) : new Uint8Array(bytes);
     self.postMessage(reply.progress(id, 'importing', 0, 1));
     let header = [];
@@ -255,9 +255,6 @@ async function processRequest(data) {
     } else {
       // No header to choose columns from (an empty file, numbers on the first line): the error says so.
       header = core.readHeader(name, data);
-      // Not text at all (an archive, an image, UTF-16): an error naming it, not a column dialog.
-      const kind = core.notText(data.subarray(0, 512));
-      if (kind) throw new Error(`${name}: this is ${kind}`);
       if (!map) {
         try { map = core.detectColumnMap(name, data); } catch (e) {
           self.postMessage(reply.needsColumns(id, name, header, e.message));

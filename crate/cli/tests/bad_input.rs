@@ -111,6 +111,21 @@ fn track(file: &str, extra: &[&str]) -> Vec<String> {
     a
 }
 
+/// `footpath track walk.csv` through the particle filter on `{dir}/plan.json`, from `start`.
+fn track_on_plan(start: &str) -> Vec<String> {
+    track(
+        "walk.csv",
+        &[
+            "--mode",
+            "iup",
+            "--map",
+            "{dir}/plan.json",
+            "--start",
+            start,
+        ],
+    )
+}
+
 fn csv_cases() -> Vec<Case> {
     let mut cases = Vec::new();
     // Every column of a row in the middle and of the last row, each with values that are not numbers.
@@ -475,17 +490,7 @@ fn json_cases() -> Vec<Case> {
     let plan = |name: &str, json: &str, expect: Expect| Case {
         name: format!("floor plan: {name}"),
         files: [demo(), vec![("plan.json", json.as_bytes().to_vec())]].concat(),
-        args: track(
-            "walk.csv",
-            &[
-                "--mode",
-                "iup",
-                "--map",
-                "{dir}/plan.json",
-                "--start",
-                "0,0,0",
-            ],
-        ),
+        args: track_on_plan("0,0,0"),
         expect,
     };
     cases.extend([
@@ -629,17 +634,7 @@ fn flag_cases() -> Vec<Case> {
         cases.push(Case {
             name: format!("--start {start}"),
             files: [demo(), vec![("plan.json", plan.clone())]].concat(),
-            args: track(
-                "walk.csv",
-                &[
-                    "--mode",
-                    "iup",
-                    "--map",
-                    "{dir}/plan.json",
-                    "--start",
-                    start,
-                ],
-            ),
+            args: track_on_plan(start),
             expect: err("--start"),
         });
     }

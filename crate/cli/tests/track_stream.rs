@@ -447,26 +447,13 @@ fn an_implausible_path_is_warned_about() {
 
 #[test]
 fn a_run_killed_mid_write_leaves_the_old_output_whole() {
-    // An input long enough to be killed while writing: the demo walk 30 times over, one after another.
+    // An input long enough to be killed while writing: 0.7 h of 200 Hz walking (504,000 samples).
     let dir = temp_dir("stream-kill");
-    let text = std::fs::read_to_string(demo()).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap();
-    let rows: Vec<(f64, &str)> = lines
-        .map(|l| {
-            let (t, rest) = l.split_once(',').unwrap();
-            (t.parse().unwrap(), rest)
-        })
-        .collect();
-    let span_s = rows.last().unwrap().0 + 0.0075;
-    let mut long = format!("{header}\n");
-    for k in 0..30 {
-        for (t, rest) in &rows {
-            long.push_str(&format!("{},{rest}\n", t + k as f64 * span_s));
-        }
-    }
     let input = dir.join("long.csv");
-    std::fs::write(&input, long).unwrap();
+    let mut file = std::io::BufWriter::new(std::fs::File::create(&input).unwrap());
+    long_walk(0.7)(&mut file);
+    drop(file);
+    let last_time_s = (0.7 * 3600.0 * 200.0 - 1.0) * 0.005;
     let o = dir.join("o.csv");
     std::fs::write(&o, "old\n").unwrap();
     let partial = dir.join("o.csv.partial");
@@ -524,10 +511,7 @@ fn a_run_killed_mid_write_leaves_the_old_output_whole() {
         .unwrap()
         .parse()
         .unwrap();
-    assert!(
-        (last_s - (29.0 * span_s + rows.last().unwrap().0)).abs() < 0.01,
-        "{last_s}"
-    );
+    assert!((last_s - last_time_s).abs() < 0.01, "{last_s}");
     assert!(!partial.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -7,6 +7,7 @@ use crate::estimator::aiding::hde::DominantDirections;
 use crate::estimator::aiding::range::PulseAiding;
 use crate::estimator::aiding::{hde, hdr, level, zaru, zupt, StanceSamples};
 use crate::estimator::ins::ekf::UpdateReport;
+use crate::estimator::ins::interval::{self, Interval};
 use crate::estimator::ins::state::POS;
 use crate::estimator::ins::strapdown::attitude_from_gravity;
 use crate::estimator::ins::{ErrorStateEkf, NavState};
@@ -434,59 +435,38 @@ impl Tracker {
         let Some(f) = self.filter.as_mut() else {
             return;
         };
-        if let Some(prev) = self
-            .prev
-            .filter(|p| input.time_s - p.time_s > ekf_settings.gap_restart_s)
-        {
-            // Too long a gap to bridge: not integrated; velocity restarts at rest, position uncertainty grows.
-            let gap_s = input.time_s - prev.time_s;
-            self.diagnostics
-                .gaps
-                .add(prev.time_s, gap_s, self.sample_period_s);
-            self.diagnostics.gaps.restarts += 1;
-            f.nav.vel_in_nav_mps = Vector3::zeros();
-            f.ekf.restart_after_gap(gap_s);
-        } else if let Some(prev) = self.prev {
-            let mut dt = input.time_s - prev.time_s;
+        if let Some(prev) = self.prev {
+            let dt = input.time_s - prev.time_s;
             if dt >= 1.5 * self.sample_period_s {
                 self.diagnostics
                     .gaps
                     .add(prev.time_s, dt, self.sample_period_s);
             }
-            // A gap of n sample intervals (samples lost on the link) is bridged in n steps, the missing
-            // samples interpolated linearly between the ones either side; one sample for the whole gap would
-            // turn the foot at one rate through it. Longer than `max_dt_s`, the step is capped instead.
-            let n = if dt > ekf_settings.max_dt_s {
-                dt = ekf_settings.max_dt_s;
-                self.diagnostics.capped_steps += 1;
-                1
+            if dt > ekf_settings.gap_restart_s {
+                // Too long a gap to bridge: not integrated; velocity restarts at rest, position uncertainty grows.
+                self.diagnostics.gaps.restarts += 1;
+                f.nav.vel_in_nav_mps = Vector3::zeros();
+                f.ekf.restart_after_gap(dt);
             } else {
-                ((dt / self.sample_period_s).round() as usize).clamp(1, 64)
-            };
-            if n > 1 {
-                self.diagnostics.bridged_gaps += 1;
-            }
-            let (a0, g0) = (
-                Vector3::from(prev.detector.accel_in_body_mps2),
-                Vector3::from(prev.detector.gyro_in_body_radps),
-            );
-            let (a1, g1) = (
-                Vector3::from(input.detector.accel_in_body_mps2),
-                Vector3::from(input.detector.gyro_in_body_radps),
-            );
-            for j in 1..=n {
-                // The last step takes this sample as it is.
-                let (accel, gyro) = if j == n {
-                    (a1, g1)
-                } else {
-                    let u = j as f64 / n as f64;
-                    (a0.lerp(&a1, u), g0.lerp(&g1, u))
+                let motion = |x: &Input| {
+                    (
+                        Vector3::from(x.detector.accel_in_body_mps2),
+                        Vector3::from(x.detector.gyro_in_body_radps),
+                    )
                 };
-                let mut lin =
-                    f.nav
-                        .propagate(&accel, &gyro, dt / n as f64, ekf_settings.gravity_mps2);
-                lin.gyro_repair_var_radps2 = input.gyro_repair_var_radps2.into();
-                f.ekf.predict(&lin);
+                match interval::integrate(
+                    &mut f.nav,
+                    &mut f.ekf,
+                    motion(&prev),
+                    motion(input),
+                    (dt, self.sample_period_s),
+                    input.gyro_repair_var_radps2.into(),
+                    ekf_settings,
+                ) {
+                    Interval::Bridged => self.diagnostics.bridged_gaps += 1,
+                    Interval::Capped => self.diagnostics.capped_steps += 1,
+                    Interval::Step => {}
+                }
             }
         }
         self.prev = Some(*input);

@@ -46,7 +46,7 @@ pub struct TrackSample {
     /// Attitude `nav_from_body` as a unit quaternion (w, x, y, z).
     pub nav_from_body_wxyz: [f64; 4],
     /// The filter's position covariance, m^2, nav frame: (xx, xy, yy, zz), as of its last propagation
-    /// ([`crate::estimator::ins::ErrorStateEkf::position_cov_as_propagated`]).
+    /// ([`crate::estimator::ins::ErrorStateEkf::reported_position_cov_as_propagated`]).
     pub pos_cov_xx_xy_yy_zz_m2: [f64; 4],
     /// Stance decision and detector statistic.
     pub stance: StanceDecision,

@@ -116,14 +116,9 @@ impl ErrorStateEkf {
         SMatrix::from_fn(|r, c| self.p[r / 3][c / 3][(r % 3, c % 3)])
     }
 
-    /// The position covariance (x, y, z, m^2) as of the last propagation of P, without propagating the deferred
-    /// steps: at most `ekf.covariance_window_samples` samples old, and fresh after every update. Cheap enough
-    /// for every sample's output.
-    pub fn position_cov_as_propagated(&self) -> Matrix3<f64> {
-        self.p[B_POS][B_POS]
-    }
-
-    /// The position covariance the filter reports, as of the last propagation: the consider covariance's
+    /// The position covariance the filter reports (x, y, z, m^2) as of the last propagation, without
+    /// propagating the deferred steps: at most `ekf.covariance_window_samples` samples old, and fresh after every
+    /// update, so cheap enough for every sample's output. The consider covariance's
     /// ([`crate::estimator::ins::consider`]) when `ekf.consider_*` ask for one, else the gain's.
     pub fn reported_position_cov_as_propagated(&self) -> Matrix3<f64> {
         self.consider
@@ -138,19 +133,11 @@ impl ErrorStateEkf {
         SMatrix::from_fn(|r, c| p[r / 3][c / 3][(r % 3, c % 3)])
     }
 
-    /// 1-sigma of a named slice of the reported covariance (propagates any deferred steps first).
+    /// 1-sigma of a named slice of the reported covariance, e.g. `reported_std_of(POS)` (propagates any deferred steps first).
     pub fn reported_std_of(&mut self, slice: std::ops::Range<usize>) -> [f64; 3] {
         self.flush();
         let b = block(slice);
         let m = self.consider.as_ref().map_or(&self.p[b][b], |c| &c.p[b][b]);
-        [m[(0, 0)].sqrt(), m[(1, 1)].sqrt(), m[(2, 2)].sqrt()]
-    }
-
-    /// 1-sigma of a named slice, e.g. `std_of(POS)`.
-    pub fn std_of(&mut self, slice: std::ops::Range<usize>) -> [f64; 3] {
-        self.flush();
-        let b = block(slice);
-        let m = &self.p[b][b];
         [m[(0, 0)].sqrt(), m[(1, 1)].sqrt(), m[(2, 2)].sqrt()]
     }
 

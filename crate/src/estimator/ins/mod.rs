@@ -7,6 +7,7 @@
 //! Error state (Eq. 6): δx = [δφ, δω, δr, δv, δa], each 3x1, in this order; see [`state`].
 pub mod consider;
 pub mod ekf;
+pub mod interval;
 pub mod settings;
 pub mod state;
 pub mod strapdown;
