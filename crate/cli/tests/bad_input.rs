@@ -344,6 +344,24 @@ fn csv_cases() -> Vec<Case> {
             err("walk.csv:5001"),
         ),
         one(
+            "a clock that jumps 1e200 s ahead",
+            {
+                let lines = demo_lines();
+                let jumped: Vec<String> = lines
+                    .iter()
+                    .enumerate()
+                    .map(|(i, l)| match l.split_once(',') {
+                        Some((t, rest)) if i > 8000 => {
+                            format!("{},{rest}", t.parse::<f64>().unwrap() + 1e200)
+                        }
+                        _ => l.clone(),
+                    })
+                    .collect();
+                (jumped.join("\n") + "\n").into_bytes()
+            },
+            Expect::Warning("velocity restarted at rest"),
+        ),
+        one(
             "a gap of 1.7 s in the walk",
             {
                 // 665 samples (1.7 s at 400 Hz) gone: the tracker restarts instead of bridging.
@@ -722,8 +740,8 @@ fn check(root: &Path, k: usize, case: &Case) -> Outcome {
     if code == 101 || stderr.contains("panicked") {
         return fail(format!("panicked: {stderr}"));
     }
-    if output.contains("NaN") || stdout.contains("NaN") {
-        return fail("NaN in the output".into());
+    if output.contains("NaN") || stdout.contains("NaN") || output.contains("inf") {
+        return fail("NaN or an infinity in the output".into());
     }
     let message = stderr.trim().to_string();
     let names_place = message.contains(".csv:")

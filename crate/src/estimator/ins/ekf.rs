@@ -22,6 +22,9 @@ pub const GAP_WALK_SPEED_STD_MPS: f64 = 1.0;
 /// Vertical speed during such a gap, 1-sigma, m/s (a stair climb: about 0.3).
 pub const GAP_CLIMB_SPEED_STD_MPS: f64 = 0.25;
 
+/// The most a gap grows the position's 1-sigma, m (100 km, the bound on a floor plan's coordinates).
+pub const GAP_REACH_MAX_M: f64 = 1.0e5;
+
 /// 15x15 covariance as blocks.
 pub type Blocks = [[Matrix3<f64>; 5]; 5];
 
@@ -152,9 +155,11 @@ impl ErrorStateEkf {
             self.p[b][B_VEL] = Matrix3::zeros();
         }
         self.p[B_VEL][B_VEL] = diag(self.settings.init_velocity_std_mps.powi(2));
+        // Capped at GAP_REACH_MAX_M, so a clock that jumps by ages gives a vast σ, not an infinite one.
+        let reach = |speed_mps: f64| (speed_mps * gap_s).min(GAP_REACH_MAX_M).powi(2);
         let (h, v) = (
-            (GAP_WALK_SPEED_STD_MPS * gap_s).powi(2),
-            (GAP_CLIMB_SPEED_STD_MPS * gap_s).powi(2),
+            reach(GAP_WALK_SPEED_STD_MPS),
+            reach(GAP_CLIMB_SPEED_STD_MPS),
         );
         self.p[B_POS][B_POS] += Matrix3::from_diagonal(&Vector3::new(h, h, v));
         if let Some(c) = self.consider.as_mut() {
