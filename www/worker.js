@@ -116,15 +116,18 @@ async function settingsRequest({ id, kind, settings }) {
 // `api`, and the `job` that made it, to make it again in the whole API when IUP or truth is asked for.
 let shown = null;
 
-/** The trajectory on show, from the whole API (tracked again there, the same walk, when core made it). */
-async function shownInLab() {
-  const api = await lab();
-  if (shown.api !== api) {
-    const { name, data, map, settings, calibration, gyroName, gyroBytes } = shown.job;
+/** The trajectory on show, made in module `api` (the whole API unless said): tracked again there, the same
+ * walk, when another module made it or it was streamed (a file's second reading, whole, only when an export,
+ * IUP or truth asks for it). */
+async function shownIn(api) {
+  api ??= await lab();
+  if (shown.api !== api || !shown.t) {
+    const { name, file, map, settings, calibration, gyroName, gyroBytes } = shown.job;
+    const data = shown.job.data ?? new Uint8Array(await file.arrayBuffer());
     const rec = gyroBytes ? api.importSeparate(name, data, gyroName, new Uint8Array(gyroBytes)) : api.importCsv(name, data, map);
     try {
       const t = rec.track(settings ?? null, calibration ?? undefined);
-      shown.t.free();
+      shown.t?.free();
       shown = { ...shown, t, api };
     } finally { rec.free(); }
   }
@@ -164,7 +167,8 @@ async function readFile(id, file) {
 async function exportRequest({ id, format }) {
   await processed;
   if (!shown) { self.postMessage(reply.error(id, 'nothing processed yet')); return; }
-  const t = shown.t;
+  let t;
+  try { t = await shownIn(shown.api); } catch (e) { self.postMessage(reply.error(id, failed(e))); return; }
   const text = format === 'trajectory-csv' ? t.toCsv()
     : format === 'steps-csv' ? t.stepsCsv()
       : format === 'geojson' ? t.toGeojson(20000) : null;
@@ -177,7 +181,7 @@ async function iupRequest({ id, plan, particleSettings, seed }) {
   await processed;
   if (!shown) { self.postMessage(reply.error(id, 'open a recording first')); return; }
   try {
-    const t = await shownInLab();
+    const t = await shownIn();
     const steps = t.steps().length / stepLayout(core.stepFields()).stride;
     const particles = particleSettings?.particles ?? 1000;
     // Every cloud kept for the scrubber while that stays under ~20 MB (8 bytes a particle a step).
@@ -200,7 +204,7 @@ async function truthRequest({ id, files }) {
   if (!shown) { self.postMessage(reply.error(id, 'open a recording first')); return; }
   try {
     const [a, b] = files;
-    const errors = (await shownInLab()).footprintErrors(a.name, new Uint8Array(a.bytes), b?.name, b ? new Uint8Array(b.bytes) : undefined);
+    const errors = (await shownIn()).footprintErrors(a.name, new Uint8Array(a.bytes), b?.name, b ? new Uint8Array(b.bytes) : undefined);
     self.postMessage(reply.truthResult(id, errors));
   } catch (e) {
     self.postMessage(reply.error(id, failed(e)));
@@ -224,6 +228,50 @@ function request(event) {
   if (event.data.kind === 'calibrate') { calibrate(event.data); return; }
 }
 
+/** A CSV file tracked as it is read (`trackStream`): read twice in 1 MiB slices, never held whole, so a
+ * recording larger than the tab's memory opens, and the tab holds about 61 bytes a sample of what is drawn.
+ * Returns false, having done nothing, for what takes the whole-file path: ultrasound (the IMU/US system). */
+async function streamFile(id, name, file, columnMap, settings) {
+  const slices = new FileReaderSync();
+  const reading = progressReporter(id, 'reading');
+  let tracking = false;
+  const source = new core.FileSource((offset, length) => {
+    // The first pass over the time column is the "reading" phase; the second, the tracking, reports samples.
+    if (!tracking) reading(Math.min(offset + length, file.size), file.size);
+    return new Uint8Array(slices.readAsArrayBuffer(file.slice(offset, offset + length)));
+  }, file.size);
+  // Enough for two lines of the longest the import reads (1 MiB each), so an overlong one is named as a whole read would.
+  const head = new Uint8Array(await file.slice(0, (2 << 20) + 16).arrayBuffer());
+  const header = core.readHeader(name, head);
+  let map = columnMap ?? null;
+  if (!map) {
+    try { map = core.detectColumnMapIn(name, source); } catch (e) {
+      self.postMessage(reply.needsColumns(id, name, header, e.message));
+      return true;
+    }
+  }
+  if (map.ultrasound) return false;
+  const report = progressReporter(id, 'tracking');
+  const s = core.trackStream(name, source, columnMap ?? null, settings ?? null, (done, total) => { tracking = true; report(done, total); });
+  try {
+    const result = reply.result(id, {
+      name, header, columnMap: map, report: s.report(), usPositions: null, usSummary: null, stepFields: core.stepFields(),
+      summary: s.summary(),
+      time: s.timeS(), positions: s.positionsM(), positionStd: s.positionStdM(), stance: s.stance(),
+      statistic: s.stanceStatistic(), threshold: s.stanceThreshold(), steps: s.steps(), gyroDps: s.gyroNormDps(),
+      accelMps2: s.accelNormMps2(), zuptTime: s.zuptTimesS(), zuptNis: s.zuptNis(),
+      detector: (settings ?? {}).stance?.detector ?? 'adaptive', calibrated: false,
+    });
+    shown?.t?.free();
+    // No trajectory is kept: an export, IUP or truth tracks the file again, whole (shownIn).
+    shown = { t: null, api: core, job: { name, file, map, settings } };
+    const transfer = new Set([result.time, result.positions, result.positionStd, result.stance, result.statistic,
+      result.threshold, result.steps, result.gyroDps, result.accelMps2, result.zuptTime, result.zuptNis].map((a) => a.buffer));
+    self.postMessage(result, [...transfer]);
+  } finally { s.free(); }
+  return true;
+}
+
 /** Import and track a recording (ask.process); settles when its reply has been posted. */
 async function processRequest(data) {
   const { id, name, bytes, file, columnMap, settings, calibration, gyroName, gyroBytes } = data;
@@ -234,6 +282,8 @@ async function processRequest(data) {
     const head = file ? new Uint8Array(await file.slice(0, 512).arrayBuffer()) : new Uint8Array(bytes, 0, Math.min(512, bytes.byteLength));
     const kind = gyroBytes ? null : core.notText(head);
     if (kind && !/^binary data/.test(kind)) throw new Error(`${name}: this is ${kind}`);
+    if (file && !gyroBytes && !calibration && !kind && !/\.bin$/i.test(name)
+      && await streamFile(id, name, file, columnMap, settings)) return;
     const data = file ? await readFile(id, file) : new Uint8Array(bytes);
     self.postMessage(reply.progress(id, 'importing', 0, 1));
     let header = [];
@@ -294,7 +344,7 @@ async function processRequest(data) {
       detector: (settings ?? {}).stance?.detector ?? 'adaptive', calibrated: Boolean(calibration),
     });
     rec.free();
-    shown?.t.free();
+    shown?.t?.free();
     shown = { t, api, job: { name, data, map, settings, calibration, gyroName, gyroBytes } };
     const transfer = [result.time, result.positions, result.positionStd, result.stance, result.statistic, result.threshold, result.steps,
       result.gyroDps, result.accelMps2, result.zuptTime, result.zuptNis]

@@ -39,7 +39,7 @@ const INNER: &[(&str, &[(&str, u32)])] = &[
             ("batch", 4),
         ],
     ),
-    ("systems", &[("imu_us", 0), ("iup", 0)]),
+    ("systems", &[("imu_us", 0), ("iup", 0), ("imu_stream", 0)]),
     (
         "eval",
         &[

@@ -89,6 +89,54 @@ test('streaming in chunks gives the batch result', () => {
   assert.deepEqual(streamed, batch.positionsM());
 });
 
+/** A source over `bytes` as the worker's File is read: ranges asked for, at most `length` bytes each. */
+function sourceOf(bytes, reads = []) {
+  return new footpath.FileSource((offset, length) => {
+    reads.push(length);
+    return bytes.subarray(offset, offset + length);
+  }, bytes.length);
+}
+
+test('a file tracked as it is read (trackStream) gives the whole-file result, bit for bit, read in slices', () => {
+  const bytes = demoBytes();
+  const rec = footpath.importCsv('demo.csv', bytes, null);
+  const t = rec.trackWithProgress(null, undefined, () => {});
+  const reads = [];
+  const progress = [];
+  const s = footpath.trackStream('demo.csv', sourceOf(bytes, reads), null, null, (done, total) => progress.push([done, total]));
+  assert.equal(s.length, t.length);
+  assert.deepEqual(s.timeS(), t.timeS());
+  assert.deepEqual(s.positionsM(), t.positionsM());
+  // Single precision where the page only draws: the same values, rounded.
+  assert.deepEqual(s.positionStdM(), Float32Array.from(t.positionStdM()));
+  assert.deepEqual(s.stanceStatistic(), Float32Array.from(t.stanceStatistic()));
+  assert.deepEqual(s.stanceThreshold(), Float32Array.from(t.stanceThreshold()));
+  assert.deepEqual(s.stance(), t.stance());
+  assert.deepEqual(s.steps(), t.steps());
+  assert.deepEqual(s.zuptTimesS(), t.updateTimesS('zupt'));
+  assert.deepEqual(s.zuptNis(), t.updateNis('zupt'));
+  const g = rec.gyroRadps(0);
+  assert.deepEqual(s.gyroNormDps(), Float32Array.from({ length: g.length / 3 }, (_, i) => (180 / Math.PI) * Math.hypot(g[3 * i], g[3 * i + 1], g[3 * i + 2])));
+  assert.deepEqual(s.summary(), t.summary());
+  assert.deepEqual(s.report(), rec.report());
+  assert.deepEqual(footpath.detectColumnMapIn('demo.csv', sourceOf(bytes)), footpath.detectColumnMap('demo.csv', bytes));
+  // Never more than 1 MiB asked at a time; the file is read twice (its time column, then the samples) and a head.
+  assert.ok(Math.max(...reads) <= 1 << 20);
+  assert.ok(reads.reduce((a, b) => a + b, 0) <= 3 * bytes.length + (1 << 20));
+  assert.deepEqual(progress.at(-1), [t.length, t.length]);
+});
+
+test('a streamed file that is bad, or a source that fails, throws what the whole-file import says', () => {
+  const header = 'Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g)';
+  const bad = new TextEncoder().encode(`${header}\n0,1,2,3,0,0,1\n0.01,1,2,3,0,0,1\n0.02,1,x,3,0,0,1\n`);
+  assert.throws(() => footpath.importCsv('walk.csv', bad, null), /walk\.csv:4:3/);
+  assert.throws(() => footpath.trackStream('walk.csv', sourceOf(bad), null, null, () => {}), /walk\.csv:4:3/);
+  const failing = new footpath.FileSource(() => { throw new Error('the file could not be read'); }, 100);
+  assert.throws(() => footpath.trackStream('gone.csv', failing, null, null, () => {}), /gone\.csv: the file could not be read/);
+  const one = new TextEncoder().encode(`${header}\n0,1,2,3,0,0,1\n`);
+  assert.throws(() => footpath.trackStream('one.csv', sourceOf(one), null, null, () => {}), /one\.csv: needs at least 2 IMU samples, found 1/);
+});
+
 test('the streaming API shows each step tentatively before it drains, with the same values', () => {
   const rec = footpath.importCsv('short_walk.csv', demoBytes(), null);
   const batch = rec.track(null, undefined);

@@ -4,6 +4,7 @@
 //! ranges per IMU sample, and ultrasound frames at their own rate. Arrays are struct-of-arrays so that bulk data
 //! crosses to JS as flat typed arrays.
 pub mod capture;
+pub mod clock_scan;
 pub mod column_map;
 pub mod csv_import;
 pub mod csv_rows;

@@ -17,11 +17,13 @@ use wasm_bindgen::prelude::*;
 mod bench;
 #[cfg(feature = "lab")]
 mod lab;
+mod stream;
 mod types;
 #[cfg(feature = "lab")]
 pub use bench::*;
 #[cfg(feature = "lab")]
 pub use lab::*;
+pub use stream::*;
 
 fn js_err(e: impl std::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
@@ -464,28 +466,19 @@ impl RawTrajectory {
     /// walks (the CLI's text).
     #[wasm_bindgen(unchecked_return_type = "Summary")]
     pub fn summary(&self) -> Result<JsValue, JsError> {
-        #[derive(Serialize)]
-        struct Summary<'a> {
-            distance_m: f64,
-            steps: usize,
-            duration_s: f64,
-            misclosure: footpath::eval::metrics::Misclosure,
-            diagnostics: &'a footpath::estimator::Diagnostics,
-            warnings: Vec<String>,
-        }
         let (distance_m, steps, duration_s) = (
             self.t.path_length_m(),
             self.t.step_count(),
             self.t.duration_s(),
         );
         let misclosure = self.t.loop_misclosure();
-        to_js(&Summary {
+        summary_js(
             distance_m,
             steps,
             duration_s,
             misclosure,
-            diagnostics: &self.t.diagnostics,
-            warnings: footpath::estimator::trajectory::implausible_result(
+            &self.t.diagnostics,
+            footpath::estimator::trajectory::implausible_result(
                 distance_m,
                 steps,
                 duration_s,
@@ -494,7 +487,7 @@ impl RawTrajectory {
             .into_iter()
             .chain(self.t.diagnostics.gaps.warning())
             .collect(),
-        })
+        )
     }
     /// Trajectory CSV with units in the header.
     #[wasm_bindgen(js_name = toCsv)]
@@ -511,6 +504,34 @@ impl RawTrajectory {
     pub fn to_geojson(&self, max_path_points: usize) -> String {
         footpath::export::trajectory_geojson(&self.t, max_path_points)
     }
+}
+
+/// The `Summary` object of a trajectory (its interface in types.rs).
+fn summary_js(
+    distance_m: f64,
+    steps: usize,
+    duration_s: f64,
+    misclosure: footpath::eval::metrics::Misclosure,
+    diagnostics: &footpath::estimator::Diagnostics,
+    warnings: Vec<String>,
+) -> Result<JsValue, JsError> {
+    #[derive(Serialize)]
+    struct Summary<'a> {
+        distance_m: f64,
+        steps: usize,
+        duration_s: f64,
+        misclosure: footpath::eval::metrics::Misclosure,
+        diagnostics: &'a footpath::estimator::Diagnostics,
+        warnings: Vec<String>,
+    }
+    to_js(&Summary {
+        distance_m,
+        steps,
+        duration_s,
+        misclosure,
+        diagnostics,
+        warnings,
+    })
 }
 
 /// Streaming tracker: push chunks of calibrated samples, drain what is final.

@@ -3,8 +3,9 @@
 //! bunched stamps), and each sample's time and the gaps on the way. Shared by the streaming `track` and
 //! `convert`.
 use crate::inputs::*;
-use footpath::recording::csv_import::{is_gap, CsvRows, CsvSample, Gap};
-use footpath::recording::timing::{regular_clock, IntervalMedian, RegularClock};
+pub use footpath::recording::clock_scan::{Clock, SampleTimes};
+use footpath::recording::csv_import::{CsvRows, CsvSample};
+use footpath::recording::timing::IntervalMedian;
 use footpath::recording::ColumnMap;
 use footpath::Error;
 use std::fs::File;
@@ -88,6 +89,7 @@ pub fn stdin_clock(columns: Option<&ColumnMap>) -> Result<(Clock, Rows, Vec<CsvS
     let clock = Clock {
         median_dt_s,
         regular: None,
+        samples: n,
         ultrasound_rows: 0,
         note: bunched.then(|| {
             "-: the time column looks stamped in bunches; read from standard input it keeps its times \
@@ -98,117 +100,9 @@ pub fn stdin_clock(columns: Option<&ColumnMap>) -> Result<(Clock, Rows, Vec<CsvS
     Ok((clock, rows, prefix))
 }
 
-/// The sample clock: the median interval the tracker runs at, and the regular clock under bunched stamps.
-pub struct Clock {
-    pub median_dt_s: f64,
-    pub regular: Option<RegularClock>,
-    /// Rows with an ultrasound frame.
-    pub ultrasound_rows: usize,
-    /// A warning about the clock, if any.
-    pub note: Option<String>,
-}
-
-/// The first passes over the time column: the median interval, and, when the stamps are bunched (the median far
-/// from the mean), the regular clock under them. Only then are the times held, 8 bytes a sample, for the fit.
-/// An error is the one the batch import gives.
+/// The first passes over the time column of `file` ([`footpath::recording::clock_scan::scan_clock`]).
 pub fn scan_clock(file: &Path, columns: Option<&ColumnMap>) -> Result<Clock, Error> {
-    match scan_times(file, columns) {
-        Ok(clock) => Ok(clock),
-        // The time pass does not parse the IMU values, so an earlier bad value may hide behind its error: the
-        // full reader finds the first one, as the batch import does.
-        Err(e) => {
-            let mut rows = open_rows(file, columns)?;
-            let mut sample = CsvSample::default();
-            while rows.next_sample(&mut sample)? {}
-            Err(e)
-        }
-    }
-}
-
-fn scan_times(file: &Path, columns: Option<&ColumnMap>) -> Result<Clock, Error> {
-    let mut rows = open_rows(file, columns)?.times_only();
-    let mut median = IntervalMedian::default();
-    let mut sample = CsvSample::default();
-    let (mut n, mut first, mut last) = (0usize, 0.0, 0.0);
-    while rows.next_sample(&mut sample)? {
-        if n == 0 {
-            first = sample.time_s;
-        }
-        last = sample.time_s;
-        median.push(sample.time_s);
-        n += 1;
-    }
-    if n < 2 {
-        return Err(Error::File {
-            file: file.display().to_string(),
-            message: format!("needs at least 2 IMU samples, found {n}"),
-        });
-    }
-    let mut clock = Clock {
-        median_dt_s: median.median_s(),
-        regular: None,
-        ultrasound_rows: rows.ultrasound_rows(),
-        note: None,
-    };
-    if footpath::recording::timing::may_be_bunched(n, clock.median_dt_s, first, last) {
-        let mut rows = open_rows(file, columns)?.times_only();
-        let mut times = Vec::with_capacity(n);
-        while rows.next_sample(&mut sample)? {
-            times.push(sample.time_s);
-        }
-        if let Some(c) = regular_clock(&times) {
-            let mut m = IntervalMedian::default();
-            for k in 0..n {
-                m.push(c.time_s(k));
-            }
-            clock = Clock {
-                median_dt_s: m.median_s(),
-                regular: Some(c),
-                ultrasound_rows: clock.ultrasound_rows,
-                note: None,
-            };
-        }
-    }
-    Ok(clock)
-}
-
-/// Each sample's time as the whole-file import gives it (on the regular clock when there is one), and the gaps
-/// found on those times.
-pub struct SampleTimes {
-    regular: Option<RegularClock>,
-    median_dt_s: f64,
-    /// Samples timed so far.
-    k: usize,
-    previous_s: Option<f64>,
-    /// Intervals over three median intervals, with the line after each.
-    pub gaps: Vec<Gap>,
-}
-
-impl SampleTimes {
-    pub fn new(regular: Option<RegularClock>, median_dt_s: f64) -> Self {
-        Self {
-            regular,
-            median_dt_s,
-            k: 0,
-            previous_s: None,
-            gaps: Vec::new(),
-        }
-    }
-
-    /// The next sample's time, s.
-    pub fn next(&mut self, sample: &CsvSample) -> f64 {
-        let t = self.regular.map_or(sample.time_s, |c| c.time_s(self.k));
-        self.k += 1;
-        if let Some(p) = self.previous_s {
-            if is_gap(t - p, self.median_dt_s) {
-                self.gaps.push(Gap {
-                    line: sample.line,
-                    from_s: p,
-                    to_s: t,
-                });
-            }
-        }
-        self.previous_s = Some(t);
-        t
-    }
+    footpath::recording::clock_scan::scan_clock(&file.display().to_string(), &mut || {
+        open_rows(file, columns)
+    })
 }

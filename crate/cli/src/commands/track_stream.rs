@@ -2,25 +2,22 @@
 //! flat on a recording of any length. Two quick passes over the time column come first: the tracker needs the
 //! median sample interval before the first sample, and a bunched time column needs its regular clock
 //! ([`footpath::recording::timing`]). The figures are the batch run's, to the bit.
-use super::time_column::{
-    check_version, is_stdin, open_rows, scan_clock, stdin_clock, Rows, SampleTimes,
-};
+use super::time_column::{check_version, is_stdin, open_rows, scan_clock, stdin_clock, Rows};
 use super::track::{print_summary, Summary};
 use crate::args::TrackArgs;
 use crate::inputs::*;
 use footpath::calibration::{CalibrationFile, Calibrator};
 use footpath::estimator::{Step, TrackSample, Tracker, TrackerSettings, UpdateRecord};
 use footpath::export::{self, Formatter, TrajectoryColumns};
-use footpath::recording::csv_import::{summary_warnings, CsvSample, ImportReport};
+use footpath::recording::csv_import::{CsvSample, ImportReport};
 use footpath::recording::timing::RegularClock;
 use footpath::recording::ColumnMap;
+use footpath::systems::imu_stream::{finish_report, read_batches, Drained, Reading, Walk};
 use footpath::Error;
 use std::path::{Path, PathBuf};
 
 /// Output text is written in blocks of about this many bytes.
 const WRITE_BLOCK: usize = 1 << 20;
-/// Samples pushed between drains of the tracker.
-const DRAIN_EVERY: usize = 4096;
 
 /// Track `args.input` with `--mode imu`, streaming, and print the summary.
 pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
@@ -130,8 +127,15 @@ pub fn track_file(
     let mut filter = |batch: Vec<Reading>| -> bool {
         let pushed = batch
             .iter()
-            .try_for_each(|r| tracker.push(r.time_s, r.accel, r.gyro, r.toe_heel_m))
-            .and_then(|()| walk.drain(&mut tracker, &mut writer));
+            .try_for_each(|r| {
+                tracker.push(
+                    r.time_s,
+                    r.accel_in_body_mps2,
+                    r.gyro_in_body_radps,
+                    r.toe_heel_m,
+                )
+            })
+            .and_then(|()| writer.drain(&mut walk, &mut tracker));
         k += batch.len();
         match pushed {
             Ok(()) => true,
@@ -160,44 +164,26 @@ pub fn track_file(
     }
     let mut report = read?;
     tracker.finish();
-    walk.drain(&mut tracker, &mut writer)?;
-    report.regular_clock = clock.regular;
-    summary_warnings(&file.display().to_string(), &mut report, dt);
-    report.warnings.extend(clock.note);
+    writer.drain(&mut walk, &mut tracker)?;
     writer.finish()?;
-    let duration_s = walk.last_time_s - walk.first_time_s;
+    let diagnostics = tracker.diagnostics();
+    finish_report(&file.display().to_string(), &mut report, &clock);
+    report.warnings.extend(walk.warnings(&diagnostics));
     let summary = Summary {
         samples: k,
-        duration_s,
+        duration_s: walk.duration_s(),
         median_dt_s: dt,
-        step_count: walk.steps.saturating_sub(1),
+        step_count: walk.step_count(),
         path_m: walk.path_m,
         first_m: walk.first_m,
         last_m: walk.last_m,
-        diagnostics: tracker.diagnostics(),
+        diagnostics,
     };
-    report
-        .warnings
-        .extend(footpath::estimator::trajectory::implausible_result(
-            summary.path_m,
-            summary.step_count,
-            summary.duration_s,
-            super::track::end_from_start_m(&summary),
-        ));
-    report.warnings.extend(summary.diagnostics.gaps.warning());
     Ok(Tracked {
         summary,
         warnings: report.warnings,
         notes: report.notes,
     })
-}
-
-/// One calibrated sample on its way to the tracker.
-struct Reading {
-    time_s: f64,
-    accel: [f64; 3],
-    gyro: [f64; 3],
-    toe_heel_m: Option<[f64; 2]>,
 }
 
 /// The file read, on its own thread, in batches of `DRAIN_EVERY` calibrated samples; the times on the regular
@@ -237,93 +223,17 @@ impl Reader {
     }
 }
 
-/// Read every sample of `rows`, after the ones already read in `prefix`, calibrated, in batches of
-/// `DRAIN_EVERY` to `take` (which says whether to go on); the times on the regular clock when there is one.
-/// Returns the import report with the gaps.
-fn read_batches(
-    mut rows: Rows,
-    prefix: Vec<CsvSample>,
-    calibrator: &Calibrator,
-    regular: Option<RegularClock>,
-    dt: f64,
-    take: &mut dyn FnMut(Vec<Reading>) -> bool,
-) -> Result<ImportReport, Error> {
-    let mut sample = CsvSample::default();
-    let mut times = SampleTimes::new(regular, dt);
-    let mut batch = Vec::with_capacity(DRAIN_EVERY);
-    let mut prefix = prefix.into_iter();
-    loop {
-        match prefix.next() {
-            Some(s) => sample = s,
-            None => {
-                if !rows.next_sample(&mut sample)? {
-                    break;
-                }
-            }
-        }
-        let time_s = times.next(&sample);
-        let (accel, gyro) = calibrator.apply(&sample.imus);
-        batch.push(Reading {
-            time_s,
-            accel,
-            gyro,
-            toe_heel_m: sample.toe_heel_m,
-        });
-        if batch.len() == DRAIN_EVERY {
-            let full = std::mem::replace(&mut batch, Vec::with_capacity(DRAIN_EVERY));
-            if !take(full) {
-                break;
-            }
-        }
-    }
-    if !batch.is_empty() {
-        take(batch);
-    }
-    let mut report = rows.into_report();
-    report.gaps = times.gaps;
-    Ok(report)
-}
-
-/// What the summary needs of what the tracker gave so far (the rest goes to the writer).
-#[derive(Default)]
-struct Walk {
-    /// Steps so far, and their lengths' sum, m (in order, as `Trajectory::path_length_m` sums them).
-    steps: usize,
-    path_m: f64,
-    first_m: Option<[f64; 3]>,
-    last_m: [f64; 3],
-    first_time_s: f64,
-    last_time_s: f64,
-}
-
-impl Walk {
-    /// Take what the tracker has finalised, check it and hand it to the writer.
-    fn drain(&mut self, tracker: &mut Tracker, writer: &mut Writer) -> Result<(), Error> {
-        let samples = tracker.drain_samples();
-        for s in &samples {
-            if !s.pos_in_nav_m.iter().all(|v| v.is_finite()) {
-                return Err(Error::Diverged {
-                    index: s.index,
-                    time_s: s.time_s,
-                });
-            }
-        }
-        if let (Some(first), Some(last)) = (samples.first(), samples.last()) {
-            if self.first_m.is_none() {
-                self.first_m = Some(first.pos_in_nav_m);
-                self.first_time_s = first.time_s;
-            }
-            self.last_m = last.pos_in_nav_m;
-            self.last_time_s = last.time_s;
-        }
-        writer.send(Batch::Samples(samples))?;
-        writer.send(Batch::Updates(tracker.drain_updates()))?;
-        let steps = tracker.drain_steps();
-        for s in &steps {
-            self.path_m += s.length_m;
-        }
-        self.steps += steps.len();
-        writer.send(Batch::Steps(steps))
+impl Writer {
+    /// Take what the tracker has finalised into `walk` and hand it to the writer.
+    fn drain(&mut self, walk: &mut Walk, tracker: &mut Tracker) -> Result<(), Error> {
+        let Drained {
+            samples,
+            updates,
+            steps,
+        } = walk.drain(tracker)?;
+        self.send(Batch::Samples(samples))?;
+        self.send(Batch::Updates(updates))?;
+        self.send(Batch::Steps(steps))
     }
 }
 
