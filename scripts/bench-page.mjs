@@ -37,6 +37,8 @@ const env = await start();
 try {
   const { page, problems, context } = await openPage(env.browser, env.url);
   await page.waitForSelector('body[data-state="processed"]', { timeout: 60000 });
+  // The tab with the page and its demo, before any drop: what the file adds is measured from here.
+  const before = rendererPeak();
   const times = [];
   for (let i = 0; i < runs; i++) {
     await page.evaluate(() => { delete document.body.dataset.state; });
@@ -54,6 +56,7 @@ try {
   console.log(`page (Chromium ${env.browser.version()}), ${n} samples (1 h at 200 Hz, ${(bytes.length / 1e6).toFixed(0)} MB), median of ${runs} drops:`);
   console.log(`  file drop to drawn path: ${median.toFixed(2)} s (${(n / median / 1e6).toFixed(2)} M samples/s); target 3 s`);
   console.log(`  the tab's peak RSS (renderer process, page and worker): ${(peak / 1e6).toFixed(0)} MB = ${(peak / bytes.length).toFixed(1)}x the file; target 3x`);
+  console.log(`  of which the page with its demo, before the drops: ${(before / 1e6).toFixed(0)} MB; what the drops added: ${((peak - before) / 1e6).toFixed(0)} MB = ${((peak - before) / bytes.length).toFixed(1)}x the file`);
   console.log(`  page JS heap after: ${(metrics.JSHeapUsedSize / 1e6).toFixed(0)} MB used of ${(metrics.JSHeapTotalSize / 1e6).toFixed(0)} MB (the worker's heap and wasm memory are not in it)`);
   if (problems.length) console.log(`  console problems: ${problems.join('; ')}`);
 } finally {

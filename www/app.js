@@ -397,16 +397,25 @@ const heightPlot = new Trace($('height'));
 function drawHeight() {
   const { positions } = state.current;
   const n = positions.length / 3;
-  const dist = new Float64Array(n), z = new Float64Array(n);
-  for (let i = 0; i < n; i++) {
-    z[i] = positions[3 * i + 2] - positions[2];
-    if (i > 0) dist[i] = dist[i - 1] + Math.hypot(positions[3 * i] - positions[3 * i - 3], positions[3 * i + 1] - positions[3 * i - 2]);
-  }
+  // Every sample's distance is summed, every `stride`-th kept: height changes over steps, not milliseconds, and an
+  // hour at 200 Hz keeps 60,000 points instead of 720,000.
+  const stride = Math.max(1, Math.ceil(n / 60000));
+  const m = Math.ceil(n / stride);
+  const dist = new Float64Array(m), z = new Float64Array(m);
   // The filter's own 95 % band of the height (±1.96 σ_z): where it stops believing itself, the band widens.
   const sd = state.current.positionStd;
-  const band = sd && sd.length === 3 * n
-    ? { lo: z.map((v, i) => v - 1.96 * sd[3 * i + 2]), hi: z.map((v, i) => v + 1.96 * sd[3 * i + 2]), label: 'filter 95 %' }
-    : null;
+  const withBand = sd && sd.length === 3 * n;
+  const lo = withBand ? new Float64Array(m) : null, hi = withBand ? new Float64Array(m) : null;
+  let walked = 0;
+  for (let i = 0; i < n; i++) {
+    if (i > 0) walked += Math.hypot(positions[3 * i] - positions[3 * i - 3], positions[3 * i + 1] - positions[3 * i - 2]);
+    if (i % stride) continue;
+    const k = i / stride;
+    dist[k] = walked;
+    z[k] = positions[3 * i + 2] - positions[2];
+    if (withBand) { lo[k] = z[k] - 1.96 * sd[3 * i + 2]; hi[k] = z[k] + 1.96 * sd[3 * i + 2]; }
+  }
+  const band = withBand ? { lo, hi, label: 'filter 95 %' } : null;
   heightPlot.show({ time: dist, values: z, threshold: null, stance: null, unit: 'height (m)', label: 'height', xLabel: 'distance walked (m)', band });
 }
 

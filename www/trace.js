@@ -5,17 +5,51 @@ import uPlot from './vendor/uPlot.esm.js';
 
 const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
 
-/** Stance runs as [start, end] times, s, from per-sample flags. */
-function stanceRuns(time, stance) {
+/** Stance runs as [start, end] times, s from `t0`, from per-sample flags. */
+function stanceRuns(time, stance, t0) {
   const runs = [];
   for (let i = 0; i < stance.length;) {
     if (!stance[i]) { i++; continue; }
     let j = i;
     while (j < stance.length && stance[j]) j++;
-    runs.push([time[i], time[j - 1]]);
+    runs.push([time[i] - t0, time[j - 1] - t0]);
     i = j;
   }
   return runs;
+}
+
+// A long recording is drawn as the lowest and highest value in each of BUCKETS buckets of the range in view
+// (min/max decimation), computed again as the view zooms or pans: a few thousand points whatever the length,
+// every spike kept, and every sample once few enough are in view.
+const BUCKETS = 2000;
+
+/** The first index whose `time[i] - t0` is at least `x` (time ascending). */
+function lowerBound(time, t0, x) {
+  let lo = 0, hi = time.length;
+  while (lo < hi) {
+    const mid = (lo + hi) >>> 1;
+    if (time[mid] - t0 < x) lo = mid + 1; else hi = mid;
+  }
+  return lo;
+}
+
+/** Indices of samples [i0, i1) to draw: all of them when few, else the ends and, per bucket, the lowest and
+ * highest of `values`, in order. */
+function picks(values, i0, i1) {
+  const n = i1 - i0;
+  if (n <= 2 * BUCKETS) return Uint32Array.from({ length: Math.max(0, n) }, (_, k) => i0 + k);
+  const out = [i0];
+  for (let b = 0; b < BUCKETS; b++) {
+    const a = i0 + Math.floor((b * n) / BUCKETS), e = i0 + Math.floor(((b + 1) * n) / BUCKETS);
+    let lo = a, hi = a;
+    for (let i = a + 1; i < e; i++) {
+      if (values[i] < values[lo]) lo = i;
+      if (values[i] > values[hi]) hi = i;
+    }
+    if (lo === hi) out.push(lo); else out.push(Math.min(lo, hi), Math.max(lo, hi));
+  }
+  out.push(i1 - 1);
+  return Uint32Array.from(out);
 }
 
 /** Fill [start, end] runs of x across the plot area. */
@@ -51,12 +85,15 @@ export class Trace {
    * `logY` draws y on a log scale, and `pointsOnly` draws `values` as dots (events, not a signal). */
   show({ time, values, threshold, stance, unit, label, xLabel = 'time (s)', marks = [], band = null, t0 = time[0] ?? 0,
     thresholdLabel = 'threshold', logY = false, pointsOnly = false }) {
-    const x = Float64Array.from(time, (t) => t - t0);
-    this.runs = stance ? stanceRuns(x, stance) : [];
+    this.runs = stance ? stanceRuns(time, stance, t0) : [];
     this.marks = marks.map(([t, text]) => [t - t0, text]);
     this.el.querySelector('.trace-empty')?.remove();
     const previous = this.full;
-    this.full = [x[0] ?? 0, x[x.length - 1] ?? 1];
+    const n = time.length;
+    this.full = [n ? time[0] - t0 : 0, n ? time[n - 1] - t0 : 1];
+    // The full series, drawn through `window`.
+    this.source = { time, t0, series: [values, threshold, band?.lo, band?.hi].filter(Boolean) };
+    this.drawn = null;
     // The person's zoom is kept when the same x range is drawn again (another signal, a colour scheme), not
     // for new data: a walk processed again with other settings spans other distances.
     const sameRange = previous && previous[0] === this.full[0] && previous[1] === this.full[1];
@@ -69,16 +106,14 @@ export class Trace {
       { label, stroke: css('--path'), width: 1, value: (u, v) => (v == null ? '–' : v.toFixed(2)),
         // Separate events (one per update) are dots: a line between them would invent values in between.
         ...(pointsOnly ? { paths: () => null, points: { show: true, size: 4, fill: css('--path') } } : {}) }];
-    const data = [x, values];
+    const data = this.window(...(keep ?? this.full));
     if (threshold) {
       series.push({ label: thresholdLabel, stroke: css('--end'), width: 1, dash: [5, 4], value: (u, v) => (v == null ? '–' : v.toFixed(2)) });
-      data.push(threshold);
     }
     // An uncertainty band, drawn as its two edges (`band.lo`, `band.hi`, same x as `values`).
     if (band) {
       for (const [edge, side] of [[band.lo, 'lower'], [band.hi, 'upper']]) {
         series.push({ label: `${band.label}, ${side}`, stroke: css('--muted'), width: 1, dash: [2, 3], value: (u, v) => (v == null ? '–' : v.toFixed(2)) });
-        data.push(edge);
       }
     }
     const opts = {
@@ -93,11 +128,47 @@ export class Trace {
       },
       hooks: {
         drawClear: [(u) => this.shade(u)],
-        setScale: [(u, key) => { if (key === 'x') { this.el.dataset.xmin = u.scales.x.min; this.el.dataset.xmax = u.scales.x.max; } }],
+        setScale: [(u, key) => {
+          if (key !== 'x') return;
+          this.el.dataset.xmin = u.scales.x.min;
+          this.el.dataset.xmax = u.scales.x.max;
+          this.follow(u);
+        }],
       },
     };
     this.plot = new uPlot(opts, data, this.el);
     if (keep) this.setX(...keep);
+  }
+
+  /** The data to draw for x in [min, max] and a span either side (so a pan shows data at once): every sample
+   * there, or its min/max decimation. Remembers which range it covers in `drawn`. */
+  window(min, max) {
+    const { time, t0, series } = this.source;
+    const span = max - min;
+    const i0 = Math.max(0, lowerBound(time, t0, min - span) - 1);
+    const i1 = Math.min(time.length, lowerBound(time, t0, max + span) + 1);
+    const idx = picks(series[0], i0, i1);
+    this.drawn = { min: i0 > 0 ? time[i0] - t0 : -Infinity, max: i1 < time.length ? time[i1 - 1] - t0 : Infinity,
+      span, all: idx.length === i1 - i0 };
+    return [Float64Array.from(idx, (i) => time[i] - t0), ...series.map((v) => Float64Array.from(idx, (i) => v[i]))];
+  }
+
+  /** After the x scale changed: new data when the view left the drawn range, or zoomed in past its decimation. */
+  follow(u) {
+    const d = this.drawn;
+    if (!d || this.following) return;
+    const { min, max } = u.scales.x;
+    const inside = min >= d.min && max <= d.max;
+    const fine = d.all || max - min > 0.5 * d.span;
+    if (inside && fine) return;
+    const data = this.window(min, max);
+    // Outside uPlot's own scale update: the new data, then the same range again so y fits it.
+    queueMicrotask(() => {
+      this.following = true;
+      u.setData(data, false);
+      u.setScale('x', { min, max });
+      this.following = false;
+    });
   }
 
   /** Fill the stance phases behind the series, and write the marks. */
