@@ -111,11 +111,12 @@ impl TrajectoryColumns {
     }
 }
 
-/// Number formatting for the CSV outputs: floats as the shortest text that reads back to the same bits (ryu),
+/// Number formatting for the CSV outputs: floats as the shortest text that reads back to the same bits (zmij),
 /// integers by itoa; no locale.
 #[derive(Default)]
 pub struct Formatter {
     int: itoa::Buffer,
+    float: zmij::Buffer,
 }
 
 impl Formatter {
@@ -123,22 +124,11 @@ impl Formatter {
     #[inline]
     fn float(&mut self, out: &mut String, v: f64, sep: u8) {
         if v.is_finite() {
-            // Straight into the string's spare capacity, without ryu's own buffer and a copy (a third of the
-            // trajectory CSV's cost).
-            // SAFETY: `reserve` leaves at least 25 bytes; ryu writes at most 24 ASCII bytes for a finite value,
-            // and `sep` is ASCII, so the string stays valid UTF-8 up to its new length.
-            unsafe {
-                let buf = out.as_mut_vec();
-                buf.reserve(25);
-                let len = buf.len();
-                let n = ryu::raw::format64(v, buf.as_mut_ptr().add(len));
-                *buf.as_mut_ptr().add(len + n) = sep;
-                buf.set_len(len + n + 1);
-            }
+            out.push_str(self.float.format_finite(v));
         } else {
             out.push_str(&v.to_string());
-            out.push(char::from(sep));
         }
+        out.push(char::from(sep));
     }
 
     #[inline]

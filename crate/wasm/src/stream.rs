@@ -53,7 +53,9 @@ impl Read for SourceReader<'_> {
             .map_err(|e| {
                 let message = match e.dyn_ref::<js_sys::Error>() {
                     Some(error) => String::from(error.message()),
-                    None => e.as_string().unwrap_or_else(|| "the file could not be read".into()),
+                    None => e
+                        .as_string()
+                        .unwrap_or_else(|| "the file could not be read".into()),
                 };
                 std::io::Error::other(message)
             })?;
