@@ -1,6 +1,6 @@
-// CLI end-to-end benchmark: `footpath track` on an hour of 200 Hz walking (the demo walk repeated) with and
-// without `--out`, run in turn; median wall time and the peak resident memory (VmHWM, read from /proc while it
-// runs); and a batch of 20 such hours with one job and with one per core. Run by `npm run bench` after
+// CLI end-to-end benchmark: `footpath track` on an hour of 200 Hz walking (the demo walk repeated) without
+// `--out`, with a CSV `--out` and with an Arrow one, run in turn; median wall time and the peak resident memory
+// (VmHWM, read from /proc while it runs); and a batch of 20 such hours with one job and with one per core. Run by `npm run bench` after
 // `cargo build --release --bin footpath`.
 import { spawn } from 'node:child_process';
 import { mkdirSync, mkdtempSync, readFileSync, rmSync, statSync, symlinkSync, writeFileSync } from 'node:fs';
@@ -48,18 +48,19 @@ function run(args) {
 const median = (v) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)];
 const { file, n } = walk(1);
 const out = join(dir, 'out.csv');
-const cases = { 'without --out': [], 'with --out': [] };
+const cases = { 'without --out': [], 'with --out': [], 'with --out .arrow': [] };
 for (let i = 0; i < runs; i++) {
   cases['without --out'].push(await run(['track', file]));
   cases['with --out'].push(await run(['track', file, '--out', out]));
+  cases['with --out .arrow'].push(await run(['track', file, '--out', join(dir, 'out.arrow')]));
 }
 console.log(`CLI end to end (footpath track), ${n} samples (1 h at 200 Hz, ${(statSync(file).size / 1e6).toFixed(0)} MB of CSV), median of ${runs}, run in turn:`);
 const t = {};
 for (const [name, r] of Object.entries(cases)) {
   t[name] = median(r.map((x) => x.s));
-  console.log(`  ${name.padEnd(15)} ${(n / t[name] / 1e6).toFixed(2)} M samples/s (${(t[name] * 1000).toFixed(0)} ms), peak RSS ${(Math.max(...r.map((x) => x.rss)) / 1e6).toFixed(1)} MB`);
+  console.log(`  ${name.padEnd(18)} ${(n / t[name] / 1e6).toFixed(2)} M samples/s (${(t[name] * 1000).toFixed(0)} ms), peak RSS ${(Math.max(...r.map((x) => x.rss)) / 1e6).toFixed(1)} MB`);
 }
-console.log(`  with / without --out, speed: ${(t['without --out'] / t['with --out']).toFixed(2)} (target 0.9)`);
+console.log(`  with / without --out, speed: ${(t['without --out'] / t['with --out']).toFixed(2)} (target 0.9); Arrow: ${(t['without --out'] / t['with --out .arrow']).toFixed(2)}`);
 
 // Batch: 20 copies of the hour (links to one file) in one folder, one job against one per core, in turn.
 const folder = join(dir, 'batch');

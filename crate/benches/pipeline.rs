@@ -197,5 +197,99 @@ fn bench_particles(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, bench_simulator, bench_particles);
+/// The stages of `footpath track --out` on the hour as CSV text (the demo walk's every other row on a regular
+/// 200 Hz clock, as `scripts/bench-cli.mjs` writes it), each alone in memory: the pass over the time column,
+/// reading every sample, filtering (the tracker), and formatting the 16-column trajectory. Their sum over two
+/// cores bounds the CLI's speed.
+fn bench_cli_stages(c: &mut Criterion) {
+    use footpath::export::{Formatter, TrajectoryColumns};
+    use footpath::recording::csv_import::{CsvRows, CsvSample};
+    let demo = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../www/demo/short_walk.csv"
+    ))
+    .unwrap();
+    let mut lines = demo.trim().lines();
+    let header = lines.next().unwrap();
+    let rows: Vec<&str> = lines
+        .step_by(2)
+        .map(|l| &l[l.find(',').unwrap()..])
+        .collect();
+    let mut text = format!("{header}\n");
+    for k in 0..HOUR_AT_200_HZ {
+        text.push_str(&format!(
+            "{:.3}{}\n",
+            k as f64 * 0.005,
+            rows[k % rows.len()]
+        ));
+    }
+    let bytes = text.into_bytes();
+    let mut g = c.benchmark_group("cli_stages_hour_200hz");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(HOUR_AT_200_HZ as u64));
+    let read = |times_only: bool| {
+        let mut rows = CsvRows::open("hour.csv", &bytes[..], None).unwrap();
+        if times_only {
+            rows = rows.times_only();
+        }
+        let (mut s, mut n) = (CsvSample::default(), 0);
+        while rows.next_sample(&mut s).unwrap() {
+            n += 1;
+        }
+        n
+    };
+    g.bench_function("the time column's pass", |b| {
+        b.iter(|| black_box(read(true)))
+    });
+    g.bench_function("reading every sample", |b| {
+        b.iter(|| black_box(read(false)))
+    });
+    let (rec, _) = import_csv("hour.csv", &bytes, None).unwrap();
+    let samples = calibrate_and_average(&rec, None).unwrap();
+    let settings = TrackerSettings::default();
+    g.bench_function("filtering", |b| {
+        b.iter(|| {
+            black_box(
+                track(black_box(&samples), None, &settings)
+                    .unwrap()
+                    .steps
+                    .len(),
+            )
+        })
+    });
+    let mut tracker = footpath::estimator::Tracker::new(&settings, 200.0).unwrap();
+    let mut out = Vec::new();
+    for i in 0..samples.time_s.len() {
+        let (a, w) = (samples.accel_in_body_mps2[i], samples.gyro_in_body_radps[i]);
+        tracker.push(samples.time_s[i], a, w, None).unwrap();
+        out.extend(tracker.drain_samples());
+    }
+    tracker.finish();
+    out.extend(tracker.drain_samples());
+    let columns = TrajectoryColumns::default();
+    g.bench_function("formatting the trajectory (16 columns)", |b| {
+        let mut text = String::with_capacity(1 << 21);
+        let mut f = Formatter::default();
+        b.iter(|| {
+            let mut bytes = 0;
+            for s in &out {
+                columns.push_row(&mut text, &mut f, s);
+                if text.len() > 1 << 20 {
+                    bytes += text.len();
+                    text.clear();
+                }
+            }
+            black_box(bytes + text.len())
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    bench,
+    bench_simulator,
+    bench_particles,
+    bench_cli_stages
+);
 criterion_main!(benches);

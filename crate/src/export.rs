@@ -81,8 +81,19 @@ impl TrajectoryColumns {
         format!("{}\n", names.join(","))
     }
 
-    /// Append one sample's row with these columns.
-    pub fn push_row(&self, out: &mut String, f: &mut Formatter, s: &TrackSample) {
+    /// The header names of these columns, in order.
+    pub fn names(&self) -> impl Iterator<Item = &'static str> + '_ {
+        self.0.iter().map(|&i| TRAJECTORY_COLUMNS[i].1)
+    }
+
+    /// Whether column `k` (in the order written) is the stance flag (0 or 1; every other column is a float).
+    pub fn is_flag(&self, k: usize) -> bool {
+        self.0[k] == 10
+    }
+
+    /// One sample's values of these columns, in order, to `put(k, value)`; the stance flag as 0 or 1.
+    #[inline]
+    pub fn for_each_value(&self, s: &TrackSample, mut put: impl FnMut(usize, f64)) {
         let wants = |from: usize, to: usize| self.0.iter().any(|&i| (from..to).contains(&i));
         let rpy = if wants(7, 10) {
             roll_pitch_yaw_rad(s.nav_from_body_wxyz)
@@ -96,18 +107,33 @@ impl TrajectoryColumns {
         };
         let (p, v) = (s.pos_in_nav_m, s.vel_in_nav_mps);
         for (k, &i) in self.0.iter().enumerate() {
-            let sep = if k + 1 == self.0.len() { b'\n' } else { b',' };
-            match i {
-                0 => f.float(out, s.time_s, sep),
-                1..=3 => f.float(out, p[i - 1], sep),
-                4..=6 => f.float(out, v[i - 4], sep),
-                7..=9 => f.float(out, rpy[i - 7], sep),
-                10 => f.int(out, u8::from(s.stance.stance), sep),
-                11 => f.float(out, s.stance.statistic, sep),
-                12 => f.float(out, s.stance.threshold, sep),
-                _ => f.float(out, sd[i - 13], sep),
-            }
+            put(
+                k,
+                match i {
+                    0 => s.time_s,
+                    1..=3 => p[i - 1],
+                    4..=6 => v[i - 4],
+                    7..=9 => rpy[i - 7],
+                    10 => f64::from(u8::from(s.stance.stance)),
+                    11 => s.stance.statistic,
+                    12 => s.stance.threshold,
+                    _ => sd[i - 13],
+                },
+            )
         }
+    }
+
+    /// Append one sample's row with these columns.
+    pub fn push_row(&self, out: &mut String, f: &mut Formatter, s: &TrackSample) {
+        let last = self.0.len() - 1;
+        self.for_each_value(s, |k, v| {
+            let sep = if k == last { b'\n' } else { b',' };
+            if self.is_flag(k) {
+                f.int(out, v as u8, sep);
+            } else {
+                f.float(out, v, sep);
+            }
+        });
     }
 }
 

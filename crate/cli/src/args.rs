@@ -125,9 +125,11 @@ pub struct TrackArgs {
     /// Particle filter seed (the filter is deterministic for a seed).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Write the per-sample trajectory CSV here. With --mode imu the run streams (flat memory on any length;
-    /// the file is written as `<out>.partial` and renamed when whole); --mode imu-us, iup and --footprints
-    /// hold the whole walk.
+    /// Write the per-sample trajectory CSV here; a name ending in `.arrow`, `.feather` or `.ipc` writes it as
+    /// an Arrow IPC file instead (the same columns and bits, for pandas `read_feather`, polars `read_ipc`;
+    /// faster and half the size). With --mode imu the run streams (flat memory on any length; the file is
+    /// written as `<out>.partial` and renamed when whole); --mode imu-us, iup and --footprints hold the whole
+    /// walk.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// The trajectory CSV's columns, comma-separated, in the order wanted: time, x, y, z, vx, vy, vz, roll,
@@ -155,9 +157,13 @@ pub struct TrackArgs {
     /// only input is a batch too.
     #[arg(value_name = "MORE")]
     pub more: Vec<PathBuf>,
-    /// Batch: write `<name>.trajectory.csv` and `<name>.steps.csv` for each recording into this folder.
+    /// Batch: write `<name>.trajectory.csv` (or `.arrow`, with --out-format arrow) and `<name>.steps.csv` for
+    /// each recording into this folder.
     #[arg(long)]
     pub out_dir: Option<PathBuf>,
+    /// Batch: the trajectories' format in --out-dir: `csv`, or `arrow` (Arrow IPC files).
+    #[arg(long, value_parser = ["csv", "arrow"], default_value = "csv")]
+    pub out_format: String,
     /// Batch: write the summary table (CSV, a row per recording) here; without it, it goes to standard output.
     #[arg(long)]
     pub summary: Option<PathBuf>,

@@ -326,6 +326,19 @@ impl PartialFile {
     }
 }
 
+/// For writers that take `std::io::Write` (the Arrow IPC writer).
+impl std::io::Write for PartialFile {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        match self.file.as_mut() {
+            Some(f) => f.write(bytes),
+            None => Ok(bytes.len()),
+        }
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.as_mut().map_or(Ok(()), |f| f.flush())
+    }
+}
+
 impl Drop for PartialFile {
     fn drop(&mut self) {
         drop(self.file.take());

@@ -641,6 +641,16 @@ fn flag_cases() -> Vec<Case> {
         ),
         flags("--jobs 0", &["--jobs", "0"], err("--jobs")),
         flags(
+            "--out-format arrow on one recording",
+            &["--out-format", "arrow"],
+            err("--out-format"),
+        ),
+        flags(
+            "--out-format parquet",
+            &["--out-format", "parquet"],
+            Expect::Usage("--out-format"),
+        ),
+        flags(
             "--columns-out nonsense",
             &["--columns-out", "nonsense"],
             err("--columns-out"),

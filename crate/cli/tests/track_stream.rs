@@ -515,3 +515,151 @@ fn a_run_killed_mid_write_leaves_the_old_output_whole() {
     assert!(!partial.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// An Arrow IPC file's columns: name, and every value as f64 (the stance flag widened).
+fn read_arrow(path: &Path) -> Vec<(String, Vec<f64>)> {
+    use arrow_array::cast::AsArray;
+    use arrow_array::types::{Float64Type, UInt8Type};
+    use arrow_array::Array;
+    let reader =
+        arrow_ipc::reader::FileReader::try_new(std::fs::File::open(path).unwrap(), None).unwrap();
+    let schema = reader.schema();
+    let mut columns: Vec<(String, Vec<f64>)> = schema
+        .fields()
+        .iter()
+        .map(|f| (f.name().clone(), Vec::new()))
+        .collect();
+    for batch in reader {
+        let batch = batch.unwrap();
+        for (k, a) in batch.columns().iter().enumerate() {
+            match a.data_type() {
+                arrow_schema::DataType::Float64 => columns[k]
+                    .1
+                    .extend(a.as_primitive::<Float64Type>().values().iter()),
+                arrow_schema::DataType::UInt8 => columns[k].1.extend(
+                    a.as_primitive::<UInt8Type>()
+                        .values()
+                        .iter()
+                        .map(|&v| f64::from(v)),
+                ),
+                other => panic!("column {k} is {other}"),
+            }
+        }
+    }
+    columns
+}
+
+#[test]
+fn an_arrow_output_holds_the_csvs_columns_to_the_bit() {
+    let dir = temp_dir("arrow");
+    let (csv, arrow) = (dir.join("o.csv"), dir.join("o.arrow"));
+    for out in [&csv, &arrow] {
+        let run = footpath(&[
+            "track",
+            demo().to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    }
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let columns = read_arrow(&arrow);
+    assert_eq!(
+        columns.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>(),
+        header,
+        "the CSV's names, in its order"
+    );
+    let mut rows = 0;
+    for (i, row) in lines.enumerate() {
+        for (k, x) in row.split(',').enumerate() {
+            let v: f64 = x.parse().unwrap();
+            assert_eq!(
+                v.to_bits(),
+                columns[k].1[i].to_bits(),
+                "row {i} column {}",
+                header[k]
+            );
+        }
+        rows += 1;
+    }
+    assert_eq!(columns[0].1.len(), rows, "every sample");
+    // Chosen columns.
+    let chosen = dir.join("c.arrow");
+    let run = footpath(&[
+        "track",
+        demo().to_str().unwrap(),
+        "--out",
+        chosen.to_str().unwrap(),
+        "--columns-out",
+        "stance,x,sigma_z",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let c = read_arrow(&chosen);
+    let names: Vec<&str> = c.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["stance", "x (m)", "sigma z (m)"]);
+    assert_eq!(c[1].1, columns[1].1);
+    assert!(c[0].1.iter().all(|&s| s == 0.0 || s == 1.0));
+    // A batch's --out-dir, with --out-format arrow.
+    let (inputs, outs) = (dir.join("in"), dir.join("out"));
+    std::fs::create_dir_all(&inputs).unwrap();
+    std::fs::copy(demo(), inputs.join("walk.csv")).unwrap();
+    std::fs::copy(demo(), inputs.join("again.csv")).unwrap();
+    let run = footpath(&[
+        "track",
+        inputs.to_str().unwrap(),
+        "--out-dir",
+        outs.to_str().unwrap(),
+        "--out-format",
+        "arrow",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert_eq!(
+        read_arrow(&outs.join("walk.trajectory.arrow"))[1].1,
+        columns[1].1
+    );
+    // A walk tracked whole (two files of a phone app) writes Arrow too, with the CSV's values.
+    let fixtures = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/fixtures/formats/sensor-logger");
+    let (accel, gyro) = (
+        fixtures.join("TotalAcceleration.csv"),
+        fixtures.join("Gyroscope.csv"),
+    );
+    let (wc, wa) = (dir.join("w.csv"), dir.join("w.feather"));
+    for out in [&wc, &wa] {
+        let run = footpath(&[
+            "track",
+            accel.to_str().unwrap(),
+            "--gyro",
+            gyro.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    }
+    let w = read_arrow(&wa);
+    let text = std::fs::read_to_string(&wc).unwrap();
+    assert_eq!(w[0].1.len(), text.lines().count() - 1);
+    for (i, row) in text.lines().skip(1).enumerate() {
+        let x: f64 = row.split(',').nth(1).unwrap().parse().unwrap();
+        assert_eq!(x.to_bits(), w[1].1[i].to_bits());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -27,6 +27,12 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
             "is for one recording whose accelerometer and gyroscope are in two files, not a batch",
         ));
     }
+    if !super::track_batch::is_batch(&args) && args.out_format != "csv" {
+        return Err(flag_error(
+            "--out-format",
+            "is for a batch's --out-dir; for one recording, name the output FILE.arrow",
+        ));
+    }
     if super::track_batch::is_batch(&args) {
         return super::track_batch::run(&args, &settings);
     }
@@ -114,7 +120,16 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
     if let (Some(fp), Some(fs)) = (&args.footprints, &args.footprint_samples) {
         print_footprint_errors(&t, fp, fs)?;
     }
-    write(&args.out, || footpath::export::trajectory_csv(&t))?;
+    match &args.out {
+        Some(p) if crate::arrow_out::is_arrow(p) => {
+            let columns = super::track_stream::out_columns(&args)?;
+            let mut a = crate::arrow_out::ArrowTrajectory::create(p, &columns)?;
+            let samples: Vec<_> = (0..t.time_s.len()).map(|i| t.sample(i)).collect();
+            a.push(&samples)?;
+            a.commit()?;
+        }
+        _ => write(&args.out, || footpath::export::trajectory_csv(&t))?,
+    }
     write(&args.steps, || footpath::export::steps_csv(&t))
 }
 

@@ -71,7 +71,7 @@ pub fn run(args: &TrackArgs, settings: &TrackerSettings) -> Result<(), Error> {
                     out: args
                         .out_dir
                         .as_ref()
-                        .map(|d| d.join(format!("{name}.trajectory.csv"))),
+                        .map(|d| d.join(format!("{name}.trajectory.{}", args.out_format))),
                     steps: args
                         .out_dir
                         .as_ref()

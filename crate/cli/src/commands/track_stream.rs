@@ -5,6 +5,7 @@
 use super::time_column::{check_version, is_stdin, open_rows, scan_clock, stdin_clock, Rows};
 use super::track::{print_summary, Summary};
 use crate::args::TrackArgs;
+use crate::arrow_out::{is_arrow, ArrowTrajectory};
 use crate::inputs::*;
 use footpath::calibration::{CalibrationFile, Calibrator};
 use footpath::estimator::{Step, TrackSample, Tracker, TrackerSettings, UpdateRecord};
@@ -145,9 +146,10 @@ pub fn track_file(
             }
         }
     };
-    // The trajectory's formatting takes a core of its own (a quarter of the run's time); the reading then shares
-    // this thread with the filter, which is faster on two cores than three busy threads.
-    let read = if threads && outputs.out.is_none() {
+    // The trajectory CSV's formatting takes a core of its own (a third of the run's time); the reading then
+    // shares this thread with the filter, which is faster on two cores than three busy threads. Without a CSV
+    // to format (no `--out`, or Arrow), the reading has the second core.
+    let read = if threads && outputs.out.as_deref().is_none_or(is_arrow) {
         // The reader parses and calibrates on its own thread while this one filters.
         let reader = Reader::start(rows, prefix, calibrator, clock.regular, dt);
         for batch in &reader.batches {
@@ -253,6 +255,8 @@ const BATCHES_IN_FLIGHT: usize = 4;
 /// The trajectory, step and update CSVs, formatted and written as the batches come.
 struct Sink {
     out: Output,
+    /// The trajectory as Arrow IPC instead (`--out FILE.arrow`).
+    arrow: Option<ArrowTrajectory>,
     columns: TrajectoryColumns,
     updates: Output,
     steps: Output,
@@ -264,6 +268,9 @@ impl Sink {
     fn take(&mut self, batch: Batch) -> Result<bool, Error> {
         match batch {
             Batch::Samples(samples) => {
+                if let Some(a) = self.arrow.as_mut() {
+                    a.push(&samples)?;
+                }
                 if let Some(text) = self.out.text() {
                     for s in &samples {
                         self.columns.push_row(text, &mut self.f, s);
@@ -284,6 +291,9 @@ impl Sink {
                 self.steps.flush_block()?;
             }
             Batch::Commit => {
+                if let Some(a) = self.arrow.take() {
+                    a.commit()?;
+                }
                 self.out.commit()?;
                 self.steps.commit()?;
                 self.updates.commit()?;
@@ -306,8 +316,15 @@ enum Writer {
 
 impl Writer {
     fn start(outputs: &Outputs, thread: bool) -> Result<Self, Error> {
+        let arrow = outputs.out.as_deref().filter(|p| is_arrow(p));
         let mut sink = Sink {
-            out: Output::create(&outputs.out, &outputs.columns.header())?,
+            out: Output::create(
+                if arrow.is_some() { &None } else { &outputs.out },
+                &outputs.columns.header(),
+            )?,
+            arrow: arrow
+                .map(|p| ArrowTrajectory::create(p, &outputs.columns))
+                .transpose()?,
             columns: outputs.columns.clone(),
             updates: Output::create(&outputs.diagnostics, export::UPDATES_CSV_HEADER)?,
             steps: Output::create(&outputs.steps, export::STEPS_CSV_HEADER)?,
