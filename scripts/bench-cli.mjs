@@ -1,7 +1,7 @@
 // CLI end-to-end benchmark: `footpath track` on an hour of 200 Hz walking (the demo walk repeated) without
 // `--out`, with a CSV `--out` and with an Arrow one, run in turn; median wall time and the peak resident memory
-// (VmHWM, read from /proc while it runs); and a batch of 20 such hours with one job and with one per core. Run by `npm run bench` after
-// `cargo build --release --bin footpath`.
+// (VmHWM, read from /proc while it runs); and a batch of 20 such hours with one job and with one per core.
+// Run by `npm run bench` after `cargo build --release --bin footpath`.
 import { spawn } from 'node:child_process';
 import { mkdirSync, mkdtempSync, readFileSync, rmSync, statSync, symlinkSync, writeFileSync } from 'node:fs';
 import { availableParallelism, tmpdir } from 'node:os';
