@@ -7,7 +7,7 @@
 //! backwards, missing columns). Nothing here panics on input.
 use super::column_map::ColumnMap;
 use super::csv_rows::{header_names, reader};
-pub use super::csv_rows::{CsvRows, CsvSample, Gap, ImportReport};
+pub use super::csv_rows::{CsvRows, CsvSample, Gap, ImportReport, Source};
 use super::{median_dt_s, ImuStream, Proximity, Recording};
 use crate::error::{Error, Result};
 use std::collections::BTreeMap;
@@ -23,7 +23,7 @@ pub fn read_header(file: &str, bytes: &[u8], header_rows: Option<usize>) -> Resu
 /// The column map a file is read with when none is given: recognised from its header, with the units the
 /// header lacks inferred from its first rows (the page's column dialog starts from it).
 pub fn detect_column_map(file: &str, bytes: &[u8]) -> Result<ColumnMap> {
-    let rows = CsvRows::open(file, bytes, None)?;
+    let rows = CsvRows::open(file, Box::new(bytes) as Source, None)?;
     Ok(rows
         .into_report()
         .column_map
@@ -58,7 +58,7 @@ pub fn import_csv(
 ) -> Result<(Recording, ImportReport)> {
     let metadata = read_metadata(bytes);
     super::footpath_format::check_version(file, &metadata)?;
-    let mut rows = CsvRows::open(file, bytes, map)?;
+    let mut rows = CsvRows::open(file, Box::new(bytes) as Source, map)?;
     let mut rec = Recording {
         metadata,
         ..Default::default()

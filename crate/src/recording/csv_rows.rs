@@ -165,6 +165,10 @@ pub struct CsvSample {
     pub toe_heel_m: Option<[f64; 2]>,
 }
 
+/// The one reader type the wasm build reads CSVs through (the whole-file import and the page's streamed file
+/// alike), so the row reader is compiled once into it.
+pub type Source<'a> = Box<dyn std::io::Read + 'a>;
+
 /// A CSV read row by row, so a recording of any length can be read in bounded memory: the reader holds two
 /// records and the ultrasound frames. [`import_csv`] is this over a whole file.
 pub struct CsvRows<R: std::io::Read> {

@@ -4,7 +4,7 @@
 use super::{from_json_value, js_err, settings_from, steps_flat, summary_js};
 use footpath::estimator::{misclosure, Step};
 use footpath::recording::clock_scan::{scan_clock, Clock};
-use footpath::recording::csv_import::{read_metadata, CsvRows};
+use footpath::recording::csv_import::{read_metadata, CsvRows, Source};
 use footpath::recording::ColumnMap;
 use footpath::systems::imu_stream::{track_rows, Drained, Reading, Streamed};
 use js_sys::{Float32Array, Float64Array, Uint8Array};
@@ -71,12 +71,17 @@ fn open<'a>(
     file: &str,
     source: &'a FileSource,
     map: Option<&ColumnMap>,
-) -> footpath::Result<CsvRows<BufReader<SourceReader<'a>>>> {
+) -> footpath::Result<CsvRows<Source<'a>>> {
     let reader = SourceReader {
         source,
         offset: 0.0,
     };
-    CsvRows::open(file, BufReader::with_capacity(READ_BYTES, reader), map)
+    // The whole-file import's reader type: the row reader is compiled once into the module.
+    CsvRows::open(
+        file,
+        Box::new(BufReader::with_capacity(READ_BYTES, reader)),
+        map,
+    )
 }
 
 /// The column map `source` opens with, as `detectColumnMap` gives it for the whole file.

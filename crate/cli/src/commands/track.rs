@@ -120,16 +120,7 @@ pub fn run(args: TrackArgs) -> Result<(), Error> {
     if let (Some(fp), Some(fs)) = (&args.footprints, &args.footprint_samples) {
         print_footprint_errors(&t, fp, fs)?;
     }
-    match &args.out {
-        Some(p) if crate::arrow_out::is_arrow(p) => {
-            let columns = super::track_stream::out_columns(&args)?;
-            let mut a = crate::arrow_out::ArrowTrajectory::create(p, &columns)?;
-            let samples: Vec<_> = (0..t.time_s.len()).map(|i| t.sample(i)).collect();
-            a.push(&samples)?;
-            a.commit()?;
-        }
-        _ => write(&args.out, || footpath::export::trajectory_csv(&t))?,
-    }
+    write_trajectory(&args.out, &t)?;
     write(&args.steps, || footpath::export::steps_csv(&t))
 }
 
@@ -419,6 +410,20 @@ fn print_footprint_errors(t: &Trajectory, fp: &Path, fs: &Path) -> Result<(), Er
 }
 
 /// Write `text()` to `path` when one was given.
+/// The whole walk's trajectory to `--out`: CSV, or Arrow IPC for a `.arrow` name (every column).
+fn write_trajectory(path: &Option<PathBuf>, t: &Trajectory) -> Result<(), Error> {
+    match path {
+        Some(p) if crate::arrow_out::is_arrow(p) => {
+            let columns = footpath::export::TrajectoryColumns::default();
+            let mut a = crate::arrow_out::ArrowTrajectory::create(p, &columns)?;
+            let samples: Vec<_> = (0..t.time_s.len()).map(|i| t.sample(i)).collect();
+            a.push(&samples)?;
+            a.commit()
+        }
+        _ => write(path, || footpath::export::trajectory_csv(t)),
+    }
+}
+
 fn write(path: &Option<PathBuf>, text: impl FnOnce() -> String) -> Result<(), Error> {
     match path {
         Some(p) => std::fs::write(p, text()).map_err(|e| file_error(p, e)),
