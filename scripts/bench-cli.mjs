@@ -6,6 +6,7 @@ import { spawn } from 'node:child_process';
 import { mkdirSync, mkdtempSync, readFileSync, rmSync, statSync, symlinkSync, writeFileSync } from 'node:fs';
 import { availableParallelism, tmpdir } from 'node:os';
 import { join } from 'node:path';
+import { record } from './bench-record.mjs';
 
 const runs = Number(process.env.BENCH_RUNS || 5);
 const bin = new URL('../target/release/footpath', import.meta.url).pathname;
@@ -59,7 +60,11 @@ const t = {};
 for (const [name, r] of Object.entries(cases)) {
   t[name] = median(r.map((x) => x.s));
   console.log(`  ${name.padEnd(18)} ${(n / t[name] / 1e6).toFixed(2)} M samples/s (${(t[name] * 1000).toFixed(0)} ms), peak RSS ${(Math.max(...r.map((x) => x.rss)) / 1e6).toFixed(1)} MB`);
+  record(`CLI end to end, ${name}`, n / t[name] / 1e6, 'M samples/s', name === 'with --out' ? 1.5 : null);
+  record(`CLI end to end, ${name}: peak RSS`, Math.max(...r.map((x) => x.rss)) / 1e6, 'MB', 64, 'lower');
 }
+record('CLI, with a CSV --out / without, speed', t['without --out'] / t['with --out'], 'x', 0.9);
+record('CLI, with an Arrow --out / without, speed', t['without --out'] / t['with --out .arrow'], 'x');
 console.log(`  with / without --out, speed: ${(t['without --out'] / t['with --out']).toFixed(2)} (target 0.9); Arrow: ${(t['without --out'] / t['with --out .arrow']).toFixed(2)}`);
 
 // Batch: 20 copies of the hour (links to one file) in one folder, one job against one per core, in turn.
@@ -78,4 +83,5 @@ console.log(`batch (footpath track folder/), 20 x 1 h, median of ${batchRuns}, r
 console.log(`  --jobs 1:     ${(20 * n / b1 / 1e6).toFixed(2)} M samples/s (${b1.toFixed(2)} s), peak RSS ${(Math.max(...batch[1].map((x) => x.rss)) / 1e6).toFixed(1)} MB`);
 console.log(`  --jobs ${cores}:     ${(20 * n / bn / 1e6).toFixed(2)} M samples/s (${bn.toFixed(2)} s), peak RSS ${(Math.max(...batch[cores].map((x) => x.rss)) / 1e6).toFixed(1)} MB`);
 console.log(`  speed-up on ${cores} cores: ${(b1 / bn).toFixed(2)} (target 1.8 on 2)`);
+record(`batch, 20 x the hour: speed-up on ${cores} cores over one`, b1 / bn, 'x', cores === 2 ? 1.8 : 0.9 * cores);
 rmSync(dir, { recursive: true, force: true });

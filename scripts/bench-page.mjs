@@ -7,6 +7,7 @@ import { mkdtempSync, readdirSync, readFileSync, rmSync, writeFileSync } from 'n
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { start, openPage } from '../tests/e2e/helpers.mjs';
+import { record } from './bench-record.mjs';
 
 const runs = Number(process.env.BENCH_PAGE_RUNS || 3);
 const lines = readFileSync(new URL('../www/demo/short_walk.csv', import.meta.url), 'utf8').trim().split('\n');
@@ -58,6 +59,9 @@ try {
   console.log(`  the tab's peak RSS (renderer process, page and worker): ${(peak / 1e6).toFixed(0)} MB = ${(peak / bytes.length).toFixed(1)}x the file; target 3x`);
   console.log(`  of which the page with its demo, before the drops: ${(before / 1e6).toFixed(0)} MB; what the drops added: ${((peak - before) / 1e6).toFixed(0)} MB = ${((peak - before) / bytes.length).toFixed(1)}x the file`);
   console.log(`  page JS heap after: ${(metrics.JSHeapUsedSize / 1e6).toFixed(0)} MB used of ${(metrics.JSHeapTotalSize / 1e6).toFixed(0)} MB (the worker's heap and wasm memory are not in it)`);
+  record('the page: an hour-long file, drop to drawn path', median, 's', 3, 'lower');
+  record("the page: the tab's peak / the file's size", peak / bytes.length, 'x', 3, 'lower');
+  record('the page: what the drops added / the file', (peak - before) / bytes.length, 'x', 3, 'lower');
   if (problems.length) console.log(`  console problems: ${problems.join('; ')}`);
 } finally {
   await env.browser.close();

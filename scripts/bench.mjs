@@ -1,6 +1,7 @@
 // wasm-in-Node benchmark: median samples/s of the IMU pipeline on an hour of 200 Hz samples, and the
 // strapdown-only baseline in the same process. Run by `npm run bench` after the release wasm build.
 import footpath, { demoBytes } from '../tests/node/wasm-package.mjs';
+import { record } from './bench-record.mjs';
 
 const N = 200 * 3600;
 const runs = Number(process.env.BENCH_RUNS || 7);
@@ -31,6 +32,8 @@ console.log(`  paper schedule (ZUPT and P every sample): ${fmt(paper)}`);
 console.log(`  baseline strapdown only: ${fmt(base)}`);
 console.log(`  ratio full / baseline time: ${(full / base).toFixed(2)}`);
 console.log(`  vs the paper's ~3,000 samples/s: ${Math.round(N / full / 3000)}x`);
+record('wasm in Node, full pipeline, in memory', N / full / 1e6, 'M samples/s', 2);
+record('wasm in Node: full pipeline / strapdown-only time', full / base, 'x');
 
 // The particle filter (§2.6): 10,000 particles on the 500-wall room grid walking its lap, one step =
 // propagation + wall tests + resampling + clustering; baseline: the same steps without the plan.
@@ -48,6 +51,7 @@ console.log(`  vs the paper's ~3,000 samples/s: ${Math.round(N / full / 3000)}x`
   console.log(`  one step:                 ${walls.toFixed(0)} steps/s (${(1000 / walls).toFixed(3)} ms)`);
   console.log(`  baseline without walls:   ${empty.toFixed(0)} steps/s (${(1000 / empty).toFixed(3)} ms)`);
   console.log(`  ratio walls / baseline time: ${(empty / walls).toFixed(2)}; target 2,000 steps/s`);
+  record('wasm: particle filter, 10,000 particles, 500 walls', walls, 'steps/s', 2000);
   // The whole IUP system over one lap (run_iup), the filter's estimates against the 20-step smoother's.
   const lapRate = (lag) => {
     const b = new footpath.IupLapBench(10000, lag);

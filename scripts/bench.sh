@@ -3,6 +3,10 @@
 # on the same hour of 200 Hz samples. Prints medians.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Every script records its figures here; the last step prints them as one table (scripts/bench-table.mjs).
+mkdir -p target/bench
+export BENCH_TABLE="$PWD/target/bench/table.jsonl"
+rm -f "$BENCH_TABLE"
 cargo bench -p footpath --bench pipeline -- --noplot
 node -e '
   const fs = require("fs"), dir = "target/criterion/imu_pipeline_hour_200hz";
@@ -28,3 +32,4 @@ node scripts/bench-cli.mjs
 bash scripts/build-wasm.sh
 node scripts/bench.mjs
 node scripts/bench-page.mjs
+node scripts/bench-table.mjs
