@@ -35,6 +35,7 @@ export const reply = Object.freeze({
   defaults: (id, fields) => ({ id, type: 'defaults', ...fields }),
   settingsOk: (id) => ({ id, type: 'settings-ok' }),
   settingsError: (id, message) => ({ id, type: 'settings-error', message }),
+  // The export's text, or a Blob of it (a streamed recording's CSV).
   export: (id, text) => ({ id, type: 'export', text }),
   iupResult: (id, fields) => ({ id, type: 'iup-result', ...fields }),
   truthResult: (id, errors) => ({ id, type: 'truth-result', errors }),

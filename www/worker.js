@@ -164,9 +164,23 @@ async function readFile(id, file) {
   return out;
 }
 
+/** `file`, tracked again, read and written as it goes: the trajectory or steps CSV as a Blob of 4 MiB parts
+ * (exportStream), so an export of a long recording holds neither the file nor the whole text in wasm. */
+function exportStreamed(job, format) {
+  const slices = new FileReaderSync();
+  const source = new core.FileSource((offset, length) => new Uint8Array(slices.readAsArrayBuffer(job.file.slice(offset, offset + length))), job.file.size);
+  const parts = [];
+  core.exportStream(job.name, source, job.map, job.settings ?? null, format, (bytes) => { parts.push(bytes); });
+  return new Blob(parts, { type: 'text/csv' });
+}
+
 async function exportRequest({ id, format }) {
   await processed;
   if (!shown) { self.postMessage(reply.error(id, 'nothing processed yet')); return; }
+  if (!shown.t && shown.job.file && format !== 'geojson') {
+    try { self.postMessage(reply.export(id, exportStreamed(shown.job, format))); } catch (e) { self.postMessage(reply.error(id, failed(e))); }
+    return;
+  }
   let t;
   try { t = await shownIn(shown.api); } catch (e) { self.postMessage(reply.error(id, failed(e))); return; }
   const text = format === 'trajectory-csv' ? t.toCsv()
@@ -263,7 +277,8 @@ async function streamFile(id, name, file, columnMap, settings) {
       detector: (settings ?? {}).stance?.detector ?? 'adaptive', calibrated: false,
     });
     shown?.t?.free();
-    // No trajectory is kept: an export, IUP or truth tracks the file again, whole (shownIn).
+    // No trajectory is kept: a CSV export tracks the file again as it reads it (exportStreamed); GeoJSON, IUP
+    // and truth track it again whole (shownIn).
     shown = { t: null, api: core, job: { name, file, map, settings } };
     const transfer = new Set([result.time, result.positions, result.positionStd, result.stance, result.statistic,
       result.threshold, result.steps, result.gyroDps, result.accelMps2, result.zuptTime, result.zuptNis].map((a) => a.buffer));

@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { start, openPage, OUTPUT } from './helpers.mjs';
+import { start, openPage, OUTPUT, downloaded } from './helpers.mjs';
 
 let env;
 before(async () => { env = await start(); });
@@ -82,6 +82,16 @@ test('an hour-long file is processed with progress, a responsive page, and a wor
   await page.keyboard.press('Escape');
   await page.evaluate(() => window.scrollTo(0, 0));
   await page.screenshot({ path: `${OUTPUT}long-file-done.png` });
+  // Its exports: the worker kept no trajectory, so it tracks the file again as it writes the CSV.
+  const csv = await downloaded(page, '#download-trajectory');
+  assert.equal(csv.name, 'hour-trajectory.csv');
+  const text = csv.bytes.toString('utf8');
+  const lines = text.trimEnd().split('\n');
+  assert.match(lines[0], /^time \(s\),x \(m\),y \(m\),z \(m\)/);
+  assert.equal(lines.length, 1 + 720_000, 'a row per sample');
+  assert.ok(lines.at(-1).split(',').every((v) => Number.isFinite(Number(v))), lines.at(-1));
+  const stepRows = (await downloaded(page, '#download-steps')).bytes.toString('utf8').trimEnd().split('\n').length - 1;
+  assert.equal(stepRows, steps + 1, 'a row per footfall');
 
   // Again, cancelled half-way: the page keeps the last result and processes the next file.
   await page.setInputFiles('#file-input', hourAgain, { timeout: 120000 });

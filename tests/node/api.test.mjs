@@ -126,6 +126,19 @@ test('a file tracked as it is read (trackStream) gives the whole-file result, bi
   assert.deepEqual(progress.at(-1), [t.length, t.length]);
 });
 
+test('a streamed export (exportStream) is the whole-file CSV, byte for byte, in parts of about 4 MiB', () => {
+  const bytes = demoBytes();
+  const t = footpath.importCsv('demo.csv', bytes, null).track(null, undefined);
+  for (const [format, whole] of [['trajectory-csv', t.toCsv()], ['steps-csv', t.stepsCsv()]]) {
+    const parts = [];
+    footpath.exportStream('demo.csv', sourceOf(bytes), null, null, format, (p) => parts.push(p));
+    // A part is handed on once 4 MiB are written: at most that and the rows of one drain (4096 samples).
+    assert.ok(parts.every((p) => p instanceof Uint8Array && p.length <= (6 << 20)));
+    assert.equal(Buffer.concat(parts).toString('utf8'), whole, format);
+  }
+  assert.throws(() => footpath.exportStream('demo.csv', sourceOf(bytes), null, null, 'xlsx', () => {}), /unknown format "xlsx"/);
+});
+
 test('a streamed file that is bad, or a source that fails, throws what the whole-file import says', () => {
   const header = 'Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g)';
   const bad = new TextEncoder().encode(`${header}\n0,1,2,3,0,0,1\n0.01,1,2,3,0,0,1\n0.02,1,x,3,0,0,1\n`);

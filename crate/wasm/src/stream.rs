@@ -91,6 +91,91 @@ pub fn detect_column_map_in(file: &str, source: &FileSource) -> Result<JsValue, 
     super::to_js(&rows.into_report().column_map)
 }
 
+/// The checks and the first pass of a streamed file: its version, its clock; then its rows, opened again.
+fn first_pass<'a>(
+    file: &str,
+    source: &'a FileSource,
+    column_map: &JsValue,
+) -> Result<(Clock, CsvRows<Source<'a>>), JsError> {
+    let map: Option<ColumnMap> = if column_map.is_undefined() || column_map.is_null() {
+        None
+    } else {
+        Some(from_json_value(column_map, "column map")?)
+    };
+    let mut head = Vec::new();
+    SourceReader {
+        source,
+        offset: 0.0,
+    }
+    .take(1 << 20)
+    .read_to_end(&mut head)
+    .map_err(|e| js_err(format!("{file}: {e}")))?;
+    footpath::recording::footpath_format::check_version(file, &read_metadata(&head))
+        .map_err(js_err)?;
+    let clock: Clock =
+        scan_clock(file, &mut || open(file, source, map.as_ref())).map_err(js_err)?;
+    let rows = open(file, source, map.as_ref()).map_err(js_err)?;
+    Ok((clock, rows))
+}
+
+/// Bytes of CSV text handed to JS at a time by [`export_stream`].
+const EXPORT_CHUNK_BYTES: usize = 4 << 20;
+
+/// The trajectory CSV (`format` `"trajectory-csv"`) or the steps CSV (`"steps-csv"`) of the CSV `file` read
+/// from `source`, tracked again as it is read: `onChunk(Uint8Array)` gets the text's UTF-8 bytes about 4 MiB at
+/// a time, so neither the file nor the output is ever held whole in wasm. The text is
+/// `RawTrajectory.toCsv()` / `.stepsCsv()`'s of the same walk, byte for byte.
+#[wasm_bindgen(js_name = exportStream)]
+pub fn export_stream(
+    file: &str,
+    source: &FileSource,
+    column_map: JsValue,
+    settings: JsValue,
+    format: &str,
+    on_chunk: &js_sys::Function,
+) -> Result<(), JsError> {
+    use footpath::export::{self, Formatter, TrajectoryColumns};
+    let trajectory = match format {
+        "trajectory-csv" => true,
+        "steps-csv" => false,
+        other => return Err(js_err(format!("exportStream: unknown format \"{other}\""))),
+    };
+    let (clock, rows) = first_pass(file, source, &column_map)?;
+    let settings = settings_from(settings)?;
+    let columns = TrajectoryColumns::default();
+    let mut text = String::with_capacity(EXPORT_CHUNK_BYTES + (1 << 16));
+    text.push_str(&if trajectory {
+        columns.header()
+    } else {
+        export::STEPS_CSV_HEADER.to_string()
+    });
+    let mut f = Formatter::default();
+    let hand_on = |text: &mut String, last: bool| -> footpath::Result<()> {
+        if text.len() >= EXPORT_CHUNK_BYTES || (last && !text.is_empty()) {
+            on_chunk
+                .call1(&JsValue::NULL, &Uint8Array::from(text.as_bytes()).into())
+                .map_err(|_| footpath::Error::File {
+                    file: file.to_string(),
+                    message: "the export's receiver failed".into(),
+                })?;
+            text.clear();
+        }
+        Ok(())
+    };
+    track_rows(file, rows, &clock, None, &settings, false, &mut |_, d| {
+        if trajectory {
+            for s in &d.samples {
+                columns.push_row(&mut text, &mut f, s);
+            }
+        } else {
+            export::push_step_rows(&mut text, &mut f, &d.steps);
+        }
+        hand_on(&mut text, false)
+    })
+    .map_err(js_err)?;
+    hand_on(&mut text, true).map_err(js_err)
+}
+
 /// The per-sample arrays, filled as the tracker finalises samples.
 struct Columns {
     time_s: Float64Array,
@@ -206,25 +291,8 @@ pub fn track_stream(
     settings: JsValue,
     progress: &js_sys::Function,
 ) -> Result<StreamedTrack, JsError> {
+    let (clock, rows) = first_pass(file, source, &column_map)?;
     let settings = settings_from(settings)?;
-    let map: Option<ColumnMap> = if column_map.is_undefined() || column_map.is_null() {
-        None
-    } else {
-        Some(from_json_value(&column_map, "column map")?)
-    };
-    let mut head = Vec::new();
-    SourceReader {
-        source,
-        offset: 0.0,
-    }
-    .take(1 << 20)
-    .read_to_end(&mut head)
-    .map_err(|e| js_err(format!("{file}: {e}")))?;
-    footpath::recording::footpath_format::check_version(file, &read_metadata(&head))
-        .map_err(js_err)?;
-    let clock: Clock =
-        scan_clock(file, &mut || open(file, source, map.as_ref())).map_err(js_err)?;
-    let rows = open(file, source, map.as_ref()).map_err(js_err)?;
     let total = clock.samples;
     let mut columns = Columns::new(total as u32);
     let (mut steps, mut zupt_time_s, mut zupt_nis) = (Vec::new(), Vec::new(), Vec::new());
