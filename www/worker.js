@@ -170,7 +170,8 @@ function exportStreamed(job, format) {
   const slices = new FileReaderSync();
   const source = new core.FileSource((offset, length) => new Uint8Array(slices.readAsArrayBuffer(job.file.slice(offset, offset + length))), job.file.size);
   const parts = [];
-  core.exportStream(job.name, source, job.map, job.settings ?? null, format, (bytes) => { parts.push(bytes); });
+  // The map as the processing had it (null: detected from the header again, as then).
+  core.exportStream(job.name, source, job.givenMap, job.settings ?? null, format, (bytes) => { parts.push(bytes); });
   return new Blob(parts, { type: 'text/csv' });
 }
 
@@ -279,7 +280,7 @@ async function streamFile(id, name, file, columnMap, settings) {
     shown?.t?.free();
     // No trajectory is kept: a CSV export tracks the file again as it reads it (exportStreamed); GeoJSON, IUP
     // and truth track it again whole (shownIn).
-    shown = { t: null, api: core, job: { name, file, map, settings } };
+    shown = { t: null, api: core, job: { name, file, map, settings, givenMap: columnMap ?? null } };
     const transfer = new Set([result.time, result.positions, result.positionStd, result.stance, result.statistic,
       result.threshold, result.steps, result.gyroDps, result.accelMps2, result.zuptTime, result.zuptNis].map((a) => a.buffer));
     self.postMessage(result, [...transfer]);

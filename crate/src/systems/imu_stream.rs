@@ -72,6 +72,18 @@ pub fn read_batches<R: std::io::Read>(
     Ok(report)
 }
 
+/// Push a batch of readings into `tracker`, in order.
+pub fn push_readings(tracker: &mut Tracker, batch: &[Reading]) -> Result<()> {
+    batch.iter().try_for_each(|r| {
+        tracker.push(
+            r.time_s,
+            r.accel_in_body_mps2,
+            r.gyro_in_body_radps,
+            r.toe_heel_m,
+        )
+    })
+}
+
 /// What the tracker finalised since the last drain.
 pub struct Drained {
     /// Samples, in order.
@@ -212,16 +224,7 @@ pub fn track_rows<R: std::io::Read>(
     let mut walk = Walk::default();
     let mut failed = None;
     let mut filter = |batch: Vec<Reading>| -> bool {
-        let pushed = batch
-            .iter()
-            .try_for_each(|r| {
-                tracker.push(
-                    r.time_s,
-                    r.accel_in_body_mps2,
-                    r.gyro_in_body_radps,
-                    r.toe_heel_m,
-                )
-            })
+        let pushed = push_readings(&mut tracker, &batch)
             .and_then(|()| walk.drain(&mut tracker))
             .and_then(|d| take(&batch, d));
         match pushed {

@@ -13,7 +13,9 @@ use footpath::export::{self, Formatter, TrajectoryColumns};
 use footpath::recording::csv_import::{CsvSample, ImportReport};
 use footpath::recording::timing::RegularClock;
 use footpath::recording::ColumnMap;
-use footpath::systems::imu_stream::{finish_report, read_batches, Drained, Reading, Walk};
+use footpath::systems::imu_stream::{
+    finish_report, push_readings, read_batches, Drained, Reading, Walk,
+};
 use footpath::Error;
 use std::path::{Path, PathBuf};
 
@@ -126,16 +128,7 @@ pub fn track_file(
     let mut k = 0;
     let mut failed = None;
     let mut filter = |batch: Vec<Reading>| -> bool {
-        let pushed = batch
-            .iter()
-            .try_for_each(|r| {
-                tracker.push(
-                    r.time_s,
-                    r.accel_in_body_mps2,
-                    r.gyro_in_body_radps,
-                    r.toe_heel_m,
-                )
-            })
+        let pushed = push_readings(&mut tracker, &batch)
             .and_then(|()| writer.drain(&mut walk, &mut tracker));
         k += batch.len();
         match pushed {
