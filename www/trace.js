@@ -120,7 +120,8 @@ export class Trace {
       ...this.size(),
       scales: { x: { time: false }, ...(logY ? { y: { distr: 3 } } : {}) },
       series,
-      axes: [{ ...axis, label: xLabel }, { ...axis, label: unit, size: 60 }],
+      // Room for long tick labels (1,811.675 s when zoomed into an hour) so they never run together.
+      axes: [{ ...axis, label: xLabel, space: 90 }, { ...axis, label: unit, size: 60 }],
       cursor: {
         drag: { x: true, y: false, setScale: true },
         // Shift + drag pans instead of selecting a range to zoom into.
@@ -150,6 +151,9 @@ export class Trace {
     const idx = picks(series[0], i0, i1);
     this.drawn = { min: i0 > 0 ? time[i0] - t0 : -Infinity, max: i1 < time.length ? time[i1 - 1] - t0 : Infinity,
       span, all: idx.length === i1 - i0 };
+    // What is drawn, for tests: the points, and whether they are every sample of the range.
+    this.el.dataset.points = String(idx.length);
+    this.el.dataset.everySample = String(this.drawn.all);
     return [Float64Array.from(idx, (i) => time[i] - t0), ...series.map((v) => Float64Array.from(idx, (i) => v[i]))];
   }
 

@@ -80,6 +80,18 @@ test('an hour-long file is processed with progress, a responsive page, and a wor
   const steps = Number(/Steps\s*(\d+)/.exec(await page.textContent('#summary'))[1]);
   assert.ok(steps > 1000, `${steps} steps in an hour`);
   await page.keyboard.press('Escape');
+  // The trace draws the hour as the min and max of its buckets; zoomed to a few seconds, every sample again.
+  const drawn = () => page.evaluate(() => { const d = document.getElementById('trace').dataset; return [Number(d.points), d.everySample]; });
+  const [whole, wholeAll] = await drawn();
+  assert.ok(whole <= 4002 && wholeAll === 'false', `the hour drawn as ${whole} points`);
+  await page.focus('#trace');
+  for (let i = 0; i < 40; i++) await page.keyboard.press('+');
+  await page.waitForFunction(() => document.getElementById('trace').dataset.everySample === 'true');
+  const [lo, hi] = await page.evaluate(() => [Number(document.getElementById('trace').dataset.xmin), Number(document.getElementById('trace').dataset.xmax)]);
+  assert.ok(hi - lo < 1, `zoomed to ${lo}..${hi} s`);
+  await page.locator('#trace').screenshot({ path: `${OUTPUT}long-file-trace-zoomed.png` });
+  await page.keyboard.press('Home');
+  await page.waitForFunction(() => document.getElementById('trace').dataset.everySample === 'false');
   await page.evaluate(() => window.scrollTo(0, 0));
   await page.screenshot({ path: `${OUTPUT}long-file-done.png` });
   // Its exports: the worker kept no trajectory, so it tracks the file again as it writes the CSV.
