@@ -164,11 +164,20 @@ async function readFile(id, file) {
   return out;
 }
 
+/** A File for the wasm's streaming readers (`FileSource`): read by ranges with FileReaderSync, each range
+ * reported to `onRead(end)` when given. */
+function sourceOf(file, onRead) {
+  const slices = new FileReaderSync();
+  return new core.FileSource((offset, length) => {
+    onRead?.(Math.min(offset + length, file.size));
+    return new Uint8Array(slices.readAsArrayBuffer(file.slice(offset, offset + length)));
+  }, file.size);
+}
+
 /** `file`, tracked again, read and written as it goes: the trajectory or steps CSV as a Blob of 4 MiB parts
  * (exportStream), so an export of a long recording holds neither the file nor the whole text in wasm. */
 function exportStreamed(job, format) {
-  const slices = new FileReaderSync();
-  const source = new core.FileSource((offset, length) => new Uint8Array(slices.readAsArrayBuffer(job.file.slice(offset, offset + length))), job.file.size);
+  const source = sourceOf(job.file);
   const parts = [];
   // The map as the processing had it (null: detected from the header again, as then).
   core.exportStream(job.name, source, job.givenMap, job.settings ?? null, format, (bytes) => { parts.push(bytes); });
@@ -243,18 +252,24 @@ function request(event) {
   if (event.data.kind === 'calibrate') { calibrate(event.data); return; }
 }
 
+/** Post a tracked recording's result (its fields as `reply.result` takes them, with what every result shares),
+ * handing over each typed array's buffer instead of copying it. */
+function postResult(id, fields, settings) {
+  const result = reply.result(id, {
+    ...fields, stepFields: core.stepFields(), detector: (settings ?? {}).stance?.detector ?? 'adaptive',
+  });
+  const buffers = new Set(Object.values(result).filter(ArrayBuffer.isView).map((a) => a.buffer));
+  self.postMessage(result, [...buffers]);
+}
+
 /** A CSV file tracked as it is read (`trackStream`): read twice in 1 MiB slices, never held whole, so a
  * recording larger than the tab's memory opens, and the tab holds about 61 bytes a sample of what is drawn.
  * Returns false, having done nothing, for what takes the whole-file path: ultrasound (the IMU/US system). */
 async function streamFile(id, name, file, columnMap, settings) {
-  const slices = new FileReaderSync();
   const reading = progressReporter(id, 'reading');
   let tracking = false;
-  const source = new core.FileSource((offset, length) => {
-    // The first pass over the time column is the "reading" phase; the second, the tracking, reports samples.
-    if (!tracking) reading(Math.min(offset + length, file.size), file.size);
-    return new Uint8Array(slices.readAsArrayBuffer(file.slice(offset, offset + length)));
-  }, file.size);
+  // The first pass over the time column is the "reading" phase; the second, the tracking, reports samples.
+  const source = sourceOf(file, (end) => { if (!tracking) reading(end, file.size); });
   // Enough for two lines of the longest the import reads (1 MiB each), so an overlong one is named as a whole read would.
   const head = new Uint8Array(await file.slice(0, (2 << 20) + 16).arrayBuffer());
   const header = core.readHeader(name, head);
@@ -269,21 +284,17 @@ async function streamFile(id, name, file, columnMap, settings) {
   const report = progressReporter(id, 'tracking');
   const s = core.trackStream(name, source, columnMap ?? null, settings ?? null, (done, total) => { tracking = true; report(done, total); });
   try {
-    const result = reply.result(id, {
-      name, header, columnMap: map, report: s.report(), usPositions: null, usSummary: null, stepFields: core.stepFields(),
-      summary: s.summary(),
+    const fields = {
+      name, header, columnMap: map, report: s.report(), usPositions: null, usSummary: null, summary: s.summary(),
       time: s.timeS(), positions: s.positionsM(), positionStd: s.positionStdM(), stance: s.stance(),
       statistic: s.stanceStatistic(), threshold: s.stanceThreshold(), steps: s.steps(), gyroDps: s.gyroNormDps(),
-      accelMps2: s.accelNormMps2(), zuptTime: s.zuptTimesS(), zuptNis: s.zuptNis(),
-      detector: (settings ?? {}).stance?.detector ?? 'adaptive', calibrated: false,
-    });
+      accelMps2: s.accelNormMps2(), zuptTime: s.zuptTimesS(), zuptNis: s.zuptNis(), calibrated: false,
+    };
     shown?.t?.free();
     // No trajectory is kept: a CSV export tracks the file again as it reads it (exportStreamed); GeoJSON, IUP
     // and truth track it again whole (shownIn).
     shown = { t: null, api: core, job: { name, file, map, settings, givenMap: columnMap ?? null } };
-    const transfer = new Set([result.time, result.positions, result.positionStd, result.stance, result.statistic,
-      result.threshold, result.steps, result.gyroDps, result.accelMps2, result.zuptTime, result.zuptNis].map((a) => a.buffer));
-    self.postMessage(result, [...transfer]);
+    postResult(id, fields, settings);
   } finally { s.free(); }
   return true;
 }
@@ -351,21 +362,16 @@ async function processRequest(data) {
       usSummary = { ...us.summary(), usedSteps: used, stepsWithUs: us.ultrasoundSteps().length };
       us.free();
     }
-    const result = reply.result(id, {
-      name, header, columnMap: map, report, usPositions, usSummary, stepFields: core.stepFields(),
-      summary: t.summary(),
+    const fields = {
+      name, header, columnMap: map, report, usPositions, usSummary, summary: t.summary(),
       time: t.timeS(), positions: t.positionsM(), positionStd: t.positionStdM(), stance: t.stance(),
       statistic: t.stanceStatistic(), threshold: t.stanceThreshold(), steps: t.steps(), gyroDps, accelMps2,
-      zuptTime: t.updateTimesS('zupt'), zuptNis: t.updateNis('zupt'),
-      detector: (settings ?? {}).stance?.detector ?? 'adaptive', calibrated: Boolean(calibration),
-    });
+      zuptTime: t.updateTimesS('zupt'), zuptNis: t.updateNis('zupt'), calibrated: Boolean(calibration),
+    };
     rec.free();
     shown?.t?.free();
     shown = { t, api, job: { name, data, map, settings, calibration, gyroName, gyroBytes } };
-    const transfer = [result.time, result.positions, result.positionStd, result.stance, result.statistic, result.threshold, result.steps,
-      result.gyroDps, result.accelMps2, result.zuptTime, result.zuptNis]
-      .map((a) => a.buffer);
-    self.postMessage(result, transfer);
+    postResult(id, fields, settings);
   } catch (e) {
     self.postMessage(reply.error(id, failed(e), name));
   }

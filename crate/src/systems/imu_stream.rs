@@ -5,7 +5,9 @@
 //! calls [`track_rows`] on one.
 use crate::calibration::{CalibrationFile, Calibrator};
 use crate::error::{Error, Result};
-use crate::estimator::{Diagnostics, Step, TrackSample, Tracker, TrackerSettings, UpdateRecord};
+use crate::estimator::{
+    misclosure, Diagnostics, Misclosure, Step, TrackSample, Tracker, TrackerSettings, UpdateRecord,
+};
 use crate::recording::clock_scan::{Clock, SampleTimes};
 use crate::recording::csv_import::{summary_warnings, CsvRows, CsvSample, ImportReport};
 use crate::recording::timing::RegularClock;
@@ -158,25 +160,44 @@ impl Walk {
         self.last_time_s - self.first_time_s
     }
 
+    /// How far the walk is from its start: the loop misclosure of its first and last positions.
+    pub fn misclosure(&self) -> Misclosure {
+        misclosure(self.first_m.unwrap_or_default(), self.last_m, self.path_m)
+    }
+
     /// The result's warnings: a path no person walks, samples lost in gaps.
     pub fn warnings(&self, diagnostics: &Diagnostics) -> Vec<String> {
         crate::estimator::trajectory::implausible_result(
             self.path_m,
             self.step_count(),
             self.duration_s(),
-            self.end_from_start_m(),
+            self.misclosure().full_m,
         )
         .into_iter()
         .chain(diagnostics.gaps.warning())
         .collect()
     }
+}
 
-    /// How far the last position is from the first (3-D), m.
-    pub fn end_from_start_m(&self) -> f64 {
-        let a = self.first_m.unwrap_or_default();
-        let b = self.last_m;
-        ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
+/// The tracker for a file whose first pass gave `clock`, keeping every update's record when `log_updates`.
+pub fn tracker_for(
+    clock: &Clock,
+    settings: &TrackerSettings,
+    log_updates: bool,
+) -> Result<Tracker> {
+    let dt_s = clock.median_dt_s;
+    if dt_s.is_nan() || dt_s <= 0.0 {
+        return Err(Error::Setting {
+            name: "samples.time_s".into(),
+            message: "times do not increase".into(),
+        });
     }
+    let tracker = Tracker::new(settings, 1.0 / dt_s)?;
+    Ok(if log_updates {
+        tracker.with_update_log()
+    } else {
+        tracker
+    })
 }
 
 /// The import report's warnings once the file was read: the clock's (a bunched time column, a rate no IMU
@@ -209,17 +230,7 @@ pub fn track_rows<R: std::io::Read>(
     log_updates: bool,
     take: &mut dyn FnMut(&[Reading], Drained) -> Result<()>,
 ) -> Result<Streamed> {
-    let dt_s = clock.median_dt_s;
-    if dt_s.is_nan() || dt_s <= 0.0 {
-        return Err(Error::Setting {
-            name: "samples.time_s".into(),
-            message: "times do not increase".into(),
-        });
-    }
-    let mut tracker = Tracker::new(settings, 1.0 / dt_s)?;
-    if log_updates {
-        tracker = tracker.with_update_log();
-    }
+    let mut tracker = tracker_for(clock, settings, log_updates)?;
     let calibrator = Calibrator::new(calibration, rows.imu_count(), rows.raw_counts())?;
     let mut walk = Walk::default();
     let mut failed = None;
@@ -240,7 +251,7 @@ pub fn track_rows<R: std::io::Read>(
         Vec::new(),
         &calibrator,
         clock.regular,
-        dt_s,
+        clock.median_dt_s,
         &mut filter,
     );
     if let Some(e) = failed {

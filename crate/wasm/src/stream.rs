@@ -2,7 +2,7 @@
 //! per-sample results go straight into typed arrays sized by the first pass. Memory is about 61 bytes a sample
 //! (what the page draws) instead of the file, the recording and the trajectory at once.
 use super::{from_json_value, js_err, settings_from, steps_flat, summary_js};
-use footpath::estimator::{misclosure, Step};
+use footpath::estimator::Step;
 use footpath::recording::clock_scan::{scan_clock, Clock};
 use footpath::recording::csv_import::{read_metadata, CsvRows, Source};
 use footpath::recording::ColumnMap;
@@ -276,7 +276,6 @@ pub struct StreamedTrack {
     zupt_time_s: Vec<f64>,
     zupt_nis: Vec<f64>,
     streamed: Streamed,
-    clock_samples: usize,
 }
 
 /// Track the CSV `file` read from `source` as it is read (the IMU system, `--mode imu`), with `columnMap`
@@ -327,7 +326,6 @@ pub fn track_stream(
         zupt_time_s,
         zupt_nis,
         streamed,
-        clock_samples: total,
     })
 }
 
@@ -347,12 +345,11 @@ impl StreamedTrack {
     #[wasm_bindgen(unchecked_return_type = "Summary")]
     pub fn summary(&self) -> Result<JsValue, JsError> {
         let w = &self.streamed.walk;
-        let first = w.first_m.unwrap_or_default();
         summary_js(
             w.path_m,
             w.step_count(),
             w.duration_s(),
-            misclosure(first, w.last_m, w.path_m),
+            w.misclosure(),
             &self.streamed.diagnostics,
             w.warnings(&self.streamed.diagnostics),
         )
@@ -413,10 +410,5 @@ impl StreamedTrack {
     #[wasm_bindgen(js_name = zuptNis)]
     pub fn zupt_nis(&self) -> Float64Array {
         Float64Array::from(&self.zupt_nis[..])
-    }
-    /// Samples the first pass counted.
-    #[wasm_bindgen(getter, js_name = firstPassSamples)]
-    pub fn first_pass_samples(&self) -> usize {
-        self.clock_samples
     }
 }

@@ -146,7 +146,7 @@ fn print_whole_walk_summary(
         summary.path_m,
         summary.step_count,
         summary.duration_s,
-        end_from_start_m(&summary),
+        t.loop_misclosure().full_m,
     );
     implausible.extend(summary.diagnostics.gaps.warning());
     for w in &implausible {
@@ -260,13 +260,6 @@ pub struct Summary {
     pub first_m: Option<[f64; 3]>,
     pub last_m: [f64; 3],
     pub diagnostics: Diagnostics,
-}
-
-/// How far the walk's last position is from its first, m (3-D).
-pub fn end_from_start_m(s: &Summary) -> f64 {
-    let a = s.first_m.unwrap_or_default();
-    let b = s.last_m;
-    ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
 }
 
 /// The summary as one JSON object on standard output (`--json`): the wasm `summary()`'s fields, with the file,

@@ -14,7 +14,7 @@ use footpath::recording::csv_import::{CsvSample, ImportReport};
 use footpath::recording::timing::RegularClock;
 use footpath::recording::ColumnMap;
 use footpath::systems::imu_stream::{
-    finish_report, push_readings, read_batches, Drained, Reading, Walk,
+    finish_report, push_readings, read_batches, tracker_for, Drained, Reading, Walk,
 };
 use footpath::Error;
 use std::path::{Path, PathBuf};
@@ -112,25 +112,14 @@ pub fn track_file(
         (clock, open_rows(file, columns)?, Vec::new())
     };
     let dt = clock.median_dt_s;
-    if dt.is_nan() || dt <= 0.0 {
-        return Err(Error::Setting {
-            name: "samples.time_s".into(),
-            message: "times do not increase".into(),
-        });
-    }
-    let mut tracker = Tracker::new(settings, 1.0 / dt)?;
-    if outputs.diagnostics.is_some() {
-        tracker = tracker.with_update_log();
-    }
+    let mut tracker = tracker_for(&clock, settings, outputs.diagnostics.is_some())?;
     let calibrator = Calibrator::new(calibration, rows.imu_count(), rows.raw_counts())?;
     let mut writer = Writer::start(outputs, threads)?;
     let mut walk = Walk::default();
-    let mut k = 0;
     let mut failed = None;
     let mut filter = |batch: Vec<Reading>| -> bool {
         let pushed = push_readings(&mut tracker, &batch)
             .and_then(|()| writer.drain(&mut walk, &mut tracker));
-        k += batch.len();
         match pushed {
             Ok(()) => true,
             Err(e) => {
@@ -165,7 +154,7 @@ pub fn track_file(
     finish_report(&file.display().to_string(), &mut report, &clock);
     report.warnings.extend(walk.warnings(&diagnostics));
     let summary = Summary {
-        samples: k,
+        samples: walk.samples,
         duration_s: walk.duration_s(),
         median_dt_s: dt,
         step_count: walk.step_count(),
