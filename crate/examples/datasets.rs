@@ -47,6 +47,30 @@ fn main() {
             armse.len()
         );
     }
+    let mut kinds: Vec<String> = figures
+        .iter()
+        .filter(|f| f.stride_ratio.is_some())
+        .map(|f| f.kind.clone())
+        .collect();
+    kinds.sort();
+    kinds.dedup();
+    if !kinds.is_empty() {
+        let by_kind: Vec<String> = kinds
+            .iter()
+            .map(|k| {
+                let r: Vec<f64> = figures
+                    .iter()
+                    .filter(|f| &f.kind == k)
+                    .filter_map(|f| f.stride_ratio)
+                    .collect();
+                format!("{k} {:.3}", recordings::quantile(&r, 0.5))
+            })
+            .collect();
+        println!(
+            "pyshoe stride length, ours / Vicon, median over trials: {}",
+            by_kind.join(", ")
+        );
+    }
     let nis = pick(|f| Some(f.zupt_mean_nis));
     let cov = pick(|f| f.coverage_95);
     println!(

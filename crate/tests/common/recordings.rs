@@ -124,6 +124,9 @@ pub struct Figures {
     pub armse_m: Option<f64>,
     pub height_rms_m: Option<f64>,
     pub tuned_shoe_armse_m: Option<f64>,
+    /// pyshoe-vicon: median over the strides of our stride length over Vicon's, between the same two
+    /// mid-stance samples (strides of 0.3 m or more by Vicon): below 1 where the tracker shortens strides.
+    pub stride_ratio: Option<f64>,
     /// x-io: 3-D loop misclosure, % of the path.
     pub misclosure_percent: Option<f64>,
     /// gaitmap: stride-length mean absolute error, m.
@@ -153,6 +156,7 @@ impl Figures {
         add("armse_m", self.armse_m, 3);
         add("tuned_shoe_m", self.tuned_shoe_armse_m, 3);
         add("height_rms_m", self.height_rms_m, 3);
+        add("stride_ratio", self.stride_ratio, 3);
         add("misclosure_%", self.misclosure_percent, 3);
         add("stride_mae_m", self.stride_mae_m, 3);
         add("footprints", self.footprints.map(|f| f as f64), 0);
@@ -221,6 +225,7 @@ pub fn evaluate(d: &Path, r: &Recording, settings: &TrackerSettings) -> Figures 
                 f.coverage_95 = Some(e.coverage_95);
             }
             f.tuned_shoe_armse_m = Some(*tuned_shoe_armse_m);
+            f.stride_ratio = stride_ratio(&t, &vicon);
             finish(&mut f, &t);
         }
         Recording::Xio { file } => {
@@ -263,6 +268,24 @@ pub fn evaluate(d: &Path, r: &Recording, settings: &TrackerSettings) -> Figures 
         }
     }
     f
+}
+
+/// Median of |ours| / |Vicon| over the strides between successive mid-stance samples, horizontal, where
+/// Vicon's stride is at least 0.3 m (a stride is rigid-body motion of the foot between two rests, so the
+/// marker's and the sensor's displacements agree).
+fn stride_ratio(t: &Trajectory, vicon: &[[f64; 3]]) -> Option<f64> {
+    let horizontal = |a: [f64; 3], b: [f64; 3]| (b[0] - a[0]).hypot(b[1] - a[1]);
+    let ratios: Vec<f64> = t
+        .steps
+        .windows(2)
+        .filter_map(|w| {
+            let (i, j) = (w[0].index, w[1].index);
+            let truth_m = horizontal(*vicon.get(i)?, *vicon.get(j)?);
+            let ours_m = horizontal(t.pos_in_nav_m[i], t.pos_in_nav_m[j]);
+            (truth_m >= 0.3).then(|| ours_m / truth_m)
+        })
+        .collect();
+    (!ratios.is_empty()).then(|| quantile(&ratios, 0.5))
 }
 
 /// Evaluate every recording on all cores (std threads; the order of the input is kept).
