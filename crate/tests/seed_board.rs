@@ -187,8 +187,11 @@ fn the_seed_board_targets_that_are_met_stay_met() {
     let iup_share = mean(&e.type1_iup, cumulative) / mean(&e.type1, cumulative);
     println!("seed board: IUP / IMU on Type 1 {:.0} %", 100.0 * iup_share);
     assert!(iup_share <= 0.5, "IUP / IMU {iup_share}");
-    assert!(mean(&e.type2_iup, closure) <= mean(&e.type2, closure));
-    assert!(mean(&e.type2_iup, landmark) <= 0.7 * mean(&e.type2, landmark));
+    let (closure_iup, closure_imu) = (mean(&e.type2_iup, closure), mean(&e.type2, closure));
+    let (landmark_iup, landmark_imu) = (mean(&e.type2_iup, landmark), mean(&e.type2, landmark));
+    println!("seed board, Type 2: misclosure IUP {closure_iup:.3} m, IMU {closure_imu:.3} m; largest landmark error IUP {landmark_iup:.3} m, IMU {landmark_imu:.3} m");
+    assert!(closure_iup <= closure_imu);
+    assert!(landmark_iup <= 0.7 * landmark_imu);
     for level in eval_error_levels() {
         for (scene, type1) in [(&t1, true), (&t2, false)] {
             let scene = level.scene(scene);

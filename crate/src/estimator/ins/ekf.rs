@@ -234,7 +234,9 @@ impl ErrorStateEkf {
         w.dt_s += dt;
         // Q (§2.4): white noise plus the residual calibration error (a fraction of each measured axis),
         // per sample in the body frame, rotated into nav: Q_φ = C diag(σ_ω² + (k_ω ω_i)² + σ_repair,i²) Cᵀ dt²,
-        // likewise Q_v (σ_repair: a repaired clipped gyro sample's uncertainty, else 0).
+        // likewise Q_v (σ_repair: a repaired clipped gyro sample's uncertainty, else 0). Q_v also grows with
+        // the foot's own acceleration a = f − Cᵀ (0, 0, g), the specific force less gravity (shock, vibration,
+        // flex): Q_v = C diag(σ_a² + (k_a f_i)² + (k_m a_i)²) Cᵀ dt².
         // C diag(v) Cᵀ = Σ_i v_i c_i c_iᵀ over the columns c_i of C.
         let (c_gyro, c_accel) = (lin.nav_from_body_before, lin.nav_from_body_mid);
         let om = lin.gyro_in_body_radps;
@@ -243,8 +245,13 @@ impl ErrorStateEkf {
         let gyro_var = om.zip_map(&lin.gyro_repair_var_radps2, |v, repair| {
             (s.gyro_noise_std_radps.powi(2) + (s.gyro_scale_error_std * v).powi(2) + repair) * dt2
         });
-        let accel_var = f.map(|v| {
-            (s.accel_noise_std_mps2.powi(2) + (s.accel_scale_error_std * v).powi(2)) * dt2
+        // Cᵀ (0, 0, g) is g times C's third row.
+        let motion = f - c_accel.row(2).transpose() * s.gravity_mps2;
+        let accel_var = f.zip_map(&motion, |v, a| {
+            (s.accel_noise_std_mps2.powi(2)
+                + (s.accel_scale_error_std * v).powi(2)
+                + (s.accel_motion_error_std * a).powi(2))
+                * dt2
         });
         add_rotated_diagonal(&mut w.q_att, &c_gyro, &gyro_var);
         add_rotated_diagonal(&mut w.q_vel, &c_accel, &accel_var);
@@ -651,6 +658,47 @@ mod tests {
         zero_q.predict(&lin); // Q alone
         let dense = f * p0 * f.transpose() + zero_q.covariance();
         assert_close(&ekf.covariance(), &dense);
+    }
+
+    #[test]
+    fn motion_error_grows_with_the_acceleration_less_gravity() {
+        let q_vel = |k: f64, accel: Vector3<f64>| {
+            let mut ekf = with_covariance(&SMatrix::zeros());
+            ekf.settings.accel_motion_error_std = k;
+            let mut est = nav();
+            let lin = est.propagate(&accel, &Vector3::new(0.5, -2.0, 1.0), 0.005, 9.81);
+            ekf.predict(&lin);
+            let p = ekf.covariance();
+            (p.fixed_view::<3, 3>(VEL.start, VEL.start).into_owned(), lin)
+        };
+        // A foot that accelerates: the extra variance is C diag((k a_i)²) Cᵀ dt², a = f − Cᵀ (0, 0, g).
+        let accel = Vector3::new(3.0, -20.0, 25.0);
+        let (with, lin) = q_vel(0.1, accel);
+        let (without, _) = q_vel(0.0, accel);
+        let c = lin.nav_from_body_mid;
+        let gravity = Vector3::new(0.0, 0.0, EkfSettings::default().gravity_mps2);
+        let a = lin.accel_in_body_mps2 - c.transpose() * gravity;
+        let expected = c
+            * Matrix3::from_diagonal(&a.map(|v| (0.1 * v).powi(2) * 0.005 * 0.005))
+            * c.transpose();
+        assert!((with - without - expected).abs().max() < 1e-15);
+        assert!(expected.norm() > 1e-6, "the test exercises the term");
+        // A foot whose specific force is gravity alone gets (almost) none: a level body at rest.
+        let mut est = nav();
+        est.nav_from_body = nalgebra::UnitQuaternion::identity();
+        est.accel_bias_mps2 = Vector3::zeros();
+        est.gyro_bias_radps = Vector3::zeros();
+        let mut ekf = with_covariance(&SMatrix::zeros());
+        let still = Vector3::new(0.0, 0.0, EkfSettings::default().gravity_mps2);
+        let lin = est.propagate(&still, &Vector3::zeros(), 0.005, 9.81);
+        let before = {
+            let mut e = with_covariance(&SMatrix::zeros());
+            e.settings.accel_motion_error_std = 0.0;
+            e.predict(&lin);
+            e.covariance()
+        };
+        ekf.predict(&lin);
+        assert!((ekf.covariance() - before).abs().max() < 1e-18);
     }
 
     #[test]

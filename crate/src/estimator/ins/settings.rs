@@ -14,6 +14,11 @@ pub struct EkfSettings {
     pub accel_scale_error_std: f64,
     /// §2.4: residual gyroscope calibration error, 1-sigma, fraction of the measured value (1 %).
     pub gyro_scale_error_std: f64,
+    /// Accelerometer error that grows with the foot's own acceleration (the specific force less gravity, per
+    /// body axis): heel-strike shock, vibration, mounting flex, nonlinearity. 1-sigma, fraction of that
+    /// acceleration; a still foot gets none. Not in the paper, and off (0) by default: 0.04, fitted on the
+    /// pyshoe-vicon walking trials, helps most held-out walks but not stairs' height (docs/RESULTS.md).
+    pub accel_motion_error_std: f64,
     /// Gyro bias random walk, 1-sigma per sqrt(s), rad/s/sqrt(s). Not in the paper.
     pub gyro_bias_walk_std: f64,
     /// The gyro bias's initial uncertainty as the reported covariance takes it, 1-sigma, deg/s: the honest
@@ -131,6 +136,7 @@ impl Default for EkfSettings {
             accel_noise_std_mps2: 0.0381,
             accel_scale_error_std: 0.00265,
             gyro_scale_error_std: 0.01,
+            accel_motion_error_std: 0.0,
             gyro_bias_walk_std: 1.0e-6,
             consider_gyro_bias_std_dps: 0.3,
             consider_gyro_bias_walk_std: 0.0,
@@ -213,6 +219,7 @@ impl EkfSettings {
         let non_negative = [
             ("ekf.accel_scale_error_std", self.accel_scale_error_std),
             ("ekf.gyro_scale_error_std", self.gyro_scale_error_std),
+            ("ekf.accel_motion_error_std", self.accel_motion_error_std),
             ("ekf.gyro_bias_walk_std", self.gyro_bias_walk_std),
             (
                 "ekf.consider_gyro_bias_std_dps",

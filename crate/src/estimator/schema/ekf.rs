@@ -48,6 +48,17 @@ pub const EKF: &[SettingInfo] = &[
         help: "§2.4: residual gyroscope calibration error (1 %).",
     },
     SettingInfo {
+        path: "ekf.accel_motion_error_std",
+        label: "Accel error with motion σ",
+        unit: "fraction",
+        min: Some(0.0),
+        min_exclusive: false,
+        max: Some(1.0),
+        max_exclusive: false,
+        choices: &[],
+        help: "Not in the paper: accelerometer error in proportion to the foot's own acceleration (shock, vibration, flex), 1-sigma; 0 = off.",
+    },
+    SettingInfo {
         path: "ekf.gyro_bias_walk_std",
         label: "Gyro bias walk σ",
         unit: "rad/s/√s",
