@@ -211,6 +211,9 @@ function show(r) {
     ['Stance', `${fmt((100 * d.stance_samples) / Math.max(1, d.samples), 1)} % of samples`],
     ['Updates', `${d.zupt_updates.toLocaleString()} ZUPT, ${d.hdr_updates} HDR${state.settingsInUse?.ekf?.hde_enabled ? `, ${d.hde_updates} HDE` : ''}`],
   ];
+  if (d.moving_stances > 0) {
+    rows.push(['Moving stances', `${d.moving_stances}: ZUPTs waited until the foot slowed`]);
+  }
   if (d.gyro_clipped_runs_repaired + d.gyro_clipped_runs_unrepaired > 0) {
     rows.push(['Gyro clipping', `${d.gyro_clipped_runs_repaired} runs at the gyro's range repaired${d.gyro_clipped_runs_unrepaired ? `, ${d.gyro_clipped_runs_unrepaired} left as measured` : ''}`]);
   }

@@ -13,6 +13,7 @@ use crate::estimator::ins::strapdown::attitude_from_gravity;
 use crate::estimator::ins::{ErrorStateEkf, NavState};
 use crate::estimator::saturation::{GyroDesaturator, Repairable};
 use crate::estimator::settings::TrackerSettings;
+use crate::estimator::stance::moving::MovingStance;
 use crate::estimator::stance::times::StanceTimes;
 use crate::estimator::stance::{DetectorInput, StanceDecision, StanceDetector};
 use crate::estimator::trajectory::{Diagnostics, Step, TrackSample, Trajectory, UpdateRecord};
@@ -71,6 +72,8 @@ pub struct Tracker {
     stance_times_s: StanceTimes,
     /// Every n-th stance sample carries the ZUPT (`ekf.zupt_max_rate_hz`).
     zupt_every: usize,
+    /// Whether the current stance began with the foot still moving.
+    moving: MovingStance,
     /// The stance samples since the last stance update.
     stance: StanceSamples,
     last_step: Option<Step>,
@@ -123,6 +126,11 @@ impl Tracker {
                 1
             },
             stance: StanceSamples::default(),
+            moving: MovingStance::new(
+                settings.ekf.moving_stance_speed_mps,
+                settings.ekf.moving_stance_max_speed_mps,
+                sample_rate_hz,
+            ),
             last_step: None,
             grid: DominantDirections::new(&settings.ekf),
             floor: level::Floor::default(),
@@ -341,6 +349,7 @@ impl Tracker {
             0.0
         };
         d.range_aiding = self.ranging.as_ref().map(|(a, _)| a.diagnostics());
+        d.moving_stances = self.moving.held_stances;
         if let Some(r) = self.desaturator.as_ref() {
             d.gyro_clipped_runs_repaired = r.repaired_runs;
             d.gyro_clipped_runs_unrepaired = r.unrepaired_runs;
@@ -471,9 +480,16 @@ impl Tracker {
         }
         self.prev = Some(*input);
         let mut stance_reports = None;
+        let stance_begins = decision.stance && self.stance_first.is_none();
+        let held = self
+            .moving
+            .sample(f.nav.vel_in_nav_mps.norm(), stance_begins);
         if decision.stance {
             self.stance.add(&input.detector.gyro_in_body_radps);
-            if self.stance.count >= self.zupt_every {
+            if held {
+                // A foot still moving: no stance updates for these samples.
+                self.stance = StanceSamples::default();
+            } else if self.stance.count >= self.zupt_every {
                 let reports = stance_update(f, &self.stance, self.floor);
                 self.stance = StanceSamples::default();
                 if let Some(z) = reports.zupt {
@@ -526,6 +542,7 @@ impl Tracker {
         let closed = self.close_stance(&mut f, first, last);
         self.filter = Some(f);
         self.stance = StanceSamples::default();
+        self.moving.stance_ended();
         if let Some(z) = closed.stance.and_then(|r| r.zupt) {
             self.nis_sum += z.nis;
             self.diagnostics.zupt_updates += 1;
@@ -573,7 +590,8 @@ impl Tracker {
     /// level-floor hold still due for the stance samples since the last ones, HDR (Eq. 7) against the previous
     /// step, HDE when enabled, then the step event at mid-stance.
     fn close_stance(&self, f: &mut Filter, first: usize, last: usize) -> ClosedStance {
-        let stance = (self.stance.count > 0).then(|| stance_update(f, &self.stance, self.floor));
+        let stance = (self.stance.count > 0 && !self.moving.holding())
+            .then(|| stance_update(f, &self.stance, self.floor));
         let previous = self.last_step.as_ref();
         let hdr = previous.and_then(|p| hdr::hdr(&mut f.ekf, &mut f.nav, p.heading_rad));
         // The stride from the previous footstep, before HDE turns the heading for the strides to come.

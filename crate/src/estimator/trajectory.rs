@@ -63,6 +63,9 @@ pub struct Diagnostics {
     pub zupt_updates: usize,
     /// HDR updates applied.
     pub hdr_updates: usize,
+    /// Stances that began with the foot still moving, whose updates waited
+    /// ([`crate::estimator::stance::moving`]).
+    pub moving_stances: usize,
     /// HDE updates applied (`ekf.hde_*`).
     pub hde_updates: usize,
     /// Integration steps capped at `ekf.max_dt_s`.

@@ -20,6 +20,8 @@ export interface Diagnostics {
   stance_samples: number;
   zupt_updates: number;
   hdr_updates: number;
+  /** Stances that began with the foot still moving (a steady stair descent): their ZUPTs waited. */
+  moving_stances: number;
   hde_updates: number;
   capped_steps: number;
   bridged_gaps: number;

@@ -310,6 +310,13 @@ pub fn print_summary(s: &Summary, settings: &TrackerSettings, file: &Path, to: &
         d.hdr_updates,
         d.zupt_mean_nis
     );
+    if d.moving_stances > 0 {
+        let _ = writeln!(
+            to,
+            "moving        {} stances began with the foot still moving: their ZUPTs waited until it slowed",
+            d.moving_stances
+        );
+    }
     if settings.ekf.hde_enabled {
         let _ = writeln!(
             to,

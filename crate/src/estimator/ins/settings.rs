@@ -119,6 +119,13 @@ pub struct EkfSettings {
     /// R / n, which is what n per-sample ZUPTs of a still foot amount to; 0 = a ZUPT at every stance sample, as
     /// in the paper. Not in the paper: a speed setting (docs/ALGORITHMS.md).
     pub zupt_max_rate_hz: f64,
+    /// A stance that begins with the filter faster than this and without slowing into it is a foot still moving
+    /// (a steady stair descent): its ZUPTs and level hold wait until the speed falls to this, m/s; 0 = off
+    /// ([`crate::estimator::stance::moving`]). Not in the paper.
+    pub moving_stance_speed_mps: f64,
+    /// Above this speed at a stance's start the filter is wrong, not the foot moving: the stance is not held
+    /// back, m/s.
+    pub moving_stance_max_speed_mps: f64,
     /// Gaps in the data up to this are bridged, one step per lost sample interval with the samples interpolated
     /// between the ones either side; longer steps are capped to it, s.
     pub max_dt_s: f64,
@@ -175,6 +182,8 @@ impl Default for EkfSettings {
             gyro_saturation_min_dps: 200.0,
             covariance_window_samples: 16,
             zupt_max_rate_hz: 12.5,
+            moving_stance_speed_mps: 0.3,
+            moving_stance_max_speed_mps: 1.5,
             max_dt_s: 0.1,
             gap_restart_s: 1.0,
             gravity_mps2: 9.80665,
@@ -233,6 +242,11 @@ impl EkfSettings {
             ("ekf.hdr_threshold_deg", self.hdr_threshold_deg),
             ("ekf.level_threshold_m", self.level_threshold_m),
             ("ekf.zupt_max_rate_hz", self.zupt_max_rate_hz),
+            ("ekf.moving_stance_speed_mps", self.moving_stance_speed_mps),
+            (
+                "ekf.moving_stance_max_speed_mps",
+                self.moving_stance_max_speed_mps,
+            ),
             ("ekf.init_duration_s", self.init_duration_s),
             ("ekf.gyro_range_dps", self.gyro_range_dps),
         ];

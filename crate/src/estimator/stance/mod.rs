@@ -9,6 +9,7 @@
 //!
 //! The detector is causal with a look-ahead of half a SHOE window (plus the short-stance filter's hold):
 //! [`StanceDetector::pop`] returns decisions once final. Batch and streaming use the same code.
+pub mod moving;
 mod shoe;
 pub mod times;
 
