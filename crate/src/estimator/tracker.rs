@@ -485,11 +485,11 @@ impl Tracker {
             .moving
             .sample(f.nav.vel_in_nav_mps.norm(), stance_begins);
         if decision.stance {
-            self.stance.add(&input.detector.gyro_in_body_radps);
-            if held {
-                // A foot still moving: no stance updates for these samples.
-                self.stance = StanceSamples::default();
-            } else if self.stance.count >= self.zupt_every {
+            // A foot still moving (`held`): its stance samples carry no stance updates.
+            if !held {
+                self.stance.add(&input.detector.gyro_in_body_radps);
+            }
+            if self.stance.count >= self.zupt_every {
                 let reports = stance_update(f, &self.stance, self.floor);
                 self.stance = StanceSamples::default();
                 if let Some(z) = reports.zupt {

@@ -194,6 +194,11 @@ impl<const MAX: bool> SlidingExtreme<MAX> {
         }
     }
 
+    /// The extreme over the window that ended at the last entry pushed, if any.
+    fn current(&self) -> Option<f64> {
+        self.deque.front().map(|f| f.1)
+    }
+
     /// Forget every entry (keeps the allocation).
     fn clear(&mut self) {
         self.deque.clear();

@@ -11,7 +11,7 @@
 //! ZUPT has to remove, and two stances in a row are never held back, so one wrong call cannot starve the
 //! filter of its ZUPTs. On the pyshoe-vicon trials the rule holds back 17 of the 47 stances that Vicon shows
 //! moving (mean speed above 0.3 m/s) and none of the 463 it shows still (under 0.1 m/s) (docs/RESULTS.md).
-use std::collections::VecDeque;
+use super::SlidingExtreme;
 
 /// How far back a stance's deceleration is looked for, s: a touchdown slows the foot from its swing speed
 /// within about 0.1–0.2 s.
@@ -24,10 +24,10 @@ pub struct MovingStance {
     speed_mps: f64,
     /// v_max, m/s.
     max_speed_mps: f64,
-    /// `DECELERATION_WINDOW_S` in samples.
-    window: usize,
-    /// The filter's speed over the last `window` samples, m/s.
-    recent_mps: VecDeque<f64>,
+    /// The filter's largest speed over the last `DECELERATION_WINDOW_S`, m/s.
+    recent_max_mps: SlidingExtreme<true>,
+    /// Samples seen.
+    samples: usize,
     /// The current stance's updates wait.
     holding: bool,
     /// The stance before was held back when it began.
@@ -43,8 +43,8 @@ impl MovingStance {
         Self {
             speed_mps,
             max_speed_mps,
-            window,
-            recent_mps: VecDeque::with_capacity(window + 1),
+            recent_max_mps: SlidingExtreme::new(window),
+            samples: 0,
             holding: false,
             previous_held: false,
             held_stances: 0,
@@ -58,7 +58,7 @@ impl MovingStance {
             return false;
         }
         if stance_begins {
-            let before = self.recent_mps.iter().copied().fold(0.0, f64::max);
+            let before = self.recent_max_mps.current().unwrap_or(0.0);
             // v_m < v < v_max, and max(v before) < v + v_m: no deceleration into the stance
             self.holding = !self.previous_held
                 && speed_mps > self.speed_mps
@@ -67,10 +67,8 @@ impl MovingStance {
             self.previous_held = self.holding;
             self.held_stances += usize::from(self.holding);
         }
-        if self.recent_mps.len() == self.window {
-            self.recent_mps.pop_front();
-        }
-        self.recent_mps.push_back(speed_mps);
+        self.recent_max_mps.push(self.samples, speed_mps);
+        self.samples += 1;
         if self.holding && speed_mps <= self.speed_mps {
             self.holding = false;
         }
