@@ -214,6 +214,9 @@ function show(r) {
   if (d.moving_stances > 0) {
     rows.push(['Moving stances', `${d.moving_stances}: ZUPTs waited until the foot slowed`]);
   }
+  if (d.filled_stances > 0) {
+    rows.push(['Filled stances', `${d.filled_stances}: missed by the threshold, found alone in a long swing`]);
+  }
   if (d.gyro_clipped_runs_repaired + d.gyro_clipped_runs_unrepaired > 0) {
     rows.push(['Gyro clipping', `${d.gyro_clipped_runs_repaired} runs at the gyro's range repaired${d.gyro_clipped_runs_unrepaired ? `, ${d.gyro_clipped_runs_unrepaired} left as measured` : ''}`]);
   }

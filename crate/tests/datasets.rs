@@ -184,7 +184,7 @@ fn gdins_running_fast_and_irregular_walks() {
     let mut failures = Vec::new();
     let walks = [35, 38, 40].map(|n| Recording::Gdins { n });
     // (guard on the mean per-step error m, on the final error %, on the mean ZUPT NIS): today's plus a margin.
-    let guards = [(3.2, 13.5, 120.0), (2.0, 6.0, 6.0), (3.8, 8.5, 3.0)];
+    let guards = [(1.3, 5.5, 50.0), (2.0, 6.0, 6.0), (3.8, 8.5, 3.0)];
     for (f, (mean_guard, final_guard, nis_guard)) in
         recordings::evaluate_all(&d, &walks, &TrackerSettings::default())
             .iter()
@@ -296,14 +296,14 @@ fn pyshoe_vicon_trials_armse_and_stairs_height() {
         "defaults: pyshoe-vicon 90th pct ARMSE m",
         quantile(&armse, 0.9),
         0.12,
-        0.58,
+        0.25,
         &mut failures,
     );
     grade(
         "defaults: pyshoe-vicon worst ARMSE m",
         quantile(&armse, 1.0),
         0.25,
-        0.70,
+        0.40,
         &mut failures,
     );
     for (trial, guard) in [("2018-02-09-11-18-04", 0.5), ("2018-02-09-11-22-01", 0.5)] {
@@ -353,6 +353,41 @@ fn gyro_repair_fitted_on_gdins_35_helps_the_held_out_pyshoe_running_trials() {
     }
     assert!(median(&with, true) < median(&without, true));
     assert!(median(&with, false) <= median(&without, false) + 0.01);
+}
+
+/// Filling in a missed stance (`stance.adaptive_fill_after_s`, `stance.adaptive_fill_depth_decades`) was fitted
+/// on the 27 pyshoe-vicon trials alone; graded here on the recordings it was not fitted on. It must lower gdins
+/// 35's (running) error, cost the other gdins walks at most 2 cm, and leave the x-io loops and gaitmap's strides,
+/// whose stances the threshold finds, exactly as they are.
+#[test]
+fn filling_missed_stances_fitted_on_pyshoe_holds_on_the_held_out_walks() {
+    let Some(d) = recordings::data_dir() else {
+        return;
+    };
+    let mut walks: Vec<Recording> = [31, 32, 33, 35, 38, 40]
+        .map(|n| Recording::Gdins { n })
+        .into();
+    walks.extend(["short_walk.csv", "long_walk.csv"].map(|file| Recording::Xio { file }));
+    walks.extend(["left", "right"].map(|foot| Recording::Gaitmap { foot }));
+    let mut off = TrackerSettings::default();
+    off.stance.adaptive_fill_after_s = 0.0;
+    let with = recordings::evaluate_all(&d, &walks, &TrackerSettings::default());
+    let without = recordings::evaluate_all(&d, &walks, &off);
+    for (a, b) in with.iter().zip(&without) {
+        println!("filling on:  {}", a.line());
+        println!("filling off: {}", b.line());
+        match (a.mean_step_m, b.mean_step_m) {
+            (Some(on), Some(off)) if a.name == "gdins 35" => {
+                assert!(on < 0.8 * off, "{}: {on} m filled, {off} m not", a.name)
+            }
+            (Some(on), Some(off)) => assert!(on <= off + 0.02, "{}: {on} m vs {off} m", a.name),
+            _ => {
+                assert_eq!(a.misclosure_percent, b.misclosure_percent, "{}", a.name);
+                assert_eq!(a.stride_mae_m, b.stride_mae_m, "{}", a.name);
+                assert_eq!(a.steps, b.steps, "{}", a.name);
+            }
+        }
+    }
 }
 
 #[test]

@@ -774,6 +774,9 @@ fn a_gap_past_the_restart_bound_restarts_the_velocity_and_the_covariance_covers_
     }
     let mut settings = TrackerSettings::default();
     settings.ekf.hdr_enabled = false;
+    // No filled stances: the detector's window across the splice reads as a shallow stance in a long swing
+    // (it fills one at the joint, with the restart or without), which is the detector's matter, not the gap's.
+    settings.stance.adaptive_fill_after_s = 0.0;
     let reference = track(&full, None, &settings).unwrap();
     let run = |restart_s: f64| {
         let mut s = settings.clone();

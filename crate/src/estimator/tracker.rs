@@ -74,6 +74,7 @@ pub struct Tracker {
     zupt_every: usize,
     /// Whether the current stance began with the foot still moving.
     moving: MovingStance,
+
     /// The stance samples since the last stance update.
     stance: StanceSamples,
     last_step: Option<Step>,
@@ -437,6 +438,9 @@ impl Tracker {
     }
 
     fn process(&mut self, index: usize, input: &Input, decision: StanceDecision) {
+        if decision.stance && decision.filled && self.stance_first.is_none() {
+            self.diagnostics.filled_stances += 1;
+        }
         if self.stance_first.is_some() && !decision.stance {
             self.end_stance(index - 1);
         }

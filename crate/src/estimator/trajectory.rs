@@ -66,6 +66,8 @@ pub struct Diagnostics {
     /// Stances that began with the foot still moving, whose updates waited
     /// ([`crate::estimator::stance::moving`]).
     pub moving_stances: usize,
+    /// Stances the normal threshold missed and the shallower one filled in (`stance.adaptive_fill_*`).
+    pub filled_stances: usize,
     /// HDE updates applied (`ekf.hde_*`).
     pub hde_updates: usize,
     /// Integration steps capped at `ekf.max_dt_s`.
@@ -246,6 +248,7 @@ impl Trajectory {
                 stance: self.stance[i],
                 statistic: self.stance_statistic[i],
                 threshold: self.stance_threshold[i],
+                filled: false,
             },
         }
     }

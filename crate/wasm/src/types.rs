@@ -22,6 +22,8 @@ export interface Diagnostics {
   hdr_updates: number;
   /** Stances that began with the foot still moving (a steady stair descent): their ZUPTs waited. */
   moving_stances: number;
+  /** Stances the detector's threshold missed and its shallower one found, alone in a long swing. */
+  filled_stances: number;
   hde_updates: number;
   capped_steps: number;
   bridged_gaps: number;

@@ -317,6 +317,13 @@ pub fn print_summary(s: &Summary, settings: &TrackerSettings, file: &Path, to: &
             d.moving_stances
         );
     }
+    if d.filled_stances > 0 {
+        let _ = writeln!(
+            to,
+            "filled        {} stances missed by the detector's threshold, found by its shallower one in a long swing",
+            d.filled_stances
+        );
+    }
     if settings.ekf.hde_enabled {
         let _ = writeln!(
             to,

@@ -7,7 +7,11 @@
 //!   in the spirit of the paper's refs [8, 9]: between the recent stance floor and swing peak of log T,
 //!   so slow, fast and variable-pace walking all keep their stance phases.
 //!
-//! The detector is causal with a look-ahead of half a SHOE window (plus the short-stance filter's hold):
+//! The adaptive detector also fills in a stance its threshold missed, where a shallower threshold finds one
+//! alone in a long swing (`stance.adaptive_fill_*`).
+//!
+//! The detector is causal with a look-ahead of half a SHOE window (plus the short-stance filter's hold, and
+//! while a filled run is pending, the run and `stance.adaptive_fill_after_s` of swing after it):
 //! [`StanceDetector::pop`] returns decisions once final. Batch and streaming use the same code.
 pub mod moving;
 mod shoe;
@@ -69,6 +73,12 @@ pub struct StanceSettings {
     /// Swings shorter than this between two stance phases are detector flicker and become stance, s
     /// (a real swing lasts about 0.3 s or more, even running).
     pub min_swing_s: f64,
+    /// Adaptive: a stance the threshold missed is filled in where a shallower threshold finds one with at
+    /// least this much swing on both sides, s: alone in a swing too long for one stride (0 = never).
+    pub adaptive_fill_after_s: f64,
+    /// Adaptive: the shallower threshold's floor lies at most this many decades of T under the swing peak
+    /// (decades of log10 T; the threshold is the same fraction of the way from that floor to the peak).
+    pub adaptive_fill_depth_decades: f64,
 }
 
 impl Default for StanceSettings {
@@ -91,6 +101,8 @@ impl Default for StanceSettings {
             adaptive_max_threshold: 3.0e7,
             min_stance_s: 0.04,
             min_swing_s: 0.1,
+            adaptive_fill_after_s: 0.5,
+            adaptive_fill_depth_decades: 2.0,
         }
     }
 }
@@ -109,6 +121,10 @@ impl StanceSettings {
             ("stance.adaptive_memory_s", self.adaptive_memory_s),
             ("stance.adaptive_min_threshold", self.adaptive_min_threshold),
             ("stance.adaptive_max_threshold", self.adaptive_max_threshold),
+            (
+                "stance.adaptive_fill_depth_decades",
+                self.adaptive_fill_depth_decades,
+            ),
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
@@ -123,6 +139,7 @@ impl StanceSettings {
             ("stance.min_stance_s", self.min_stance_s),
             ("stance.adaptive_rest_s", self.adaptive_rest_s),
             ("stance.min_swing_s", self.min_swing_s),
+            ("stance.adaptive_fill_after_s", self.adaptive_fill_after_s),
             ("stance.proximity_init_s", self.proximity_init_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
@@ -176,6 +193,9 @@ pub struct StanceDecision {
     pub statistic: f64,
     /// The threshold the statistic was compared with, same units.
     pub threshold: f64,
+    /// In stance by the shallower threshold alone (`stance.adaptive_fill_after_s`): a stance the normal
+    /// threshold missed, filled in.
+    pub filled: bool,
 }
 
 /// Sliding minimum (`MAX = false`) or maximum over a trailing window (monotonic deque, O(1) amortised; it
@@ -236,6 +256,16 @@ pub struct StanceDetector {
     raw_stance_run: usize,
     /// `adaptive_rest_s` in samples.
     rest_samples: usize,
+    /// Samples since the last raw stance decision, and `adaptive_fill_after_s` in samples (0 = off).
+    since_stance: usize,
+    fill_after_samples: usize,
+    /// The current raw stance run began under the shallower threshold.
+    in_fill: bool,
+    /// A run found by the shallower threshold alone and the swing after it, held: the run fills a missed
+    /// stance only if `adaptive_fill_after_s` of swing follow it too, so it stands alone in a long swing.
+    fill_held: Vec<StanceDecision>,
+    /// Swing decisions held after the run.
+    fill_swing_after: usize,
     prox_init: Option<[f64; 2]>,
     prox_sum: [f64; 2],
     prox_count: usize,
@@ -272,6 +302,11 @@ impl StanceDetector {
             peak: SlidingExtreme::new(memory),
             raw_stance_run: 0,
             rest_samples: (settings.adaptive_rest_s * sample_rate_hz).round() as usize,
+            since_stance: 0,
+            fill_after_samples: (settings.adaptive_fill_after_s * sample_rate_hz).round() as usize,
+            in_fill: false,
+            fill_held: Vec::new(),
+            fill_swing_after: 0,
             prox_init: None,
             prox_sum: [0.0; 2],
             prox_count: 0,
@@ -319,7 +354,7 @@ impl StanceDetector {
             _ => {
                 if let Some((i, t)) = self.shoe.push(s) {
                     let d = self.shoe_decision(i, t);
-                    self.filter(d);
+                    self.fill_gate(d);
                 }
             }
         }
@@ -329,8 +364,9 @@ impl StanceDetector {
     pub fn finish(&mut self) {
         while let Some((i, t)) = self.shoe.flush_one() {
             let d = self.shoe_decision(i, t);
-            self.filter(d);
+            self.fill_gate(d);
         }
+        self.release_fill(true);
         self.flush_filters();
     }
 
@@ -367,6 +403,7 @@ impl StanceDetector {
             stance: c1 && c2 && c3,
             statistic: w_dps,
             threshold: st.gyro_max_dps,
+            filled: false,
         }
     }
 
@@ -379,14 +416,41 @@ impl StanceDetector {
                 let peak = self.peak.push(index, log_t);
                 // log γ_k = floor + α (peak − floor), clamped to [γ_min, γ_max]
                 let adaptive = floor + st.adaptive_fraction * (peak - floor);
-                adaptive.clamp(self.log10_thresholds[0], self.log10_thresholds[1])
+                let normal = adaptive.clamp(self.log10_thresholds[0], self.log10_thresholds[1]);
+                // A swing already `adaptive_fill_after_s` long: a shallower threshold too, with the floor
+                // raised to at most d = `adaptive_fill_depth_decades` under the peak:
+                // log γ'_k = f' + α (peak − f'), f' = max(floor, peak − d). A run under γ' alone is a filled
+                // run (`fill_gate` keeps it only if a long swing follows it too).
+                let fill = self.fill_after_samples > 0
+                    && (self.in_fill || self.since_stance >= self.fill_after_samples);
+                if fill {
+                    let shallow_floor = floor.max(peak - st.adaptive_fill_depth_decades);
+                    let shallow = (shallow_floor + st.adaptive_fraction * (peak - shallow_floor))
+                        .clamp(self.log10_thresholds[0], self.log10_thresholds[1]);
+                    if log_t < normal {
+                        // Under the normal threshold: a stance of its own, not a filled one.
+                        self.in_fill = false;
+                    } else if log_t < shallow {
+                        self.in_fill = true;
+                    }
+                    if self.in_fill {
+                        shallow.max(normal)
+                    } else {
+                        normal
+                    }
+                } else {
+                    normal
+                }
             }
             _ => self.log10_thresholds[2],
         };
         let stance = log_t < threshold;
         if stance {
             self.raw_stance_run += 1;
+            self.since_stance = 0;
         } else {
+            self.since_stance += 1;
+            self.in_fill = false;
             if self.rest_samples > 0 && self.raw_stance_run >= self.rest_samples {
                 // A rest has ended: the floor is learnt again from the gait that follows.
                 self.floor.clear();
@@ -398,6 +462,44 @@ impl StanceDetector {
             stance,
             statistic: log_t,
             threshold,
+            filled: stance && self.in_fill,
+        }
+    }
+
+    /// Hold a run found by the shallower threshold alone, and the swing after it, until it is known whether
+    /// the run stands alone in a long swing; see `fill_held`.
+    fn fill_gate(&mut self, d: StanceDecision) {
+        if d.filled {
+            self.fill_held.push(d);
+            return;
+        }
+        if self.fill_held.is_empty() {
+            self.filter(d);
+            return;
+        }
+        if d.stance {
+            // A stance the normal threshold finds, too soon after the run: the run was the approach to it.
+            self.release_fill(false);
+            self.filter(d);
+            return;
+        }
+        self.fill_held.push(d);
+        self.fill_swing_after += 1;
+        if self.fill_swing_after >= self.fill_after_samples {
+            self.release_fill(true);
+        }
+    }
+
+    /// Pass the held run on as stance (`keep`) or as swing, with the swing held after it.
+    fn release_fill(&mut self, keep: bool) {
+        self.fill_swing_after = 0;
+        let held = std::mem::take(&mut self.fill_held);
+        for mut d in held {
+            if d.filled {
+                d.stance = keep;
+                d.filled = keep;
+            }
+            self.filter(d);
         }
     }
 
@@ -495,6 +597,7 @@ mod tests {
                 stance: c == 'S',
                 statistic: 0.0,
                 threshold: 0.0,
+                filled: false,
             };
             filter.push(d, &mut out);
         }
@@ -639,6 +742,101 @@ mod tests {
         runs
     }
 
+    /// Stance runs (first, last sample, whether filled) at 200 Hz for a walk given as segments of (samples, |ω|
+    /// in rad/s), the specific force at g throughout.
+    fn runs_of(settings: &StanceSettings, segments: &[(usize, f64)]) -> Vec<(usize, usize, bool)> {
+        let mut d = StanceDetector::new(settings, 200.0).unwrap();
+        let mut decisions = Vec::new();
+        for &(n, w) in segments {
+            for _ in 0..n {
+                d.push(&DetectorInput {
+                    accel_in_body_mps2: [0.0, 0.0, 9.81],
+                    gyro_in_body_radps: [0.0, 0.0, w],
+                    toe_heel_m: None,
+                });
+                decisions.extend(std::iter::from_fn(|| d.pop()));
+            }
+        }
+        d.finish();
+        decisions.extend(std::iter::from_fn(|| d.pop()));
+        let mut runs = Vec::new();
+        for k in 0..decisions.len() {
+            assert_eq!(decisions[k].index, k);
+            assert!(!decisions[k].filled || decisions[k].stance);
+            if decisions[k].stance && (k == 0 || !decisions[k - 1].stance) {
+                let len = decisions[k..].iter().take_while(|x| x.stance).count();
+                runs.push((k, k + len - 1, decisions[k].filled));
+            }
+        }
+        runs
+    }
+
+    /// A run after a 3 s rest: 0.6 s swings (|ω| = 5 rad/s, log10 T ≈ 6.9) and 0.2 s stances (0.35 rad/s, log10 T
+    /// ≈ 4.6), the fourth stance shallow (0.875 rad/s, log10 T ≈ 5.4: above the threshold, 4.6 + 0.3 (6.9 − 4.6)
+    /// = 5.3, under the shallower one, 4.9 + 0.3 (6.9 − 4.9) = 5.5), then `tail`.
+    fn run_with_a_shallow_stance(tail: &[(usize, f64)]) -> Vec<(usize, f64)> {
+        let mut segments = vec![(600, 0.0)];
+        for k in 0..6 {
+            segments.push((120, 5.0));
+            segments.push((40, if k == 3 { 0.875 } else { 0.35 }));
+        }
+        segments.extend_from_slice(tail);
+        segments
+    }
+
+    #[test]
+    fn a_stance_missed_alone_in_a_long_swing_is_filled_in() {
+        let walk = run_with_a_shallow_stance(&[(120, 5.0), (100, 0.0)]);
+        let runs = runs_of(&StanceSettings::default(), &walk);
+        // The rest, six stances and the final rest; the fourth stance filled.
+        assert_eq!(runs.len(), 8, "{runs:?}");
+        let fourth = runs[4];
+        let start = 600 + 3 * 160 + 120;
+        assert!(fourth.2, "{runs:?}");
+        assert!(
+            fourth.0.abs_diff(start) <= 6 && fourth.1.abs_diff(start + 39) <= 6,
+            "{runs:?}"
+        );
+        assert_eq!(runs.iter().filter(|r| r.2).count(), 1, "{runs:?}");
+        // Off, it is missed: one stride of two.
+        let off = StanceSettings {
+            adaptive_fill_after_s: 0.0,
+            ..StanceSettings::default()
+        };
+        let runs = runs_of(&off, &walk);
+        assert_eq!(runs.len(), 7, "{runs:?}");
+        assert!(runs.iter().all(|r| !r.2));
+    }
+
+    #[test]
+    fn a_shallow_dip_close_to_a_stance_is_not_filled() {
+        // The foot slowing into a stance: a shallow dip that runs into a stance the threshold finds, or that a
+        // stance follows within 0.5 s. Neither is a stance of its own, and the stance does not start early.
+        let approach = [(20, 0.875), (40, 0.35)];
+        let soon_after = [(20, 0.875), (60, 5.0), (40, 0.35)];
+        for (name, tail) in [
+            ("runs into", &approach[..]),
+            ("followed by", &soon_after[..]),
+        ] {
+            let mut walk = vec![(600, 0.0)];
+            for _ in 0..4 {
+                walk.extend([(120, 5.0), (40, 0.35)]);
+            }
+            walk.push((120, 5.0));
+            walk.extend_from_slice(tail);
+            walk.push((120, 5.0));
+            let runs = runs_of(&StanceSettings::default(), &walk);
+            assert_eq!(runs.len(), 6, "{name}: {runs:?}");
+            assert!(runs.iter().all(|r| !r.2), "{name}: {runs:?}");
+            let last_stance_start =
+                600 + 4 * 160 + 120 + tail[..tail.len() - 1].iter().map(|t| t.0).sum::<usize>();
+            assert!(
+                runs[5].0.abs_diff(last_stance_start) <= 6,
+                "{name}: {runs:?}"
+            );
+        }
+    }
+
     #[test]
     fn the_first_stances_after_a_rest_are_found() {
         let runs = stances_after_a_rest(&StanceSettings::default());
@@ -653,9 +851,10 @@ mod tests {
             );
         }
         // Without forgetting the rest, its deep floor holds the threshold at its lowest value for the floor
-        // tracker's memory (2.5 s), and the stances in it are lost.
+        // tracker's memory (2.5 s), and the stances in it are lost (unless filled in: filling off here).
         let settings = StanceSettings {
             adaptive_rest_s: 0.0,
+            adaptive_fill_after_s: 0.0,
             ..StanceSettings::default()
         };
         let runs = stances_after_a_rest(&settings);
