@@ -13,6 +13,7 @@
 //! The detector is causal with a look-ahead of half a SHOE window (plus the short-stance filter's hold, and
 //! while a filled run is pending, the run and `stance.adaptive_fill_after_s` of swing after it):
 //! [`StanceDetector::pop`] returns decisions once final. Batch and streaming use the same code.
+mod fill;
 pub mod moving;
 mod shoe;
 pub mod times;
@@ -261,11 +262,9 @@ pub struct StanceDetector {
     fill_after_samples: usize,
     /// The current raw stance run began under the shallower threshold.
     in_fill: bool,
-    /// A run found by the shallower threshold alone and the swing after it, held: the run fills a missed
-    /// stance only if `adaptive_fill_after_s` of swing follow it too, so it stands alone in a long swing.
-    fill_held: Vec<StanceDecision>,
-    /// Swing decisions held after the run.
-    fill_swing_after: usize,
+    /// Holds a filled run until it is known whether it stands alone in a long swing.
+    fill_gate: fill::FillGate,
+    gated: VecDeque<StanceDecision>,
     prox_init: Option<[f64; 2]>,
     prox_sum: [f64; 2],
     prox_count: usize,
@@ -305,8 +304,10 @@ impl StanceDetector {
             since_stance: 0,
             fill_after_samples: (settings.adaptive_fill_after_s * sample_rate_hz).round() as usize,
             in_fill: false,
-            fill_held: Vec::new(),
-            fill_swing_after: 0,
+            fill_gate: fill::FillGate::new(
+                (settings.adaptive_fill_after_s * sample_rate_hz).round() as usize,
+            ),
+            gated: VecDeque::new(),
             prox_init: None,
             prox_sum: [0.0; 2],
             prox_count: 0,
@@ -354,7 +355,8 @@ impl StanceDetector {
             _ => {
                 if let Some((i, t)) = self.shoe.push(s) {
                     let d = self.shoe_decision(i, t);
-                    self.fill_gate(d);
+                    self.fill_gate.push(d, &mut self.gated);
+                    self.filter_gated();
                 }
             }
         }
@@ -364,9 +366,10 @@ impl StanceDetector {
     pub fn finish(&mut self) {
         while let Some((i, t)) = self.shoe.flush_one() {
             let d = self.shoe_decision(i, t);
-            self.fill_gate(d);
+            self.fill_gate.push(d, &mut self.gated);
         }
-        self.release_fill(true);
+        self.fill_gate.finish(&mut self.gated);
+        self.filter_gated();
         self.flush_filters();
     }
 
@@ -417,16 +420,18 @@ impl StanceDetector {
                 // log γ_k = floor + α (peak − floor), clamped to [γ_min, γ_max]
                 let adaptive = floor + st.adaptive_fraction * (peak - floor);
                 let normal = adaptive.clamp(self.log10_thresholds[0], self.log10_thresholds[1]);
-                // A swing already `adaptive_fill_after_s` long: a shallower threshold too, with the floor
-                // raised to at most d = `adaptive_fill_depth_decades` under the peak:
-                // log γ'_k = f' + α (peak − f'), f' = max(floor, peak − d). A run under γ' alone is a filled
-                // run (`fill_gate` keeps it only if a long swing follows it too).
+                // A swing already `adaptive_fill_after_s` long: the shallower threshold too. A run under it
+                // alone is a filled run (`fill::FillGate` keeps it only if a long swing follows it too).
                 let fill = self.fill_after_samples > 0
                     && (self.in_fill || self.since_stance >= self.fill_after_samples);
                 if fill {
-                    let shallow_floor = floor.max(peak - st.adaptive_fill_depth_decades);
-                    let shallow = (shallow_floor + st.adaptive_fraction * (peak - shallow_floor))
-                        .clamp(self.log10_thresholds[0], self.log10_thresholds[1]);
+                    let shallow = fill::shallow_threshold(
+                        floor,
+                        peak,
+                        st.adaptive_fraction,
+                        st.adaptive_fill_depth_decades,
+                    )
+                    .clamp(self.log10_thresholds[0], self.log10_thresholds[1]);
                     if log_t < normal {
                         // Under the normal threshold: a stance of its own, not a filled one.
                         self.in_fill = false;
@@ -466,39 +471,8 @@ impl StanceDetector {
         }
     }
 
-    /// Hold a run found by the shallower threshold alone, and the swing after it, until it is known whether
-    /// the run stands alone in a long swing; see `fill_held`.
-    fn fill_gate(&mut self, d: StanceDecision) {
-        if d.filled {
-            self.fill_held.push(d);
-            return;
-        }
-        if self.fill_held.is_empty() {
-            self.filter(d);
-            return;
-        }
-        if d.stance {
-            // A stance the normal threshold finds, too soon after the run: the run was the approach to it.
-            self.release_fill(false);
-            self.filter(d);
-            return;
-        }
-        self.fill_held.push(d);
-        self.fill_swing_after += 1;
-        if self.fill_swing_after >= self.fill_after_samples {
-            self.release_fill(true);
-        }
-    }
-
-    /// Pass the held run on as stance (`keep`) or as swing, with the swing held after it.
-    fn release_fill(&mut self, keep: bool) {
-        self.fill_swing_after = 0;
-        let held = std::mem::take(&mut self.fill_held);
-        for mut d in held {
-            if d.filled {
-                d.stance = keep;
-                d.filled = keep;
-            }
+    fn filter_gated(&mut self) {
+        while let Some(d) = self.gated.pop_front() {
             self.filter(d);
         }
     }

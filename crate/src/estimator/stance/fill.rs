@@ -1,0 +1,131 @@
+//! Filling in a stance the adaptive threshold missed (`stance.adaptive_fill_*`; docs/ALGORITHMS.md). A running
+//! stance is short and shallow, and one the threshold misses doubles a stride's free integration. Once a swing
+//! has lasted `adaptive_fill_after_s`, the detector also applies a shallower threshold ([`shallow_threshold`]);
+//! a run under it alone is a filled run, and [`FillGate`] holds it with the swing after it until it is known
+//! whether the run stands alone in a long swing.
+use super::StanceDecision;
+use std::collections::VecDeque;
+
+/// The shallower threshold, log10: the floor raised to at most `depth_decades` under the peak, and the same
+/// fraction α of the way up: log γ' = f' + α (peak − f'), f' = max(floor, peak − depth).
+pub(super) fn shallow_threshold(floor: f64, peak: f64, fraction: f64, depth_decades: f64) -> f64 {
+    let raised_floor = floor.max(peak - depth_decades);
+    raised_floor + fraction * (peak - raised_floor)
+}
+
+/// Holds a filled run and the swing after it. The run becomes stance if `after_samples` of swing follow it, so
+/// it stands alone in a long swing; it becomes swing if a stance the normal threshold finds begins sooner (or
+/// the run slides straight into one): then it was the foot slowing into that stance.
+#[derive(Debug, Clone)]
+pub(super) struct FillGate {
+    after_samples: usize,
+    /// The filled run and the swing decisions after it.
+    held: Vec<StanceDecision>,
+    /// Swing decisions held after the run.
+    swing_after: usize,
+}
+
+impl FillGate {
+    /// A gate that wants `after_samples` of swing after a filled run.
+    pub(super) fn new(after_samples: usize) -> Self {
+        Self {
+            after_samples,
+            held: Vec::new(),
+            swing_after: 0,
+        }
+    }
+
+    /// One decision, in sample order; decisions that are final go to `out`.
+    pub(super) fn push(&mut self, d: StanceDecision, out: &mut VecDeque<StanceDecision>) {
+        if d.filled {
+            self.held.push(d);
+            return;
+        }
+        if self.held.is_empty() {
+            out.push_back(d);
+            return;
+        }
+        if d.stance {
+            // A stance too soon after the run: the run was the approach to it.
+            self.release(false, out);
+            out.push_back(d);
+            return;
+        }
+        self.held.push(d);
+        self.swing_after += 1;
+        if self.swing_after >= self.after_samples {
+            self.release(true, out);
+        }
+    }
+
+    /// The end of the data: a held run stands.
+    pub(super) fn finish(&mut self, out: &mut VecDeque<StanceDecision>) {
+        self.release(true, out);
+    }
+
+    /// Pass the held run on as stance (`keep`) or as swing, with the swing held after it.
+    fn release(&mut self, keep: bool, out: &mut VecDeque<StanceDecision>) {
+        self.swing_after = 0;
+        for mut d in self.held.drain(..) {
+            if d.filled {
+                d.stance = keep;
+                d.filled = keep;
+            }
+            out.push_back(d);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Feed a pattern ('S' stance, 'F' filled, '.' swing) through a gate wanting 3 swing samples after a run.
+    fn gate(pattern: &str) -> String {
+        let mut g = FillGate::new(3);
+        let mut out = VecDeque::new();
+        for (index, c) in pattern.chars().enumerate() {
+            let d = StanceDecision {
+                index,
+                stance: c != '.',
+                statistic: 0.0,
+                threshold: 0.0,
+                filled: c == 'F',
+            };
+            g.push(d, &mut out);
+        }
+        g.finish(&mut out);
+        out.iter()
+            .enumerate()
+            .map(|(k, d)| {
+                assert_eq!(d.index, k, "in order, every sample once");
+                match (d.stance, d.filled) {
+                    (true, true) => 'F',
+                    (true, false) => 'S',
+                    _ => '.',
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_filled_run_stands_only_alone_in_a_long_swing() {
+        // Three swing samples after it: kept.
+        assert_eq!(gate("SS....FF....SS"), "SS....FF....SS");
+        // A stance two samples after it, or straight after it: the approach to that stance, so swing.
+        assert_eq!(gate("SS....FF..SS"), "SS........SS");
+        assert_eq!(gate("SS....FFSS"), "SS......SS");
+        // At the end of the data it stands.
+        assert_eq!(gate("SS....FF."), "SS....FF.");
+        // Stances the threshold finds pass as they are.
+        assert_eq!(gate("SSS...SS.S"), "SSS...SS.S");
+    }
+
+    #[test]
+    fn the_shallow_threshold_raises_a_deep_floor_only() {
+        // Floor 4.6, peak 6.9, α 0.3: the floor lies 2.3 decades down, so it is raised to 4.9.
+        assert!((shallow_threshold(4.6, 6.9, 0.3, 2.0) - 5.5).abs() < 1e-12);
+        // A floor already within the depth stays: the normal threshold.
+        assert!((shallow_threshold(5.5, 6.9, 0.3, 2.0) - (5.5 + 0.3 * 1.4)).abs() < 1e-12);
+    }
+}
