@@ -6,6 +6,11 @@
 use super::StanceDecision;
 use std::collections::VecDeque;
 
+/// The longest filled run, s: a stance missed in a stride lasts well under this. A longer run (a foot moving
+/// slowly for seconds, a sensor on a vibrating table) passes as the normal threshold decides, so the gate's
+/// hold, and with it the detector's latency and memory, stays bounded on any recording.
+pub const MAX_FILLED_RUN_S: f64 = 1.0;
+
 /// The shallower threshold, log10: the floor raised to at most `depth_decades` under the peak, and the same
 /// fraction α of the way up: log γ' = f' + α (peak − f'), f' = max(floor, peak − depth).
 pub(super) fn shallow_threshold(floor: f64, peak: f64, fraction: f64, depth_decades: f64) -> f64 {
@@ -19,6 +24,9 @@ pub(super) fn shallow_threshold(floor: f64, peak: f64, fraction: f64, depth_deca
 #[derive(Debug, Clone)]
 pub(super) struct FillGate {
     after_samples: usize,
+    max_run_samples: usize,
+    /// The current filled run grew past `max_run_samples`: the rest of it passes as swing.
+    overflowed: bool,
     /// The filled run and the swing decisions after it.
     held: Vec<StanceDecision>,
     /// Swing decisions held after the run.
@@ -26,10 +34,12 @@ pub(super) struct FillGate {
 }
 
 impl FillGate {
-    /// A gate that wants `after_samples` of swing after a filled run.
-    pub(super) fn new(after_samples: usize) -> Self {
+    /// A gate that wants `after_samples` of swing after a filled run of at most `max_run_samples`.
+    pub(super) fn new(after_samples: usize, max_run_samples: usize) -> Self {
         Self {
             after_samples,
+            max_run_samples: max_run_samples.max(1),
+            overflowed: false,
             held: Vec::new(),
             swing_after: 0,
         }
@@ -37,8 +47,17 @@ impl FillGate {
 
     /// One decision, in sample order; decisions that are final go to `out`.
     pub(super) fn push(&mut self, d: StanceDecision, out: &mut VecDeque<StanceDecision>) {
+        if d.filled && self.overflowed {
+            out.push_back(as_swing(d));
+            return;
+        }
+        self.overflowed = false;
         if d.filled {
             self.held.push(d);
+            if self.swing_after == 0 && self.held.len() > self.max_run_samples {
+                self.overflowed = true;
+                self.release(false, out);
+            }
             return;
         }
         if self.held.is_empty() {
@@ -66,13 +85,17 @@ impl FillGate {
     /// Pass the held run on as stance (`keep`) or as swing, with the swing held after it.
     fn release(&mut self, keep: bool, out: &mut VecDeque<StanceDecision>) {
         self.swing_after = 0;
-        for mut d in self.held.drain(..) {
-            if d.filled {
-                d.stance = keep;
-                d.filled = keep;
-            }
-            out.push_back(d);
+        for d in self.held.drain(..) {
+            out.push_back(if d.filled && !keep { as_swing(d) } else { d });
         }
+    }
+}
+
+fn as_swing(d: StanceDecision) -> StanceDecision {
+    StanceDecision {
+        stance: false,
+        filled: false,
+        ..d
     }
 }
 
@@ -82,7 +105,7 @@ mod tests {
 
     /// Feed a pattern ('S' stance, 'F' filled, '.' swing) through a gate wanting 3 swing samples after a run.
     fn gate(pattern: &str) -> String {
-        let mut g = FillGate::new(3);
+        let mut g = FillGate::new(3, 4);
         let mut out = VecDeque::new();
         for (index, c) in pattern.chars().enumerate() {
             let d = StanceDecision {
@@ -119,6 +142,8 @@ mod tests {
         assert_eq!(gate("SS....FF."), "SS....FF.");
         // Stances the threshold finds pass as they are.
         assert_eq!(gate("SSS...SS.S"), "SSS...SS.S");
+        // A run longer than the longest filled run is swing, all of it, and the gate holds no more than that.
+        assert_eq!(gate("SS....FFFFFFF....SS"), "SS...............SS");
     }
 
     #[test]

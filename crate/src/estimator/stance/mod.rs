@@ -306,6 +306,7 @@ impl StanceDetector {
             in_fill: false,
             fill_gate: fill::FillGate::new(
                 (settings.adaptive_fill_after_s * sample_rate_hz).round() as usize,
+                (fill::MAX_FILLED_RUN_S * sample_rate_hz).round() as usize,
             ),
             gated: VecDeque::new(),
             prox_init: None,
@@ -809,6 +810,38 @@ mod tests {
                 "{name}: {runs:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_long_shallow_stretch_is_neither_held_long_nor_filled() {
+        // After a walk, 10 s at the shallow level (a foot moving slowly, a sensor on a vibrating table): the
+        // detector's decisions lag the samples by no more than the longest filled run, and none is filled.
+        let mut d = StanceDetector::new(&StanceSettings::default(), 200.0).unwrap();
+        let mut walk = run_with_a_shallow_stance(&[]);
+        walk.extend([(120, 5.0), (2000, 0.875)]);
+        let (mut pushed, mut popped, mut most_behind) = (0usize, Vec::new(), 0usize);
+        for (n, w) in walk {
+            for _ in 0..n {
+                d.push(&DetectorInput {
+                    accel_in_body_mps2: [0.0, 0.0, 9.81],
+                    gyro_in_body_radps: [0.0, 0.0, w],
+                    toe_heel_m: None,
+                });
+                pushed += 1;
+                popped.extend(std::iter::from_fn(|| d.pop()));
+                most_behind = most_behind.max(pushed - popped.len());
+            }
+        }
+        let limit = ((fill::MAX_FILLED_RUN_S + 0.1) * 200.0) as usize;
+        assert!(
+            most_behind <= limit,
+            "{most_behind} samples behind, limit {limit}"
+        );
+        let stretch = &popped[popped.len() - 1800..];
+        assert!(
+            stretch.iter().all(|x| !x.filled),
+            "nothing in the stretch is filled"
+        );
     }
 
     #[test]
