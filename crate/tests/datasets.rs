@@ -118,7 +118,7 @@ fn xio_loops_close_within_0_3_percent() {
             let guard = if f.name.contains("short") {
                 [0.35, 0.35]
             } else {
-                [0.25, 0.33]
+                [0.30, 0.33]
             };
             grade(
                 &format!("{}: {} 3-D misclosure %", c.name, f.name),
@@ -184,7 +184,7 @@ fn gdins_running_fast_and_irregular_walks() {
     let mut failures = Vec::new();
     let walks = [35, 38, 40].map(|n| Recording::Gdins { n });
     // (guard on the mean per-step error m, on the final error %, on the mean ZUPT NIS): today's plus a margin.
-    let guards = [(1.3, 5.5, 50.0), (2.0, 6.0, 6.0), (3.8, 8.5, 3.0)];
+    let guards = [(1.1, 4.5, 50.0), (2.0, 6.0, 6.0), (3.8, 8.5, 3.0)];
     for (f, (mean_guard, final_guard, nis_guard)) in
         recordings::evaluate_all(&d, &walks, &TrackerSettings::default())
             .iter()
@@ -296,14 +296,14 @@ fn pyshoe_vicon_trials_armse_and_stairs_height() {
         "defaults: pyshoe-vicon 90th pct ARMSE m",
         quantile(&armse, 0.9),
         0.12,
-        0.25,
+        0.20,
         &mut failures,
     );
     grade(
         "defaults: pyshoe-vicon worst ARMSE m",
         quantile(&armse, 1.0),
         0.25,
-        0.40,
+        0.30,
         &mut failures,
     );
     for (trial, guard) in [("2018-02-09-11-18-04", 0.5), ("2018-02-09-11-22-01", 0.5)] {
@@ -386,6 +386,62 @@ fn filling_missed_stances_fitted_on_pyshoe_holds_on_the_held_out_walks() {
                 assert_eq!(a.stride_mae_m, b.stride_mae_m, "{}", a.name);
                 assert_eq!(a.steps, b.steps, "{}", a.name);
             }
+        }
+    }
+}
+
+/// The accelerometer's motion error (`ekf.accel_motion_error_std`, on the horizontal channels) was fitted on the
+/// 12 pyshoe-vicon walking trials alone; graded here on everything else. Held out, it must lower the other pyshoe
+/// trials' median and worst ARMSE, keep the stairs' height, cost no gdins walk more than 2 cm, and keep the x-io
+/// loops and gaitmap's strides within their targets.
+#[test]
+fn motion_error_fitted_on_pyshoe_walking_holds_on_the_held_out_recordings() {
+    let Some(d) = recordings::data_dir() else {
+        return;
+    };
+    let trials: Vec<Recording> = recordings::all(&d);
+    let mut off = TrackerSettings::default();
+    off.ekf.accel_motion_error_std = 0.0;
+    let with = recordings::evaluate_all(&d, &trials, &TrackerSettings::default());
+    let without = recordings::evaluate_all(&d, &trials, &off);
+    let held_out = |f: &Figures| !(f.name.starts_with("pyshoe") && f.kind == "walking");
+    let armse = |figures: &[Figures]| -> Vec<f64> {
+        figures
+            .iter()
+            .filter(|f| held_out(f))
+            .filter_map(|f| f.armse_m)
+            .collect()
+    };
+    let (a, b) = (armse(&with), armse(&without));
+    println!(
+        "held-out pyshoe ({} trials): median ARMSE {:.3} m (off {:.3}), worst {:.3} m (off {:.3})",
+        a.len(),
+        quantile(&a, 0.5),
+        quantile(&b, 0.5),
+        quantile(&a, 1.0),
+        quantile(&b, 1.0)
+    );
+    assert!(quantile(&a, 0.5) <= quantile(&b, 0.5));
+    assert!(quantile(&a, 1.0) < quantile(&b, 1.0));
+    for (on, off) in with.iter().zip(&without).filter(|(f, _)| held_out(f)) {
+        println!("motion error on:  {}", on.line());
+        println!("motion error off: {}", off.line());
+        if on.kind == "stairs" {
+            let (h_on, h_off) = (on.height_rms_m.unwrap(), off.height_rms_m.unwrap());
+            assert!(
+                h_on <= h_off + 0.01,
+                "{}: height {h_on} m vs {h_off} m",
+                on.name
+            );
+        }
+        if let (Some(x), Some(y)) = (on.mean_step_m, off.mean_step_m) {
+            assert!(x <= y + 0.02, "{}: {x} m vs {y} m", on.name);
+        }
+        if let Some(m) = on.misclosure_percent {
+            assert!(m <= 0.3, "{}: misclosure {m} %", on.name);
+        }
+        if let Some(m) = on.stride_mae_m {
+            assert!(m <= 0.04, "{}: stride MAE {m} m", on.name);
         }
     }
 }

@@ -236,7 +236,8 @@ impl ErrorStateEkf {
         // per sample in the body frame, rotated into nav: Q_φ = C diag(σ_ω² + (k_ω ω_i)² + σ_repair,i²) Cᵀ dt²,
         // likewise Q_v (σ_repair: a repaired clipped gyro sample's uncertainty, else 0). Q_v also grows with
         // the foot's own acceleration a = f − Cᵀ (0, 0, g), the specific force less gravity (shock, vibration,
-        // flex): Q_v = C diag(σ_a² + (k_a f_i)² + (k_m a_i)²) Cᵀ dt².
+        // flex), on the horizontal channels only (P_h keeps nav x and y, so the height keeps its tight prior):
+        // Q_v = C diag(σ_a² + (k_a f_i)²) Cᵀ dt² + P_h C diag((k_m a_i)²) Cᵀ P_h dt².
         // C diag(v) Cᵀ = Σ_i v_i c_i c_iᵀ over the columns c_i of C.
         let (c_gyro, c_accel) = (lin.nav_from_body_before, lin.nav_from_body_mid);
         let om = lin.gyro_in_body_radps;
@@ -245,16 +246,17 @@ impl ErrorStateEkf {
         let gyro_var = om.zip_map(&lin.gyro_repair_var_radps2, |v, repair| {
             (s.gyro_noise_std_radps.powi(2) + (s.gyro_scale_error_std * v).powi(2) + repair) * dt2
         });
-        // Cᵀ (0, 0, g) is g times C's third row.
-        let motion = f - c_accel.row(2).transpose() * s.gravity_mps2;
-        let accel_var = f.zip_map(&motion, |v, a| {
-            (s.accel_noise_std_mps2.powi(2)
-                + (s.accel_scale_error_std * v).powi(2)
-                + (s.accel_motion_error_std * a).powi(2))
-                * dt2
+        let accel_var = f.map(|v| {
+            (s.accel_noise_std_mps2.powi(2) + (s.accel_scale_error_std * v).powi(2)) * dt2
         });
         add_rotated_diagonal(&mut w.q_att, &c_gyro, &gyro_var);
         add_rotated_diagonal(&mut w.q_vel, &c_accel, &accel_var);
+        if s.accel_motion_error_std > 0.0 {
+            // a = f − Cᵀ (0, 0, g); Cᵀ (0, 0, g) is g times C's third row.
+            let motion = f - c_accel.row(2).transpose() * s.gravity_mps2;
+            let motion_var = motion.map(|a| (s.accel_motion_error_std * a).powi(2) * dt2);
+            add_rotated_diagonal_horizontal(&mut w.q_vel, &c_accel, &motion_var);
+        }
         w.q_gyro_bias += s.gyro_bias_walk_std.powi(2) * dt;
         w.q_accel_bias += s.accel_bias_walk_std.powi(2) * dt;
         if w.steps >= s.covariance_window_samples.max(1) {
@@ -529,6 +531,21 @@ fn add_rotated_diagonal(q: &mut Matrix3<f64>, c: &Matrix3<f64>, v: &Vector3<f64>
     }
 }
 
+/// q += P_h C diag(v) Cᵀ P_h: the nav x-y block of [`add_rotated_diagonal`], the vertical row and column untouched.
+fn add_rotated_diagonal_horizontal(q: &mut Matrix3<f64>, c: &Matrix3<f64>, v: &Vector3<f64>) {
+    for j in 0..2 {
+        for i in 0..=j {
+            let e = c[(i, 0)] * v.x * c[(j, 0)]
+                + c[(i, 1)] * v.y * c[(j, 1)]
+                + c[(i, 2)] * v.z * c[(j, 2)];
+            q[(i, j)] += e;
+            if i != j {
+                q[(j, i)] += e;
+            }
+        }
+    }
+}
+
 /// X [v]×, row by row: x_iᵀ [v]× = (x_i × v)ᵀ.
 fn mul_skew(x: &Matrix3<f64>, v: &Vector3<f64>) -> Matrix3<f64> {
     let row = |i: usize| -> Vector3<f64> { x.row(i).transpose().cross(v) };
@@ -671,18 +688,25 @@ mod tests {
             let p = ekf.covariance();
             (p.fixed_view::<3, 3>(VEL.start, VEL.start).into_owned(), lin)
         };
-        // A foot that accelerates: the extra variance is C diag((k a_i)²) Cᵀ dt², a = f − Cᵀ (0, 0, g).
+        // A foot that accelerates: the extra variance is P_h C diag((k a_i)²) Cᵀ P_h dt², a = f − Cᵀ (0, 0, g),
+        // P_h keeping nav x and y.
         let accel = Vector3::new(3.0, -20.0, 25.0);
         let (with, lin) = q_vel(0.1, accel);
         let (without, _) = q_vel(0.0, accel);
         let c = lin.nav_from_body_mid;
         let gravity = Vector3::new(0.0, 0.0, EkfSettings::default().gravity_mps2);
         let a = lin.accel_in_body_mps2 - c.transpose() * gravity;
-        let expected = c
+        let p_h = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 0.0));
+        let expected = p_h
+            * c
             * Matrix3::from_diagonal(&a.map(|v| (0.1 * v).powi(2) * 0.005 * 0.005))
-            * c.transpose();
+            * c.transpose()
+            * p_h;
         assert!((with - without - expected).abs().max() < 1e-15);
         assert!(expected.norm() > 1e-6, "the test exercises the term");
+        // The height's channel keeps its prior: nothing is added to the vertical row or column.
+        assert!((with - without).row(2).abs().max() == 0.0);
+        assert!((with - without).column(2).abs().max() == 0.0);
         // A foot whose specific force is gravity alone gets (almost) none: a level body at rest.
         let mut est = nav();
         est.nav_from_body = nalgebra::UnitQuaternion::identity();

@@ -16,8 +16,9 @@ pub struct EkfSettings {
     pub gyro_scale_error_std: f64,
     /// Accelerometer error that grows with the foot's own acceleration (the specific force less gravity, per
     /// body axis): heel-strike shock, vibration, mounting flex, nonlinearity. 1-sigma, fraction of that
-    /// acceleration; a still foot gets none. Not in the paper, and off (0) by default: 0.04, fitted on the
-    /// pyshoe-vicon walking trials, helps most held-out walks but not stairs' height (docs/RESULTS.md).
+    /// acceleration; a still foot gets none. It enters the horizontal velocity channels only (the height keeps
+    /// its tight prior). Not in the paper: 0.04, fitted on the pyshoe-vicon walking trials and graded on the
+    /// rest (docs/RESULTS.md); 0 turns it off.
     pub accel_motion_error_std: f64,
     /// Gyro bias random walk, 1-sigma per sqrt(s), rad/s/sqrt(s). Not in the paper.
     pub gyro_bias_walk_std: f64,
@@ -143,7 +144,7 @@ impl Default for EkfSettings {
             accel_noise_std_mps2: 0.0381,
             accel_scale_error_std: 0.00265,
             gyro_scale_error_std: 0.01,
-            accel_motion_error_std: 0.0,
+            accel_motion_error_std: 0.04,
             gyro_bias_walk_std: 1.0e-6,
             consider_gyro_bias_std_dps: 0.3,
             consider_gyro_bias_walk_std: 0.0,

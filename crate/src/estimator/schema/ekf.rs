@@ -56,7 +56,7 @@ pub const EKF: &[SettingInfo] = &[
         max: Some(1.0),
         max_exclusive: false,
         choices: &[],
-        help: "Not in the paper: accelerometer error in proportion to the foot's own acceleration (shock, vibration, flex), 1-sigma; 0 = off.",
+        help: "Not in the paper: accelerometer error in proportion to the foot's own acceleration (shock, vibration, flex), 1-sigma, on the horizontal velocity only; 0 = off.",
     },
     SettingInfo {
         path: "ekf.gyro_bias_walk_std",
