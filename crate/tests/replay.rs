@@ -111,20 +111,34 @@ fn tentative_steps_come_a_hold_early_and_equal_the_final_steps() {
         batch.steps.len()
     );
     let mut withdrawn = tentative.len();
+    let mut lag_samples = Vec::new();
     for (k_final, step) in &finals {
         let (k_seen, _) = tentative
             .iter()
             .find(|(_, t)| t == step)
             .unwrap_or_else(|| panic!("step {} was never shown tentatively", step.number));
         withdrawn -= 1;
+        lag_samples.push(k_seen - step.stance_last);
+        // The final step waits out the hold after its stance's last sample; the tentative one does not.
         assert!(
-            k_final - k_seen + 1 >= hold,
-            "step {}: tentative at sample {k_seen}, final at {k_final}, hold {hold}",
-            step.number
+            k_final - step.stance_last >= hold && k_seen < k_final,
+            "step {}: stance ends at sample {}, tentative at {k_seen}, final at {k_final}, hold {hold}",
+            step.number,
+            step.stance_last
         );
     }
+    lag_samples.sort_unstable();
+    // The live display's bound (docs/RESULTS.md, the live stream: p99 under 50 ms): the tentative step within
+    // 0.05 s of data after its stance's last sample. Only the detector's own decision delay is in it: the gyro's
+    // saturation repair holds a sample back only near a swing's peak.
+    let bound = (0.05 * rate_hz).round() as usize;
+    assert!(
+        lag_samples.iter().all(|&l| l <= bound),
+        "a stance's last sample to its tentative step: {lag_samples:?} samples, bound {bound}"
+    );
     eprintln!(
-        "{} final steps, {} tentative, {withdrawn} withdrawn; hold {hold} samples",
+        "{} final steps, {} tentative, {withdrawn} withdrawn; hold {hold} samples; a stance's last sample to its \
+         tentative step: {lag_samples:?} samples (bound {bound})",
         finals.len(),
         tentative.len()
     );

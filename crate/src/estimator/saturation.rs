@@ -13,7 +13,11 @@
 //! above `ekf.gyro_saturation_min_dps`. A run is clipped where at least `MIN_RUN` successive samples are within
 //! `HOT_FRACTION` of the range. A true smooth peak that passes for a clipped run is refitted by a quadratic
 //! through its own shoulders, which reproduces it: a repair that lifts a run by less than `PEAK_LIFT_FRACTION`
-//! of the range is not made. Streaming, with a fixed delay of `max_run + K + 1` samples.
+//! of the range is not made. Streaming: a sample that can no longer be part of a clipped run (cold on every
+//! axis, or inside a run already decided) passes at once; one that may be part of one (within the warm level
+//! of the range, a swing's peak) waits `max_run + K + 1` samples, and the samples after it wait with it. So a
+//! stance is delayed only when it begins within that delay of a peak. The output is the same, to the bit, as
+//! with the delay on every sample: deciding a run sooner would infer a range from fewer samples.
 use std::collections::VecDeque;
 
 /// Unclipped samples fitted on each side of a clipped run.
@@ -86,9 +90,22 @@ impl<T: Copy> GyroDesaturator<T> {
             self.max_abs_radps[a] = self.max_abs_radps[a].max(s.gyro_in_body_radps[a].abs());
         }
         self.buf.push_back(s);
-        while self.buf.len() > self.max_run + K + 1 {
+        while self.buf.len() > self.max_run + K + 1 || self.front_is_final() {
             self.release(out);
         }
+    }
+
+    /// Whether `buf[0]` can no longer change: on every axis it is inside a run already decided, or below the
+    /// warm level of any range the axis can still have (an inferred range only grows, from at least
+    /// `min_range_radps`). Releasing it now gives what the full delay would: `try_repair` leaves it alone.
+    fn front_is_final(&self) -> bool {
+        let Some(s) = self.buf.front() else {
+            return false;
+        };
+        (0..3).all(|axis| {
+            let floor = self.range(axis).unwrap_or(self.min_range_radps);
+            self.done_until[axis] > 0 || s.gyro_in_body_radps[axis].abs() < WARM_FRACTION * floor
+        })
     }
 
     /// End of data: release everything.
@@ -292,6 +309,61 @@ mod tests {
             );
             let var: f64 = out.iter().map(|s| s.repair_var_radps2[1]).sum();
             assert!(var > 0.0 && out[0].repair_var_radps2 == [0.0; 3]);
+        }
+    }
+
+    /// The same repair with every sample held the full delay: the reference the early release must match.
+    fn run_held(gyro_y: &[f64], range_dps: f64) -> Vec<Repairable<()>> {
+        let mut d = GyroDesaturator::new(range_dps, 200.0, 0.3, 200.0);
+        let mut out = Vec::new();
+        for (k, &v) in gyro_y.iter().enumerate() {
+            d.buf.push_back(Repairable {
+                time_s: k as f64 / 200.0,
+                gyro_in_body_radps: [0.1, v, 0.0],
+                repair_var_radps2: [0.0; 3],
+                rest: (),
+            });
+            for a in 0..3 {
+                d.max_abs_radps[a] =
+                    d.max_abs_radps[a].max(d.buf.back().unwrap().gyro_in_body_radps[a].abs());
+            }
+            while d.buf.len() > d.max_run + K + 1 {
+                d.release(&mut out);
+            }
+        }
+        d.finish(&mut out);
+        out
+    }
+
+    #[test]
+    fn a_still_sample_passes_at_once_and_the_repair_is_the_same() {
+        let clipped: Vec<f64> = bumps(-12.0).iter().map(|v| v.clamp(-8.85, 8.85)).collect();
+        for range_dps in [0.0, 8.85f64.to_degrees()] {
+            assert_eq!(run(&clipped, range_dps).0, run_held(&clipped, range_dps));
+        }
+        // Once the swing's warm samples (about 0.43-0.57 s) have waited their delay (65 samples), each still
+        // sample comes out as it goes in.
+        let mut d = GyroDesaturator::new(0.0, 200.0, 0.3, 200.0);
+        let mut out = Vec::new();
+        for (k, &v) in clipped.iter().enumerate().take(260) {
+            let before = out.len();
+            d.push(
+                Repairable {
+                    time_s: k as f64 / 200.0,
+                    gyro_in_body_radps: [0.1, v, 0.0],
+                    repair_var_radps2: [0.0; 3],
+                    rest: (),
+                },
+                &mut out,
+            );
+            if (185..260).contains(&k) {
+                assert_eq!(
+                    out.len(),
+                    k + 1,
+                    "sample {k} held ({} out before it)",
+                    before
+                );
+            }
         }
     }
 
