@@ -17,6 +17,21 @@ fn scene_with(name: &str, imu: &str) -> footpath::Result<Scene> {
     Scene::from_json(&p, &v.to_string())
 }
 
+/// `f` of each seed, on two threads (half the seeds each); the results in the seeds' order.
+fn per_seed<R: Send>(seeds: &[u64], f: impl Fn(u64) -> R + Sync) -> Vec<R> {
+    let f = &f;
+    std::thread::scope(|s| {
+        let handles: Vec<_> = seeds
+            .chunks(seeds.len().div_ceil(2).max(1))
+            .map(|chunk| s.spawn(move || chunk.iter().map(|&seed| f(seed)).collect::<Vec<R>>()))
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect()
+    })
+}
+
 #[test]
 fn a_scene_names_the_model_and_its_own_fields_win() {
     let s = scene_with(
@@ -129,27 +144,10 @@ fn the_seed_board_gives_the_papers_errors_on_seeds_it_was_not_fitted_on() {
         .with_imu_model(ImuModelKind::SeedBoard);
     let settings = TrackerSettings::default();
     let seeds: Vec<u64> = (1..=12).collect();
-    let figures: Vec<(f64, f64)> = std::thread::scope(|s| {
-        let handles: Vec<_> = seeds
-            .chunks(6)
-            .map(|chunk| {
-                let (t1, t2, settings) = (&t1, &t2, &settings);
-                s.spawn(move || {
-                    chunk
-                        .iter()
-                        .map(|&seed| {
-                            let a = run_imu_trial(t1, seed, settings).unwrap();
-                            let b = run_imu_trial(t2, seed, settings).unwrap();
-                            (a.errors.cumulative_m, b.misclosure.horizontal_m)
-                        })
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap())
-            .collect()
+    let figures = per_seed(&seeds, |seed| {
+        let a = run_imu_trial(&t1, seed, &settings).unwrap();
+        let b = run_imu_trial(&t2, seed, &settings).unwrap();
+        (a.errors.cumulative_m, b.misclosure.horizontal_m)
     });
     let n = figures.len() as f64;
     let type1 = figures.iter().map(|f| f.0).sum::<f64>() / n;
@@ -180,16 +178,8 @@ fn the_seed_board_targets_that_are_met_stay_met() {
     );
     let board = |s: &Scene| s.with_imu_model(ImuModelKind::SeedBoard);
     let (b1, b2) = (board(&t1), board(&t2));
-    // Two threads, six seeds each; the reports keep the seeds' order.
-    let parts: Vec<Evaluation> = std::thread::scope(|s| {
-        let handles: Vec<_> = seeds
-            .chunks(6)
-            .map(|chunk| {
-                let (b1, b2, settings) = (&b1, &b2, &settings);
-                s.spawn(move || evaluate_all(b1, b2, chunk, settings).unwrap())
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    let parts: Vec<Evaluation> = per_seed(&seeds, |seed| {
+        evaluate_all(&b1, &b2, &[seed], &settings).unwrap()
     });
     let column = |f: fn(&Evaluation) -> &Vec<TrialReport>| -> Vec<TrialReport> {
         parts.iter().flat_map(|e| f(e).iter().cloned()).collect()
@@ -217,29 +207,15 @@ fn the_seed_board_targets_that_are_met_stay_met() {
     for level in eval_error_levels() {
         for (scene, type1) in [(&t1, true), (&t2, false)] {
             let scene = level.scene(scene);
-            let sums: Vec<(f64, f64)> = std::thread::scope(|s| {
-                let handles: Vec<_> = seeds
-                    .chunks(6)
-                    .map(|chunk| {
-                        let (scene, settings) = (&scene, &settings);
-                        s.spawn(move || {
-                            let (mut imu, mut us) = (0.0, 0.0);
-                            for &seed in chunk {
-                                let t = tracked_trial(scene, seed, settings).unwrap();
-                                let (_, _, r) = imu_us_trial(scene, seed, &t.sim, &t.trajectory)
-                                    .unwrap()
-                                    .unwrap();
-                                let figure = if type1 { cumulative } else { closure };
-                                imu += figure(&t.imu);
-                                us += figure(&r);
-                            }
-                            (imu, us)
-                        })
-                    })
-                    .collect();
-                handles.into_iter().map(|h| h.join().unwrap()).collect()
+            let figure = if type1 { cumulative } else { closure };
+            let pairs = per_seed(&seeds, |seed| {
+                let t = tracked_trial(&scene, seed, &settings).unwrap();
+                let (_, _, r) = imu_us_trial(&scene, seed, &t.sim, &t.trajectory)
+                    .unwrap()
+                    .unwrap();
+                (figure(&t.imu), figure(&r))
             });
-            let (imu, us) = sums.iter().fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+            let (imu, us) = pairs.iter().fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
             println!(
                 "{}: IMU/US / IMU {:.2} % ({})",
                 level.label(),

@@ -86,13 +86,18 @@ impl<T: Copy> GyroDesaturator<T> {
 
     /// Add a sample; returns the samples now final, oldest first, into `out`.
     pub fn push(&mut self, s: Repairable<T>, out: &mut Vec<Repairable<T>>) {
+        self.take(s);
+        while self.buf.len() > self.max_run + K + 1 || self.front_is_final() {
+            self.release(out);
+        }
+    }
+
+    /// Buffer `s` and let its |ω| raise the inferred ranges.
+    fn take(&mut self, s: Repairable<T>) {
         for a in 0..3 {
             self.max_abs_radps[a] = self.max_abs_radps[a].max(s.gyro_in_body_radps[a].abs());
         }
         self.buf.push_back(s);
-        while self.buf.len() > self.max_run + K + 1 || self.front_is_final() {
-            self.release(out);
-        }
     }
 
     /// Whether `buf[0]` can no longer change: on every axis it is inside a run already decided, or below the
@@ -268,17 +273,21 @@ mod tests {
             .collect()
     }
 
+    /// Sample `k` at 200 Hz with pitch rate `v`.
+    fn sample(k: usize, v: f64) -> Repairable<()> {
+        Repairable {
+            time_s: k as f64 / 200.0,
+            gyro_in_body_radps: [0.1, v, 0.0],
+            repair_var_radps2: [0.0; 3],
+            rest: (),
+        }
+    }
+
     fn run(gyro_y: &[f64], range_dps: f64) -> (Vec<Repairable<()>>, usize) {
         let mut d = GyroDesaturator::new(range_dps, 200.0, 0.3, 200.0);
         let mut out = Vec::new();
         for (k, &v) in gyro_y.iter().enumerate() {
-            let s = Repairable {
-                time_s: k as f64 / 200.0,
-                gyro_in_body_radps: [0.1, v, 0.0],
-                repair_var_radps2: [0.0; 3],
-                rest: (),
-            };
-            d.push(s, &mut out);
+            d.push(sample(k, v), &mut out);
         }
         d.finish(&mut out);
         (out, d.repaired_runs)
@@ -317,16 +326,7 @@ mod tests {
         let mut d = GyroDesaturator::new(range_dps, 200.0, 0.3, 200.0);
         let mut out = Vec::new();
         for (k, &v) in gyro_y.iter().enumerate() {
-            d.buf.push_back(Repairable {
-                time_s: k as f64 / 200.0,
-                gyro_in_body_radps: [0.1, v, 0.0],
-                repair_var_radps2: [0.0; 3],
-                rest: (),
-            });
-            for a in 0..3 {
-                d.max_abs_radps[a] =
-                    d.max_abs_radps[a].max(d.buf.back().unwrap().gyro_in_body_radps[a].abs());
-            }
+            d.take(sample(k, v));
             while d.buf.len() > d.max_run + K + 1 {
                 d.release(&mut out);
             }
@@ -346,23 +346,9 @@ mod tests {
         let mut d = GyroDesaturator::new(0.0, 200.0, 0.3, 200.0);
         let mut out = Vec::new();
         for (k, &v) in clipped.iter().enumerate().take(260) {
-            let before = out.len();
-            d.push(
-                Repairable {
-                    time_s: k as f64 / 200.0,
-                    gyro_in_body_radps: [0.1, v, 0.0],
-                    repair_var_radps2: [0.0; 3],
-                    rest: (),
-                },
-                &mut out,
-            );
-            if (185..260).contains(&k) {
-                assert_eq!(
-                    out.len(),
-                    k + 1,
-                    "sample {k} held ({} out before it)",
-                    before
-                );
+            d.push(sample(k, v), &mut out);
+            if k >= 185 {
+                assert_eq!(out.len(), k + 1, "sample {k} held");
             }
         }
     }

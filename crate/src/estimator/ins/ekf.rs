@@ -255,7 +255,7 @@ impl ErrorStateEkf {
             // a = f − Cᵀ (0, 0, g); Cᵀ (0, 0, g) is g times C's third row.
             let motion = f - c_accel.row(2).transpose() * s.gravity_mps2;
             let motion_var = motion.map(|a| (s.accel_motion_error_std * a).powi(2) * dt2);
-            add_rotated_diagonal_horizontal(&mut w.q_vel, &c_accel, &motion_var);
+            add_rotated_diagonal_rows::<2>(&mut w.q_vel, &c_accel, &motion_var);
         }
         w.q_gyro_bias += s.gyro_bias_walk_std.powi(2) * dt;
         w.q_accel_bias += s.accel_bias_walk_std.powi(2) * dt;
@@ -518,22 +518,18 @@ fn propagate(p: &mut Blocks, w: &Deferred) {
 /// Q += C diag(v) Cᵀ, computed on the upper triangle (the result is symmetric) and mirrored.
 #[inline]
 fn add_rotated_diagonal(q: &mut Matrix3<f64>, c: &Matrix3<f64>, v: &Vector3<f64>) {
-    for j in 0..3 {
-        for i in 0..=j {
-            let e = c[(i, 0)] * v.x * c[(j, 0)]
-                + c[(i, 1)] * v.y * c[(j, 1)]
-                + c[(i, 2)] * v.z * c[(j, 2)];
-            q[(i, j)] += e;
-            if i != j {
-                q[(j, i)] += e;
-            }
-        }
-    }
+    add_rotated_diagonal_rows::<3>(q, c, v);
 }
 
-/// q += P_h C diag(v) Cᵀ P_h: the nav x-y block of [`add_rotated_diagonal`], the vertical row and column untouched.
-fn add_rotated_diagonal_horizontal(q: &mut Matrix3<f64>, c: &Matrix3<f64>, v: &Vector3<f64>) {
-    for j in 0..2 {
+/// The first `ROWS` nav rows and columns of Q += C diag(v) Cᵀ: all of it at 3; at 2, P_h C diag(v) Cᵀ P_h
+/// (nav x and y, the vertical row and column untouched).
+#[inline]
+fn add_rotated_diagonal_rows<const ROWS: usize>(
+    q: &mut Matrix3<f64>,
+    c: &Matrix3<f64>,
+    v: &Vector3<f64>,
+) {
+    for j in 0..ROWS {
         for i in 0..=j {
             let e = c[(i, 0)] * v.x * c[(j, 0)]
                 + c[(i, 1)] * v.y * c[(j, 1)]
