@@ -457,6 +457,7 @@ fn the_reported_covariance_fitted_on_pyshoe_walking_covers_the_held_out_walks() 
     let trials = recordings::all(&d);
     let mut gain_only = TrackerSettings::default();
     gain_only.ekf.consider_gyro_bias_std_dps = 0.0;
+    gain_only.ekf.consider_stride_scale_std = 0.0;
     let (with, without) = (
         recordings::evaluate_all(&d, &trials, &TrackerSettings::default()),
         recordings::evaluate_all(&d, &trials, &gain_only),
@@ -521,4 +522,97 @@ fn the_reported_covariance_fitted_on_pyshoe_walking_covers_the_held_out_walks() 
         "held-out pyshoe median coverage {held}"
     );
     assert!(coverage(&with, &gdins).0 > coverage(&without, &gdins).0);
+}
+
+#[test]
+fn the_stride_scale_measured_on_pyshoe_walking_covers_the_held_out_walks() {
+    // `ekf.consider_stride_scale_std` is the RMS over the pyshoe-vicon walking trials of our stride length over
+    // Vicon's, less 1 (each trial's median ratio): a measurement, not a fit to coverage. Graded on gdins, whose
+    // long walks are where a scale error shows. It changes the reported covariance alone.
+    let Some(d) = recordings::data_dir() else {
+        return;
+    };
+    let trials = recordings::all(&d);
+    let mut off = TrackerSettings::default();
+    off.ekf.consider_stride_scale_std = 0.0;
+    let (with, without) = (
+        recordings::evaluate_all(&d, &trials, &TrackerSettings::default()),
+        recordings::evaluate_all(&d, &trials, &off),
+    );
+    let ratios: Vec<f64> = without
+        .iter()
+        .filter(|f| f.name.starts_with("pyshoe") && f.kind == "walking")
+        .filter_map(|f| f.stride_ratio)
+        .collect();
+    let measured =
+        (ratios.iter().map(|r| (r - 1.0).powi(2)).sum::<f64>() / ratios.len() as f64).sqrt();
+    let set = TrackerSettings::default().ekf.consider_stride_scale_std;
+    println!(
+        "stride scale: RMS of (ours / Vicon - 1) over {} pyshoe walking trials {measured:.4}; the setting {set}",
+        ratios.len()
+    );
+    assert!(
+        ratios.len() >= 10 && (measured - set).abs() < 0.005,
+        "{measured} vs {set}"
+    );
+    let coverage = |figures: &[Figures], pick: &dyn Fn(&Figures) -> bool| {
+        let v: Vec<f64> = figures
+            .iter()
+            .filter(|f| pick(f))
+            .filter_map(|f| f.coverage_95)
+            .collect();
+        quantile(&v, 0.5)
+    };
+    let gdins = |f: &Figures| f.name.starts_with("gdins");
+    let pyshoe = |f: &Figures| f.name.starts_with("pyshoe");
+    for (a, b) in with.iter().zip(&without) {
+        println!(
+            "{:<32} coverage {:?} -> {:?}",
+            a.name,
+            b.coverage_95.map(|c| (100.0 * c).round()),
+            a.coverage_95.map(|c| (100.0 * c).round())
+        );
+        // Every estimate is the same: only the reported covariance changed.
+        assert_eq!(
+            (
+                a.mean_step_m,
+                a.armse_m,
+                a.misclosure_percent,
+                a.stride_mae_m,
+                a.steps
+            ),
+            (
+                b.mean_step_m,
+                b.armse_m,
+                b.misclosure_percent,
+                b.stride_mae_m,
+                b.steps
+            ),
+            "{}",
+            a.name
+        );
+        if let (Some(x), Some(y)) = (a.coverage_95, b.coverage_95) {
+            assert!(x >= y, "{}: coverage {x} < {y}", a.name);
+        }
+    }
+    let walking = |f: &Figures| pyshoe(f) && f.kind == "walking";
+    let other = |f: &Figures| pyshoe(f) && f.kind != "walking";
+    for (what, pick) in [
+        (
+            "measured on: pyshoe walking",
+            &walking as &dyn Fn(&Figures) -> bool,
+        ),
+        ("held out: other pyshoe", &other),
+    ] {
+        println!(
+            "{what}: median coverage {:.2} -> {:.2}",
+            coverage(&without, pick),
+            coverage(&with, pick)
+        );
+    }
+    let (g_with, g_without) = (coverage(&with, &gdins), coverage(&without, &gdins));
+    println!("held out: gdins median coverage {g_without:.2} -> {g_with:.2}");
+    assert!(g_with >= g_without + 0.15, "gdins {g_without} -> {g_with}");
+    // The short pyshoe trials barely move, and stay under 99 % at the median.
+    assert!(coverage(&with, &pyshoe) <= 0.99);
 }

@@ -8,7 +8,6 @@ use crate::estimator::aiding::range::PulseAiding;
 use crate::estimator::aiding::{hde, hdr, level, zaru, zupt, StanceSamples};
 use crate::estimator::ins::ekf::UpdateReport;
 use crate::estimator::ins::interval::{self, Interval};
-use crate::estimator::ins::state::POS;
 use crate::estimator::ins::strapdown::attitude_from_gravity;
 use crate::estimator::ins::{ErrorStateEkf, NavState};
 use crate::estimator::saturation::{GyroDesaturator, Repairable};
@@ -314,7 +313,8 @@ impl Tracker {
         }
         if let Some(f) = self.filter.as_mut() {
             let d = &mut self.diagnostics;
-            d.final_position_std_m = f.ekf.reported_std_of(POS);
+            let [xx, _, yy, zz] = f.ekf.final_position_cov_m2(f.nav.pos_in_nav_m.xy());
+            d.final_position_std_m = [xx.sqrt(), yy.sqrt(), zz.sqrt()];
             d.final_gyro_bias_radps = f.nav.gyro_bias_radps.into();
             d.final_accel_bias_mps2 = f.nav.accel_bias_mps2.into();
         }
@@ -524,10 +524,7 @@ impl Tracker {
                 let q = f.nav.nav_from_body.quaternion();
                 [q.w, q.i, q.j, q.k]
             },
-            pos_cov_xx_xy_yy_zz_m2: {
-                let c = f.ekf.reported_position_cov_as_propagated();
-                [c[(0, 0)], c[(0, 1)], c[(1, 1)], c[(2, 2)]]
-            },
+            pos_cov_xx_xy_yy_zz_m2: f.ekf.sample_position_cov_m2(f.nav.pos_in_nav_m.xy()),
             stance: decision,
         });
         if let Some(r) = stance_reports {

@@ -95,6 +95,17 @@ fn symmetrise(p: &mut Blocks) {
     }
 }
 
+/// The stride-scale term of the reported position covariance (xx, xy, yy, m²), for a walk now `displacement_xy_m`
+/// from its start. Strides all off by the fraction s put the walk off by s d along its horizontal
+/// displacement d; with s ~ N(0, σ²), σ = `ekf.consider_stride_scale_std`, independent of the errors P_c holds,
+/// the position covariance gains σ² d dᵀ. Only the reported covariance takes it: the gain leaves it out.
+pub fn stride_scale_cov_m2(displacement_xy_m: [f64; 2], scale_std: f64) -> [f64; 3] {
+    let [dx, dy] = displacement_xy_m;
+    let v = scale_std * scale_std;
+    // σ² d dᵀ
+    [v * dx * dx, v * dx * dy, v * dy * dy]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -173,5 +184,32 @@ mod tests {
         let yaw = |m: &SMatrix<f64, N, N>| m[(ATT.start + 2, ATT.start + 2)];
         assert!(yaw(&pc2) > 10.0 * yaw(&p2), "{} vs {}", yaw(&pc2), yaw(&p2));
         assert!(pc2[(GYRO_BIAS.start, GYRO_BIAS.start)] > p2[(GYRO_BIAS.start, GYRO_BIAS.start)]);
+    }
+
+    #[test]
+    fn the_stride_scale_term_is_the_spread_of_a_scaled_walk() {
+        // Walks scaled about their start by 1 + s, s drawn from ±σ (two points, mean 0, variance σ²), end
+        // at (1 + s) d: their sample covariance about d is σ² d dᵀ, along d only.
+        let (d, std) = ([3.0, -4.0], 0.025);
+        let ends: Vec<[f64; 2]> = [-std, std]
+            .iter()
+            .map(|s| [(1.0 + s) * d[0], (1.0 + s) * d[1]])
+            .collect();
+        let cov = |a: usize, b: usize| {
+            ends.iter()
+                .map(|e| (e[a] - d[a]) * (e[b] - d[b]))
+                .sum::<f64>()
+                / ends.len() as f64
+        };
+        let [xx, xy, yy] = super::stride_scale_cov_m2(d, std);
+        for (got, want) in [(xx, cov(0, 0)), (xy, cov(0, 1)), (yy, cov(1, 1))] {
+            assert!((got - want).abs() < 1e-15, "{got} vs {want}");
+        }
+        // Along d: σ² |d|² (|d| = 5 m, so σ = 0.125 m); across d: nothing.
+        let across = [4.0 / 5.0, 3.0 / 5.0];
+        let quad = |u: [f64; 2]| xx * u[0] * u[0] + 2.0 * xy * u[0] * u[1] + yy * u[1] * u[1];
+        assert!((quad([0.6, -0.8]) - (std * 5.0f64).powi(2)).abs() < 1e-15);
+        assert!(quad(across).abs() < 1e-15);
+        assert_eq!(super::stride_scale_cov_m2(d, 0.0), [0.0; 3]);
     }
 }

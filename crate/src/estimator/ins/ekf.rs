@@ -8,14 +8,14 @@
 //! equals the Joseph form. Tests check P stays positive definite over long runs.
 // Block indices read like the equations (P[i][j]); iterator forms would hide them.
 #![allow(clippy::needless_range_loop)]
-use super::consider::ConsiderCovariance;
+use super::consider::{stride_scale_cov_m2, ConsiderCovariance};
 use super::settings::EkfSettings;
 use super::state::{
     block, ACCEL_BIAS, ATT, B_ACCEL_BIAS, B_ATT, B_GYRO_BIAS, B_POS, B_VEL, GYRO_BIAS, N, POS, VEL,
 };
 use super::strapdown::{NavState, StepLinearisation};
 use crate::math::{quat_exp, skew};
-use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector2, Vector3};
 
 /// Horizontal speed of a walker during a gap the filter did not see, 1-sigma per axis, m/s (a brisk walk).
 pub const GAP_WALK_SPEED_STD_MPS: f64 = 1.0;
@@ -127,6 +127,21 @@ impl ErrorStateEkf {
         self.consider
             .as_ref()
             .map_or(self.p[B_POS][B_POS], |c| c.p[B_POS][B_POS])
+    }
+
+    /// The position covariance a sample reports (xx, xy, yy, zz, m²), as of the last propagation: the reported
+    /// one plus the stride-scale term ([`stride_scale_cov_m2`]) for a walk `from_start_xy_m` from its start.
+    pub fn sample_position_cov_m2(&self, from_start_xy_m: Vector2<f64>) -> [f64; 4] {
+        let c = self.reported_position_cov_as_propagated();
+        let d = [from_start_xy_m.x, from_start_xy_m.y];
+        let [xx, xy, yy] = stride_scale_cov_m2(d, self.settings.consider_stride_scale_std);
+        [c[(0, 0)] + xx, c[(0, 1)] + xy, c[(1, 1)] + yy, c[(2, 2)]]
+    }
+
+    /// [`Self::sample_position_cov_m2`] brought up to date (the deferred propagation done).
+    pub fn final_position_cov_m2(&mut self, from_start_xy_m: Vector2<f64>) -> [f64; 4] {
+        self.flush();
+        self.sample_position_cov_m2(from_start_xy_m)
     }
 
     /// The reported covariance as a dense 15x15 matrix: the consider covariance's when there is one.

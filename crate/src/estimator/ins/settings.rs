@@ -29,6 +29,13 @@ pub struct EkfSettings {
     /// The gyro bias's random walk as the reported covariance takes it, 1-sigma, rad/s per √s (the gain's is
     /// `gyro_bias_walk_std`; below it, that is used).
     pub consider_gyro_bias_walk_std: f64,
+    /// The stride length's scale error as the reported covariance takes it, 1-sigma, fraction of the length
+    /// (0.025 = 2.5 %): a walk whose every stride is off by this fraction is off by it along its whole
+    /// horizontal displacement from the start, so the reported position covariance gains σ² d dᵀ
+    /// ([`crate::estimator::ins::consider::stride_scale_cov_m2`]). The gain and every estimate keep their own.
+    /// Not in the paper: the RMS of our stride length over Vicon's, less 1, on the pyshoe-vicon walking trials
+    /// (docs/RESULTS.md); 0 turns it off.
+    pub consider_stride_scale_std: f64,
     /// Accelerometer bias random walk, 1-sigma per sqrt(s), m/s^2/sqrt(s). Not in the paper.
     pub accel_bias_walk_std: f64,
     /// Apply the zero-velocity update at all (§2.4). Off only to see what it does: the strapdown integration
@@ -148,6 +155,7 @@ impl Default for EkfSettings {
             gyro_bias_walk_std: 1.0e-6,
             consider_gyro_bias_std_dps: 0.3,
             consider_gyro_bias_walk_std: 0.0,
+            consider_stride_scale_std: 0.025,
             accel_bias_walk_std: 1.0e-6,
             zupt_velocity_var_m2ps2: 0.01,
             hdr_threshold_deg: 5.0,
@@ -238,6 +246,10 @@ impl EkfSettings {
             (
                 "ekf.consider_gyro_bias_walk_std",
                 self.consider_gyro_bias_walk_std,
+            ),
+            (
+                "ekf.consider_stride_scale_std",
+                self.consider_stride_scale_std,
             ),
             ("ekf.accel_bias_walk_std", self.accel_bias_walk_std),
             ("ekf.hdr_threshold_deg", self.hdr_threshold_deg),

@@ -92,6 +92,17 @@ pub const EKF: &[SettingInfo] = &[
         help: "The gyro bias's random walk in the covariance the filter reports; the gain keeps its own. Below the gain's, the gain's.",
     },
     SettingInfo {
+        path: "ekf.consider_stride_scale_std",
+        label: "Reported stride scale σ",
+        unit: "fraction",
+        min: Some(0.0),
+        min_exclusive: false,
+        max: Some(0.5),
+        max_exclusive: false,
+        choices: &[],
+        help: "The stride length's scale error in the covariance the filter reports (0.025 = 2.5 %): the position's σ grows with the walk's displacement from its start along that displacement. The estimates keep their own. 0: off.",
+    },
+    SettingInfo {
         path: "ekf.accel_bias_walk_std",
         label: "Accel bias walk σ",
         unit: "m/s²/√s",
