@@ -306,7 +306,7 @@ fn pyshoe_vicon_trials_armse_and_stairs_height() {
         0.30,
         &mut failures,
     );
-    for (trial, guard) in [("2018-02-09-11-18-04", 0.5), ("2018-02-09-11-22-01", 0.5)] {
+    for (trial, guard) in [("2018-02-09-11-18-04", 0.42), ("2018-02-09-11-22-01", 0.37)] {
         let f = figures.iter().find(|f| f.name.ends_with(trial)).unwrap();
         grade(
             &format!("defaults: pyshoe-vicon stairs {trial} height RMS error m"),

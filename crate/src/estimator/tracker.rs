@@ -543,6 +543,8 @@ impl Tracker {
         let closed = self.close_stance(&mut f, first, last);
         self.filter = Some(f);
         self.stance = StanceSamples::default();
+        // A foot that never stopped through its stance stood on no floor.
+        let stood = !self.moving.holding();
         self.moving.stance_ended();
         if let Some(z) = closed.stance.and_then(|r| r.zupt) {
             self.nis_sum += z.nis;
@@ -561,7 +563,7 @@ impl Tracker {
         self.stance_times_s.clear();
         let step = closed.step;
         self.floor
-            .footstep(&self.settings.ekf, step.pos_in_nav_m[2]);
+            .footstep(&self.settings.ekf, step.pos_in_nav_m[2], stood);
         let (direction, length) = closed.stride;
         self.grid.observe(&self.settings.ekf, direction, length);
         self.last_step = Some(step);

@@ -5,7 +5,9 @@ use crate::estimator::ins::{ekf::UpdateReport, EkfSettings, ErrorStateEkf, NavSt
 use nalgebra::Vector3;
 
 /// The height of the floor the foot stands on, m: the start's, until a footstep lands beyond
-/// `ekf.level_threshold_m` from it (a stair or a slope); that footstep's height is then the new floor.
+/// `ekf.level_threshold_m` from it (a stair or a slope); that footstep's height is then the new floor. The
+/// footstep must have stood: a stance that began moving and never slowed (a foot lowered down a stair) stood on
+/// nothing, and the real floor is below it.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Floor {
     /// Height, m, nav frame.
@@ -13,9 +15,10 @@ pub struct Floor {
 }
 
 impl Floor {
-    /// A footstep landed at height `z_m`: beyond the threshold it is a new floor.
-    pub fn footstep(&mut self, s: &EkfSettings, z_m: f64) {
-        if (z_m - self.height_m).abs() > s.level_threshold_m {
+    /// A footstep landed at height `z_m`, the foot standing on it (`stood`) or not: beyond the threshold a
+    /// standing footstep is a new floor.
+    pub fn footstep(&mut self, s: &EkfSettings, z_m: f64, stood: bool) {
+        if stood && (z_m - self.height_m).abs() > s.level_threshold_m {
             self.height_m = z_m;
         }
     }
@@ -79,5 +82,25 @@ mod tests {
         assert!(level_hold(&mut ekf, &mut stair, 0.0, 1).is_none());
         assert_eq!(stair.pos_in_nav_m.z, settings.level_threshold_m + 0.01);
         assert!((ekf.covariance() - p0).abs().max() < 1e-15);
+    }
+
+    #[test]
+    fn only_a_footstep_that_stood_sets_a_floor() {
+        let s = EkfSettings::default();
+        let mut floor = Floor::default();
+        // Within the threshold: the same floor, whether it stood or not.
+        floor.footstep(&s, 0.05, true);
+        assert_eq!(floor.height_m, 0.0);
+        // A stance taken mid-descent (the foot never slowed) 0.4 m up: no floor there.
+        floor.footstep(&s, 0.4, false);
+        assert_eq!(floor.height_m, 0.0);
+        // A foot that stood 0.4 m up: a stair, the new floor.
+        floor.footstep(&s, 0.4, true);
+        assert_eq!(floor.height_m, 0.4);
+        // Lowered past the threshold without standing: the floor stays until the foot stands.
+        floor.footstep(&s, 0.15, false);
+        assert_eq!(floor.height_m, 0.4);
+        floor.footstep(&s, 0.02, true);
+        assert_eq!(floor.height_m, 0.02);
     }
 }
