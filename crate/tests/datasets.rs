@@ -306,7 +306,7 @@ fn pyshoe_vicon_trials_armse_and_stairs_height() {
         0.30,
         &mut failures,
     );
-    for (trial, guard) in [("2018-02-09-11-18-04", 0.42), ("2018-02-09-11-22-01", 0.37)] {
+    for (trial, guard) in [("2018-02-09-11-18-04", 0.25), ("2018-02-09-11-22-01", 0.2)] {
         let f = figures.iter().find(|f| f.name.ends_with(trial)).unwrap();
         grade(
             &format!("defaults: pyshoe-vicon stairs {trial} height RMS error m"),
@@ -387,6 +387,41 @@ fn filling_missed_stances_fitted_on_pyshoe_holds_on_the_held_out_walks() {
                 assert_eq!(a.steps, b.steps, "{}", a.name);
             }
         }
+    }
+}
+
+/// A footstep right after a stance that began moving sets a floor only if the foot stood
+/// (`ekf.level_floor_min_depth_decades`). The depth was read off stairs 2018-02-09-11-18-04 (standing stances
+/// 2.5–3 decades under the threshold, a foot moved through a stair at most 0.7); graded here on the other
+/// stairs trial, whose height must improve by a third, and on every other recording, which must keep its
+/// figures (no footstep there follows a held stance and fails the depth).
+#[test]
+fn a_floor_only_where_the_foot_stood_fitted_on_one_stair_trial_holds_on_the_rest() {
+    let Some(d) = recordings::data_dir() else {
+        return;
+    };
+    let trials = recordings::all(&d);
+    let mut any = TrackerSettings::default();
+    any.ekf.level_floor_min_depth_decades = 0.0;
+    let with = recordings::evaluate_all(&d, &trials, &TrackerSettings::default());
+    let without = recordings::evaluate_all(&d, &trials, &any);
+    for (on, off) in with.iter().zip(&without) {
+        println!("standing floors: {}", on.line());
+        if on.name.ends_with("2018-02-09-11-18-04") {
+            println!("any floor:       {}", off.line());
+            continue;
+        }
+        if on.name.ends_with("2018-02-09-11-22-01") {
+            println!("any floor:       {}", off.line());
+            let (h_on, h_off) = (on.height_rms_m.unwrap(), off.height_rms_m.unwrap());
+            assert!(
+                h_on < h_off * 2.0 / 3.0,
+                "{}: height {h_on} m vs {h_off} m",
+                on.name
+            );
+            continue;
+        }
+        assert_eq!(on.line(), off.line(), "held out, unchanged");
     }
 }
 

@@ -14,7 +14,7 @@ use crate::estimator::saturation::{GyroDesaturator, Repairable};
 use crate::estimator::settings::TrackerSettings;
 use crate::estimator::stance::moving::MovingStance;
 use crate::estimator::stance::times::StanceTimes;
-use crate::estimator::stance::{DetectorInput, StanceDecision, StanceDetector};
+use crate::estimator::stance::{DetectorInput, StanceDecision, StanceDetector, StanceDetectorKind};
 use crate::estimator::trajectory::{Diagnostics, Step, TrackSample, Trajectory, UpdateRecord};
 use crate::estimator::white_noise::white_noise_var;
 use crate::math::wrap_angle;
@@ -98,6 +98,7 @@ impl Tracker {
         settings.validate()?;
         let detector = StanceDetector::new(&settings.stance, sample_rate_hz)?;
         let ekf = &settings.ekf;
+        let log_statistic = settings.stance.detector != StanceDetectorKind::Paper;
         Ok(Self {
             settings: settings.clone(),
             desaturator: ekf.gyro_desaturate.then(|| {
@@ -130,7 +131,8 @@ impl Tracker {
                 settings.ekf.moving_stance_speed_mps,
                 settings.ekf.moving_stance_max_speed_mps,
                 sample_rate_hz,
-            ),
+            )
+            .with_floor_depth(settings.ekf.level_floor_min_depth_decades, log_statistic),
             last_step: None,
             grid: DominantDirections::new(&settings.ekf),
             floor: level::Floor::default(),
@@ -489,6 +491,7 @@ impl Tracker {
             .moving
             .sample(f.nav.vel_in_nav_mps.norm(), stance_begins);
         if decision.stance {
+            self.moving.stance_sample(&decision);
             // A foot still moving (`held`): its stance samples carry no stance updates.
             if !held {
                 self.stance.add(&input.detector.gyro_in_body_radps);
@@ -543,8 +546,7 @@ impl Tracker {
         let closed = self.close_stance(&mut f, first, last);
         self.filter = Some(f);
         self.stance = StanceSamples::default();
-        // A foot that never stopped through its stance stood on no floor.
-        let stood = !self.moving.holding();
+        let stood = self.moving.stood();
         self.moving.stance_ended();
         if let Some(z) = closed.stance.and_then(|r| r.zupt) {
             self.nis_sum += z.nis;

@@ -77,6 +77,11 @@ pub struct EkfSettings {
     /// Level-floor hold measurement noise, variance of one update standing for one stance sample, m^2
     /// (scaled like the ZUPT's R, see `zupt_max_rate_hz`).
     pub level_height_var_m2: f64,
+    /// The footstep right after a stance that began moving (`moving_stance_speed_mps`) sets a new floor only if
+    /// the foot stood: its stance's detector statistic (log10 T, SHOE and adaptive detectors) went at least this
+    /// far under the threshold, decades. On the pyshoe stairs a standing foot goes 2.5–3 decades under, a foot
+    /// moved through a stair at a steady speed at most 0.7. 0 = any stance.
+    pub level_floor_min_depth_decades: f64,
     /// Initial roll and pitch uncertainty, 1-sigma, deg.
     pub init_tilt_std_deg: f64,
     /// Initial yaw uncertainty, 1-sigma, deg (heading is defined by the start, so small).
@@ -173,6 +178,7 @@ impl Default for EkfSettings {
             level_enabled: true,
             level_threshold_m: 0.1,
             level_height_var_m2: 1e-4,
+            level_floor_min_depth_decades: 1.5,
             init_tilt_std_deg: 1.0,
             init_yaw_std_deg: 0.1,
             init_gyro_bias_std_dps: 0.001,
@@ -254,6 +260,10 @@ impl EkfSettings {
             ("ekf.accel_bias_walk_std", self.accel_bias_walk_std),
             ("ekf.hdr_threshold_deg", self.hdr_threshold_deg),
             ("ekf.level_threshold_m", self.level_threshold_m),
+            (
+                "ekf.level_floor_min_depth_decades",
+                self.level_floor_min_depth_decades,
+            ),
             ("ekf.zupt_max_rate_hz", self.zupt_max_rate_hz),
             ("ekf.moving_stance_speed_mps", self.moving_stance_speed_mps),
             (

@@ -279,6 +279,17 @@ pub const EKF: &[SettingInfo] = &[
         help: "A footstep further than this from the floor height is a stair or a slope and sets the new floor.",
     },
     SettingInfo {
+        path: "ekf.level_floor_min_depth_decades",
+        label: "Floor needs a standing foot",
+        unit: "decades",
+        min: Some(0.0),
+        min_exclusive: false,
+        max: Some(10.0),
+        max_exclusive: false,
+        choices: &[],
+        help: "The footstep right after a stance that began moving sets a new floor only if its stance's detector statistic (log10 T) went this far under the threshold: a foot that stood, not one still moving down a stair. 0 = any stance.",
+    },
+    SettingInfo {
         path: "ekf.level_height_var_m2",
         label: "Level noise (variance)",
         unit: "m²",

@@ -11,7 +11,7 @@
 //! ZUPT has to remove, and two stances in a row are never held back, so one wrong call cannot starve the
 //! filter of its ZUPTs. On the pyshoe-vicon trials the rule holds back 17 of the 47 stances that Vicon shows
 //! moving (mean speed above 0.3 m/s) and none of the 463 it shows still (under 0.1 m/s) (docs/RESULTS.md).
-use super::SlidingExtreme;
+use super::{SlidingExtreme, StanceDecision};
 
 /// How far back a stance's deceleration is looked for, s: a touchdown slows the foot from its swing speed
 /// within about 0.1–0.2 s.
@@ -34,6 +34,15 @@ pub struct MovingStance {
     previous_held: bool,
     /// Stances held back so far.
     pub held_stances: usize,
+    /// How far the current stance's detector statistic went under its threshold, decades (+∞ for a detector
+    /// whose statistic is not log10 T).
+    deepest_decades: f64,
+    /// The depth a stance after a held one needs to have stood, decades (`ekf.level_floor_min_depth_decades`).
+    min_depth_decades: f64,
+    /// The detector's statistic is log10 T (SHOE, adaptive), so depths are decades.
+    log_statistic: bool,
+    /// The stance before the current one was held back.
+    follows_held: bool,
 }
 
 impl MovingStance {
@@ -48,16 +57,32 @@ impl MovingStance {
             holding: false,
             previous_held: false,
             held_stances: 0,
+            deepest_decades: 0.0,
+            follows_held: false,
+            min_depth_decades: 0.0,
+            log_statistic: true,
         }
+    }
+
+    /// The depth, decades, that the stance after a held one needs to have stood, for a detector whose statistic
+    /// is log10 T (`log_statistic`) or not (the paper's |ω|: every stance counts as deep).
+    pub fn with_floor_depth(mut self, min_depth_decades: f64, log_statistic: bool) -> Self {
+        self.min_depth_decades = min_depth_decades;
+        self.log_statistic = log_statistic;
+        self
     }
 
     /// One sample: the filter's speed after its propagation, m/s, and whether a stance begins at it. Returns
     /// whether the sample's stance updates wait.
     pub fn sample(&mut self, speed_mps: f64, stance_begins: bool) -> bool {
+        if stance_begins {
+            self.deepest_decades = f64::NEG_INFINITY;
+        }
         if self.speed_mps <= 0.0 {
             return false;
         }
         if stance_begins {
+            self.follows_held = self.previous_held;
             let before = self.recent_max_mps.current().unwrap_or(0.0);
             // v_m < v < v_max, and max(v before) < v + v_m: no deceleration into the stance
             self.holding = !self.previous_held
@@ -83,6 +108,25 @@ impl MovingStance {
     /// The current stance's updates wait.
     pub fn holding(&self) -> bool {
         self.holding
+    }
+
+    /// A stance sample's detector decision: how deep under its threshold the statistic went, decades (log10 T
+    /// detectors; the paper's detector, |ω| in deg/s, counts as deep).
+    pub fn stance_sample(&mut self, d: &StanceDecision) {
+        let depth = if self.log_statistic {
+            d.threshold - d.statistic
+        } else {
+            f64::INFINITY
+        };
+        self.deepest_decades = self.deepest_decades.max(depth);
+    }
+
+    /// Whether the foot stood in the current stance (before [`Self::stance_ended`]): its updates no longer
+    /// wait, and, right after a stance that was held back, its statistic went at least the floor depth
+    /// ([`Self::with_floor_depth`]) under the threshold: the stance after a held one is the next that may begin
+    /// with the foot still moving, and it is never held back itself.
+    pub fn stood(&self) -> bool {
+        !self.holding && (!self.follows_held || self.deepest_decades >= self.min_depth_decades)
     }
 }
 
@@ -127,5 +171,54 @@ mod tests {
     fn a_speed_no_foot_keeps_in_stance_is_the_filters_error() {
         let mut check = MovingStance::new(0.3, 1.5, 100.0);
         assert!(held(&mut check, &[4.0; 30], 10).is_empty());
+    }
+
+    /// A stance of `n` samples at `speed`, its statistic `depth` decades under the threshold: whether it stood.
+    fn stance(check: &mut MovingStance, speed: f64, n: usize, depth: f64) -> bool {
+        let d = StanceDecision {
+            index: 0,
+            stance: true,
+            statistic: 4.0 - depth,
+            threshold: 4.0,
+            filled: false,
+        };
+        for k in 0..n {
+            check.sample(speed, k == 0);
+            check.stance_sample(&d);
+        }
+        let stood = check.stood();
+        check.stance_ended();
+        stood
+    }
+
+    #[test]
+    fn after_a_foot_moved_through_a_stance_only_a_deep_stance_stood() {
+        let mut check = MovingStance::new(0.3, 1.5, 100.0).with_floor_depth(1.5, true);
+        // Normal stances stand however shallow they are (a run's stances go 0.4–0.9 decades under).
+        assert!(stance(&mut check, 0.05, 20, 0.5));
+        // A foot lowered at 0.7 m/s throughout: held to its end, it stood on nothing.
+        assert!(!stance(&mut check, 0.7, 20, 0.5));
+        // The next stance is not held back, but it stood only if it went deep.
+        assert!(!stance(&mut check, 0.2, 20, 0.5));
+        assert_eq!(check.held_stances, 1);
+        // Held again, then a stance that went deep: it stood.
+        assert!(!stance(&mut check, 0.7, 20, 0.5));
+        assert_eq!(check.held_stances, 2);
+        assert!(stance(&mut check, 0.05, 20, 2.5));
+        // The paper's detector (|ω|, not log10 T) counts as deep.
+        let mut paper = MovingStance::new(0.3, 1.5, 100.0).with_floor_depth(1.5, false);
+        assert!(!stance(&mut paper, 0.7, 20, 0.5));
+        let d = StanceDecision {
+            index: 0,
+            stance: true,
+            statistic: 19.0,
+            threshold: 20.0,
+            filled: false,
+        };
+        for k in 0..20 {
+            paper.sample(0.2, k == 0);
+            paper.stance_sample(&d);
+        }
+        assert!(paper.stood());
     }
 }
