@@ -77,6 +77,8 @@ test('bad files get a message naming what they are; nothing runs; the page keeps
   const options = await page.$$eval('#ax option', (o) => o.map((e) => e.textContent));
   assert.ok(options.includes(XSS), `the name is shown as text: ${options}`);
   await page.click('#columns-dialog button[value=cancel]');
+  // The status is set once the dialog's close event has run: wait for it, not for the click.
+  await page.waitForFunction(() => /was not opened/.test(document.getElementById('status').textContent), null, { timeout: 30000 });
   assert.match(await page.textContent('#status'), /xss\.csv was not opened: its columns were not chosen/);
   // An SVG plan with a script: parsed as data for its walls, never put into the page.
   const svg = '<svg xmlns="http://www.w3.org/2000/svg"><script>window.__pwned=2</script><line x1="0" y1="0" x2="100" y2="0" onload="window.__pwned=3"/></svg>';
