@@ -497,14 +497,6 @@ fn the_reported_covariance_fitted_on_pyshoe_walking_covers_the_held_out_walks() 
         recordings::evaluate_all(&d, &trials, &TrackerSettings::default()),
         recordings::evaluate_all(&d, &trials, &gain_only),
     );
-    let coverage = |figures: &[Figures], pick: &dyn Fn(&Figures) -> bool| {
-        let v: Vec<f64> = figures
-            .iter()
-            .filter(|f| pick(f))
-            .filter_map(|f| f.coverage_95)
-            .collect();
-        (quantile(&v, 0.5), v.len())
-    };
     let fit = |f: &Figures| f.name.starts_with("pyshoe") && f.kind == "walking";
     let held_out_pyshoe = |f: &Figures| f.name.starts_with("pyshoe") && f.kind != "walking";
     let gdins = |f: &Figures| f.name.starts_with("gdins");
@@ -519,7 +511,10 @@ fn the_reported_covariance_fitted_on_pyshoe_walking_covers_the_held_out_walks() 
         ),
         ("held out: gdins", &gdins),
     ] {
-        let ((a, n), (b, _)) = (coverage(&with, pick), coverage(&without, pick));
+        let ((a, n), (b, _)) = (
+            median_coverage(&with, pick),
+            median_coverage(&without, pick),
+        );
         println!(
             "{what} ({n}): median share of the truth inside the 95 % region {:.0} % (gain's covariance {:.0} %)",
             100.0 * a,
@@ -528,35 +523,17 @@ fn the_reported_covariance_fitted_on_pyshoe_walking_covers_the_held_out_walks() 
     }
     for (a, b) in with.iter().zip(&without) {
         // Every figure but the coverage is the same: only the reported covariance changed.
-        assert_eq!(
-            (
-                a.mean_step_m,
-                a.armse_m,
-                a.misclosure_percent,
-                a.stride_mae_m,
-                a.steps
-            ),
-            (
-                b.mean_step_m,
-                b.armse_m,
-                b.misclosure_percent,
-                b.stride_mae_m,
-                b.steps
-            ),
-            "{}",
-            a.name
-        );
-        assert_eq!(a.zupt_mean_nis, b.zupt_mean_nis, "{}", a.name);
+        assert_same_estimates(a, b);
         if let (Some(x), Some(y)) = (a.coverage_95, b.coverage_95) {
             assert!(x >= y, "{}: coverage {x} < {y}", a.name);
         }
     }
-    let (held, _) = coverage(&with, &held_out_pyshoe);
+    let (held, _) = median_coverage(&with, &held_out_pyshoe);
     assert!(
         (0.8..=0.99).contains(&held),
         "held-out pyshoe median coverage {held}"
     );
-    assert!(coverage(&with, &gdins).0 > coverage(&without, &gdins).0);
+    assert!(median_coverage(&with, &gdins).0 > median_coverage(&without, &gdins).0);
 }
 
 #[test]
@@ -590,14 +567,6 @@ fn the_stride_scale_measured_on_pyshoe_walking_covers_the_held_out_walks() {
         ratios.len() >= 10 && (measured - set).abs() < 0.005,
         "{measured} vs {set}"
     );
-    let coverage = |figures: &[Figures], pick: &dyn Fn(&Figures) -> bool| {
-        let v: Vec<f64> = figures
-            .iter()
-            .filter(|f| pick(f))
-            .filter_map(|f| f.coverage_95)
-            .collect();
-        quantile(&v, 0.5)
-    };
     let gdins = |f: &Figures| f.name.starts_with("gdins");
     let pyshoe = |f: &Figures| f.name.starts_with("pyshoe");
     for (a, b) in with.iter().zip(&without) {
@@ -608,24 +577,7 @@ fn the_stride_scale_measured_on_pyshoe_walking_covers_the_held_out_walks() {
             a.coverage_95.map(|c| (100.0 * c).round())
         );
         // Every estimate is the same: only the reported covariance changed.
-        assert_eq!(
-            (
-                a.mean_step_m,
-                a.armse_m,
-                a.misclosure_percent,
-                a.stride_mae_m,
-                a.steps
-            ),
-            (
-                b.mean_step_m,
-                b.armse_m,
-                b.misclosure_percent,
-                b.stride_mae_m,
-                b.steps
-            ),
-            "{}",
-            a.name
-        );
+        assert_same_estimates(a, b);
         if let (Some(x), Some(y)) = (a.coverage_95, b.coverage_95) {
             assert!(x >= y, "{}: coverage {x} < {y}", a.name);
         }
@@ -641,13 +593,49 @@ fn the_stride_scale_measured_on_pyshoe_walking_covers_the_held_out_walks() {
     ] {
         println!(
             "{what}: median coverage {:.2} -> {:.2}",
-            coverage(&without, pick),
-            coverage(&with, pick)
+            median_coverage(&without, pick).0,
+            median_coverage(&with, pick).0
         );
     }
-    let (g_with, g_without) = (coverage(&with, &gdins), coverage(&without, &gdins));
+    let (g_with, g_without) = (
+        median_coverage(&with, &gdins).0,
+        median_coverage(&without, &gdins).0,
+    );
     println!("held out: gdins median coverage {g_without:.2} -> {g_with:.2}");
     assert!(g_with >= g_without + 0.15, "gdins {g_without} -> {g_with}");
     // The short pyshoe trials barely move, and stay under 99 % at the median.
-    assert!(coverage(&with, &pyshoe) <= 0.99);
+    assert!(median_coverage(&with, &pyshoe).0 <= 0.99);
+}
+
+/// The median share of the truth inside the 95 % region over the recordings `pick` keeps, and their count.
+fn median_coverage(figures: &[Figures], pick: &dyn Fn(&Figures) -> bool) -> (f64, usize) {
+    let v: Vec<f64> = figures
+        .iter()
+        .filter(|f| pick(f))
+        .filter_map(|f| f.coverage_95)
+        .collect();
+    (quantile(&v, 0.5), v.len())
+}
+
+/// The two runs of one recording estimated the same: every figure but the coverage, and the NIS.
+fn assert_same_estimates(a: &Figures, b: &Figures) {
+    assert_eq!(
+        (
+            a.mean_step_m,
+            a.armse_m,
+            a.misclosure_percent,
+            a.stride_mae_m,
+            a.steps
+        ),
+        (
+            b.mean_step_m,
+            b.armse_m,
+            b.misclosure_percent,
+            b.stride_mae_m,
+            b.steps
+        ),
+        "{}",
+        a.name
+    );
+    assert_eq!(a.zupt_mean_nis, b.zupt_mean_nis, "{}", a.name);
 }

@@ -7,9 +7,9 @@
 //! So a stance began moving when, at its first sample, the filter's speed v is above v_m
 //! (`ekf.moving_stance_speed_mps`) and below v_max (`ekf.moving_stance_max_speed_mps`), and no speed in the
 //! `DECELERATION_WINDOW_S` before it exceeded v + v_m. Its stance updates (ZUPT, level hold) wait until the
-//! filter's speed falls to v_m, and if it never does, its footstep sets no floor for the level hold. A speed above v_max is the filter's own error after a missed stance, which the
-//! ZUPT has to remove, and two stances in a row are never held back, so one wrong call cannot starve the
-//! filter of its ZUPTs. On the pyshoe-vicon trials the rule holds back 17 of the 47 stances that Vicon shows
+//! filter's speed falls to v_m, and if it never does, its footstep sets no floor for the level hold. A speed
+//! above v_max is the filter's own error after a missed stance, which the ZUPT has to remove, and two stances
+//! in a row are never held back, so one wrong call cannot starve the filter of its ZUPTs. On the pyshoe-vicon trials the rule holds back 17 of the 47 stances that Vicon shows
 //! moving (mean speed above 0.3 m/s) and none of the 463 it shows still (under 0.1 m/s) (docs/RESULTS.md).
 use super::{SlidingExtreme, StanceDecision};
 
