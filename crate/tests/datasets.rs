@@ -151,7 +151,7 @@ fn gdins_footprints_mean_error_and_final_error() {
             );
             // Guards: [defaults, indoors] for the mean (m) and the final error (%).
             let (mean_guard, final_guard) = match f.name.as_str() {
-                "gdins 31" => ([0.42, 0.28], [2.6, 2.0]),
+                "gdins 31" => ([0.28, 0.28], [2.0, 2.0]),
                 "gdins 32" => ([0.32, 0.26], [1.2, 0.8]),
                 _ => ([0.6, 0.5], [2.3, 1.05]),
             };

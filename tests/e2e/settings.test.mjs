@@ -104,12 +104,12 @@ test('HDE is off by default; turned on it is counted, its learnt grid direction 
   assert.equal(await page.inputValue('#set-ekf-hde_base_deg'), '');
   assert.doesNotMatch(await page.textContent('#summary'), /HDE/);
 
-  // The indoor preset in one click: HDE on and the gyro bias from a still start, nothing else changed.
+  // The indoor preset in one click: HDE on, nothing else changed.
   await reprocessed(page, () => page.click('#settings-indoors'));
   await page.waitForFunction(() => /indoor preset/.test(document.getElementById('settings-status').textContent));
   assert.equal(await page.isChecked('#set-ekf-hde_enabled'), true);
   assert.equal(await page.isChecked('#set-ekf-init_gyro_bias_from_rest'), true);
-  assert.match(await page.textContent('#settings-state'), /^2 settings changed/);
+  assert.match(await page.textContent('#settings-state'), /^1 setting changed/);
   assert.match(await page.textContent('#summary'), /\d+ HDE/);
   assert.deepEqual(problems, []);
   await context.close();

@@ -44,7 +44,8 @@ test('the indoor preset is the defaults with HDE on, and HDE counts its updates'
   const indoors = footpath.indoorSettings();
   assert.equal(d.ekf.hde_enabled, false);
   assert.equal(d.ekf.hde_base_deg, null);
-  assert.deepEqual(indoors, { ...d, ekf: { ...d.ekf, hde_enabled: true, init_gyro_bias_from_rest: true } });
+  assert.equal(d.ekf.init_gyro_bias_from_rest, true);
+  assert.deepEqual(indoors, { ...d, ekf: { ...d.ekf, hde_enabled: true } });
   const rec = footpath.importCsv('demo', demoBytes(), null);
   assert.equal(rec.track(d, undefined).summary().diagnostics.hde_updates, 0);
   const withHde = rec.track(indoors, undefined).summary();

@@ -16,12 +16,11 @@ pub struct TrackerSettings {
 }
 
 impl TrackerSettings {
-    /// The indoor preset (`docs/configs/indoors.json`), for real walks in buildings: the paper's defaults with HDE
-    /// on (corridors on a rectangular grid) and the gyro bias taken from a still start.
+    /// The indoor preset (`docs/configs/indoors.json`), for real walks in buildings: the defaults with HDE on
+    /// (corridors on a rectangular grid).
     pub fn indoors() -> Self {
         let mut s = Self::default();
         s.ekf.hde_enabled = true;
-        s.ekf.init_gyro_bias_from_rest = true;
         s
     }
 
@@ -43,6 +42,13 @@ mod tests {
             serde_json::from_str(include_str!("../../../docs/configs/indoors.json")).unwrap();
         assert_eq!(file, TrackerSettings::indoors());
         assert!(file.ekf.hde_enabled && !TrackerSettings::default().ekf.hde_enabled);
-        assert!(file.ekf.init_gyro_bias_from_rest);
+        let defaults_with_hde = TrackerSettings {
+            ekf: EkfSettings {
+                hde_enabled: true,
+                ..EkfSettings::default()
+            },
+            ..TrackerSettings::default()
+        };
+        assert_eq!(file, defaults_with_hde);
     }
 }

@@ -724,8 +724,8 @@ mod tests {
             }
             s
         };
+        // On by default.
         let mut settings = TrackerSettings::default();
-        settings.ekf.init_gyro_bias_from_rest = true;
         let still = track(&walk(0.0), None, &settings).unwrap();
         let d = &still.diagnostics;
         assert!(d.init_at_rest && d.init_gyro_bias_from_rest, "{d:?}");
@@ -741,8 +741,9 @@ mod tests {
             d.final_gyro_bias_radps.iter().all(|b| b.abs() < 1e-4),
             "{d:?}"
         );
-        // Off (the default): never.
-        let off = track(&walk(0.0), None, &TrackerSettings::default()).unwrap();
+        // Off: never.
+        settings.ekf.init_gyro_bias_from_rest = false;
+        let off = track(&walk(0.0), None, &settings).unwrap();
         assert!(!off.diagnostics.init_gyro_bias_from_rest);
     }
 

@@ -77,7 +77,7 @@ pub fn default_settings() -> Result<JsValue, JsError> {
     to_js(&TrackerSettings::default())
 }
 
-/// The indoor preset (the defaults with HDE on and the gyro bias from a still start; `docs/configs/indoors.json`)
+/// The indoor preset (the defaults with HDE on; `docs/configs/indoors.json`)
 /// as a plain object.
 #[wasm_bindgen(js_name = indoorSettings)]
 pub fn indoor_settings() -> Result<JsValue, JsError> {

@@ -96,7 +96,8 @@ pub struct EkfSettings {
     /// Time at the start averaged for the initial attitude (from gravity) and gyro bias, s.
     pub init_duration_s: f64,
     /// Take the initial gyro bias from the rest at the start: the mean angular rate of the initial window, when
-    /// that window is still (see `init_still_gyro_std_dps`).
+    /// that window is still (see `init_still_gyro_std_dps`). On by default: on the shared recordings it applies
+    /// to gdins 31 alone (0.308 -> 0.219 m) and leaves every other figure as it was (docs/RESULTS.md).
     pub init_gyro_bias_from_rest: bool,
     /// The initial window is still, for `init_gyro_bias_from_rest`, when each gyro axis scatters by at most this,
     /// 1-sigma, deg/s. A start that sways or shifts is not a bias measurement. Set it just above the gyro's
@@ -185,7 +186,7 @@ impl Default for EkfSettings {
             init_accel_bias_std_mps2: 0.001,
             init_velocity_std_mps: 0.01,
             init_duration_s: 0.5,
-            init_gyro_bias_from_rest: false,
+            init_gyro_bias_from_rest: true,
             init_still_gyro_std_dps: 0.15,
             init_rest_gyro_max_dps: 20.0,
             init_rest_accel_tolerance: 0.05,

@@ -375,7 +375,7 @@ pub const EKF: &[SettingInfo] = &[
         max: None,
         max_exclusive: false,
         choices: &[],
-        help: "Take the initial gyro bias from the rest at the start, when the start is still (below).",
+        help: "Take the initial gyro bias from the rest at the start, when the start is still (below). On by default.",
     },
     SettingInfo {
         path: "ekf.init_still_gyro_std_dps",
