@@ -184,7 +184,7 @@ fn gdins_running_fast_and_irregular_walks() {
     let mut failures = Vec::new();
     let walks = [35, 38, 40].map(|n| Recording::Gdins { n });
     // (guard on the mean per-step error m, on the final error %, on the mean ZUPT NIS): today's plus a margin.
-    let guards = [(1.1, 4.5, 50.0), (2.0, 6.0, 6.0), (3.8, 8.5, 3.0)];
+    let guards = [(1.1, 3.5, 50.0), (2.0, 6.0, 6.0), (3.8, 8.5, 3.0)];
     for (f, (mean_guard, final_guard, nis_guard)) in
         recordings::evaluate_all(&d, &walks, &TrackerSettings::default())
             .iter()
@@ -213,6 +213,15 @@ fn gdins_running_fast_and_irregular_walks() {
             &mut failures,
         );
         consistency("defaults", f, nis_guard, &mut failures);
+        // Missing one stance in a run costs metres (issue 23 item 1): one stance for every footprint.
+        let footprints = f.footprints.unwrap();
+        if f.steps + 1 < footprints {
+            failures.push(format!(
+                "{}: {} stances found for {footprints} footprints",
+                f.name,
+                f.steps + 1
+            ));
+        }
     }
     check(failures);
 }
@@ -289,21 +298,21 @@ fn pyshoe_vicon_trials_armse_and_stairs_height() {
         "defaults: pyshoe-vicon median ARMSE m",
         quantile(&armse, 0.5),
         0.045,
-        0.11,
+        0.09,
         &mut failures,
     );
     grade(
         "defaults: pyshoe-vicon 90th pct ARMSE m",
         quantile(&armse, 0.9),
         0.12,
-        0.20,
+        0.17,
         &mut failures,
     );
     grade(
         "defaults: pyshoe-vicon worst ARMSE m",
         quantile(&armse, 1.0),
         0.25,
-        0.30,
+        0.25,
         &mut failures,
     );
     for (trial, guard) in [("2018-02-09-11-18-04", 0.25), ("2018-02-09-11-22-01", 0.2)] {

@@ -2,7 +2,8 @@
 //! stance is short and shallow, and one the threshold misses doubles a stride's free integration. Once a swing
 //! has lasted `adaptive_fill_after_s`, the detector also applies a shallower threshold ([`shallow_threshold`]);
 //! a run under it alone is a filled run, and [`FillGate`] holds it with the swing after it until it is known
-//! whether the run stands alone in a long swing.
+//! whether the run stands alone in a long swing. A normal-threshold run that a filled run slides into joins it
+//! unless it is long enough (`stance.min_stance_s`) to stand on its own.
 use super::StanceDecision;
 use std::collections::VecDeque;
 
@@ -20,11 +21,16 @@ pub(super) fn shallow_threshold(floor: f64, peak: f64, fraction: f64, depth_deca
 
 /// Holds a filled run and the swing after it. The run becomes stance if `after_samples` of swing follow it, so
 /// it stands alone in a long swing; it becomes swing if a stance the normal threshold finds begins sooner (or
-/// the run slides straight into one): then it was the foot slowing into that stance.
+/// the run slides straight into one that lasts `min_stance_samples`): then it was the foot slowing into that
+/// stance. A run under the normal threshold too short to stand on its own (the short-stance filter would drop
+/// it) is part of the filled run it slid out of: both are one dip of the statistic, one stance or none.
 #[derive(Debug, Clone)]
 pub(super) struct FillGate {
     after_samples: usize,
     max_run_samples: usize,
+    min_stance_samples: usize,
+    /// Normal-threshold stance decisions straight after the filled run, not yet `min_stance_samples` long.
+    slid_into: Vec<StanceDecision>,
     /// The current filled run grew past `max_run_samples`: the rest of it passes as swing.
     overflowed: bool,
     /// The filled run and the swing decisions after it.
@@ -34,11 +40,18 @@ pub(super) struct FillGate {
 }
 
 impl FillGate {
-    /// A gate that wants `after_samples` of swing after a filled run of at most `max_run_samples`.
-    pub(super) fn new(after_samples: usize, max_run_samples: usize) -> Self {
+    /// A gate that wants `after_samples` of swing after a filled run of at most `max_run_samples`, and takes a
+    /// normal-threshold run straight after it for a stance of its own once it is `min_stance_samples` long.
+    pub(super) fn new(
+        after_samples: usize,
+        max_run_samples: usize,
+        min_stance_samples: usize,
+    ) -> Self {
         Self {
             after_samples,
             max_run_samples: max_run_samples.max(1),
+            min_stance_samples: min_stance_samples.max(1),
+            slid_into: Vec::new(),
             overflowed: false,
             held: Vec::new(),
             swing_after: 0,
@@ -47,6 +60,22 @@ impl FillGate {
 
     /// One decision, in sample order; decisions that are final go to `out`.
     pub(super) fn push(&mut self, d: StanceDecision, out: &mut VecDeque<StanceDecision>) {
+        if !self.slid_into.is_empty() {
+            if d.stance && !d.filled {
+                self.slid_into.push(d);
+                if self.slid_into.len() >= self.min_stance_samples {
+                    // A stance of its own: the filled run was the approach to it.
+                    self.release(false, out);
+                    out.extend(self.slid_into.drain(..));
+                }
+                return;
+            }
+            // Too short to stand alone: the rest of the filled run.
+            let run: Vec<_> = self.slid_into.drain(..).map(as_filled).collect();
+            for r in run {
+                self.push(r, out);
+            }
+        }
         if d.filled && self.overflowed {
             out.push_back(as_swing(d));
             return;
@@ -65,6 +94,11 @@ impl FillGate {
             return;
         }
         if d.stance {
+            if self.swing_after == 0 {
+                // Slid straight into a normal-threshold run: wait for its length.
+                self.slid_into.push(d);
+                return;
+            }
             // A stance too soon after the run: the run was the approach to it.
             self.release(false, out);
             out.push_back(d);
@@ -79,6 +113,10 @@ impl FillGate {
 
     /// The end of the data: a held run stands.
     pub(super) fn finish(&mut self, out: &mut VecDeque<StanceDecision>) {
+        let run: Vec<_> = self.slid_into.drain(..).map(as_filled).collect();
+        for r in run {
+            self.push(r, out);
+        }
         self.release(true, out);
     }
 
@@ -89,6 +127,10 @@ impl FillGate {
             out.push_back(if d.filled && !keep { as_swing(d) } else { d });
         }
     }
+}
+
+fn as_filled(d: StanceDecision) -> StanceDecision {
+    StanceDecision { filled: true, ..d }
 }
 
 fn as_swing(d: StanceDecision) -> StanceDecision {
@@ -105,7 +147,7 @@ mod tests {
 
     /// Feed a pattern ('S' stance, 'F' filled, '.' swing) through a gate wanting 3 swing samples after a run.
     fn gate(pattern: &str) -> String {
-        let mut g = FillGate::new(3, 4);
+        let mut g = FillGate::new(3, 4, 2);
         let mut out = VecDeque::new();
         for (index, c) in pattern.chars().enumerate() {
             let d = StanceDecision {
@@ -138,6 +180,11 @@ mod tests {
         // A stance two samples after it, or straight after it: the approach to that stance, so swing.
         assert_eq!(gate("SS....FF..SS"), "SS........SS");
         assert_eq!(gate("SS....FFSS"), "SS......SS");
+        // Straight into a run too short to stand alone (under 2 samples): one dip, so one filled run.
+        assert_eq!(gate("SS....FFS...."), "SS....FFF....");
+        assert_eq!(gate("SS....FSF...."), "SS....FFF....");
+        // ... which a stance too soon after still makes the approach to it.
+        assert_eq!(gate("SS....FFS..SS"), "SS.........SS");
         // At the end of the data it stands.
         assert_eq!(gate("SS....FF."), "SS....FF.");
         // Stances the threshold finds pass as they are.

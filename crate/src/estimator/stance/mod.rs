@@ -307,6 +307,7 @@ impl StanceDetector {
             fill_gate: fill::FillGate::new(
                 (settings.adaptive_fill_after_s * sample_rate_hz).round() as usize,
                 (fill::MAX_FILLED_RUN_S * sample_rate_hz).round() as usize,
+                (settings.min_stance_s * sample_rate_hz).round() as usize,
             ),
             gated: VecDeque::new(),
             prox_init: None,
