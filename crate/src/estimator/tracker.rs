@@ -496,7 +496,8 @@ impl Tracker {
             if !held {
                 self.stance.add(&input.detector.gyro_in_body_radps);
             }
-            if self.stance.count >= self.zupt_every {
+            let speed = f.nav.vel_in_nav_mps.norm();
+            if zupt::due(self.stance.count, self.zupt_every, speed, ekf_settings) {
                 let reports = stance_update(f, &self.stance, self.floor);
                 self.stance = StanceSamples::default();
                 if let Some(z) = reports.zupt {

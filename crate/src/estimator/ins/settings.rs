@@ -133,6 +133,12 @@ pub struct EkfSettings {
     /// R / n, which is what n per-sample ZUPTs of a still foot amount to; 0 = a ZUPT at every stance sample, as
     /// in the paper. Not in the paper: a speed setting (docs/ALGORITHMS.md).
     pub zupt_max_rate_hz: f64,
+    /// While the filter's speed in a stance is above this, m/s, every stance sample carries its ZUPT, whatever
+    /// `zupt_max_rate_hz` says: a running foot lands with the swing's velocity error (1–1.7 m/s on the
+    /// pyshoe-vicon running trials) and stands for 100–200 ms, so waiting for the n-th sample integrates that
+    /// error through half its stance. A walking foot lands under 0.3 m/s and is left to the rate. 0 = off.
+    /// Not in the paper (docs/ALGORITHMS.md).
+    pub zupt_every_sample_above_mps: f64,
     /// A stance that begins with the filter faster than this and without slowing into it is a foot still moving
     /// (a steady stair descent): its ZUPTs and level hold wait until the speed falls to this, m/s; 0 = off
     /// ([`crate::estimator::stance::moving`]). Not in the paper.
@@ -198,6 +204,7 @@ impl Default for EkfSettings {
             gyro_saturation_min_dps: 200.0,
             covariance_window_samples: 16,
             zupt_max_rate_hz: 12.5,
+            zupt_every_sample_above_mps: 0.5,
             moving_stance_speed_mps: 0.3,
             moving_stance_max_speed_mps: 1.5,
             max_dt_s: 0.1,
@@ -266,6 +273,10 @@ impl EkfSettings {
                 self.level_floor_min_depth_decades,
             ),
             ("ekf.zupt_max_rate_hz", self.zupt_max_rate_hz),
+            (
+                "ekf.zupt_every_sample_above_mps",
+                self.zupt_every_sample_above_mps,
+            ),
             ("ekf.moving_stance_speed_mps", self.moving_stance_speed_mps),
             (
                 "ekf.moving_stance_max_speed_mps",

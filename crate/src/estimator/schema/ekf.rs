@@ -499,6 +499,17 @@ pub const EKF: &[SettingInfo] = &[
         help: "A speed setting: above it every n-th stance sample carries the ZUPT with R/n (0 = every sample, as in the paper).",
     },
     SettingInfo {
+        path: "ekf.zupt_every_sample_above_mps",
+        label: "ZUPT every sample above",
+        unit: "m/s",
+        min: Some(0.0),
+        min_exclusive: false,
+        max: Some(100.0),
+        max_exclusive: false,
+        choices: &[],
+        help: "While the filter's speed in a stance is above this, every stance sample carries its ZUPT: a running foot lands with the swing's velocity error and stands only 100-200 ms. 0 = off.",
+    },
+    SettingInfo {
         path: "ekf.moving_stance_speed_mps",
         label: "Moving stance speed",
         unit: "m/s",
