@@ -23,7 +23,8 @@ pub(super) fn shallow_threshold(floor: f64, peak: f64, fraction: f64, depth_deca
 /// it stands alone in a long swing; it becomes swing if a stance the normal threshold finds begins sooner (or
 /// the run slides straight into one that lasts `min_stance_samples`): then it was the foot slowing into that
 /// stance. A run under the normal threshold too short to stand on its own (the short-stance filter would drop
-/// it) is part of the filled run it slid out of: both are one dip of the statistic, one stance or none.
+/// it) is part of the filled run it slid out of: both are one dip of the statistic, one stance or none. One as
+/// short in the swing after the run is flicker, not a stance that makes the run an approach.
 #[derive(Debug, Clone)]
 pub(super) struct FillGate {
     after_samples: usize,
@@ -70,11 +71,7 @@ impl FillGate {
                 }
                 return;
             }
-            // Too short to stand alone: the rest of the filled run.
-            let run: Vec<_> = self.slid_into.drain(..).map(as_filled).collect();
-            for r in run {
-                self.push(r, out);
-            }
+            self.flicker_ended(out);
         }
         if d.filled && self.overflowed {
             out.push_back(as_swing(d));
@@ -94,14 +91,9 @@ impl FillGate {
             return;
         }
         if d.stance {
-            if self.swing_after == 0 {
-                // Slid straight into a normal-threshold run: wait for its length.
-                self.slid_into.push(d);
-                return;
-            }
-            // A stance too soon after the run: the run was the approach to it.
-            self.release(false, out);
-            out.push_back(d);
+            // A normal-threshold run, straight after the filled run or in the swing after it: if it lasts
+            // `min_stance_samples`, a stance too soon after the run, which was the approach to it.
+            self.slid_into.push(d);
             return;
         }
         self.held.push(d);
@@ -113,11 +105,24 @@ impl FillGate {
 
     /// The end of the data: a held run stands.
     pub(super) fn finish(&mut self, out: &mut VecDeque<StanceDecision>) {
-        let run: Vec<_> = self.slid_into.drain(..).map(as_filled).collect();
+        if !self.slid_into.is_empty() {
+            self.flicker_ended(out);
+        }
+        self.release(true, out);
+    }
+
+    /// A normal-threshold run ended too short to stand alone: straight after the filled run it is the rest of
+    /// that run's dip; in the swing after it, flicker, which the short-stance filter would drop anyway.
+    fn flicker_ended(&mut self, out: &mut VecDeque<StanceDecision>) {
+        let into = if self.swing_after == 0 {
+            as_filled
+        } else {
+            as_swing
+        };
+        let run: Vec<_> = self.slid_into.drain(..).map(into).collect();
         for r in run {
             self.push(r, out);
         }
-        self.release(true, out);
     }
 
     /// Pass the held run on as stance (`keep`) or as swing, with the swing held after it.
@@ -185,6 +190,9 @@ mod tests {
         assert_eq!(gate("SS....FSF...."), "SS....FFF....");
         // ... which a stance too soon after still makes the approach to it.
         assert_eq!(gate("SS....FFS..SS"), "SS.........SS");
+        // Flicker under the normal threshold in the swing after a filled run is swing, not a stance too soon.
+        assert_eq!(gate("SS....FF.S...."), "SS....FF......");
+        assert_eq!(gate("SS....FFS.S...."), "SS....FFF......");
         // At the end of the data it stands.
         assert_eq!(gate("SS....FF."), "SS....FF.");
         // Stances the threshold finds pass as they are.
