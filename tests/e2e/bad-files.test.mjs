@@ -27,7 +27,9 @@ const CASES = [
   ['nan.csv', Buffer.from(`${HEADER}\n${rows(20, (i) => `${i * 0.01},0,0,0,0,0,${i === 9 ? 'NaN' : 1}`)}\n`), { error: /nan\.csv:11:7: .*not a finite number/ }],
   ['numbers.csv', Buffer.from(`1,2,3\n4,5,6\n`), { error: /holds numbers, not column names/ }],
   ['zeros.csv', Buffer.from(`${HEADER}\n${rows(400, (i) => `${i * 0.01},0,0,0,0,0,0`)}\n`), { warning: /accelerometer reads 0/ }],
-  ['huge.csv', Buffer.from(`${HEADER}\n${rows(400, (i) => `${i * 0.01},0,0,0,0,0,${i % 50 ? 1 : 1e30}`)}\n`), { warning: /beyond any IMU's range[\s\S]*the tracked path is implausible: it ends .* m from its start/ }],
+  // Spikes of 1e30 g: named by the range check; the filter stops the foot at every spike (its speed is past
+  // ekf.zupt_every_sample_above_mps), so the path stays put, but its ZUPTs disagree with it by orders of magnitude.
+  ['huge.csv', Buffer.from(`${HEADER}\n${rows(400, (i) => `${i * 0.01},0,0,0,0,0,${i % 50 ? 1 : 1e30}`)}\n`), { warning: /beyond any IMU's range[\s\S]*the tracked path is not to be trusted: .*mean ZUPT NIS/ }],
 ];
 
 test('bad files get a message naming what they are; nothing runs; the page keeps working', async () => {

@@ -105,6 +105,26 @@ pub struct Diagnostics {
     pub range_aiding: Option<RangeAidingDiagnostics>,
 }
 
+/// The mean ZUPT NIS past which a result is not to be trusted: over 300 times the 3 of a filter that knows its
+/// uncertainty. The shared real recordings give at most 55; input read wrongly (a unit, a column) gives thousands.
+pub const MAX_TRUSTED_ZUPT_NIS: f64 = 1000.0;
+
+impl Diagnostics {
+    /// The summary's warnings about the run itself: gaps the tracker restarted after, and ZUPTs that disagree
+    /// with the filter by orders of magnitude more than its noise.
+    pub fn warnings(&self) -> impl Iterator<Item = String> {
+        let nis = self.zupt_mean_nis;
+        let untrusted = (self.zupt_updates > 0 && nis > MAX_TRUSTED_ZUPT_NIS).then(|| {
+            format!(
+                "the tracked path is not to be trusted: its zero-velocity updates disagree with the filter by far \
+                 more than its noise (mean ZUPT NIS {nis:.3e}, against about 3 for a consistent filter; warned \
+                 past {MAX_TRUSTED_ZUPT_NIS}); check the units and the sample rate the file was read with"
+            )
+        });
+        self.gaps.warning().into_iter().chain(untrusted)
+    }
+}
+
 /// The gaps in the samples the tracker saw: intervals of 1.5 sample periods or more.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct GapDiagnostics {
@@ -560,6 +580,27 @@ mod tests {
             heading_change_rad: 0.0,
             hdr_applied: false,
         }
+    }
+
+    #[test]
+    fn a_filter_whose_zupts_disagree_by_orders_of_magnitude_is_not_trusted() {
+        let mut d = Diagnostics {
+            zupt_updates: 10,
+            zupt_mean_nis: 55.0,
+            ..Default::default()
+        };
+        assert_eq!(d.warnings().count(), 0);
+        d.zupt_mean_nis = 1.6e4;
+        let w: Vec<String> = d.warnings().collect();
+        assert_eq!(w.len(), 1);
+        assert!(
+            w[0].contains("not to be trusted") && w[0].contains("1.600e4"),
+            "{}",
+            w[0]
+        );
+        // No ZUPT, no verdict.
+        d.zupt_updates = 0;
+        assert_eq!(d.warnings().count(), 0);
     }
 
     #[test]

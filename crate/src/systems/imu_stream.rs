@@ -174,7 +174,7 @@ impl Walk {
             self.misclosure().full_m,
         )
         .into_iter()
-        .chain(diagnostics.gaps.warning())
+        .chain(diagnostics.warnings())
         .collect()
     }
 }

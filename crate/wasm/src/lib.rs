@@ -485,7 +485,7 @@ impl RawTrajectory {
                 misclosure.full_m,
             )
             .into_iter()
-            .chain(self.t.diagnostics.gaps.warning())
+            .chain(self.t.diagnostics.warnings())
             .collect(),
         )
     }

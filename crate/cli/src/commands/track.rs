@@ -148,7 +148,7 @@ fn print_whole_walk_summary(
         summary.duration_s,
         t.loop_misclosure().full_m,
     );
-    implausible.extend(summary.diagnostics.gaps.warning());
+    implausible.extend(summary.diagnostics.warnings());
     for w in &implausible {
         warn(w);
     }
