@@ -69,8 +69,8 @@ pub struct Tracker {
     /// The times of the current stance's samples from its middle on (the step takes the middle one's): half a
     /// long rest, not all of it.
     stance_times_s: StanceTimes,
-    /// Every n-th stance sample carries the ZUPT (`ekf.zupt_max_rate_hz`).
-    zupt_every: usize,
+    /// Which stance samples carry the ZUPT.
+    zupts: zupt::Schedule,
     /// Whether the current stance began with the foot still moving.
     moving: MovingStance,
 
@@ -121,11 +121,7 @@ impl Tracker {
             sample_period_s: 1.0 / sample_rate_hz,
             stance_first: None,
             stance_times_s: StanceTimes::default(),
-            zupt_every: if settings.ekf.zupt_max_rate_hz > 0.0 {
-                ((sample_rate_hz / settings.ekf.zupt_max_rate_hz).floor() as usize).max(1)
-            } else {
-                1
-            },
+            zupts: zupt::Schedule::new(&settings.ekf, sample_rate_hz),
             stance: StanceSamples::default(),
             moving: MovingStance::new(
                 settings.ekf.moving_stance_speed_mps,
@@ -496,8 +492,8 @@ impl Tracker {
             if !held {
                 self.stance.add(&input.detector.gyro_in_body_radps);
             }
-            let speed = f.nav.vel_in_nav_mps.norm();
-            if zupt::due(self.stance.count, self.zupt_every, speed, ekf_settings) {
+            let samples = (self.stance.count, self.stance_times_s.len());
+            if self.zupts.due(samples, f.nav.vel_in_nav_mps.norm()) {
                 let reports = stance_update(f, &self.stance, self.floor);
                 self.stance = StanceSamples::default();
                 if let Some(z) = reports.zupt {

@@ -13,12 +13,39 @@ pub fn zupt(ekf: &mut ErrorStateEkf, nav: &mut NavState, samples: usize) -> Upda
     ekf.update_block(nav, B_VEL, &y, &Matrix3::from_diagonal_element(r))
 }
 
-/// Whether the stance sample just added, the `count`-th since the last ZUPT, carries the ZUPT: every
-/// `every`-th (`ekf.zupt_max_rate_hz`), or every one while the filter's speed `speed_mps` is above
-/// `ekf.zupt_every_sample_above_mps` (0 = off).
-pub fn due(count: usize, every: usize, speed_mps: f64, s: &EkfSettings) -> bool {
-    let fast_mps = s.zupt_every_sample_above_mps;
-    count >= every || (count > 0 && fast_mps > 0.0 && speed_mps > fast_mps)
+/// Which stance samples carry the ZUPT: every n-th (`ekf.zupt_max_rate_hz`: n = floor(rate / max rate), 1 when
+/// 0), and, in a stance's first n samples, every one while the filter's speed is above
+/// `ekf.zupt_every_sample_above_mps` (0 = off). A running stance is over by then; a longer stance goes on at
+/// the rate, so a filter that stays fast (after a gap, or on a walk it cannot follow) costs at most n extra
+/// updates a stance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Schedule {
+    /// n.
+    pub every: usize,
+    /// The speed above which every sample carries it, m/s (0 = off).
+    pub fast_mps: f64,
+}
+
+impl Schedule {
+    /// The schedule of the settings at `sample_rate_hz`.
+    pub fn new(s: &EkfSettings, sample_rate_hz: f64) -> Self {
+        let every = if s.zupt_max_rate_hz > 0.0 {
+            ((sample_rate_hz / s.zupt_max_rate_hz).floor() as usize).max(1)
+        } else {
+            1
+        };
+        Self {
+            every,
+            fast_mps: s.zupt_every_sample_above_mps,
+        }
+    }
+
+    /// Whether the stance sample just added carries the ZUPT: it is the `count`-th since the last ZUPT and `into`
+    /// samples into its stance (before it), with the filter at `speed_mps`.
+    pub fn due(&self, (count, into): (usize, usize), speed_mps: f64) -> bool {
+        let fast = self.fast_mps > 0.0 && speed_mps > self.fast_mps;
+        count >= self.every || (count > 0 && into < self.every && fast)
+    }
 }
 
 #[cfg(test)]
@@ -30,19 +57,30 @@ mod tests {
 
     #[test]
     fn a_fast_foot_is_stopped_at_every_sample_a_slow_one_at_the_rate() {
-        let s = EkfSettings::default();
-        assert_eq!(s.zupt_every_sample_above_mps, 0.5);
+        let s = Schedule::new(&EkfSettings::default(), 200.0);
+        assert_eq!(
+            s,
+            Schedule {
+                every: 16,
+                fast_mps: 0.5
+            }
+        );
         // A runner's foot landing at 1.2 m/s: its first stance sample carries the ZUPT.
-        assert!(due(1, 16, 1.2, &s));
+        assert!(s.due((1, 0), 1.2));
         // A walker's at 0.2 m/s waits for the 16th, and so does any foot with the rule off.
-        assert!(!due(1, 16, 0.2, &s) && due(16, 16, 0.2, &s));
-        let off = EkfSettings {
-            zupt_every_sample_above_mps: 0.0,
-            ..s.clone()
-        };
-        assert!(!due(1, 16, 1.2, &off));
+        assert!(!s.due((1, 0), 0.2) && s.due((16, 15), 0.2));
+        // Past the stance's first 16 samples, the rate again, however fast the filter still is.
+        assert!(s.due((1, 15), 1.2) && !s.due((1, 16), 1.2));
+        let off = Schedule { fast_mps: 0.0, ..s };
+        assert!(!off.due((1, 0), 1.2));
         // No sample since the last ZUPT: nothing to update with.
-        assert!(!due(0, 16, 1.2, &s));
+        assert!(!s.due((0, 0), 1.2));
+        // The paper's schedule: every sample.
+        let paper = EkfSettings {
+            zupt_max_rate_hz: 0.0,
+            ..EkfSettings::default()
+        };
+        assert_eq!(Schedule::new(&paper, 200.0).every, 1);
     }
 
     #[test]

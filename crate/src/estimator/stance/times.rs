@@ -31,6 +31,16 @@ impl StanceTimes {
             .and_then(|k| self.times_s.get(k).copied())
     }
 
+    /// Samples in the stance so far.
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    /// No sample yet.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
     /// Forget the stance (it ended).
     pub fn clear(&mut self) {
         self.times_s.clear();
