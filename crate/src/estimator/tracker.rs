@@ -483,9 +483,9 @@ impl Tracker {
         self.prev = Some(*input);
         let mut stance_reports = None;
         let stance_begins = decision.stance && self.stance_first.is_none();
-        let held = self
-            .moving
-            .sample(f.nav.vel_in_nav_mps.norm(), stance_begins);
+        // The filter's speed after propagation, before any stance update: the moving check's and the ZUPTs' own.
+        let speed_mps = f.nav.vel_in_nav_mps.norm();
+        let held = self.moving.sample(speed_mps, stance_begins);
         if decision.stance {
             self.moving.stance_sample(&decision);
             // A foot still moving (`held`): its stance samples carry no stance updates.
@@ -493,7 +493,7 @@ impl Tracker {
                 self.stance.add(&input.detector.gyro_in_body_radps);
             }
             let samples = (self.stance.count, self.stance_times_s.len());
-            if self.zupts.due(samples, f.nav.vel_in_nav_mps.norm()) {
+            if self.zupts.due(samples, speed_mps) {
                 let reports = stance_update(f, &self.stance, self.floor);
                 self.stance = StanceSamples::default();
                 if let Some(z) = reports.zupt {

@@ -30,7 +30,8 @@ pub(super) struct FillGate {
     after_samples: usize,
     max_run_samples: usize,
     min_stance_samples: usize,
-    /// Normal-threshold stance decisions straight after the filled run, not yet `min_stance_samples` long.
+    /// Normal-threshold stance decisions while a filled run is held (straight after it, or in the swing after
+    /// it), not yet `min_stance_samples` long.
     slid_into: Vec<StanceDecision>,
     /// The current filled run grew past `max_run_samples`: the rest of it passes as swing.
     overflowed: bool,

@@ -9,8 +9,9 @@
 //! `DECELERATION_WINDOW_S` before it exceeded v + v_m. Its stance updates (ZUPT, level hold) wait until the
 //! filter's speed falls to v_m, and if it never does, its footstep sets no floor for the level hold. A speed
 //! above v_max is the filter's own error after a missed stance, which the ZUPT has to remove, and two stances
-//! in a row are never held back, so one wrong call cannot starve the filter of its ZUPTs. On the pyshoe-vicon trials the rule holds back 17 of the 47 stances that Vicon shows
-//! moving (mean speed above 0.3 m/s) and none of the 463 it shows still (under 0.1 m/s) (docs/RESULTS.md).
+//! in a row are never held back, so one wrong call cannot starve the filter of its ZUPTs. On the pyshoe-vicon
+//! trials the rule holds back 17 of the 47 stances that Vicon shows moving (mean speed above 0.3 m/s) and none
+//! of the 463 it shows still (under 0.1 m/s) (docs/RESULTS.md).
 use super::{SlidingExtreme, StanceDecision};
 
 /// How far back a stance's deceleration is looked for, s: a touchdown slows the foot from its swing speed
@@ -35,7 +36,7 @@ pub struct MovingStance {
     /// Stances held back so far.
     pub held_stances: usize,
     /// How far the current stance's detector statistic went under its threshold, decades (+∞ for a detector
-    /// whose statistic is not log10 T).
+    /// whose statistic is not log10 T; −∞ before the stance's first sample).
     deepest_decades: f64,
     /// The depth a stance after a held one needs to have stood, decades (`ekf.level_floor_min_depth_decades`).
     min_depth_decades: f64,
@@ -57,7 +58,7 @@ impl MovingStance {
             holding: false,
             previous_held: false,
             held_stances: 0,
-            deepest_decades: 0.0,
+            deepest_decades: f64::NEG_INFINITY,
             follows_held: false,
             min_depth_decades: 0.0,
             log_statistic: true,
